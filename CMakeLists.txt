@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.22)
+project(rrcf VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Every dependency is a Debian package (scripts/install-deps.sh); nothing is fetched.
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(Catch2 2 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
+  add_compile_options(-Wno-restrict)
+endif()
+
+add_library(rrcf_core
+  src/error.cpp
+  src/space.cpp
+  src/spec.cpp
+  src/state.cpp
+  src/search.cpp
+  src/policy_file.cpp
+  src/table_policy.cpp
+  src/npy_policy.cpp
+  src/report.cpp
+  src/output.cpp
+  src/file_util.cpp
+  src/yaml_util.cpp)
+target_include_directories(rrcf_core PUBLIC include PRIVATE src)
+target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto)
+
+add_executable(rrcf apps/rrcf/main.cpp)
+target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)

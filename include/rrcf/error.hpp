@@ -1,0 +1,30 @@
+#pragma once
+// The one error type of rrcf: what went wrong, where (file and line), and a hint.
+// The CLI turns it into `rrcf: error: <file>[:<line>]: <what> (<hint>)`.
+#include <stdexcept>
+#include <string>
+
+namespace rrcf {
+
+class Error : public std::runtime_error {
+public:
+    Error(std::string file, int line, std::string what, std::string hint = {});
+    Error(std::string file, std::string what, std::string hint = {})
+        : Error(std::move(file), 0, std::move(what), std::move(hint)) {}
+
+    const std::string& file() const { return file_; }
+    int line() const { return line_; }               // 0 when unknown
+    const std::string& message() const { return message_; }
+    const std::string& hint() const { return hint_; }
+
+    // The single-line form printed by the CLI (without the "rrcf: error: " prefix).
+    std::string one_line() const;
+
+private:
+    std::string file_;
+    int line_;
+    std::string message_;
+    std::string hint_;
+};
+
+}  // namespace rrcf

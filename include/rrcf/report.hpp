@@ -1,0 +1,33 @@
+#pragma once
+// Reports: an explanation written as JSON (stable, diffable), CSV or text.
+#include <string>
+
+#include "rrcf/policy_file.hpp"
+#include "rrcf/search.hpp"
+#include "rrcf/spec.hpp"
+
+namespace rrcf {
+
+enum class ReportFormat { json, csv, text };
+
+struct ReportInput {
+    const Spec& spec;
+    const PolicyFile& policy;
+    const SearchOptions& options;
+    const Explanation& explanation;
+};
+
+// JSON: schema rrcf.report/1, keys in a fixed order, states sorted, so two runs
+// give byte-identical files apart from stats.elapsed_s.
+std::string json_report(const ReportInput& in);
+// CSV: one row per state: role,index,distance,action,action_label,<factors...>.
+std::string csv_report(const ReportInput& in);
+// Text: a short summary for a person at a terminal.
+std::string text_report(const ReportInput& in);
+
+std::string write_report(ReportFormat format, const ReportInput& in);
+
+// "x 0→1, P R→G" for the factors in which `state` differs from `seed`.
+std::string change_text(const Space& space, StateIndex seed, StateIndex state);
+
+}  // namespace rrcf

@@ -1,0 +1,74 @@
+#pragma once
+// The search: robustness region and minimal counterfactuals of one decision.
+// Knows only the space, the policy (as a black box) and the seed.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rrcf/policy.hpp"
+#include "rrcf/space.hpp"
+
+namespace rrcf {
+
+enum class Mode {
+    exact,   // the thesis' Algorithm 1: full region and all boundary counterfactuals
+    cutoff,  // Algorithm 2: stop once every state at distance <= rho is settled
+    radius,  // never leave the ball d(s0, s) <= max_distance
+};
+const char* to_string(Mode mode);
+
+struct SearchOptions {
+    Mode mode = Mode::exact;
+    std::optional<Distance> max_distance;         // required by radius; a bound in any mode
+    std::optional<std::uint64_t> max_expanded;     // states dequeued and expanded ("opened")
+    std::optional<std::uint64_t> max_policy_queries;
+    std::optional<std::uint64_t> max_depth;        // search hops from the seed
+    std::size_t batch_size = 4096;                 // states handed to the policy at once
+};
+
+struct Counterfactual {
+    StateIndex state = 0;
+    ActionId action = 0;
+    Distance distance = 0;  // metric distance d(s0, state), never the search depth
+};
+
+enum class CounterfactualStatus { found, proven_absent, unknown };
+const char* to_string(CounterfactualStatus status);
+
+// What the report may claim. region/boundary: the lists are the full robustness
+// region R and all its boundary counterfactuals. radius: rho is proven to be the
+// global minimum. tied_minima: every counterfactual at distance rho is listed.
+struct Completeness {
+    bool region = false;
+    bool boundary = false;
+    bool radius = false;
+    bool tied_minima = false;
+};
+
+struct SearchStats {
+    std::uint64_t visited = 0;         // states ever enqueued, seed included
+    std::uint64_t opened = 0;          // states dequeued and asked for
+    std::uint64_t policy_queries = 0;  // distinct states asked
+    double elapsed_s = 0;
+};
+
+struct Explanation {
+    Mode mode = Mode::exact;
+    StateIndex seed = 0;
+    ActionId seed_action = 0;
+    std::vector<StateIndex> region;          // ascending index
+    std::vector<Counterfactual> boundary;    // every counterfactual met, by (distance, index)
+    std::vector<Counterfactual> minimal;     // the nearest ones, by index
+    CounterfactualStatus status = CounterfactualStatus::unknown;
+    std::optional<Distance> rho;             // set only when proven
+    Completeness complete;
+    std::optional<std::string> stopped;      // the budget that stopped the search
+    SearchStats stats;
+};
+
+// Throws std::invalid_argument for inconsistent options (radius without a
+// max_distance, a seed outside the space); policy errors propagate.
+Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
+
+}  // namespace rrcf

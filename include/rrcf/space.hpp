@@ -1,0 +1,100 @@
+#pragma once
+// A factored state space: ordered factors, each with a finite domain, the
+// factored distance between states, and the unit perturbations between them.
+//
+// A state is addressed by its row-major mixed-radix index over the factors in
+// declared order (the last factor varies fastest); a factor's value inside a
+// state is its *position* 0..size-1 in the factor's domain.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rrcf {
+
+using StateIndex = std::uint64_t;
+using Distance = std::uint64_t;
+using ActionId = std::int32_t;
+using Positions = std::vector<std::uint64_t>;  // one position per factor
+
+enum class FactorKind { numeric, categorical, cyclic };
+enum class Metric { hybrid, manhattan, hamming };
+
+struct Factor {
+    std::string name;
+    FactorKind kind = FactorKind::numeric;
+    std::int64_t lo = 0;              // numeric: the value at position 0
+    std::uint64_t size = 0;           // number of values in the domain
+    std::vector<std::string> labels;  // categorical/cyclic labels; empty = integers
+    std::uint64_t weight = 1;         // multiplies this factor's distance term
+    bool frozen = false;              // never perturbed
+};
+
+struct Space {
+    std::vector<Factor> factors;
+    Metric metric = Metric::hybrid;
+    // Derived by make_space.
+    std::vector<FactorKind> metric_kinds;  // kind as the metric sees it (manhattan/hamming override)
+    std::vector<StateIndex> strides;
+    StateIndex size = 0;                   // number of states
+};
+
+// Validates the factors (non-empty domains, positive weights, unique names, a
+// product that fits 63 bits) and derives strides; throws std::invalid_argument.
+Space make_space(std::vector<Factor> factors, Metric metric);
+
+const char* to_string(FactorKind kind);
+const char* to_string(Metric metric);
+
+inline std::uint64_t position(const Space& space, StateIndex s, std::size_t factor) {
+    return (s / space.strides[factor]) % space.factors[factor].size;
+}
+Positions positions_of(const Space& space, StateIndex s);
+StateIndex state_index(const Space& space, std::span<const std::uint64_t> positions);
+
+// The distance term of one factor between two positions (weight included).
+Distance factor_distance(const Space& space, std::size_t factor, std::uint64_t a, std::uint64_t b);
+Distance distance(const Space& space, StateIndex a, StateIndex b);
+
+// The largest distance a single unit perturbation can add (the largest weight of
+// a perturbable factor); 0 when every factor is frozen or has one value.
+Distance max_step(const Space& space);
+
+// Calls visit(neighbour) for every state one unit perturbation away from s:
+// numeric +-1 inside the range, categorical any other value, cyclic +-1 mod n.
+// Frozen factors are never perturbed. Pure index arithmetic, no allocation.
+template <class Visit>
+void for_each_neighbour(const Space& space, StateIndex s, Visit&& visit) {
+    const std::size_t k = space.factors.size();
+    for (std::size_t j = 0; j < k; ++j) {
+        const Factor& f = space.factors[j];
+        if (f.frozen || f.size < 2) continue;
+        const StateIndex stride = space.strides[j];
+        const std::uint64_t p = (s / stride) % f.size;
+        const StateIndex base = s - p * stride;
+        switch (space.metric_kinds[j]) {
+            case FactorKind::numeric:
+                if (p > 0) visit(s - stride);
+                if (p + 1 < f.size) visit(s + stride);
+                break;
+            case FactorKind::categorical:
+                for (std::uint64_t q = 0; q < f.size; ++q)
+                    if (q != p) visit(base + q * stride);
+                break;
+            case FactorKind::cyclic: {
+                const std::uint64_t up = p + 1 == f.size ? 0 : p + 1;
+                const std::uint64_t down = p == 0 ? f.size - 1 : p - 1;
+                visit(base + up * stride);
+                if (down != up) visit(base + down * stride);
+                break;
+            }
+        }
+    }
+}
+
+// The text of one factor value: the label when declared, else the integer value.
+std::string value_text(const Factor& factor, std::uint64_t position);
+// "(x=0,y=1,P=Y,D=G)"
+std::string state_text(const Space& space, StateIndex s);
+
+}  // namespace rrcf

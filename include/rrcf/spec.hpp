@@ -1,0 +1,26 @@
+#pragma once
+// A spec: the YAML file that declares a state space, its actions and its metric.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rrcf/space.hpp"
+
+namespace rrcf {
+
+struct Spec {
+    std::string path;                  // the file it came from ("" when built in code)
+    std::string name;
+    Space space;
+    std::vector<std::string> actions;  // labels; the index is the action id
+};
+
+// Reads and validates a spec; throws rrcf::Error with the file, line and key.
+Spec load_spec(const std::string& path);
+// Same, from YAML text (`source` names it in errors).
+Spec parse_spec(const std::string& yaml, const std::string& source);
+
+// An action given as a label or an index; throws rrcf::Error naming `source`.
+ActionId action_id(const Spec& spec, std::string_view token, const std::string& source);
+
+}  // namespace rrcf

@@ -1,0 +1,30 @@
+#pragma once
+// Small file helpers shared by the loaders and writers (private to src/).
+#include <cstddef>
+#include <string>
+
+namespace rrcf::files {
+
+// The whole file as bytes; rrcf::Error (file, "cannot read", hint) when it is
+// missing, a directory or unreadable.
+std::string read(const std::string& path, const std::string& hint);
+
+// A read-only memory map of a whole file; unmapped on destruction.
+class MappedFile {
+public:
+    MappedFile(const std::string& path, const std::string& hint);
+    ~MappedFile();
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+    const unsigned char* data() const { return data_; }
+    std::size_t size() const { return size_; }
+
+private:
+    const unsigned char* data_ = nullptr;
+    std::size_t size_ = 0;
+};
+
+// Lower-case hex SHA-256 of a file's bytes.
+std::string sha256(const std::string& path);
+
+}  // namespace rrcf::files

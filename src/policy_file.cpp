@@ -1,0 +1,55 @@
+#include "rrcf/policy_file.hpp"
+
+#include <filesystem>
+
+#include "file_util.hpp"
+#include "rrcf/error.hpp"
+#include "table_policy.hpp"
+
+namespace rrcf {
+
+const char* to_string(PolicyFormat format) {
+    switch (format) {
+        case PolicyFormat::csv: return "csv";
+        case PolicyFormat::yaml: return "yaml";
+        case PolicyFormat::json: return "json";
+        case PolicyFormat::npy: return "npy";
+        case PolicyFormat::onnx: return "onnx";
+    }
+    return "?";
+}
+
+PolicyFile identify_policy_file(const std::string& path, const std::string& override_format) {
+    std::string name = override_format;
+    if (name.empty()) {
+        name = std::filesystem::path(path).extension().string();
+        if (!name.empty()) name.erase(0, 1);
+        for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    }
+    PolicyFile file;
+    file.path = path;
+    if (name == "csv") file.format = PolicyFormat::csv;
+    else if (name == "yaml" || name == "yml") file.format = PolicyFormat::yaml;
+    else if (name == "json") file.format = PolicyFormat::json;
+    else if (name == "npy") file.format = PolicyFormat::npy;
+    else if (name == "onnx") file.format = PolicyFormat::onnx;
+    else
+        throw Error(path, "unknown policy format '" + name + "'",
+                    "use a .csv, .yaml, .json or .npy file, or --policy-format");
+    file.sha256 = files::sha256(path);
+    return file;
+}
+
+std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file) {
+    switch (file.format) {
+        case PolicyFormat::csv: return load_csv_policy(spec, file.path);
+        case PolicyFormat::yaml:
+        case PolicyFormat::json: return load_index_map_policy(spec, file.path);
+        case PolicyFormat::npy: return load_npy_policy(spec, file.path);
+        case PolicyFormat::onnx: break;
+    }
+    throw Error(file.path, "ONNX policies are not supported by this build yet",
+                "export the policy as a table (CSV, YAML/JSON map or .npy)");
+}
+
+}  // namespace rrcf

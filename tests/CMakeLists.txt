@@ -1,0 +1,30 @@
+include(Catch)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_executable(rrcf_tests
+  unit/main.cpp
+  unit/test_space.cpp
+  unit/test_spec.cpp
+  unit/test_state.cpp
+  unit/test_policy_file.cpp
+  unit/test_search.cpp
+  unit/test_crosscheck.cpp
+)
+target_link_libraries(rrcf_tests PRIVATE rrcf_core Catch2::Catch2)
+target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(rrcf_tests PRIVATE
+  RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RRCF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+catch_discover_tests(rrcf_tests)
+
+# End-to-end tests of the real binary.
+add_test(NAME cli_end_to_end
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+add_executable(rrcf_conformance conformance/main.cpp conformance/test_reference_regions.cpp)
+target_link_libraries(rrcf_conformance PRIVATE rrcf_core Catch2::Catch2 yaml-cpp)
+target_compile_definitions(rrcf_conformance PRIVATE
+  RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RRCF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+add_test(NAME conformance_taxi_reference COMMAND rrcf_conformance)
+set_tests_properties(conformance_taxi_reference PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,0 +1,6 @@
+#pragma once
+#include <string>
+
+namespace rrcf::test {
+std::string reference_dir();  // .../reference/taxi-v3
+}

@@ -1,0 +1,227 @@
+#!/usr/bin/env python3
+"""End-to-end tests of the real rrcf binary: reports, golden files, exit codes,
+one-line errors, atomic output. Usage: test_cli.py RRCF_BINARY SOURCE_DIR
+Set RRCF_UPDATE_GOLDEN=1 to rewrite the golden files."""
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+RRCF, SRC = sys.argv[1], sys.argv[2]
+SPEC = os.path.join(SRC, "configs/taxi-v3.yaml")
+OPTIMAL = os.path.join(SRC, "policies/taxi-v3/optimal.csv")
+GOLDEN = os.path.join(SRC, "tests/golden")
+SHARED = os.path.join(SRC, "..", "shared", "reference", "taxi-v3")
+TESTS = []
+
+
+def test(fn):
+    TESTS.append(fn)
+    return fn
+
+
+def rrcf(*args, cwd=SRC, stdin=None):
+    return subprocess.run([RRCF, *args], cwd=cwd, capture_output=True, text=True, input=stdin, timeout=120)
+
+
+def explain(*extra):
+    return rrcf("explain", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv", *extra)
+
+
+def normalized(report):
+    """The report with its one varying field fixed."""
+    return re.sub(r'"elapsed_s": [0-9.e+-]+', '"elapsed_s": 0', report)
+
+
+def check(cond, what):
+    if not cond:
+        raise AssertionError(what)
+
+
+def check_error(result, fragment, code=2):
+    lines = result.stderr.splitlines()
+    check(result.returncode == code, f"exit code {result.returncode} != {code}; stderr: {result.stderr!r}")
+    check(len(lines) == 1, f"expected one line on stderr, got {lines!r}")
+    check(lines[0].startswith("rrcf: error: "), f"not an rrcf error line: {lines[0]!r}")
+    check(fragment in lines[0], f"{fragment!r} not in {lines[0]!r}")
+    check(result.stdout == "", f"stdout not empty on error: {result.stdout[:200]!r}")
+
+
+def compare_golden(name, content):
+    path = os.path.join(GOLDEN, name)
+    if os.environ.get("RRCF_UPDATE_GOLDEN"):
+        with open(path, "w") as f:
+            f.write(content)
+    with open(path) as f:
+        check(f.read() == content, f"{name} differs from the golden file (RRCF_UPDATE_GOLDEN=1 rewrites it)")
+
+
+@test
+def golden_json_csv_text():
+    for state, name in (("0,1,2,1", "0_1_2_1"), ("0,0,0,2", "0_0_0_2")):
+        for fmt, ext in (("json", "json"), ("csv", "csv"), ("text", "txt")):
+            r = explain("--state", state, "--format", fmt)
+            check(r.returncode == 0, r.stderr)
+            compare_golden(f"taxi-optimal-{name}.{ext}", normalized(r.stdout) if fmt == "json" else r.stdout)
+
+
+@test
+def json_report_fields():
+    r = explain("--state", "x=0,y=0,P=R,D=Y", "--format", "json")
+    rep = json.loads(r.stdout)
+    check(rep["schema"] == "rrcf.report/1", "schema")
+    check(list(rep)[:4] == ["schema", "tool", "spec", "policy"], "key order")
+    check(rep["seed"] == {"state": [0, 0, "R", "Y"], "index": 2, "action": 4, "action_label": "PICKUP"}, rep["seed"])
+    check(rep["mode"] == "exact" and rep["stopped"] is None, "mode")
+    check(all(rep["complete"].values()), rep["complete"])
+    cf = rep["counterfactuals"]
+    check(cf["status"] == "found" and cf["rho"] == 1, cf["status"])
+    for c in cf["minimal"]:
+        check(c["distance"] == 1 and len(c["changes"]) == 1, c)
+    check(rep["region"]["size"] == len(rep["region"]["states"]), "region size")
+    check(rep["stats"]["visited"] == rep["region"]["size"] + len(cf["boundary"]), "visited")
+    check(len(rep["policy"]["sha256"]) == 64 and rep["policy"]["format"] == "csv", rep["policy"])
+
+
+@test
+def byte_identical_reruns():
+    a = explain("--state", "1,1,1,2", "--format", "json").stdout
+    b = explain("--state", "1,1,1,2", "--format", "json").stdout
+    check(normalized(a) == normalized(b), "two runs differ")
+
+
+@test
+def default_format_is_json_when_piped():
+    r = explain("--state", "0,1,2,1")
+    json.loads(r.stdout)
+
+
+@test
+def modes_and_budgets():
+    rep = json.loads(explain("--state", "1,1,1,2", "--mode", "cutoff").stdout)
+    check(rep["mode"] == "cutoff" and rep["counterfactuals"]["rho"] == 1, "cutoff")
+    check(all(s[0] <= 2 for s in rep["region"]["states"]), "cutoff region within rho")
+    rep = json.loads(explain("--state", "1,1,1,2", "--mode", "radius", "--max-distance", "2").stdout)
+    check(rep["mode"] == "radius" and rep["limits"]["max_distance"] == 2, "radius")
+    rep = json.loads(explain("--state", "1,1,1,2", "--max-expanded", "5").stdout)
+    check(rep["stopped"] == "max_expanded" and rep["stats"]["opened"] == 5, rep["stats"])
+    check(rep["complete"]["region"] is False, "budget stop keeps region incomplete")
+    rep = json.loads(explain("--state", "1,1,1,2", "--max-policy-queries", "3").stdout)
+    check(rep["stopped"] == "max_policy_queries" and rep["stats"]["policy_queries"] == 3, rep["stats"])
+    rep = json.loads(explain("--state", "1,1,1,2", "--max-depth", "1").stdout)
+    check(rep["stopped"] == "max_depth", rep["stopped"])
+
+
+@test
+def policy_formats_agree():
+    """The shipped CSV, re-expressed as a YAML map, a JSON map and an NPY array, gives the same report."""
+    rows = open(OPTIMAL).read().split("\n")[1:]
+    acts = ["SOUTH", "NORTH", "EAST", "WEST", "PICKUP", "DROPOFF"]
+    table = [acts.index(r.split(",")[4]) for r in rows if r]
+    with tempfile.TemporaryDirectory() as d:
+        with open(f"{d}/p.yaml", "w") as f:
+            f.write("".join(f"{i}: {a}\n" for i, a in enumerate(table)))
+        with open(f"{d}/p.json", "w") as f:
+            json.dump({str(i): a for i, a in enumerate(table)}, f)
+        header = "{'descr': '|u1', 'fortran_order': False, 'shape': (500,), }"
+        header += " " * (63 - (10 + len(header)) % 64) + "\n"
+        with open(f"{d}/p.npy", "wb") as f:
+            f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode() + bytes(table))
+        base = json.loads(explain("--state", "0,1,2,1").stdout)
+        for ext in ("yaml", "json", "npy"):
+            r = rrcf("explain", "--spec", SPEC, "--policy", f"{d}/p.{ext}", "--state", "0,1,2,1", "--format", "json")
+            rep = json.loads(r.stdout)
+            check(rep["policy"]["format"] == ext, ext)
+            for key in ("seed", "region", "counterfactuals", "complete"):
+                check(rep[key] == base[key], f"{ext}: {key} differs")
+
+
+@test
+def output_file_atomic_and_refuses_overwrite():
+    with tempfile.TemporaryDirectory() as d:
+        out = f"{d}/r.json"
+        r = explain("--state", "0,1,2,1", "--output", out)
+        check(r.returncode == 0 and r.stdout == "", r.stderr)
+        json.load(open(out))
+        before = open(out).read()
+        check_error(explain("--state", "0,0,0,2", "--output", out), "already exists (pass --overwrite")
+        check(open(out).read() == before, "refused output was modified")
+        r = explain("--state", "0,0,0,2", "--output", out, "--overwrite")
+        check(r.returncode == 0 and open(out).read() != before, "overwrite")
+        check(sorted(os.listdir(d)) == ["r.json"], f"leftover files: {os.listdir(d)}")
+        r = explain("--state", "0,0,0,2", "--output", f"{d}/r.csv")
+        check(open(f"{d}/r.csv").readline().startswith("role,index,distance"), "csv from extension")
+        check_error(explain("--state", "0,0,0,2", "--output", d), "is a directory")
+        check_error(explain("--state", "0,0,0,2", "--output", f"{d}/no/such/dir/r.json"), "cannot write")
+        check(sorted(os.listdir(d)) == ["r.csv", "r.json"], f"leftover files: {os.listdir(d)}")
+
+
+@test
+def bad_inputs_one_line_exit_2():
+    with tempfile.TemporaryDirectory() as d:
+        bad_spec = f"{d}/bad.yaml"
+        open(bad_spec, "w").write("name: t\nfactors:\n  - {name: x, kind: numeric, range: [3, 1]}\nactions: [a]\n")
+        cases = [
+            (explain("--state", "0,1,2"), "--state: state has 3 values, the spec has 4 factors"),
+            (explain("--state", "9,1,2,1"), "value 9 is out of domain for factor 'x'"),
+            (explain("--state", "0,1,Q,1"), "'Q' is not a value of factor 'P'"),
+            (explain("--state", "x=0,y=1,P=Y,E=G"), "unknown factor 'E'"),
+            (rrcf("explain", "--spec", "nope.yaml", "--policy", OPTIMAL, "--state", "0,0,0,0"), "nope.yaml: no such file"),
+            (rrcf("explain", "--spec", bad_spec, "--policy", OPTIMAL, "--state", "0"), "bad.yaml:3: factor 'x' range [3, 1]"),
+            (rrcf("explain", "--spec", SPEC, "--policy", "nope.csv", "--state", "0,0,0,0"), "nope.csv: no such file"),
+            (rrcf("explain", "--spec", SPEC, "--policy", bad_spec, "--state", "0,0,0,0"), "bad.yaml:1: a state index key must be an integer"),
+            (rrcf("explain", "--spec", SPEC, "--policy", SPEC, "--policy-format", "pickle", "--state", "0,0,0,0"),
+             "unknown policy format 'pickle'"),
+            (explain("--state", "0,1,2,1", "--mode", "fast"), "--mode: unknown mode 'fast'"),
+            (explain("--state", "0,1,2,1", "--mode", "radius"), "radius mode needs --max-distance"),
+            (explain("--state", "0,1,2,1", "--format", "xml"), "--format: unknown format 'xml'"),
+            (explain("--state", "0,1,2,1", "--max-expanded", "0"), "--max-expanded: must be at least 1"),
+            (explain("--state", "0,1,2,1", "--max-depth", "-1"), "command line"),
+            (explain("--state", "0,1,2,1", "--frobnicate"), "command line"),
+            (rrcf("explain", "--spec", SPEC), "command line"),
+            (rrcf(), "command line"),
+        ]
+        open(f"{d}/partial.csv", "w").write("x,y,P,D,action\n0,1,Y,G,SOUTH\n")
+        cases.append((rrcf("explain", "--spec", SPEC, "--policy", f"{d}/partial.csv", "--state", "0,1,2,1"),
+                      "is not in the table"))
+        for result, fragment in cases:
+            check_error(result, fragment)
+
+
+@test
+def reference_map_through_the_cli():
+    path = os.path.join(SHARED, "dqn-100.state_action_mapping.yaml")
+    if not os.path.exists(path):
+        print("  skipped: ../shared reference data absent")
+        return
+    r = rrcf("explain", "--spec", SPEC, "--policy", path, "--state", "0,0,0,2", "--format", "json")
+    rep = json.loads(r.stdout)
+    check(rep["seed"]["action_label"] == "PICKUP" and rep["region"]["size"] == 3, rep["seed"])
+    check(rep["stats"]["visited"] == 22 and len(rep["counterfactuals"]["minimal"]) == 7, rep["stats"])
+
+
+@test
+def version_and_help():
+    check(rrcf("--version").stdout.startswith("rrcf "), "version")
+    r = rrcf("explain", "--help")
+    check(r.returncode == 0 and "--max-policy-queries" in r.stdout, "help")
+
+
+def main():
+    passed = failed = 0
+    for fn in TESTS:
+        try:
+            fn()
+            passed += 1
+            print(f"ok   {fn.__name__}")
+        except Exception as e:  # noqa: BLE001 - report every failure and go on
+            failed += 1
+            print(f"FAIL {fn.__name__}: {e}")
+    print(f"{passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()

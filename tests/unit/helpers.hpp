@@ -1,0 +1,73 @@
+#pragma once
+// Shared test fixtures: policies from functions, temporary files, small spaces.
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <string>
+
+#include "rrcf/policy.hpp"
+#include "rrcf/space.hpp"
+#include "rrcf/spec.hpp"
+
+namespace rrcf::test {
+
+class FunctionPolicy final : public Policy {
+public:
+    explicit FunctionPolicy(std::function<ActionId(StateIndex)> f) : f_(std::move(f)) {}
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        for (std::size_t i = 0; i < states.size(); ++i) actions[i] = f_(states[i]);
+        calls += states.size();
+    }
+    std::uint64_t calls = 0;
+
+private:
+    std::function<ActionId(StateIndex)> f_;
+};
+
+inline std::string temp_dir() {
+    static int counter = 0;
+    auto dir = std::filesystem::temp_directory_path() /
+               ("rrcf-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    std::filesystem::create_directories(dir);
+    return dir.string();
+}
+
+inline std::string write_temp(const std::string& name, const std::string& content) {
+    const std::string path = temp_dir() + "/" + name;
+    std::ofstream(path, std::ios::binary) << content;
+    return path;
+}
+
+inline Factor numeric(const std::string& name, std::int64_t lo, std::int64_t hi, std::uint64_t weight = 1) {
+    Factor f;
+    f.name = name;
+    f.kind = FactorKind::numeric;
+    f.lo = lo;
+    f.size = static_cast<std::uint64_t>(hi - lo + 1);
+    f.weight = weight;
+    return f;
+}
+
+inline Factor categorical(const std::string& name, std::vector<std::string> labels, std::uint64_t weight = 1) {
+    Factor f;
+    f.name = name;
+    f.kind = FactorKind::categorical;
+    f.size = labels.size();
+    f.labels = std::move(labels);
+    f.weight = weight;
+    return f;
+}
+
+inline Factor cyclic(const std::string& name, std::uint64_t n, std::uint64_t weight = 1) {
+    Factor f;
+    f.name = name;
+    f.kind = FactorKind::cyclic;
+    f.size = n;
+    f.weight = weight;
+    return f;
+}
+
+inline Spec taxi_spec() { return load_spec(std::string(RRCF_SOURCE_DIR) + "/configs/taxi-v3.yaml"); }
+
+}  // namespace rrcf::test

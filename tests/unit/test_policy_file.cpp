@@ -1,0 +1,167 @@
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
+#include "helpers.hpp"
+#include "rrcf/error.hpp"
+#include "rrcf/policy_file.hpp"
+
+using namespace rrcf;
+using namespace rrcf::test;
+
+namespace {
+
+// A .npy file in memory: header padded to 64 bytes as numpy writes it.
+std::string npy(const std::string& descr, const std::string& shape, const std::string& data, int version = 1,
+                const std::string& fortran = "False") {
+    std::string header = "{'descr': '" + descr + "', 'fortran_order': " + fortran + ", 'shape': " + shape + ", }";
+    const std::size_t pre = version == 1 ? 10 : 12;
+    while ((pre + header.size() + 1) % 64) header += ' ';
+    header += '\n';
+    std::string out = "\x93NUMPY";
+    out += static_cast<char>(version);
+    out += '\0';
+    const std::size_t n = header.size();
+    out += static_cast<char>(n & 0xff);
+    out += static_cast<char>((n >> 8) & 0xff);
+    if (version != 1) {
+        out += static_cast<char>((n >> 16) & 0xff);
+        out += static_cast<char>((n >> 24) & 0xff);
+    }
+    return out + header + data;
+}
+
+template <class T>
+std::string raw(const std::vector<T>& values, bool big_endian = false) {
+    std::string out(values.size() * sizeof(T), '\0');
+    std::memcpy(out.data(), values.data(), out.size());
+    if (big_endian)
+        for (std::size_t i = 0; i < values.size(); ++i)
+            std::reverse(out.begin() + static_cast<long>(i * sizeof(T)), out.begin() + static_cast<long>((i + 1) * sizeof(T)));
+    return out;
+}
+
+Spec small_spec() {
+    return parse_spec("name: small\nfactors:\n  - {name: a, kind: numeric, range: [0, 2]}\n"
+                      "  - {name: c, kind: categorical, values: [u, v]}\nactions: [L, R, S]\n",
+                      "small.yaml");
+}
+
+std::vector<ActionId> all_actions(const Spec& spec, const std::string& path, const std::string& format = {}) {
+    const auto policy = load_policy(spec, identify_policy_file(path, format));
+    std::vector<StateIndex> states(spec.space.size);
+    for (StateIndex s = 0; s < states.size(); ++s) states[s] = s;
+    std::vector<ActionId> actions(states.size());
+    policy->act(states, actions);
+    return actions;
+}
+
+std::string load_error(const Spec& spec, const std::string& path, const std::string& format = {}) {
+    try {
+        all_actions(spec, path, format);
+    } catch (const Error& e) {
+        return e.one_line();
+    }
+    return "no error";
+}
+
+const std::vector<ActionId> kExpected{0, 1, 2, 0, 1, 2};
+
+}  // namespace
+
+TEST_CASE("CSV tables: labels or integers, any column order", "[policy]") {
+    const Spec spec = small_spec();
+    CHECK(all_actions(spec, write_temp("p.csv", "a,c,action\n0,u,L\n0,v,R\n1,u,S\n1,v,0\n2,0,1\n2,1,S\n")) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.csv", "action, c ,a\r\nL,u,0\r\nR,v,0\r\nS,u,1\r\nL,v,1\r\nR,u,2\r\n\"S\",v,2\r\n")) ==
+          kExpected);
+}
+
+TEST_CASE("CSV table errors", "[policy]") {
+    const Spec spec = small_spec();
+    CHECK(load_error(spec, write_temp("p.csv", "a,action\n0,L\n")).find(":1: missing column 'c'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,b,action\n")).find(":1: unknown column 'b'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,L\n0,u,R\n")).find(":3: state (a=0,c=u) appears twice") !=
+          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,JUMP\n")).find(":2: unknown action 'JUMP'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,1.5\n")).find("unknown action '1.5'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,3\n")).find("unknown action '3'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n7,u,1\n")).find(":2: value 7 is out of domain") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u\n")).find(":2: row has 2 cells") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "")).find("empty") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n")).find("no rows") != std::string::npos);
+    // A state the table lacks is an error when asked for, naming the state.
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,L\n")).find("state (a=0,c=v) (index 1) is not in the table") !=
+          std::string::npos);
+}
+
+TEST_CASE("YAML and JSON index maps", "[policy]") {
+    const Spec spec = small_spec();
+    CHECK(all_actions(spec, write_temp("p.yaml", "0: 0\n1: 1\n2: 2\n3: 0\n4: 1\n5: 2\n")) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.json", R"({"0": 0, "1": 1, "2": 2, "3": "L", "4": 1, "5": 2})")) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.txt", "{0: 0, 1: 1, 2: 2, 3: 0, 4: 1, 5: 2}"), "yaml") == kExpected);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\nx: 1\n")).find(":2: a state index key must be an integer") !=
+          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n6: 1\n")).find("state index 6 is outside the space") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n0: 1\n")).find("appears twice") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 9\n")).find("unknown action '9'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "[1, 2]\n")).find("expected a mapping") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.json", "{\"0\": 1,")).find("YAML syntax error") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n")).find("(index 1) is not in the table") != std::string::npos);
+}
+
+TEST_CASE("the reference Taxi maps load as YAML tables", "[policy]") {
+    const std::string path = std::string(RRCF_SHARED_DIR) + "/reference/taxi-v3/dqn-0.state_action_mapping.yaml";
+    if (!std::filesystem::exists(path)) {
+        WARN("skipped: " << path << " is absent");
+        return;
+    }
+    const auto actions = all_actions(taxi_spec(), path);
+    CHECK(actions[0] == 2);
+    CHECK(actions[3] == 0);
+}
+
+TEST_CASE("NPY tables: every integer dtype, versions, k-D shape, big endian", "[policy]") {
+    const Spec spec = small_spec();
+    const std::vector<std::int64_t> v64{0, 1, 2, 0, 1, 2};
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<i8", "(6,)", raw(v64)))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<i8", "(3, 2)", raw(v64), 2))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy(">i8", "(6,)", raw(v64, true), 3))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("|u1", "(6,)", raw(std::vector<std::uint8_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("|i1", "(6,)", raw(std::vector<std::int8_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<i2", "(6,)", raw(std::vector<std::int16_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<u2", "(6,)", raw(std::vector<std::uint16_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<i4", "(6,)", raw(std::vector<std::int32_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<u4", "(6,)", raw(std::vector<std::uint32_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<u8", "(6,)", raw(std::vector<std::uint64_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+}
+
+TEST_CASE("NPY errors", "[policy]") {
+    const Spec spec = small_spec();
+    const std::string data = raw(std::vector<std::int64_t>{0, 1, 2, 0, 1, 2});
+    CHECK(load_error(spec, write_temp("p.npy", npy("<f8", "(6,)", data))).find("'<f8' is not an integer type") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(5,)", data))).find("shape (5,) does not match") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(2, 3)", data))).find("expected (6,) or (3, 2)") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data.substr(0, 40)))).find("truncated data: 40 bytes, expected 48") !=
+          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data, 1, "True"))).find("Fortran order") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", "PK\x03\x04 not numpy")).find("bad magic") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data).substr(0, 30))).find("truncated .npy header") !=
+          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", raw(std::vector<std::int64_t>{0, 1, 2, 3, 1, 2}))))
+              .find("state (a=1,c=v) has action 3, outside the 3 declared actions") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", raw(std::vector<std::int64_t>{0, -1, 2, 0, 1, 2}))))
+              .find("has action -1") != std::string::npos);
+}
+
+TEST_CASE("policy formats come from the extension or the override", "[policy]") {
+    const std::string csv = write_temp("p.csv", "a,c,action\n");
+    CHECK(identify_policy_file(csv).format == PolicyFormat::csv);
+    CHECK(identify_policy_file(csv, "yaml").format == PolicyFormat::yaml);
+    CHECK(identify_policy_file(write_temp("p.YML", "")).format == PolicyFormat::yaml);
+    CHECK_THROWS_WITH(identify_policy_file(write_temp("p.pkl", "")), Catch::Contains("unknown policy format 'pkl'"));
+    CHECK_THROWS_WITH(identify_policy_file("/nonexistent.csv"), Catch::Contains("no such file"));
+    // sha256 of "a,c,action\n"
+    CHECK(identify_policy_file(csv).sha256.size() == 64);
+}
