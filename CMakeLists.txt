@@ -14,6 +14,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Catch2 2 REQUIRED)
+# OpenCV DNN (libopencv-dnn-dev) ships no CMake config without the full libopencv-dev.
+find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OPENCV_DNN_LIB opencv_dnn REQUIRED)
+find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -33,9 +37,18 @@ add_library(rrcf_core
   src/report.cpp
   src/output.cpp
   src/file_util.cpp
-  src/yaml_util.cpp)
+  src/yaml_util.cpp
+  src/observation.cpp
+  src/observation_yaml.cpp
+  src/onnx_model.cpp
+  src/onnx_policy.cpp
+  src/opencv_backend.cpp
+  src/cached_policy.cpp
+  src/check.cpp)
 target_include_directories(rrcf_core PUBLIC include PRIVATE src)
-target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto)
+target_include_directories(rrcf_core SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto
+  ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB})
 
 add_executable(rrcf apps/rrcf/main.cpp)
 target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11)

@@ -4,6 +4,8 @@
 
 #include "file_util.hpp"
 #include "rrcf/error.hpp"
+#include "onnx_policy.hpp"
+#include "rrcf/cached_policy.hpp"
 #include "table_policy.hpp"
 
 namespace rrcf {
@@ -40,7 +42,9 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
     return file;
 }
 
-std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file) {
+std::string sidecar_path(const std::string& policy_path) { return policy_path + ".yaml"; }
+
+std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     switch (file.format) {
         case PolicyFormat::csv: return load_csv_policy(spec, file.path);
         case PolicyFormat::yaml:
@@ -48,8 +52,11 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file) {
         case PolicyFormat::npy: return load_npy_policy(spec, file.path);
         case PolicyFormat::onnx: break;
     }
-    throw Error(file.path, "ONNX policies are not supported by this build yet",
-                "export the policy as a table (CSV, YAML/JSON map or .npy)");
+    auto cached = std::make_unique<CachedPolicy>(load_onnx_policy(spec, file.path, options), spec.space.size);
+    const bool whole = options.materialize == Materialize::always ||
+                       (options.materialize == Materialize::automatic && spec.space.size <= options.materialize_threshold);
+    if (whole) cached->fill_all(options.batch_size);
+    return cached;
 }
 
 }  // namespace rrcf

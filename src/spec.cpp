@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "file_util.hpp"
+#include "observation_yaml.hpp"
 #include "yaml_util.hpp"
 
 namespace rrcf {
@@ -93,7 +94,7 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     const YAML::Node root = yaml::parse(text, source);
     if (!root || root.IsNull()) throw Error(source, "the spec is empty", "see README: Spec format");
     r.require_map(root, "the spec");
-    r.only_keys(root, {"name", "description", "factors", "actions", "distance"}, "the spec");
+    r.only_keys(root, {"name", "description", "factors", "actions", "distance", "observation"}, "the spec");
 
     Spec spec;
     spec.path = source;
@@ -136,6 +137,7 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     } catch (const std::invalid_argument& e) {
         r.fail(factors, e.what(), "use fewer or smaller factors");
     }
+    if (root["observation"]) spec.observation = read_observation(r, root["observation"], spec.space, "observation");
     return spec;
 }
 

@@ -9,6 +9,7 @@ add_executable(rrcf_tests
   unit/test_policy_file.cpp
   unit/test_search.cpp
   unit/test_crosscheck.cpp
+  unit/test_onnx.cpp
 )
 target_link_libraries(rrcf_tests PRIVATE rrcf_core Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -21,7 +22,8 @@ catch_discover_tests(rrcf_tests)
 add_test(NAME cli_end_to_end
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 
-add_executable(rrcf_conformance conformance/main.cpp conformance/test_reference_regions.cpp)
+add_executable(rrcf_conformance conformance/main.cpp conformance/test_reference_regions.cpp
+  conformance/test_reference_networks.cpp)
 target_link_libraries(rrcf_conformance PRIVATE rrcf_core Catch2::Catch2 yaml-cpp)
 target_compile_definitions(rrcf_conformance PRIVATE
   RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "rrcf/check.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/policy_file.hpp"
@@ -31,8 +32,54 @@ const CLI::Validator kCount(
     },
     "N");
 
+// Flags every command that loads a policy shares.
+struct PolicyArgs {
+    std::string spec, policy, policy_format;
+    std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto";
+    std::size_t batch_size = 1024;
+    std::uint64_t materialize_threshold = 1'000'000;
+};
+
+void add_policy_flags(CLI::App* cmd, PolicyArgs& a) {
+    cmd->add_option("--spec", a.spec, "state-space spec (YAML)")->required();
+    cmd->add_option("--policy", a.policy, "policy file: .csv, .yaml/.yml, .json, .npy or .onnx")->required();
+    cmd->add_option("--policy-format", a.policy_format, "csv|yaml|json|npy|onnx (default: from the extension)");
+    cmd->add_option("--onnx-input", a.onnx_input, "network input tensor (default: the first)");
+    cmd->add_option("--onnx-output", a.onnx_output, "network output tensor (default: the first)");
+    cmd->add_option("--encoding", a.encoding, "one_hot_index|factors|one_hot_factors|template");
+    cmd->add_option("--action-from", a.action_from, "argmax (default) | value");
+    cmd->add_option("--batch-size", a.batch_size, "states per network call (default 1024)")->check(kCount);
+    cmd->add_option("--materialize", a.materialize, "auto (default) | always | never: compute the whole network table first");
+    cmd->add_option("--materialize-threshold", a.materialize_threshold, "auto materializes spaces up to N states (default 1000000)")
+        ->check(kCount);
+}
+
+rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
+    rrcf::PolicyOptions o;
+    if (!a.onnx_input.empty()) o.observation.input = a.onnx_input;
+    if (!a.onnx_output.empty()) o.observation.output = a.onnx_output;
+    if (!a.encoding.empty()) {
+        o.observation.encoding = rrcf::encoding_named(a.encoding);
+        if (!o.observation.encoding)
+            throw rrcf::Error("--encoding", "unknown encoding '" + a.encoding + "'", "one_hot_index, factors, one_hot_factors or template");
+    }
+    if (!a.action_from.empty()) {
+        o.observation.action_from = rrcf::action_from_named(a.action_from);
+        if (!o.observation.action_from) throw rrcf::Error("--action-from", "unknown value '" + a.action_from + "'", "argmax or value");
+    }
+    if (a.batch_size == 0) throw rrcf::Error("--batch-size", "must be at least 1");
+    o.batch_size = a.batch_size;
+    if (a.materialize == "auto") o.materialize = rrcf::Materialize::automatic;
+    else if (a.materialize == "always") o.materialize = rrcf::Materialize::always;
+    else if (a.materialize == "never") o.materialize = rrcf::Materialize::never;
+    else throw rrcf::Error("--materialize", "unknown value '" + a.materialize + "'", "auto, always or never");
+    o.materialize_threshold = a.materialize_threshold;
+    return o;
+}
+
 struct ExplainArgs {
-    std::string spec, policy, policy_format, state, mode = "exact", format, output;
+    PolicyArgs policy;
+    std::string state, mode = "exact", format, output;
     std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
     bool overwrite = false;
 };
@@ -58,9 +105,9 @@ rrcf::ReportFormat parse_format(const ExplainArgs& a) {
 }
 
 int run_explain(const ExplainArgs& a) {
-    const rrcf::Spec spec = rrcf::load_spec(a.spec);
-    const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy, a.policy_format);
-    const auto policy = rrcf::load_policy(spec, file);
+    const rrcf::Spec spec = rrcf::load_spec(a.policy.spec);
+    const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy.policy, a.policy.policy_format);
+    const rrcf::PolicyOptions popt = policy_options(a.policy);
     const rrcf::StateIndex seed = rrcf::parse_state(spec.space, a.state, "--state");
 
     rrcf::SearchOptions options;
@@ -76,6 +123,8 @@ int run_explain(const ExplainArgs& a) {
         if (value && *value == 0) throw rrcf::Error(name, "must be at least 1", "the seed itself needs one");
     const rrcf::ReportFormat format = parse_format(a);
 
+    const auto policy = rrcf::load_policy(spec, file, popt);
+    options.batch_size = popt.batch_size;
     const rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
     const std::string report = rrcf::write_report(format, {spec, file, options, ex});
     if (a.output.empty() || a.output == "-") {
@@ -83,6 +132,14 @@ int run_explain(const ExplainArgs& a) {
     } else {
         rrcf::write_output(a.output, report, a.overwrite);
     }
+    return 0;
+}
+
+int run_check(const PolicyArgs& a) {
+    const rrcf::Spec spec = rrcf::load_spec(a.spec);
+    const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy, a.policy_format);
+    const rrcf::CheckResult result = rrcf::check_policy(spec, file, policy_options(a));
+    std::cout << rrcf::check_text(spec, file, result) << std::flush;
     return 0;
 }
 
@@ -95,9 +152,7 @@ int main(int argc, char** argv) {
 
     ExplainArgs ea;
     CLI::App* explain = app.add_subcommand("explain", "explain one decision: robustness region and minimal counterfactuals");
-    explain->add_option("--spec", ea.spec, "state-space spec (YAML)")->required();
-    explain->add_option("--policy", ea.policy, "policy file: .csv, .yaml/.yml, .json, .npy")->required();
-    explain->add_option("--policy-format", ea.policy_format, "csv|yaml|json|npy (default: from the extension)");
+    add_policy_flags(explain, ea.policy);
     explain->add_option("--state", ea.state, "seed state: 0,1,2,1 or x=0,y=1,P=Y,D=G")->required();
     explain->add_option("--mode", ea.mode, "exact (default) | cutoff | radius");
     explain->add_option("--max-distance", ea.max_distance, "never leave the ball d(s0,s) <= D (required by radius)")->check(kCount);
@@ -107,6 +162,10 @@ int main(int argc, char** argv) {
     explain->add_option("--format", ea.format, "json | csv | text (default: text on a terminal, else json; or from --output's extension)");
     explain->add_option("--output,-o", ea.output, "write the report to FILE (atomically)");
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
+
+    PolicyArgs ca;
+    CLI::App* check = app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");
+    add_policy_flags(check, ca);
 
     try {
         app.parse(argc, argv);
@@ -124,6 +183,7 @@ int main(int argc, char** argv) {
 
     try {
         if (*explain) return run_explain(ea);
+        if (*check) return run_check(ca);
     } catch (const rrcf::Error& e) {
         std::cerr << "rrcf: error: " << e.one_line() << "\n";
         return kExitError;

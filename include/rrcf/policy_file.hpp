@@ -23,9 +23,24 @@ struct PolicyFile {
 // also hashes the file. Throws rrcf::Error for an unknown format or a missing file.
 PolicyFile identify_policy_file(const std::string& path, const std::string& override_format = {});
 
+enum class Materialize { automatic, always, never };
+
+// How network policies are run; tables ignore these.
+struct PolicyOptions {
+    ObservationConfig observation;       // flags: override the spec and the side-car
+    std::size_t batch_size = 1024;       // states per network call
+    Materialize materialize = Materialize::automatic;
+    StateIndex materialize_threshold = 1'000'000;  // automatic: whole table when |S| <= this
+};
+
 // Loads the policy for the spec's space and actions. Table entries are checked
 // against the spec as they are read (CSV, YAML, JSON) or when asked for (NPY,
-// memory-mapped, so a billion-entry table costs nothing up front).
-std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file);
+// memory-mapped, so a billion-entry table costs nothing up front). A network
+// (ONNX) sits behind a cache, so every state costs one inference per process;
+// with materialization its whole table is computed up front, in batches.
+std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
+
+// The side-car of a network: PATH + ".yaml", read when it exists.
+std::string sidecar_path(const std::string& policy_path);
 
 }  // namespace rrcf

@@ -4,6 +4,7 @@
 #include <string_view>
 #include <vector>
 
+#include "rrcf/observation.hpp"
 #include "rrcf/space.hpp"
 
 namespace rrcf {
@@ -13,6 +14,7 @@ struct Spec {
     std::string name;
     Space space;
     std::vector<std::string> actions;  // labels; the index is the action id
+    ObservationConfig observation;     // how the state feeds a network (ONNX policies)
 };
 
 // Reads and validates a spec; throws rrcf::Error with the file, line and key.

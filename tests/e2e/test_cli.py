@@ -202,6 +202,79 @@ def reference_map_through_the_cli():
     check(rep["stats"]["visited"] == 22 and len(rep["counterfactuals"]["minimal"]) == 7, rep["stats"])
 
 
+def content(report):
+    """A report without the parts that name the policy or time the run."""
+    rep = json.loads(report)
+    rep.pop("policy")
+    rep.pop("stats")
+    return rep
+
+
+@test
+def onnx_policies_match_tables():
+    base = content(explain("--state", "0,1,2,1").stdout)
+    for extra in ([], ["--batch-size", "1"], ["--batch-size", "7", "--materialize", "never"],
+                  ["--batch-size", "4096", "--materialize", "always"]):
+        r = rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-100.onnx", "--state", "0,1,2,1",
+                 "--format", "json", *extra)
+        check(r.returncode == 0, r.stderr)
+        check(content(r.stdout) == base, f"mlp-100 {extra} differs from optimal.csv")
+    if not os.path.isdir(SHARED):
+        print("  skipped: ../shared reference networks absent")
+        return
+    for model in ("dqn-0", "dqn-100"):
+        for seed in ("0,0,0,2", "0,1,2,1", "1,1,1,2"):
+            a = rrcf("explain", "--spec", SPEC, "--policy", f"{SHARED}/{model}.onnx", "--state", seed, "--format", "json")
+            b = rrcf("explain", "--spec", SPEC, "--policy", f"{SHARED}/{model}.state_action_mapping.yaml", "--state", seed,
+                     "--format", "json")
+            check(a.returncode == 0, a.stderr)
+            check(content(a.stdout) == content(b.stdout), f"{model} {seed}: ONNX and map reports differ")
+
+
+@test
+def check_command():
+    r = rrcf("check", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-50.onnx")
+    check(r.returncode == 0, r.stderr)
+    for fragment in ("500 states", "encoding one_hot_index: 500 values per state", "input  obs float32 [N,500]",
+                     "output logits float32 [N,6]", "actions over all 500 states"):
+        check(fragment in r.stdout, f"{fragment!r} not in check output")
+    r = rrcf("check", "--spec", SPEC, "--policy", OPTIMAL)
+    check(r.returncode == 0 and "PICKUP 16" in r.stdout, r.stdout)
+    fx = "tests/fixtures/onnx"
+    check_error(rrcf("check", "--spec", f"{fx}/failing.yaml", "--policy", f"{fx}/wide.onnx"),
+                "has 6 values per state, the spec declares 4 actions")
+
+
+@test
+def onnx_errors_one_line_exit_2():
+    fx = "tests/fixtures/onnx"
+    with tempfile.TemporaryDirectory() as d:
+        open(f"{d}/empty.onnx", "wb").close()
+        open(f"{d}/trunc.onnx", "wb").write(open(f"{SRC}/{fx}/factors.onnx", "rb").read()[:100])
+        open(f"{d}/text.onnx", "w").write("not a network\n")
+        cases = [
+            (f"{fx}/failing.yaml", f"{fx}/nan.onnx", "is NaN"),
+            (f"{fx}/failing.yaml", f"{fx}/wide.onnx", "the network chose action"),
+            (f"{fx}/failing.yaml", f"{fx}/unsupported.onnx", "does not support operator com.example.FrobnicateOp"),
+            (f"{fx}/failing.yaml", f"{fx}/threed.onnx", "has shape [N,2,2]"),
+            (f"{fx}/factors.yaml", f"{fx}/one_hot_index.onnx", "takes 48 values per state, the factors encoding gives 3"),
+            (f"{fx}/factors.yaml", f"{d}/empty.onnx", "the ONNX file is empty"),
+            (f"{fx}/factors.yaml", f"{d}/trunc.onnx", "not an ONNX model"),
+            (f"{fx}/factors.yaml", f"{d}/text.onnx", "not an ONNX model"),
+            (f"{fx}/factors.yaml", f"{d}/missing.onnx", "no such file"),
+        ]
+        for spec, model, fragment in cases:
+            check_error(rrcf("explain", "--spec", spec, "--policy", model, "--state", "0,r,1"), fragment)
+        check_error(rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-0.onnx", "--state", "0,1,2,1",
+                         "--encoding", "pixels"), "--encoding: unknown encoding 'pixels'")
+        check_error(rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-0.onnx", "--state", "0,1,2,1",
+                         "--encoding", "factors"), "takes 500 values per state, the factors encoding gives 4")
+        check_error(rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-0.onnx", "--state", "0,1,2,1",
+                         "--materialize", "sometimes"), "--materialize: unknown value 'sometimes'")
+        check_error(rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-0.onnx", "--state", "0,1,2,1",
+                         "--batch-size", "0"), "--batch-size: must be at least 1")
+
+
 @test
 def version_and_help():
     check(rrcf("--version").stdout.startswith("rrcf "), "version")

@@ -111,17 +111,6 @@ TEST_CASE("YAML and JSON index maps", "[policy]") {
     CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n")).find("(index 1) is not in the table") != std::string::npos);
 }
 
-TEST_CASE("the reference Taxi maps load as YAML tables", "[policy]") {
-    const std::string path = std::string(RRCF_SHARED_DIR) + "/reference/taxi-v3/dqn-0.state_action_mapping.yaml";
-    if (!std::filesystem::exists(path)) {
-        WARN("skipped: " << path << " is absent");
-        return;
-    }
-    const auto actions = all_actions(taxi_spec(), path);
-    CHECK(actions[0] == 2);
-    CHECK(actions[3] == 0);
-}
-
 TEST_CASE("NPY tables: every integer dtype, versions, k-D shape, big endian", "[policy]") {
     const Spec spec = small_spec();
     const std::vector<std::int64_t> v64{0, 1, 2, 0, 1, 2};

@@ -1,0 +1,36 @@
+#pragma once
+// A memo in front of an expensive policy (a network): every state costs one
+// query of the inner policy per process, and misses go to it in one batch.
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include "rrcf/policy.hpp"
+
+namespace rrcf {
+
+class CachedPolicy final : public Policy {
+public:
+    CachedPolicy(std::unique_ptr<Policy> inner, StateIndex space_size);
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override;
+
+    // Asks the inner policy for every state of the space, `batch` at a time, so
+    // later searches run as on a table ("materialize").
+    void fill_all(std::size_t batch);
+    std::uint64_t inner_queries() const { return inner_queries_; }
+
+private:
+    bool lookup(StateIndex s, ActionId& a) const;
+    void store(StateIndex s, ActionId a);
+
+    std::unique_ptr<Policy> inner_;
+    StateIndex size_;
+    bool dense_;
+    std::vector<std::int16_t> dense_answers_;  // -1 = not asked yet
+    std::unordered_map<StateIndex, ActionId> hashed_answers_;
+    std::uint64_t inner_queries_ = 0;
+    std::vector<StateIndex> misses_;
+    std::vector<ActionId> miss_actions_;
+};
+
+}  // namespace rrcf

@@ -1,0 +1,28 @@
+#pragma once
+// A network runtime behind one small interface, so another runtime (ONNX
+// Runtime, TensorRT) can be added without touching the policy or the search.
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace rrcf {
+
+struct Tensor {
+    std::vector<int> shape;
+    std::vector<float> data;  // row-major
+};
+
+class InferenceBackend {
+public:
+    virtual ~InferenceBackend() = default;
+    // Runs rows x width float32 inputs (row-major) and returns the chosen output.
+    // Throws rrcf::Error on a runtime failure.
+    virtual Tensor run(const float* input, std::size_t rows, std::size_t width) = 0;
+};
+
+// OpenCV DNN, CPU backend. `input`/`output` are graph tensor names.
+std::unique_ptr<InferenceBackend> open_opencv_backend(const std::string& path, const std::string& input,
+                                                      const std::string& output, bool only_output);
+
+}  // namespace rrcf

@@ -1,0 +1,56 @@
+#include "rrcf/cached_policy.hpp"
+
+#include <algorithm>
+
+namespace rrcf {
+
+CachedPolicy::CachedPolicy(std::unique_ptr<Policy> inner, StateIndex space_size)
+    : inner_(std::move(inner)), size_(space_size), dense_(space_size <= (StateIndex{1} << 28)) {
+    if (dense_) dense_answers_.assign(space_size, -1);
+}
+
+bool CachedPolicy::lookup(StateIndex s, ActionId& a) const {
+    if (dense_) {
+        a = dense_answers_[s];
+        return a >= 0;
+    }
+    const auto it = hashed_answers_.find(s);
+    if (it == hashed_answers_.end()) return false;
+    a = it->second;
+    return true;
+}
+
+void CachedPolicy::store(StateIndex s, ActionId a) {
+    if (dense_) dense_answers_[s] = static_cast<std::int16_t>(a);
+    else hashed_answers_[s] = a;
+}
+
+void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> actions) {
+    misses_.clear();
+    for (std::size_t i = 0; i < states.size(); ++i)
+        if (!lookup(states[i], actions[i])) misses_.push_back(states[i]);
+    if (misses_.empty()) return;
+    // A state may repeat within one call; ask it once.
+    std::sort(misses_.begin(), misses_.end());
+    misses_.erase(std::unique(misses_.begin(), misses_.end()), misses_.end());
+    miss_actions_.assign(misses_.size(), 0);
+    inner_->act(misses_, miss_actions_);
+    inner_queries_ += misses_.size();
+    for (std::size_t i = 0; i < misses_.size(); ++i) store(misses_[i], miss_actions_[i]);
+    for (std::size_t i = 0; i < states.size(); ++i) lookup(states[i], actions[i]);
+}
+
+void CachedPolicy::fill_all(std::size_t batch) {
+    batch = std::max<std::size_t>(batch, 1);
+    std::vector<StateIndex> states;
+    std::vector<ActionId> actions;
+    for (StateIndex first = 0; first < size_; first += batch) {
+        const StateIndex n = std::min<StateIndex>(batch, size_ - first);
+        states.resize(n);
+        for (StateIndex i = 0; i < n; ++i) states[i] = first + i;
+        actions.resize(n);
+        act(states, actions);
+    }
+}
+
+}  // namespace rrcf

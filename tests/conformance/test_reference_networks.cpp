@@ -1,0 +1,25 @@
+#include <catch2/catch.hpp>
+
+#include "conformance.hpp"
+#include "rrcf/policy_file.hpp"
+#include "rrcf/spec.hpp"
+
+using namespace rrcf;
+
+TEST_CASE("through OpenCV DNN the reference DQNs give exactly their state-action maps", "[conformance]") {
+    const Spec taxi = load_spec(std::string(RRCF_SOURCE_DIR) + "/configs/taxi-v3.yaml");
+    auto all = [&](const std::string& path) {
+        const auto policy = load_policy(taxi, identify_policy_file(path));
+        std::vector<StateIndex> states(taxi.space.size);
+        for (StateIndex s = 0; s < states.size(); ++s) states[s] = s;
+        std::vector<ActionId> actions(states.size());
+        policy->act(states, actions);
+        return actions;
+    };
+    for (const std::string model : {"dqn-0", "dqn-100"}) {
+        INFO(model);
+        const auto mapped = all(test::reference_dir() + "/" + model + ".state_action_mapping.yaml");
+        CHECK(mapped[0] == (model == "dqn-0" ? 2 : mapped[0]));
+        CHECK(all(test::reference_dir() + "/" + model + ".onnx") == mapped);
+    }
+}

@@ -1,0 +1,153 @@
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+#include "helpers.hpp"
+#include "rrcf/cached_policy.hpp"
+#include "rrcf/check.hpp"
+#include "rrcf/error.hpp"
+#include "rrcf/policy_file.hpp"
+#include "rrcf/search.hpp"
+#include "rrcf/state.hpp"
+
+using namespace rrcf;
+using namespace rrcf::test;
+
+namespace {
+
+const std::string kFixtures = std::string(RRCF_SOURCE_DIR) + "/tests/fixtures/onnx/";
+
+std::vector<ActionId> actions_of(Policy& policy, StateIndex size) {
+    std::vector<StateIndex> states(size);
+    for (StateIndex s = 0; s < size; ++s) states[s] = s;
+    std::vector<ActionId> actions(size);
+    policy.act(states, actions);
+    return actions;
+}
+
+std::vector<ActionId> table(const Spec& spec, const std::string& path, PolicyOptions options = {}) {
+    const auto policy = load_policy(spec, identify_policy_file(path), options);
+    return actions_of(*policy, spec.space.size);
+}
+
+std::string onnx_error(const std::string& spec, const std::string& model, PolicyOptions options = {}) {
+    try {
+        table(load_spec(kFixtures + spec), model, options);
+    } catch (const Error& e) {
+        return e.one_line();
+    }
+    return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("each encoding gives the actions computed independently by the fixture script", "[onnx]") {
+    for (const std::string encoding : {"one_hot_index", "factors", "one_hot_factors", "template", "value"}) {
+        INFO(encoding);
+        const Spec spec = load_spec(kFixtures + encoding + ".yaml");
+        const auto expected = table(spec, kFixtures + encoding + ".expected.csv");
+        for (std::size_t batch : {1, 7, 4096})
+            for (Materialize m : {Materialize::automatic, Materialize::always, Materialize::never}) {
+                PolicyOptions o;
+                o.batch_size = batch;
+                o.materialize = m;
+                CHECK(table(spec, kFixtures + encoding + ".onnx", o) == expected);
+            }
+    }
+}
+
+TEST_CASE("encodings write the documented vectors", "[onnx]") {
+    const Spec spec = load_spec(kFixtures + "template.yaml");
+    const Observation obs = resolve(spec.observation, spec.space);
+    REQUIRE(observation_size(obs, spec.space) == 6);
+    std::vector<float> row(6);
+    encode(obs, spec.space, parse_state(spec.space, "2,b,3", "s"), row.data());
+    // a = 2 -> 2*0.5+1 at slot 1; c = b (position 2) at slot 4; h = 3 -> 3*2-1 at slot 5
+    CHECK(row == std::vector<float>{0.25f, 2.0f, 0.7f, -0.3f, 2.0f, 5.0f});
+    ObservationConfig c;
+    c.encoding = Encoding::one_hot_factors;
+    const Observation ohf = resolve(c, spec.space);
+    std::vector<float> hot(observation_size(ohf, spec.space));
+    encode(ohf, spec.space, parse_state(spec.space, "0,g,3", "s"), hot.data());
+    CHECK(hot == std::vector<float>{0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+}
+
+TEST_CASE("the side-car overrides the spec and flags override both", "[onnx]") {
+    const std::string dir = temp_dir();
+    std::filesystem::copy_file(kFixtures + "factors.onnx", dir + "/m.onnx");
+    // The spec says one_hot_index (48 inputs); the network takes the factors (3).
+    const Spec spec = load_spec(kFixtures + "one_hot_index.yaml");
+    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx"), Catch::Contains("takes 3 values per state, the one_hot_index encoding gives 48"));
+    std::ofstream(dir + "/m.onnx.yaml") << "encoding: factors\nscale: {a: 0.5, h: 2.0}\noffset: {a: 1.0, h: -1.0}\n";
+    CHECK(table(spec, dir + "/m.onnx") == table(load_spec(kFixtures + "factors.yaml"), kFixtures + "factors.expected.csv"));
+    PolicyOptions flags;
+    flags.observation.encoding = Encoding::one_hot_factors;
+    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx", flags), Catch::Contains("one_hot_factors encoding gives 11"));
+    flags = {};
+    flags.observation.input = "nope";
+    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx", flags), Catch::Contains("no input named 'nope'") && Catch::Contains("inputs: obs"));
+    std::ofstream(dir + "/m.onnx.yaml") << "encoding: pictures\n";
+    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx"), Catch::Contains("m.onnx.yaml:1: unknown encoding 'pictures'"));
+}
+
+TEST_CASE("network errors are clear", "[onnx]") {
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "nan.onnx"), Catch::Contains("is NaN") && Catch::Contains("state (a=-1,c=r,h=0)"));
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "wide.onnx"), Catch::Contains("outside the 4 declared actions"));
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "unsupported.onnx"),
+               Catch::Contains("does not support operator com.example.FrobnicateOp (node onnx_node!frob)"));
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "threed.onnx"), Catch::Contains("has shape [N,2,2]"));
+    CHECK_THAT(onnx_error("factors.yaml", kFixtures + "one_hot_index.onnx"),
+               Catch::Contains("input 'obs' takes 48 values per state, the factors encoding gives 3"));
+    CHECK_THAT(onnx_error("factors.yaml", write_temp("e.onnx", "")), Catch::Contains("the ONNX file is empty"));
+    std::ifstream in(kFixtures + "factors.onnx", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    CHECK_THAT(onnx_error("factors.yaml", write_temp("t.onnx", bytes.substr(0, bytes.size() / 2))), Catch::Contains("not an ONNX model"));
+    CHECK_THAT(onnx_error("factors.yaml", write_temp("x.onnx", "name: not a network\n")), Catch::Contains("not an ONNX model"));
+    CHECK_THAT(onnx_error("factors.yaml", "/nonexistent/m.onnx"), Catch::Contains("no such file"));
+    PolicyOptions value;
+    value.observation.action_from = ActionFrom::value;
+    CHECK_THAT(onnx_error("factors.yaml", kFixtures + "factors.onnx", value), Catch::Contains("action_from: value needs an output of shape [N] or [N,1]"));
+    const Spec failing = load_spec(kFixtures + "failing.yaml");
+    CHECK_THROWS_WITH(check_policy(failing, identify_policy_file(kFixtures + "wide.onnx"), {}),
+                      Catch::Contains("has 6 values per state, the spec declares 4 actions"));
+}
+
+TEST_CASE("the cache asks the network once per state", "[onnx]") {
+    std::uint64_t inner_calls = 0;
+    auto inner = std::make_unique<FunctionPolicy>([&](StateIndex s) {
+        ++inner_calls;
+        return static_cast<ActionId>(s % 3);
+    });
+    CachedPolicy cache(std::move(inner), 100);
+    const std::vector<StateIndex> states{5, 7, 5, 9, 7};
+    std::vector<ActionId> actions(states.size());
+    cache.act(states, actions);
+    CHECK(actions == std::vector<ActionId>{2, 1, 2, 0, 1});
+    CHECK(inner_calls == 3);
+    cache.act(states, actions);
+    CHECK(inner_calls == 3);
+    cache.fill_all(16);
+    CHECK(inner_calls == 100);
+    CHECK(cache.inner_queries() == 100);
+
+    // Through the search on a real network: one inference per distinct state opened.
+    const Spec taxi = taxi_spec();
+    PolicyOptions never;
+    never.materialize = Materialize::never;
+    const auto policy = load_policy(taxi, identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/mlp-50.onnx"), never);
+    const Explanation ex = explain(taxi.space, *policy, parse_state(taxi.space, "1,1,1,2", "s"), {});
+    CHECK(dynamic_cast<CachedPolicy&>(*policy).inner_queries() == ex.stats.opened);
+    CHECK(ex.stats.policy_queries == ex.stats.opened);
+}
+
+TEST_CASE("the shipped networks: mlp-100 imitates the optimal table exactly, mlp-50 only partly", "[onnx]") {
+    const Spec taxi = taxi_spec();
+    const std::string dir = std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/";
+    const auto optimal = table(taxi, dir + "optimal.csv");
+    CHECK(table(taxi, dir + "mlp-100.onnx") == optimal);
+    const auto half = table(taxi, dir + "mlp-50.onnx");
+    std::size_t same = 0;
+    for (std::size_t s = 0; s < half.size(); ++s) same += half[s] == optimal[s];
+    CHECK(same > 300);
+    CHECK(same < 500);
+}
