@@ -13,6 +13,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
+find_package(TBB REQUIRED)
+find_package(spdlog REQUIRED)
 find_package(Catch2 2 REQUIRED)
 # OpenCV DNN (libopencv-dnn-dev) ships no CMake config without the full libopencv-dev.
 find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
@@ -44,14 +46,20 @@ add_library(rrcf_core
   src/onnx_policy.cpp
   src/opencv_backend.cpp
   src/cached_policy.cpp
-  src/check.cpp)
+  src/check.cpp
+  src/csv_util.cpp
+  src/seeds.cpp
+  src/batch.cpp
+  src/batch_files.cpp
+  src/merge.cpp
+  src/diff.cpp)
 target_include_directories(rrcf_core PUBLIC include PRIVATE src)
 target_include_directories(rrcf_core SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto
-  ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB})
+  ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB} TBB::tbb spdlog::spdlog)
 
 add_executable(rrcf apps/rrcf/main.cpp)
-target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11)
+target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11 spdlog::spdlog)
 
 enable_testing()
 add_subdirectory(tests)

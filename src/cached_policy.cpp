@@ -25,7 +25,17 @@ void CachedPolicy::store(StateIndex s, ActionId a) {
     else hashed_answers_[s] = a;
 }
 
+std::uint64_t CachedPolicy::inner_queries() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inner_queries_;
+}
+
 void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> actions) {
+    if (full_.load(std::memory_order_acquire)) {
+        for (std::size_t i = 0; i < states.size(); ++i) lookup(states[i], actions[i]);
+        return;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
     misses_.clear();
     for (std::size_t i = 0; i < states.size(); ++i)
         if (!lookup(states[i], actions[i])) misses_.push_back(states[i]);
@@ -51,6 +61,7 @@ void CachedPolicy::fill_all(std::size_t batch) {
         actions.resize(n);
         act(states, actions);
     }
+    full_.store(true, std::memory_order_release);
 }
 
 }  // namespace rrcf

@@ -3,6 +3,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "csv_util.hpp"
 #include "file_util.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/state.hpp"
@@ -68,36 +69,6 @@ void check_action_count(const Spec& spec, const std::string& path) {
         throw Error(path, "tables support at most 32767 actions", "declare fewer actions");
 }
 
-std::vector<std::string> split_csv_line(const std::string& line, const std::string& path, int lineno) {
-    std::vector<std::string> cells;
-    std::string cell;
-    bool quoted = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-        const char c = line[i];
-        if (quoted) {
-            if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') { cell += '"'; ++i; }
-            else if (c == '"') quoted = false;
-            else cell += c;
-        } else if (c == '"' && cell.find_first_not_of(" \t") == std::string::npos) {
-            quoted = true;
-            cell.clear();
-        } else if (c == ',') {
-            cells.push_back(cell);
-            cell.clear();
-        } else {
-            cell += c;
-        }
-    }
-    if (quoted) throw Error(path, lineno, "unterminated quoted cell", "close the \" of the cell");
-    cells.push_back(cell);
-    for (std::string& s : cells) {
-        const auto b = s.find_first_not_of(" \t");
-        const auto e = s.find_last_not_of(" \t");
-        s = b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-    }
-    return cells;
-}
-
 }  // namespace
 
 std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path) {
@@ -123,7 +94,7 @@ std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& pat
     std::string expected;
     for (const Factor& f : space.factors) expected += f.name + ",";
     expected += "action";
-    const std::vector<std::string> header = split_csv_line(lines[first], path, static_cast<int>(first + 1));
+    const std::vector<std::string> header = csv::split(lines[first], path, static_cast<int>(first + 1));
     std::vector<std::size_t> column_of(k + 1, SIZE_MAX);  // factor j (k = action) -> column
     for (std::size_t c = 0; c < header.size(); ++c) {
         std::size_t j = 0;
@@ -146,7 +117,7 @@ std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& pat
     for (std::size_t i = first + 1; i < lines.size(); ++i) {
         const int lineno = static_cast<int>(i + 1);
         if (lines[i].find_first_not_of(" \t") == std::string::npos) continue;
-        const std::vector<std::string> cells = split_csv_line(lines[i], path, lineno);
+        const std::vector<std::string> cells = csv::split(lines[i], path, lineno);
         if (cells.size() != header.size())
             throw Error(path, lineno,
                         "row has " + std::to_string(cells.size()) + " cells, the header has " +

@@ -30,3 +30,6 @@ target_compile_definitions(rrcf_conformance PRIVATE
   RRCF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_test(NAME conformance_taxi_reference COMMAND rrcf_conformance)
 set_tests_properties(conformance_taxi_reference PROPERTIES SKIP_RETURN_CODE 77)
+
+add_test(NAME cli_batch_merge_diff
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_batch.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})

@@ -2,6 +2,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,12 +11,15 @@
 #include <optional>
 #include <string>
 
+#include "rrcf/batch.hpp"
 #include "rrcf/check.hpp"
+#include "rrcf/diff.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/policy_file.hpp"
 #include "rrcf/report.hpp"
 #include "rrcf/search.hpp"
+#include "rrcf/seeds.hpp"
 #include "rrcf/spec.hpp"
 #include "rrcf/state.hpp"
 #include "rrcf/version.hpp"
@@ -22,6 +27,7 @@
 namespace {
 
 constexpr int kExitError = 2;
+constexpr int kExitSeedsFailed = 3;
 
 // Budgets and distances: plain non-negative integers, said plainly when not.
 const CLI::Validator kCount(
@@ -77,21 +83,47 @@ rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
     return o;
 }
 
+// Flags of the search, shared by explain and batch.
+struct SearchArgs {
+    std::string mode = "exact";
+    std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
+};
+
+void add_search_flags(CLI::App* cmd, SearchArgs& a) {
+    cmd->add_option("--mode", a.mode, "exact (default) | cutoff | radius");
+    cmd->add_option("--max-distance", a.max_distance, "never leave the ball d(s0,s) <= D (required by radius)")->check(kCount);
+    cmd->add_option("--max-expanded", a.max_expanded, "budget: states dequeued and expanded")->check(kCount);
+    cmd->add_option("--max-policy-queries", a.max_policy_queries, "budget: distinct states asked")->check(kCount);
+    cmd->add_option("--max-depth", a.max_depth, "budget: search hops from the seed")->check(kCount);
+}
+
+rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOptions& policy) {
+    rrcf::SearchOptions o;
+    if (a.mode == "exact") o.mode = rrcf::Mode::exact;
+    else if (a.mode == "cutoff") o.mode = rrcf::Mode::cutoff;
+    else if (a.mode == "radius") o.mode = rrcf::Mode::radius;
+    else throw rrcf::Error("--mode", "unknown mode '" + a.mode + "'", "exact, cutoff or radius");
+    o.max_distance = a.max_distance;
+    o.max_expanded = a.max_expanded;
+    o.max_policy_queries = a.max_policy_queries;
+    o.max_depth = a.max_depth;
+    o.batch_size = policy.batch_size;
+    if (o.mode == rrcf::Mode::radius && !o.max_distance)
+        throw rrcf::Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
+    for (const auto& [name, value] : {std::pair{"--max-expanded", a.max_expanded},
+                                      std::pair{"--max-policy-queries", a.max_policy_queries}})
+        if (value && *value == 0) throw rrcf::Error(name, "must be at least 1", "the seed itself needs one");
+    return o;
+}
+
 struct ExplainArgs {
     PolicyArgs policy;
-    std::string state, mode = "exact", format, output;
-    std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
+    SearchArgs search;
+    std::string state, format, output;
     bool overwrite = false;
 };
 
-rrcf::Mode parse_mode(const std::string& m) {
-    if (m == "exact") return rrcf::Mode::exact;
-    if (m == "cutoff") return rrcf::Mode::cutoff;
-    if (m == "radius") return rrcf::Mode::radius;
-    throw rrcf::Error("--mode", "unknown mode '" + m + "'", "exact, cutoff or radius");
-}
-
-rrcf::ReportFormat parse_format(const ExplainArgs& a) {
+rrcf::ReportFormat report_format(const ExplainArgs& a) {
     std::string f = a.format;
     if (f.empty() && !a.output.empty()) {
         const std::string ext = std::filesystem::path(a.output).extension().string();
@@ -109,29 +141,14 @@ int run_explain(const ExplainArgs& a) {
     const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy.policy, a.policy.policy_format);
     const rrcf::PolicyOptions popt = policy_options(a.policy);
     const rrcf::StateIndex seed = rrcf::parse_state(spec.space, a.state, "--state");
-
-    rrcf::SearchOptions options;
-    options.mode = parse_mode(a.mode);
-    options.max_distance = a.max_distance;
-    options.max_expanded = a.max_expanded;
-    options.max_policy_queries = a.max_policy_queries;
-    options.max_depth = a.max_depth;
-    if (options.mode == rrcf::Mode::radius && !options.max_distance)
-        throw rrcf::Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
-    for (const auto& [name, value] : {std::pair{"--max-expanded", a.max_expanded},
-                                      std::pair{"--max-policy-queries", a.max_policy_queries}})
-        if (value && *value == 0) throw rrcf::Error(name, "must be at least 1", "the seed itself needs one");
-    const rrcf::ReportFormat format = parse_format(a);
+    const rrcf::SearchOptions options = search_options(a.search, popt);
+    const rrcf::ReportFormat format = report_format(a);
 
     const auto policy = rrcf::load_policy(spec, file, popt);
-    options.batch_size = popt.batch_size;
     const rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
     const std::string report = rrcf::write_report(format, {spec, file, options, ex});
-    if (a.output.empty() || a.output == "-") {
-        std::cout << report << std::flush;
-    } else {
-        rrcf::write_output(a.output, report, a.overwrite);
-    }
+    if (a.output.empty() || a.output == "-") std::cout << report << std::flush;
+    else rrcf::write_output(a.output, report, a.overwrite);
     return 0;
 }
 
@@ -143,22 +160,66 @@ int run_check(const PolicyArgs& a) {
     return 0;
 }
 
+struct BatchArgs {
+    PolicyArgs policy;
+    SearchArgs search;
+    std::string seeds, out, shard;
+    std::optional<std::size_t> shard_count;
+    unsigned jobs = 0;
+    bool resume = false, quiet = false;
+};
+
+int run_batch(const BatchArgs& a) {
+    const rrcf::Spec spec = rrcf::load_spec(a.policy.spec);
+    const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy.policy, a.policy.policy_format);
+    const rrcf::PolicyOptions popt = policy_options(a.policy);
+    rrcf::BatchOptions o;
+    o.search = search_options(a.search, popt);
+    o.out_dir = a.out;
+    o.seeds_source = a.seeds;
+    o.jobs = a.jobs;
+    o.resume = a.resume;
+    o.progress = a.quiet ? rrcf::Progress::quiet : rrcf::Progress::automatic;
+    if (a.shard == "auto") o.shard = rrcf::shard_from_environment(a.shard_count);
+    else if (!a.shard.empty()) o.shard = rrcf::parse_shard(a.shard);
+    if (const char* die = std::getenv("RRCF_TEST_DIE_AFTER")) o.die_after = std::stoul(die);
+    const std::vector<rrcf::Seed> seeds = rrcf::read_seeds(spec.space, a.seeds);
+
+    const auto policy = rrcf::load_policy(spec, file, popt);
+    const rrcf::BatchResult r = rrcf::run_batch(spec, file, *policy, seeds, o);
+    spdlog::info("{} seeds: {} ok, {} failed{}{}", r.seeds, r.ok, r.failed,
+                 r.resumed ? ", " + std::to_string(r.resumed) + " resumed" : "",
+                 r.policy_evaluations ? ", " + std::to_string(*r.policy_evaluations) + " network evaluations" : "");
+    return r.failed ? kExitSeedsFailed : 0;
+}
+
+void setup_logging(const std::string& level, bool verbose, bool quiet) {
+    auto logger = spdlog::stderr_logger_mt("rrcf");
+    logger->set_pattern("rrcf: %v");
+    spdlog::set_default_logger(logger);
+    spdlog::level::level_enum l = spdlog::level::from_str(level);
+    if (verbose) l = spdlog::level::debug;
+    if (quiet) l = spdlog::level::warn;
+    spdlog::set_level(l);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"rrcf: robustness regions and minimal counterfactuals of one policy decision"};
     app.set_version_flag("--version", std::string("rrcf ") + rrcf::kVersion);
     app.require_subcommand(1);
+    std::string log_level = "info";
+    bool verbose = false;
+    app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")
+        ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+    app.add_flag("-v,--verbose", verbose, "log debug messages");
 
     ExplainArgs ea;
     CLI::App* explain = app.add_subcommand("explain", "explain one decision: robustness region and minimal counterfactuals");
     add_policy_flags(explain, ea.policy);
     explain->add_option("--state", ea.state, "seed state: 0,1,2,1 or x=0,y=1,P=Y,D=G")->required();
-    explain->add_option("--mode", ea.mode, "exact (default) | cutoff | radius");
-    explain->add_option("--max-distance", ea.max_distance, "never leave the ball d(s0,s) <= D (required by radius)")->check(kCount);
-    explain->add_option("--max-expanded", ea.max_expanded, "budget: states dequeued and expanded")->check(kCount);
-    explain->add_option("--max-policy-queries", ea.max_policy_queries, "budget: distinct states asked")->check(kCount);
-    explain->add_option("--max-depth", ea.max_depth, "budget: search hops from the seed")->check(kCount);
+    add_search_flags(explain, ea.search);
     explain->add_option("--format", ea.format, "json | csv | text (default: text on a terminal, else json; or from --output's extension)");
     explain->add_option("--output,-o", ea.output, "write the report to FILE (atomically)");
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
@@ -166,6 +227,29 @@ int main(int argc, char** argv) {
     PolicyArgs ca;
     CLI::App* check = app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");
     add_policy_flags(check, ca);
+
+    BatchArgs ba;
+    CLI::App* batch = app.add_subcommand("batch", "explain every seed of a list: parallel, resumable, shardable");
+    add_policy_flags(batch, ba.policy);
+    batch->add_option("--seeds", ba.seeds, "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin")->required();
+    batch->add_option("--out", ba.out, "output directory")->required();
+    add_search_flags(batch, ba.search);
+    batch->add_option("--jobs,-j", ba.jobs, "threads (default: all cores)")->check(kCount);
+    batch->add_flag("--resume", ba.resume, "continue a batch in --out: skip seeds already done");
+    batch->add_option("--shard", ba.shard, "K/N: the seeds whose position % N == K; auto: from Slurm or Kubernetes");
+    batch->add_option("--shard-count", ba.shard_count, "N for --shard auto with JOB_COMPLETION_INDEX")->check(kCount);
+    batch->add_flag("--quiet,-q", ba.quiet, "no progress, warnings only");
+
+    std::vector<std::string> merge_dirs;
+    std::string merge_out;
+    CLI::App* merge = app.add_subcommand("merge", "join shard outputs into one batch directory");
+    merge->add_option("dirs", merge_dirs, "shard output directories")->required();
+    merge->add_option("--out", merge_out, "merged batch directory")->required();
+
+    std::string diff_a, diff_b;
+    CLI::App* diff = app.add_subcommand("diff", "compare two reports or batch directories by explanation (exit 1 when they differ)");
+    diff->add_option("a", diff_a, "report or batch directory")->required();
+    diff->add_option("b", diff_b, "report or batch directory")->required();
 
     try {
         app.parse(argc, argv);
@@ -182,8 +266,19 @@ int main(int argc, char** argv) {
     }
 
     try {
+        setup_logging(log_level, verbose, *batch && ba.quiet);
         if (*explain) return run_explain(ea);
         if (*check) return run_check(ca);
+        if (*batch) return run_batch(ba);
+        if (*merge) {
+            rrcf::merge_batches(merge_dirs, merge_out);
+            return 0;
+        }
+        if (*diff) {
+            const rrcf::DiffResult r = rrcf::diff_explanations(diff_a, diff_b);
+            std::cout << r.text << std::flush;
+            return r.equal ? 0 : 1;
+        }
     } catch (const rrcf::Error& e) {
         std::cerr << "rrcf: error: " << e.one_line() << "\n";
         return kExitError;

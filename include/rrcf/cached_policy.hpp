@@ -1,7 +1,10 @@
 #pragma once
 // A memo in front of an expensive policy (a network): every state costs one
 // query of the inner policy per process, and misses go to it in one batch.
+// Thread-safe: concurrent searches share it (one lock; none once it is full).
+#include <atomic>
 #include <memory>
+#include <mutex>
 #include <unordered_map>
 #include <vector>
 
@@ -17,7 +20,7 @@ public:
     // Asks the inner policy for every state of the space, `batch` at a time, so
     // later searches run as on a table ("materialize").
     void fill_all(std::size_t batch);
-    std::uint64_t inner_queries() const { return inner_queries_; }
+    std::uint64_t inner_queries() const;
 
 private:
     bool lookup(StateIndex s, ActionId& a) const;
@@ -29,6 +32,8 @@ private:
     std::vector<std::int16_t> dense_answers_;  // -1 = not asked yet
     std::unordered_map<StateIndex, ActionId> hashed_answers_;
     std::uint64_t inner_queries_ = 0;
+    mutable std::mutex mutex_;
+    std::atomic<bool> full_{false};  // every state answered: lookups need no lock
     std::vector<StateIndex> misses_;
     std::vector<ActionId> miss_actions_;
 };

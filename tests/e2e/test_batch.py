@@ -1,0 +1,264 @@
+#!/usr/bin/env python3
+"""End-to-end tests of rrcf batch, merge and diff through the real binary.
+Usage: test_batch.py RRCF_BINARY SOURCE_DIR"""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+RRCF, SRC = sys.argv[1], sys.argv[2]
+SPEC = "configs/taxi-v3.yaml"
+NET = "policies/taxi-v3/mlp-50.onnx"
+TESTS = []
+TMP = tempfile.mkdtemp(prefix="rrcf-batch-")
+
+
+def test(fn):
+    TESTS.append(fn)
+    return fn
+
+
+def rrcf(*args, env=None, stdin=None):
+    e = dict(os.environ, **(env or {}))
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, env=e, input=stdin, timeout=300)
+
+
+def check(cond, what):
+    if not cond:
+        raise AssertionError(what)
+
+
+def batch(out, *extra, seeds=None, policy=NET, env=None, stdin=None):
+    return rrcf("batch", "--spec", SPEC, "--policy", policy, "--seeds", seeds or ALL, "--out", out, "--quiet", *extra,
+                env=env, stdin=stdin)
+
+
+def without_timing(obj):
+    if isinstance(obj, dict):
+        return {k: without_timing(v) for k, v in obj.items() if k != "elapsed_s"}
+    if isinstance(obj, list):
+        return [without_timing(v) for v in obj]
+    return obj
+
+
+def outputs(d):
+    """Every file of a batch directory, parsed, timing removed."""
+    files = {}
+    for sub in ("reports", "errors"):
+        for name in sorted(os.listdir(os.path.join(d, sub))):
+            check(not name.startswith("."), f"temporary file left: {sub}/{name}")
+            files[f"{sub}/{name}"] = without_timing(json.load(open(os.path.join(d, sub, name))))
+    rows = [without_timing(json.loads(l)) for l in open(os.path.join(d, "summary.jsonl"))]
+    with open(os.path.join(d, "summary.csv"), newline="") as f:
+        table = list(csv.reader(f))
+    check(table[0][10] == "elapsed_s", table[0])
+    return files, rows, [r[:10] + r[11:] for r in table]
+
+
+ALL = os.path.join(TMP, "all.txt")
+with open(ALL, "w") as f:
+    for x in range(5):
+        for y in range(5):
+            for p in range(5):
+                for d in range(4):
+                    f.write(f"{x},{y},{p},{d}\n")
+
+
+@test
+def batch_over_all_taxi_states_equals_explain():
+    out = os.path.join(TMP, "full")
+    r = batch(out, "--jobs", "2", "--materialize", "never")
+    check(r.returncode == 0, r.stderr)
+    files, rows, _ = outputs(out)
+    check(len(files) == 500 and len(rows) == 500, f"{len(files)} reports, {len(rows)} rows")
+    for i, row in enumerate(rows):
+        check(row["position"] == i and row["id"] == str(i + 1), row)
+    for seed in (0, 1, 137, 499):
+        state = open(ALL).read().split("\n")[seed]
+        e = rrcf("explain", "--spec", SPEC, "--policy", NET, "--state", state, "--format", "json")
+        check(without_timing(json.loads(e.stdout)) == files[f"reports/{seed + 1}.json"], f"seed {seed} differs from explain")
+    for row in rows:
+        rep = files[f"reports/{row['id']}.json"]
+        check(row["region_size"] == rep["region"]["size"] and row["rho"] == rep["counterfactuals"]["rho"], row)
+        check(row["action"] == rep["seed"]["action_label"] and row["status"] == "ok", row)
+        check(row["minimal"] == len(rep["counterfactuals"]["minimal"]), row)
+    # One shared cache: the network answered each distinct state once, not once per seed.
+    explored = set()
+    for name, rep in files.items():
+        explored |= {tuple(s) for s in rep["region"]["states"]}
+        explored |= {tuple(c["state"]) for c in rep["counterfactuals"]["boundary"]}
+    manifest = json.load(open(os.path.join(out, "batch.json")))
+    evaluations = manifest["summary"]["policy_evaluations"]
+    total = sum(row["policy_queries"] for row in rows)
+    check(evaluations == len(explored), f"{evaluations} evaluations, {len(explored)} distinct states")
+    check(evaluations < total / 10, f"{evaluations} evaluations vs {total} summed queries")
+
+
+@test
+def jobs_do_not_change_outputs():
+    one, two = os.path.join(TMP, "j1"), os.path.join(TMP, "j2")
+    check(batch(one, "--jobs", "1").returncode == 0, "jobs 1")
+    check(batch(two, "--jobs", "2").returncode == 0, "jobs 2")
+    check(outputs(one) == outputs(two), "--jobs 1 and --jobs 2 differ")
+
+
+@test
+def crash_then_resume_equals_uninterrupted():
+    out = os.path.join(TMP, "crash")
+    r = batch(out, "--jobs", "2", env={"RRCF_TEST_DIE_AFTER": "123"})
+    check(r.returncode == 137, f"the hook did not stop the batch: {r.returncode} {r.stderr}")
+    rows = [json.loads(l) for l in open(os.path.join(out, "summary.jsonl"))]
+    check(len(rows) == 123, f"{len(rows)} rows after the crash")
+    for row in rows:  # no summary row without its report
+        check(os.path.exists(os.path.join(out, "reports", row["id"] + ".json")), row["id"])
+    r = batch(out, "--jobs", "2", "--resume")
+    check(r.returncode == 0, r.stderr)
+    check(outputs(out) == outputs(os.path.join(TMP, "j1")), "resumed output differs from an uninterrupted run")
+    # Rerunning a finished batch does no policy work.
+    r = rrcf("batch", "--spec", SPEC, "--policy", NET, "--seeds", ALL, "--out", out, "--resume", "--materialize", "never")
+    check(r.returncode == 0 and "0 to explain, 500 already done" in r.stderr, r.stderr)
+    check(json.load(open(os.path.join(out, "batch.json")))["summary"]["policy_evaluations"] == 0, "policy work on rerun")
+
+
+@test
+def shards_merge_to_the_unsharded_run():
+    dirs = []
+    for k in range(3):
+        d = os.path.join(TMP, f"shard{k}")
+        check(batch(d, "--shard", f"{k}/3").returncode == 0, f"shard {k}")
+        dirs.append(d)
+    merged = os.path.join(TMP, "merged")
+    r = rrcf("merge", *dirs, "--out", merged)
+    check(r.returncode == 0, r.stderr)
+    check(outputs(merged) == outputs(os.path.join(TMP, "j1")), "merged shards differ from the unsharded run")
+    r = rrcf("merge", dirs[0], dirs[2], "--out", os.path.join(TMP, "m2"))
+    check(r.returncode == 2 and "seed '2' is missing from every shard" in r.stderr, r.stderr)
+    r = rrcf("merge", dirs[0], dirs[0], dirs[1], dirs[2], "--out", os.path.join(TMP, "m3"))
+    check(r.returncode == 2 and "appears twice" in r.stderr, r.stderr)
+    # --shard auto: Slurm job arrays and Kubernetes Indexed Jobs.
+    slurm = os.path.join(TMP, "slurm")
+    env = {"SLURM_ARRAY_TASK_ID": "2", "SLURM_ARRAY_TASK_MIN": "1", "SLURM_ARRAY_TASK_COUNT": "3"}
+    check(batch(slurm, "--shard", "auto", env=env).returncode == 0, "slurm")
+    check(outputs(slurm) == outputs(dirs[1]), "SLURM task 2 of 1..3 is not shard 1/3")
+    k8s = os.path.join(TMP, "k8s")
+    check(batch(k8s, "--shard", "auto", "--shard-count", "3", env={"JOB_COMPLETION_INDEX": "2"}).returncode == 0, "k8s")
+    check(outputs(k8s) == outputs(dirs[2]), "JOB_COMPLETION_INDEX 2 is not shard 2/3")
+    r = batch(os.path.join(TMP, "noenv"), "--shard", "auto")
+    check(r.returncode == 2 and "auto found neither" in r.stderr, r.stderr)
+
+
+@test
+def seed_formats_and_failing_seeds():
+    d = os.path.join(TMP, "formats")
+    os.makedirs(d)
+    open(f"{d}/s.csv", "w").write("id,D,P,y,x\na,Y,R,0,0\nb,G,Y,1,0\n")
+    open(f"{d}/s.jsonl", "w").write('{"id": "a", "x": 0, "y": 0, "P": "R", "D": "Y"}\n[0, 1, "Y", "G"]\n')
+    reference = None
+    for name, seeds in (("csv", f"{d}/s.csv"), ("jsonl", f"{d}/s.jsonl")):
+        out = f"{d}/out-{name}"
+        r = batch(out, seeds=seeds)
+        check(r.returncode == 0, r.stderr)
+        rep = without_timing(json.load(open(f"{out}/reports/a.json")))
+        reference = reference or rep
+        check(rep == reference, f"{name}: seed a differs")
+    r = batch(f"{d}/out-stdin", seeds="-", stdin="0,0,R,Y\n# a comment\n\n0,1,Y,G\n")
+    check(r.returncode == 0 and sorted(os.listdir(f"{d}/out-stdin/reports")) == ["1.json", "4.json"], r.stderr)
+    open(f"{d}/bad.txt", "w").write("0,0,R,Y\n9,0,R,Y\n0,0,Q,Y\n0,1,Y,G\n")
+    out = f"{d}/out-bad"
+    r = batch(out, seeds=f"{d}/bad.txt")
+    check(r.returncode == 3, f"exit {r.returncode}: {r.stderr}")
+    rows = [json.loads(l) for l in open(f"{out}/summary.jsonl")]
+    check([row["status"] == "ok" for row in rows] == [True, False, False, True], rows)
+    check("value 9 is out of domain for factor 'x'" in rows[1]["status"], rows[1])
+    err = json.load(open(f"{out}/errors/2.json"))
+    check(err["schema"] == "rrcf.seed-error/1" and err["line"] == 2, err)
+    r = batch(f"{d}/out-budget", "--max-expanded", "3", seeds=f"{d}/s.csv")
+    check(r.returncode == 3, "a budget stop is not ok in a batch")
+    check(json.loads(open(f"{d}/out-budget/summary.jsonl").readline())["status"] == "stopped: max_expanded", "status")
+
+
+@test
+def batch_refuses_bad_setups():
+    d = os.path.join(TMP, "setups")
+    os.makedirs(d)
+    check(batch(f"{d}/a", seeds=ALL).returncode == 0, "first run")
+    for args, fragment in (
+        ((f"{d}/a",), "already exists (pass --resume"),
+        ((f"{d}/a", "--resume", "--mode", "cutoff"), "holds a different batch"),
+        ((f"{d}/b", "--shard", "3/3"), "--shard: shard 3/3 does not exist"),
+        ((f"{d}/c", "--shard", "x"), "is not of the form K/N"),
+    ):
+        r = batch(*args)
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
+    open(f"{d}/dup.csv", "w").write("id,x,y,P,D\na,0,0,R,Y\na,0,1,R,Y\n")
+    r = batch(f"{d}/e", seeds=f"{d}/dup.csv")
+    check(r.returncode == 2 and "dup.csv:3: seed id 'a' is used twice" in r.stderr, r.stderr)
+    open(f"{d}/bad.jsonl", "w").write('{"x": 0, "y": 0, "P": "R", "D": "Y"}\n{"x": 0,\n')
+    r = batch(f"{d}/f", seeds=f"{d}/bad.jsonl")
+    check(r.returncode == 2 and "bad.jsonl:2: not a JSON value" in r.stderr, r.stderr)
+
+
+@test
+def diff_reports_and_directories():
+    a = os.path.join(TMP, "j1")
+    r = rrcf("diff", a, os.path.join(TMP, "j2"))
+    check(r.returncode == 0 and "equal: 500 explanations" in r.stdout, r.stdout + r.stderr)
+    b = os.path.join(TMP, "diffed")
+    shutil.copytree(a, b)
+    rep = json.load(open(f"{b}/reports/7.json"))
+    rep["region"]["states"].pop()
+    rep["stats"]["elapsed_s"] = 99
+    json.dump(rep, open(f"{b}/reports/7.json", "w"))
+    rep = json.load(open(f"{b}/reports/8.json"))
+    rep["counterfactuals"]["minimal"][0]["action_label"] = "DROPOFF"
+    json.dump(rep, open(f"{b}/reports/8.json", "w"))
+    os.remove(f"{b}/reports/9.json")
+    r = rrcf("diff", a, b)
+    check(r.returncode == 1, f"exit {r.returncode}")
+    check("seed 7: region differs" in r.stdout, r.stdout)
+    check("seed 8: minimal counterfactuals differ" in r.stdout, r.stdout)
+    check(f"seed 9: missing in {b}" in r.stdout, r.stdout)
+    check("3 of 500 differ" in r.stdout, r.stdout)
+    r = rrcf("diff", f"{a}/reports/1.json", f"{a}/reports/1.json")
+    check(r.returncode == 0, r.stdout)
+    r = rrcf("diff", f"{a}/reports/7.json", f"{b}/reports/7.json")
+    check(r.returncode == 1 and "region differs: " in r.stdout, r.stdout)
+    r = rrcf("diff", a, f"{TMP}/nothing")
+    check(r.returncode == 2 and "no such file or directory" in r.stderr, r.stderr)
+    r = rrcf("diff", a, f"{a}/reports/1.json")
+    check(r.returncode == 2 and "not of the same kind" in r.stderr, r.stderr)
+
+
+@test
+def ci_regression_example():
+    script = os.path.join(SRC, "examples/ci-regression/check.sh")
+    env = dict(os.environ, RRCF=RRCF)
+    r = subprocess.run([script], capture_output=True, text=True, env=env, timeout=300)
+    check(r.returncode == 0 and "equal: 8 explanations" in r.stdout, r.stdout + r.stderr)
+    env["POLICY"] = "policies/taxi-v3/mlp-50.onnx"
+    r = subprocess.run([script], capture_output=True, text=True, env=env, timeout=300)
+    check(r.returncode == 1 and "seed pickup-at-R: action PICKUP → NORTH" in r.stdout, r.stdout + r.stderr)
+
+
+def main():
+    passed = failed = 0
+    try:
+        for fn in TESTS:
+            try:
+                fn()
+                passed += 1
+                print(f"ok   {fn.__name__}")
+            except Exception as e:  # noqa: BLE001 - report every failure and go on
+                failed += 1
+                print(f"FAIL {fn.__name__}: {e}")
+    finally:
+        shutil.rmtree(TMP, ignore_errors=True)
+    print(f"{passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
