@@ -225,7 +225,7 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
         try {
             if (!seed.state) throw Error(o.seeds_source, seed.line, seed.error);
             const Explanation ex = explain(spec.space, policy, *seed.state, o.search);
-            const std::string report = json_report({spec, file, o.search, ex});
+            const std::string report = json_report({spec, file, o.search, ex, o.region_output, {}});
             write_output((dir / "reports" / (seed.id + ".json")).string(), report, true);
             fs::remove(dir / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
             d.row = batch_files::row_from_report(Json::parse(report), seed);

@@ -35,6 +35,7 @@ std::string state_text(const Json& report, const Json& state) {
 // A set of states, or of (state => action) pairs, by their text.
 std::set<std::string> items(const Json& report, const Json& list, bool with_action) {
     std::set<std::string> out;
+    if (list.is_null()) return out;  // not listed: compared by size below
     for (const Json& e : list) {
         const Json& state = with_action ? e["state"] : e;
         out.insert(state_text(report, state) + (with_action ? " ⇒ " + e["action_label"].get<std::string>() : ""));
@@ -79,6 +80,8 @@ std::vector<std::string> compare_reports(const Json& a, const Json& b) {
     field("status", a["counterfactuals"]["status"], b["counterfactuals"]["status"]);
     for (const char* flag : {"region", "boundary", "radius", "tied_minima"})
         field(std::string("complete.") + flag, a["complete"][flag], b["complete"][flag]);
+    field("region size", a["region"]["size"], b["region"]["size"]);
+    field("boundary size", a["counterfactuals"]["boundary_size"], b["counterfactuals"]["boundary_size"]);
     compare_sets("region", items(a, a["region"]["states"], false), items(b, b["region"]["states"], false), out);
     compare_sets("minimal counterfactuals", items(a, a["counterfactuals"]["minimal"], true),
                  items(b, b["counterfactuals"]["minimal"], true), out);

@@ -2,8 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <sstream>
 
+#include "rrcf/output.hpp"
 #include "rrcf/version.hpp"
 
 namespace rrcf {
@@ -11,6 +13,73 @@ namespace rrcf {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
+
+// Fast JSON text of states and counterfactuals: reports of large regions hold
+// millions of them, so they are written directly rather than through a DOM.
+class StateWriter {
+public:
+    explicit StateWriter(const Spec& spec) : spec_(spec) {
+        for (const Factor& f : spec.space.factors) {
+            std::vector<std::string> quoted;
+            for (const std::string& l : f.labels) quoted.push_back(Json(l).dump());
+            labels_.push_back(std::move(quoted));
+            names_.push_back(Json(f.name).dump());
+        }
+        for (const std::string& a : spec.actions) actions_.push_back(Json(a).dump());
+    }
+    void value(std::string& out, std::size_t j, std::uint64_t p) const {
+        const Factor& f = spec_.space.factors[j];
+        if (!labels_[j].empty()) out += labels_[j][p];
+        else number(out, f.kind == FactorKind::numeric ? f.lo + static_cast<std::int64_t>(p) : static_cast<std::int64_t>(p));
+    }
+    void state(std::string& out, StateIndex s) const {
+        out += '[';
+        for (std::size_t j = 0; j < spec_.space.factors.size(); ++j) {
+            if (j) out += ',';
+            value(out, j, position(spec_.space, s, j));
+        }
+        out += ']';
+    }
+    void counterfactual(std::string& out, StateIndex seed, const Counterfactual& c) const {
+        out += "{\"state\": ";
+        state(out, c.state);
+        out += ", \"index\": ";
+        number(out, static_cast<std::int64_t>(c.state));
+        out += ", \"action\": ";
+        number(out, c.action);
+        out += ", \"action_label\": ";
+        out += actions_[static_cast<std::size_t>(c.action)];
+        out += ", \"distance\": ";
+        number(out, static_cast<std::int64_t>(c.distance));
+        out += ", \"changes\": [";
+        bool first = true;
+        for (std::size_t j = 0; j < spec_.space.factors.size(); ++j) {
+            const std::uint64_t from = position(spec_.space, seed, j), to = position(spec_.space, c.state, j);
+            if (from == to) continue;
+            out += first ? "{\"factor\": " : ",{\"factor\": ";
+            first = false;
+            out += names_[j];
+            out += ", \"from\": ";
+            value(out, j, from);
+            out += ", \"to\": ";
+            value(out, j, to);
+            out += '}';
+        }
+        out += "]}";
+    }
+    static void number(std::string& out, std::int64_t v) {
+        char buf[24];
+        const auto r = std::to_chars(buf, buf + sizeof buf, v);
+        out.append(buf, r.ptr);
+    }
+
+private:
+    const Spec& spec_;
+    std::vector<std::vector<std::string>> labels_;
+    std::vector<std::string> names_, actions_;
+};
 
 Json value_json(const Factor& f, std::uint64_t p) {
     if (!f.labels.empty()) return f.labels[p];
@@ -48,30 +117,6 @@ Json spec_json(const Spec& spec) {
     return j;
 }
 
-Json counterfactual_json(const Spec& spec, StateIndex seed, const Counterfactual& c) {
-    const Space& space = spec.space;
-    Json changes = Json::array();
-    for (std::size_t j = 0; j < space.factors.size(); ++j) {
-        const std::uint64_t from = position(space, seed, j), to = position(space, c.state, j);
-        if (from == to) continue;
-        Json ch;
-        ch["factor"] = space.factors[j].name;
-        ch["from"] = value_json(space.factors[j], from);
-        ch["to"] = value_json(space.factors[j], to);
-        changes.push_back(ch);
-    }
-    Json j;
-    j["state"] = state_json(space, c.state);
-    j["index"] = c.state;
-    j["action"] = c.action;
-    j["action_label"] = spec.actions.at(static_cast<std::size_t>(c.action));
-    j["distance"] = c.distance;
-    j["changes"] = changes;
-    return j;
-}
-
-// Pretty-printing for diffs: arrays of scalars and the short objects inside
-// arrays stay on one line, so each state and each counterfactual is one line.
 std::string compact(const Json& j) {
     if (j.is_object()) {
         std::string s = "{";
@@ -86,92 +131,156 @@ std::string compact(const Json& j) {
     return j.dump();
 }
 
-void emit(std::ostringstream& out, const Json& j, int indent, bool in_array = false) {
-    if (in_array && j.is_object()) {
-        const std::string line = compact(j);
-        if (line.size() <= 240) { out << line; return; }
-    }
+// Pretty-printing for diffs: arrays of scalars and objects inside arrays stay on
+// one line, so each state and each counterfactual is one line.
+void emit(std::string& out, const Json& j, int indent) {
     const std::string pad(static_cast<std::size_t>(indent) * 2, ' ');
     const std::string inner(static_cast<std::size_t>(indent + 1) * 2, ' ');
     if (j.is_object()) {
-        if (j.empty()) { out << "{}"; return; }
-        out << "{\n";
+        if (j.empty()) { out += "{}"; return; }
+        out += "{\n";
         bool first = true;
         for (const auto& [key, value] : j.items()) {
-            if (!first) out << ",\n";
+            if (!first) out += ",\n";
             first = false;
-            out << inner << Json(key).dump() << ": ";
+            out += inner + Json(key).dump() + ": ";
             emit(out, value, indent + 1);
         }
-        out << "\n" << pad << "}";
+        out += "\n" + pad + "}";
     } else if (j.is_array()) {
         bool scalars = true;
         for (const Json& v : j) scalars = scalars && v.is_primitive();
-        if (j.empty() || scalars) { out << j.dump(); return; }
-        out << "[\n";
-        for (std::size_t i = 0; i < j.size(); ++i) {
-            out << inner;
-            emit(out, j[i], indent + 1, true);
-            out << (i + 1 < j.size() ? ",\n" : "\n");
-        }
-        out << pad << "]";
+        if (j.empty() || scalars) { out += j.dump(); return; }
+        out += "[\n";
+        for (std::size_t i = 0; i < j.size(); ++i) out += inner + compact(j[i]) + (i + 1 < j.size() ? ",\n" : "\n");
+        out += pad + "]";
     } else {
-        out << j.dump();
+        out += j.dump();
     }
 }
 
-std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
+// A list of one-line items under `key` at object depth 2, or null.
+template <class Each>
+void emit_list(std::string& out, const char* key, bool listed, std::size_t count, Each&& each, bool last) {
+    out += std::string("    \"") + key + "\": ";
+    if (!listed) out += "null";
+    else if (count == 0) out += "[]";
+    else {
+        out += "[\n";
+        std::size_t i = 0;
+        each([&](auto&& write_item) {
+            out += "      ";
+            write_item(out);
+            out += ++i < count ? ",\n" : "\n";
+        });
+        out += "    ]";
+    }
+    out += last ? "\n" : ",\n";
+}
+
+struct Listing {
+    bool region = true, boundary = true;
+    std::vector<std::string> notes;
+};
+
+Listing listing(const ReportInput& in) {
+    const Explanation& ex = in.explanation;
+    Listing l;
+    const std::uint64_t n = ex.region.size();
+    switch (in.region_output) {
+        case RegionOutput::list: break;
+        case RegionOutput::automatic:
+            l.region = n <= kListLimit;
+            l.boundary = ex.boundary_size <= kListLimit;
+            break;
+        case RegionOutput::summary:
+        case RegionOutput::mask: l.region = l.boundary = false; break;
+    }
+    l.boundary = l.boundary && ex.boundary_listed;
+    if (!l.region && in.region_output == RegionOutput::automatic)
+        l.notes.push_back("region of " + std::to_string(n) + " states not listed (more than " + std::to_string(kListLimit) +
+                          "; --region-output list or mask gives them)");
+    if (!l.boundary && in.region_output != RegionOutput::summary && in.region_output != RegionOutput::mask)
+        l.notes.push_back(std::to_string(ex.boundary_size) + " boundary counterfactuals not listed (more than " +
+                          std::to_string(kListLimit) + ")");
+    if (in.region_output == RegionOutput::mask) l.notes.push_back("region mask in " + in.mask_path);
+    return l;
+}
 
 }  // namespace
+
+std::optional<std::uint64_t> boundary_limit(RegionOutput output) {
+    switch (output) {
+        case RegionOutput::list: return std::nullopt;
+        case RegionOutput::automatic: return kListLimit;
+        case RegionOutput::summary:
+        case RegionOutput::mask: return 0;
+    }
+    return std::nullopt;
+}
 
 std::string json_report(const ReportInput& in) {
     const Spec& spec = in.spec;
     const Explanation& ex = in.explanation;
-    Json r;
-    r["schema"] = "rrcf.report/1";
-    r["tool"] = {{"name", "rrcf"}, {"version", kVersion}};
-    r["spec"] = spec_json(spec);
-    r["policy"] = {{"path", in.policy.path}, {"format", to_string(in.policy.format)}, {"sha256", in.policy.sha256}};
-    r["mode"] = to_string(ex.mode);
-    r["limits"] = {{"max_distance", optional_json(in.options.max_distance)},
-                   {"max_expanded", optional_json(in.options.max_expanded)},
-                   {"max_policy_queries", optional_json(in.options.max_policy_queries)},
-                   {"max_depth", optional_json(in.options.max_depth)}};
-    r["complete"] = {{"region", ex.complete.region},
-                     {"boundary", ex.complete.boundary},
-                     {"radius", ex.complete.radius},
-                     {"tied_minima", ex.complete.tied_minima}};
-    r["stopped"] = ex.stopped ? Json(*ex.stopped) : Json(nullptr);
-    r["seed"] = {{"state", state_json(spec.space, ex.seed)},
-                 {"index", ex.seed},
-                 {"action", ex.seed_action},
-                 {"action_label", label(spec, ex.seed_action)}};
-    Json states = Json::array();
-    for (StateIndex s : ex.region) states.push_back(state_json(spec.space, s));
-    r["region"] = {{"size", ex.region.size()}, {"states", states}};
-    Json minimal = Json::array(), boundary = Json::array();
-    for (const Counterfactual& c : ex.minimal) minimal.push_back(counterfactual_json(spec, ex.seed, c));
-    for (const Counterfactual& c : ex.boundary) boundary.push_back(counterfactual_json(spec, ex.seed, c));
-    Json cf;
-    cf["status"] = to_string(ex.status);
-    cf["rho"] = ex.rho ? Json(*ex.rho) : Json(nullptr);
-    cf["minimal"] = minimal;
-    cf["boundary"] = boundary;
-    r["counterfactuals"] = cf;
-    r["stats"] = {{"visited", ex.stats.visited},
-                  {"opened", ex.stats.opened},
-                  {"policy_queries", ex.stats.policy_queries},
-                  {"elapsed_s", ex.stats.elapsed_s}};
-    std::ostringstream out;
-    emit(out, r, 0);
-    out << "\n";
-    return out.str();
+    const StateWriter w(spec);
+    const Listing l = listing(in);
+    auto field = [](std::string& out, const char* key, const Json& value) {
+        out += std::string("  \"") + key + "\": ";
+        emit(out, value, 1);
+        out += ",\n";
+    };
+    std::string out = "{\n";
+    field(out, "schema", "rrcf.report/1");
+    field(out, "tool", {{"name", "rrcf"}, {"version", kVersion}});
+    field(out, "spec", spec_json(spec));
+    field(out, "policy", {{"path", in.policy.path}, {"format", to_string(in.policy.format)}, {"sha256", in.policy.sha256}});
+    field(out, "mode", to_string(ex.mode));
+    field(out, "limits", {{"max_distance", optional_json(in.options.max_distance)},
+                          {"max_expanded", optional_json(in.options.max_expanded)},
+                          {"max_policy_queries", optional_json(in.options.max_policy_queries)},
+                          {"max_depth", optional_json(in.options.max_depth)}});
+    field(out, "complete", {{"region", ex.complete.region},
+                            {"boundary", ex.complete.boundary},
+                            {"radius", ex.complete.radius},
+                            {"tied_minima", ex.complete.tied_minima}});
+    field(out, "stopped", ex.stopped ? Json(*ex.stopped) : Json(nullptr));
+    field(out, "seed", {{"state", state_json(spec.space, ex.seed)},
+                        {"index", ex.seed},
+                        {"action", ex.seed_action},
+                        {"action_label", label(spec, ex.seed_action)}});
+
+    out += "  \"region\": {\n    \"size\": " + std::to_string(ex.region.size()) + ",\n";
+    emit_list(out, "states", l.region, ex.region.size(), [&](auto&& item) {
+        ex.region.for_each([&](StateIndex s) { item([&](std::string& o) { w.state(o, s); }); });
+    }, true);
+    out += "  },\n";
+
+    out += "  \"counterfactuals\": {\n    \"status\": \"" + std::string(to_string(ex.status)) + "\",\n    \"rho\": " +
+           (ex.rho ? std::to_string(*ex.rho) : std::string("null")) + ",\n";
+    auto cf_list = [&](const std::vector<Counterfactual>& list) {
+        return [&](auto&& item) {
+            for (const Counterfactual& c : list) item([&](std::string& o) { w.counterfactual(o, ex.seed, c); });
+        };
+    };
+    emit_list(out, "minimal", true, ex.minimal.size(), cf_list(ex.minimal), false);
+    emit_list(out, "boundary", l.boundary, ex.boundary.size(), cf_list(ex.boundary), false);
+    out += "    \"boundary_size\": " + std::to_string(ex.boundary_size) + "\n  },\n";
+    field(out, "notes", l.notes);
+    out += "  \"stats\": ";
+    emit(out, {{"visited", ex.stats.visited},
+               {"opened", ex.stats.opened},
+               {"policy_queries", ex.stats.policy_queries},
+               {"elapsed_s", ex.stats.elapsed_s}},
+         1);
+    out += "\n}\n";
+    return out;
 }
 
 std::string csv_report(const ReportInput& in) {
     const Spec& spec = in.spec;
     const Space& space = spec.space;
     const Explanation& ex = in.explanation;
+    const Listing l = listing(in);
     std::ostringstream out;
     out << "role,index,distance,action,action_label";
     for (const Factor& f : space.factors) out << "," << f.name;
@@ -182,9 +291,10 @@ std::string csv_report(const ReportInput& in) {
         out << "\n";
     };
     row("seed", ex.seed, 0, ex.seed_action);
-    for (StateIndex s : ex.region) row("region", s, distance(space, ex.seed, s), ex.seed_action);
+    if (l.region) ex.region.for_each([&](StateIndex s) { row("region", s, distance(space, ex.seed, s), ex.seed_action); });
     for (const Counterfactual& c : ex.minimal) row("minimal", c.state, c.distance, c.action);
-    for (const Counterfactual& c : ex.boundary) row("boundary", c.state, c.distance, c.action);
+    if (l.boundary)
+        for (const Counterfactual& c : ex.boundary) row("boundary", c.state, c.distance, c.action);
     return out.str();
 }
 
@@ -224,7 +334,7 @@ std::string text_report(const ReportInput& in) {
     }
     for (const Counterfactual& c : ex.minimal)
         out << "  " << change_text(spec.space, ex.seed, c.state) << " ⇒ " << label(spec, c.action) << "\n";
-    out << "mode " << to_string(ex.mode) << "; " << ex.boundary.size() << " boundary counterfactuals; visited "
+    out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size << " boundary counterfactuals; visited "
         << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries << "\n";
     return out.str();
 }
@@ -236,6 +346,38 @@ std::string write_report(ReportFormat format, const ReportInput& in) {
         case ReportFormat::text: return text_report(in);
     }
     return {};
+}
+
+void write_region_mask(const std::string& path, const Space& space, const StateSet& region, bool overwrite) {
+    std::string header = "{'descr': '|u1', 'fortran_order': False, 'shape': (" + std::to_string(space.size) + ",), }";
+    while ((10 + header.size() + 1) % 64) header += ' ';
+    header += '\n';
+    write_output_streamed(path, overwrite, [&](const ByteSink& sink) {
+        std::string head = "\x93NUMPY";
+        head += '\x01';
+        head += '\x00';
+        head += static_cast<char>(header.size() & 0xff);
+        head += static_cast<char>(header.size() >> 8);
+        sink(head.data(), head.size());
+        sink(header.data(), header.size());
+        std::vector<char> buffer;
+        buffer.reserve(1 << 20);
+        auto put = [&](char c) {
+            buffer.push_back(c);
+            if (buffer.size() == buffer.capacity()) {
+                sink(buffer.data(), buffer.size());
+                buffer.clear();
+            }
+        };
+        StateIndex next = 0;  // the first index not yet written
+        region.for_each([&](StateIndex s) {
+            for (; next < s; ++next) put(0);
+            put(1);
+            ++next;
+        });
+        for (; next < space.size; ++next) put(0);
+        sink(buffer.data(), buffer.size());
+    });
 }
 
 }  // namespace rrcf

@@ -7,9 +7,19 @@
 // counterfactual is reachable from s0 through states of the seed action. Once
 // every bucket below distance B is exhausted (and nothing below B was cut off by
 // a bound), every state at distance < B up to rho has been opened.
+//
+// A bucket is opened as one layer, in parallel chunks when jobs > 1. Results
+// are sets, so the order inside a layer cannot change them; where a budget ends
+// the search inside a layer, the layer is first sorted by state index, so the
+// states opened are the same for any order and any number of threads.
 #include "rrcf/search.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <limits>
 #include <stdexcept>
@@ -38,6 +48,22 @@ const char* to_string(CounterfactualStatus status) {
 namespace {
 
 constexpr Distance kInfinity = std::numeric_limits<Distance>::max();
+constexpr std::size_t kSortLayers = 1 << 16;
+
+// Queue entries are one word: the state, its hop count in bits 40..62 when
+// max_depth is tracked, and bit 63 set when it was queued below its distance.
+constexpr std::uint64_t kBelowBucket = std::uint64_t{1} << 63;
+constexpr unsigned kHopShift = 40;
+constexpr std::uint64_t kMaxHops = (std::uint64_t{1} << 23) - 1;
+
+struct EntryCodec {
+    bool hops;
+    StateIndex state(std::uint64_t e) const { return hops ? e & ((std::uint64_t{1} << kHopShift) - 1) : e & ~kBelowBucket; }
+    std::uint64_t hop_count(std::uint64_t e) const { return hops ? (e & ~kBelowBucket) >> kHopShift : 0; }
+    std::uint64_t make(StateIndex s, std::uint64_t hop_count) const {
+        return hops ? s | (std::min(hop_count, kMaxHops) << kHopShift) : s;
+    }
+};
 
 // A bitset over the state index when it fits comfortably, a hash set otherwise.
 class VisitedSet {
@@ -45,24 +71,41 @@ public:
     explicit VisitedSet(StateIndex space_size) : dense_(space_size <= kDenseLimit) {
         if (dense_) bits_.assign(space_size / 64 + 1, 0);
     }
+    bool dense() const { return dense_; }
     bool contains(StateIndex s) const {
         return dense_ ? (bits_[s >> 6] >> (s & 63)) & 1 : hashed_.count(s) != 0;
     }
-    void insert(StateIndex s) {
-        if (dense_) bits_[s >> 6] |= std::uint64_t{1} << (s & 63);
-        else hashed_.insert(s);
+    // True when s was not in the set.
+    bool insert(StateIndex s) {
+        if (!dense_) return hashed_.insert(s).second;
+        std::uint64_t& w = bits_[s >> 6];
+        const std::uint64_t bit = std::uint64_t{1} << (s & 63);
+        if (w & bit) return false;
+        w |= bit;
+        return true;
+    }
+    // The dense set without the dense/hashed test: the hot loop's variant.
+    bool contains_dense(StateIndex s) const { return (bits_[s >> 6] >> (s & 63)) & 1; }
+    bool insert_dense(StateIndex s) {
+        std::uint64_t& w = bits_[s >> 6];
+        const std::uint64_t bit = std::uint64_t{1} << (s & 63);
+        const bool fresh = !(w & bit);
+        w |= bit;
+        return fresh;
+    }
+    bool contains_atomic(StateIndex s) {
+        return (std::atomic_ref<std::uint64_t>(bits_[s >> 6]).load(std::memory_order_relaxed) >> (s & 63)) & 1;
+    }
+    bool insert_atomic(StateIndex s) {
+        const std::uint64_t bit = std::uint64_t{1} << (s & 63);
+        return !(std::atomic_ref<std::uint64_t>(bits_[s >> 6]).fetch_or(bit, std::memory_order_relaxed) & bit);
     }
 
 private:
-    static constexpr StateIndex kDenseLimit = StateIndex{1} << 34;  // 2 GiB of bits at most
+    static constexpr StateIndex kDenseLimit = StateIndex{1} << 36;  // 8 GiB of bits at most
     bool dense_;
     std::vector<std::uint64_t> bits_;
     std::unordered_set<StateIndex> hashed_;
-};
-
-struct Entry {
-    StateIndex state;
-    std::uint32_t hops;
 };
 
 // Dial's queue: entries always lie within [current, current + max_step], so a
@@ -70,9 +113,14 @@ struct Entry {
 class BucketQueue {
 public:
     explicit BucketQueue(Distance max_step) : ring_(max_step + 1) {}
-    void push(Distance d, Entry e) {
+    void push(Distance d, std::uint64_t e) {
         ring_[d % ring_.size()].push_back(e);
         ++size_;
+    }
+    std::size_t slots() const { return ring_.size(); }
+    void append(std::size_t slot, const std::vector<std::uint64_t>& entries) {
+        ring_[slot].insert(ring_[slot].end(), entries.begin(), entries.end());
+        size_ += entries.size();
     }
     // Moves `current` to the nearest non-empty bucket; false when all are empty.
     bool advance(Distance& current) const {
@@ -80,17 +128,308 @@ public:
         while (ring_[current % ring_.size()].empty()) ++current;
         return true;
     }
-    std::vector<Entry> take(Distance current) {
-        std::vector<Entry> layer;
+    // The bucket's entries; the bucket is left with a spare vector's memory.
+    std::vector<std::uint64_t> take(Distance current) {
+        std::vector<std::uint64_t> layer;
         layer.swap(ring_[current % ring_.size()]);
         size_ -= layer.size();
+        spare_.clear();
+        ring_[current % ring_.size()].swap(spare_);
         return layer;
+    }
+    // Hands back a processed layer's memory, so big layers are not reallocated.
+    void recycle(std::vector<std::uint64_t>&& layer) {
+        if (layer.capacity() > spare_.capacity()) spare_ = std::move(layer);
     }
 
 private:
-    std::vector<std::vector<Entry>> ring_;
+    std::vector<std::vector<std::uint64_t>> ring_;
+    std::vector<std::uint64_t> spare_;
     std::size_t size_ = 0;
 };
+
+// What opening part of a layer produced, merged into the search afterwards.
+struct LayerOutput {
+    BucketQueue* queue = nullptr;  // single-threaded: enqueue directly, at or above `current`
+    Distance current = 0;
+    std::vector<std::vector<std::uint64_t>> next;  // else entries to enqueue, by queue slot
+    std::vector<StateIndex> region;
+    std::vector<Counterfactual> counterfactuals;
+    std::uint64_t visited = 0;
+    Distance cut_below = kInfinity;  // smallest distance a bound cut off
+    bool cut_by_depth = false, cut_by_distance = false, skipped = false;
+    std::vector<StateIndex> states;  // scratch
+    std::vector<ActionId> actions;
+};
+
+class Search {
+public:
+    Search(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
+        : space_(space), policy_(policy), seed_(seed), opt_(opt), seed_pos_(positions_of(space, seed)),
+          codec_{opt.max_depth.has_value()}, visited_(space.size),
+          queue_(std::max<Distance>(max_step(space), 1)) {}
+
+    Explanation run();
+
+private:
+    // How the visited set is touched: a hash set, a bitset, a bitset shared by threads.
+    enum Access { hashed, dense, shared };
+    template <Access A>
+    void open(std::span<const std::uint64_t> entries, Distance current, std::optional<Distance> nearest, LayerOutput& out);
+    template <Access A>
+    void expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional<Distance> nearest, LayerOutput& out);
+    template <Access A>
+    bool seen(StateIndex t) {
+        if constexpr (A == shared) return visited_.contains_atomic(t);
+        else if constexpr (A == dense) return visited_.contains_dense(t);
+        else return visited_.contains(t);
+    }
+    template <Access A>
+    bool mark(StateIndex t) {
+        if constexpr (A == shared) return visited_.insert_atomic(t);
+        else if constexpr (A == dense) return visited_.insert_dense(t);
+        else return visited_.insert(t);
+    }
+    void merge(LayerOutput& out, Distance current);
+    void sort_by_state(std::vector<std::uint64_t>& layer);
+
+    const Space& space_;
+    Policy& policy_;
+    StateIndex seed_;
+    const SearchOptions& opt_;
+    Positions seed_pos_;
+    EntryCodec codec_;
+    VisitedSet visited_;
+    BucketQueue queue_;
+    Explanation ex_;
+    std::optional<Distance> nearest_;
+    Distance cut_below_ = kInfinity;
+    bool truncated_ = false;
+    std::vector<std::uint64_t> layer_bits_;  // scratch for sort_by_state, kept all zero
+};
+
+// Large dense layers are sorted through a bitset (linear time); small ones,
+// those of hashed spaces and those carrying hop counts, by comparison.
+void Search::sort_by_state(std::vector<std::uint64_t>& layer) {
+    auto by_state = [&](std::uint64_t a, std::uint64_t b) { return codec_.state(a) < codec_.state(b); };
+    if (layer.size() < kSortLayers || codec_.hops || !visited_.dense()) {
+        std::sort(layer.begin(), layer.end(), by_state);
+        return;
+    }
+    if (layer_bits_.empty()) layer_bits_.assign(space_.size / 64 + 1, 0);
+    std::vector<std::uint64_t> below;  // entries queued below their distance keep their flag
+    StateIndex lo = ~StateIndex{0}, hi = 0;
+    for (std::uint64_t e : layer) {
+        if (e & kBelowBucket) {
+            below.push_back(e);
+            continue;
+        }
+        layer_bits_[e >> 6] |= std::uint64_t{1} << (e & 63);
+        lo = std::min(lo, e);
+        hi = std::max(hi, e);
+    }
+    std::sort(below.begin(), below.end(), by_state);
+    std::size_t n = 0, b = 0;
+    if (hi >= lo)
+        for (std::size_t w = lo >> 6; w <= (hi >> 6); ++w) {
+            for (std::uint64_t word = layer_bits_[w]; word; word &= word - 1) {
+                const StateIndex s = w * 64 + static_cast<unsigned>(__builtin_ctzll(word));
+                while (b < below.size() && codec_.state(below[b]) < s) layer[n++] = below[b++];
+                layer[n++] = s;
+            }
+            layer_bits_[w] = 0;
+        }
+    while (b < below.size()) layer[n++] = below[b++];
+}
+
+template <Search::Access A>
+void Search::expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional<Distance> nearest, LayerOutput& out) {
+    for_each_neighbour(space_, s, [&](StateIndex t, std::size_t j, std::uint64_t p, std::uint64_t q) __attribute__((always_inline)) {
+        if (seen<A>(t)) return;
+        // d(s0,t) differs from d(s0,s) in factor j only.
+        const Distance dt = ds - factor_distance(space_, j, seed_pos_[j], p) + factor_distance(space_, j, seed_pos_[j], q);
+        const bool beyond_distance = opt_.max_distance && dt > *opt_.max_distance;
+        const bool beyond_depth = opt_.max_depth && hops + 1 > *opt_.max_depth;
+        if (beyond_distance || beyond_depth) {
+            out.cut_below = std::min(out.cut_below, dt);
+            (beyond_depth ? out.cut_by_depth : out.cut_by_distance) = true;
+            return;
+        }
+        if (opt_.mode == Mode::cutoff && nearest && dt > *nearest) {
+            out.skipped = true;  // Algorithm 2 never enqueues beyond the nearest distance
+            return;
+        }
+        if (!mark<A>(t)) return;
+        ++out.visited;
+        const std::uint64_t e = codec_.make(t, hops + 1);
+        if (out.queue) {
+            if (dt >= out.current) out.queue->push(dt, e);
+            else out.queue->push(out.current, e | kBelowBucket);
+        } else {
+            if (out.next.empty()) out.next.resize(queue_.slots());
+            if (dt >= out.current) out.next[dt % out.next.size()].push_back(e);
+            else out.next[out.current % out.next.size()].push_back(e | kBelowBucket);
+        }
+    });
+}
+
+template <Search::Access A>
+void Search::open(std::span<const std::uint64_t> entries, Distance current, std::optional<Distance> nearest,
+                  LayerOutput& out) {
+    out.states.resize(entries.size());
+    out.actions.assign(entries.size(), 0);
+    for (std::size_t k = 0; k < entries.size(); ++k) out.states[k] = codec_.state(entries[k]);
+    policy_.act(out.states, out.actions);
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+        const StateIndex s = out.states[k];
+        const Distance d = entries[k] & kBelowBucket ? distance(space_, seed_, s) : current;
+        if (out.actions[k] == ex_.seed_action) {
+            out.region.push_back(s);
+            expand<A>(s, d, codec_.hop_count(entries[k]), nearest, out);
+        } else {
+            out.counterfactuals.push_back({s, out.actions[k], d});
+        }
+    }
+}
+
+void Search::merge(LayerOutput& out, Distance) {
+    for (std::size_t slot = 0; slot < out.next.size(); ++slot) {
+        queue_.append(slot, out.next[slot]);
+        out.next[slot].clear();
+    }
+    ex_.region.insert_all(out.region);
+    for (const Counterfactual& c : out.counterfactuals) {
+        ++ex_.boundary_size;
+        if (ex_.boundary_listed) {
+            if (opt_.boundary_limit && ex_.boundary.size() >= *opt_.boundary_limit) {
+                ex_.boundary_listed = false;
+                std::vector<Counterfactual>().swap(ex_.boundary);
+            } else {
+                ex_.boundary.push_back(c);
+            }
+        }
+        if (!nearest_ || c.distance < *nearest_) {
+            nearest_ = c.distance;
+            ex_.minimal.clear();
+        }
+        if (c.distance == *nearest_) ex_.minimal.push_back(c);
+    }
+    ex_.stats.visited += out.visited;
+    cut_below_ = std::min(cut_below_, out.cut_below);
+    truncated_ = truncated_ || out.cut_by_depth || out.cut_by_distance || out.skipped;
+    // In radius mode the ball is the question asked, not a budget.
+    if (!ex_.stopped && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
+        ex_.stopped = out.cut_by_depth ? "max_depth" : "max_distance";
+    out.region.clear();
+    out.counterfactuals.clear();
+    out.visited = 0;
+    out.cut_below = kInfinity;
+    out.cut_by_depth = out.cut_by_distance = out.skipped = false;
+}
+
+Explanation Search::run() {
+    const auto started = std::chrono::steady_clock::now();
+    ex_.mode = opt_.mode;
+    ex_.seed = seed_;
+    ex_.region = StateSet(space_.size);
+    SearchStats& stats = ex_.stats;
+
+    // The seed alone: its action is what the region keeps.
+    std::vector<StateIndex> one{seed_};
+    std::vector<ActionId> action(1);
+    policy_.act(one, action);
+    ex_.seed_action = action[0];
+    visited_.insert(seed_);
+    stats.visited = stats.opened = stats.policy_queries = 1;
+    LayerOutput out;
+    out.region.push_back(seed_);
+    expand<hashed>(seed_, 0, 0, std::nullopt, out);
+    merge(out, 0);
+
+    const bool parallel = opt_.jobs > 1 && visited_.dense() && !opt_.max_depth;
+    std::optional<tbb::task_arena> arena;
+    if (parallel) arena.emplace(static_cast<int>(opt_.jobs));
+    tbb::enumerable_thread_specific<LayerOutput> outputs;
+    const std::size_t batch = std::max<std::size_t>(opt_.batch_size, 1);
+
+    Distance settled_below = kInfinity;  // every state closer than this was opened
+    Distance current = 0;
+    while (queue_.advance(current)) {
+        if (opt_.mode == Mode::cutoff && nearest_ && current > *nearest_) {
+            truncated_ = true;  // the remaining entries all lie beyond rho
+            settled_below = current;
+            break;
+        }
+        std::vector<std::uint64_t> layer = queue_.take(current);
+        std::size_t allowed = layer.size();
+        std::optional<std::string> budget_stop;
+        auto limit = [&](const std::optional<std::uint64_t>& budget, std::uint64_t used, const char* name) {
+            if (budget && *budget - used < allowed) {
+                allowed = static_cast<std::size_t>(*budget - used);
+                budget_stop = name;
+            }
+        };
+        limit(opt_.max_expanded, stats.opened, "max_expanded");
+        limit(opt_.max_policy_queries, stats.policy_queries, "max_policy_queries");
+        // Sorted by state: where a budget ends the layer, a canonical part of it,
+        // whatever the order it was queued in; for large layers, memory locality
+        // (the policy table and the visited bits are then read in index order).
+        if (budget_stop || layer.size() >= kSortLayers) sort_by_state(layer);
+        const std::span<const std::uint64_t> todo(layer.data(), allowed);
+        const std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
+        if (parallel && todo.size() >= 2 * batch) {
+            arena->execute([&] {
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch), [&](const auto& r) {
+                    LayerOutput& local = outputs.local();
+                    local.current = current;
+                    open<shared>(todo.subspan(r.begin(), r.size()), current, nearest, local);
+                });
+            });
+            for (LayerOutput& o : outputs) merge(o, current);
+        } else {
+            out.queue = &queue_;
+            out.current = current;
+            for (std::size_t i = 0; i < todo.size(); i += batch) {
+                const auto chunk = todo.subspan(i, std::min(batch, todo.size() - i));
+                if (visited_.dense()) open<dense>(chunk, current, nearest, out);
+                else open<hashed>(chunk, current, nearest, out);
+                merge(out, current);
+            }
+            out.queue = nullptr;
+        }
+        stats.opened += todo.size();
+        stats.policy_queries += todo.size();
+        queue_.recycle(std::move(layer));
+        if (budget_stop) {
+            ex_.stopped = budget_stop;
+            truncated_ = true;
+            settled_below = current;
+            break;
+        }
+    }
+    settled_below = std::min(settled_below, cut_below_);
+
+    ex_.region.finish();
+    auto by_distance = [](const Counterfactual& a, const Counterfactual& b) {
+        return a.distance != b.distance ? a.distance < b.distance : a.state < b.state;
+    };
+    std::sort(ex_.boundary.begin(), ex_.boundary.end(), by_distance);
+    std::sort(ex_.minimal.begin(), ex_.minimal.end(), by_distance);
+    ex_.complete.region = ex_.complete.boundary = !truncated_;
+    if (nearest_) {
+        ex_.complete.radius = *nearest_ <= settled_below;
+        ex_.complete.tied_minima = *nearest_ < settled_below;
+        if (ex_.complete.radius) ex_.rho = *nearest_;
+        ex_.status = ex_.complete.radius && ex_.complete.tied_minima ? CounterfactualStatus::found
+                                                                     : CounterfactualStatus::unknown;
+    } else if (!truncated_) {
+        // The region is closed under perturbation, so it is the whole (unfrozen) space.
+        ex_.status = CounterfactualStatus::proven_absent;
+        ex_.complete.radius = ex_.complete.tied_minima = true;
+    }
+    stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return std::move(ex_);
+}
 
 }  // namespace
 
@@ -101,131 +440,9 @@ Explanation explain(const Space& space, Policy& policy, StateIndex seed, const S
     if ((opt.max_expanded && *opt.max_expanded == 0) ||
         (opt.max_policy_queries && *opt.max_policy_queries == 0))
         throw std::invalid_argument("budgets must allow at least the seed state");
-    const auto started = std::chrono::steady_clock::now();
-
-    Explanation ex;
-    ex.mode = opt.mode;
-    ex.seed = seed;
-    SearchStats& stats = ex.stats;
-
-    const Positions seed_pos = positions_of(space, seed);
-    VisitedSet visited(space.size);
-    BucketQueue queue(std::max<Distance>(max_step(space), 1));
-    visited.insert(seed);
-    queue.push(0, {seed, 0});
-    stats.visited = 1;
-
-    std::optional<Distance> nearest;       // distance of the nearest counterfactual met
-    Distance cut_below = kInfinity;        // smallest distance of a state a bound cut off
-    bool truncated = false;                // something reachable was left unexplored
-    Distance settled_below = kInfinity;    // every state closer than this was opened
-    Distance current = 0;
-    const std::size_t batch = std::max<std::size_t>(opt.batch_size, 1);
-    std::vector<StateIndex> states;
-    std::vector<ActionId> actions;
-
-    auto expand = [&](StateIndex s, std::uint32_t hops) {
-        const Distance ds = distance(space, seed, s);
-        for_each_neighbour(space, s, [&](StateIndex t) {
-            if (visited.contains(t)) return;
-            // d(s0,t) differs from d(s0,s) in one factor only.
-            Distance dt = ds;
-            for (std::size_t j = 0; j < space.factors.size(); ++j) {
-                const std::uint64_t ps = position(space, s, j), pt = position(space, t, j);
-                if (ps != pt) {
-                    dt = ds - factor_distance(space, j, seed_pos[j], ps) +
-                         factor_distance(space, j, seed_pos[j], pt);
-                    break;
-                }
-            }
-            const bool beyond_distance = opt.max_distance && dt > *opt.max_distance;
-            const bool beyond_depth = opt.max_depth && hops + 1ull > *opt.max_depth;
-            if (beyond_distance || beyond_depth) {
-                cut_below = std::min(cut_below, dt);
-                truncated = true;
-                // In radius mode the ball is the question asked, not a budget.
-                if (!ex.stopped && (beyond_depth || opt.mode != Mode::radius))
-                    ex.stopped = beyond_depth ? "max_depth" : "max_distance";
-                return;
-            }
-            if (opt.mode == Mode::cutoff && nearest && dt > *nearest) {
-                truncated = true;  // Algorithm 2 never enqueues beyond the nearest distance
-                return;
-            }
-            visited.insert(t);
-            ++stats.visited;
-            queue.push(std::max(dt, current), {t, hops + 1});
-        });
-    };
-
-    bool have_seed_action = false;
-    std::optional<std::string> budget_stop;
-    while (!budget_stop && queue.advance(current)) {
-        if (opt.mode == Mode::cutoff && nearest && current > *nearest) {
-            truncated = true;  // the remaining entries all lie beyond rho
-            settled_below = current;
-            break;
-        }
-        const std::vector<Entry> layer = queue.take(current);
-        for (std::size_t i = 0; i < layer.size();) {
-            std::size_t n = std::min(batch, layer.size() - i);
-            if (opt.max_expanded) n = std::min<std::uint64_t>(n, *opt.max_expanded - stats.opened);
-            if (n == 0) { budget_stop = "max_expanded"; break; }
-            if (opt.max_policy_queries)
-                n = std::min<std::uint64_t>(n, *opt.max_policy_queries - stats.policy_queries);
-            if (n == 0) { budget_stop = "max_policy_queries"; break; }
-
-            states.resize(n);
-            actions.assign(n, 0);
-            for (std::size_t k = 0; k < n; ++k) states[k] = layer[i + k].state;
-            policy.act(states, actions);
-            stats.policy_queries += n;
-            if (!have_seed_action) {
-                ex.seed_action = actions[0];  // the seed is alone in the first layer
-                have_seed_action = true;
-            }
-            for (std::size_t k = 0; k < n; ++k) {
-                ++stats.opened;
-                const StateIndex s = states[k];
-                if (actions[k] == ex.seed_action) {
-                    ex.region.push_back(s);
-                    expand(s, layer[i + k].hops);
-                } else {
-                    const Distance d = distance(space, seed, s);
-                    ex.boundary.push_back({s, actions[k], d});
-                    nearest = nearest ? std::min(*nearest, d) : d;
-                }
-            }
-            i += n;
-        }
-        if (budget_stop) {
-            truncated = true;
-            settled_below = current;
-        }
-    }
-    if (budget_stop) ex.stopped = budget_stop;
-    settled_below = std::min(settled_below, cut_below);
-
-    std::sort(ex.region.begin(), ex.region.end());
-    std::sort(ex.boundary.begin(), ex.boundary.end(), [](const Counterfactual& a, const Counterfactual& b) {
-        return a.distance != b.distance ? a.distance < b.distance : a.state < b.state;
-    });
-    ex.complete.region = ex.complete.boundary = !truncated;
-    if (nearest) {
-        for (const Counterfactual& c : ex.boundary)
-            if (c.distance == *nearest) ex.minimal.push_back(c);
-        ex.complete.radius = *nearest <= settled_below;
-        ex.complete.tied_minima = *nearest < settled_below;
-        if (ex.complete.radius) ex.rho = *nearest;
-        ex.status = ex.complete.radius && ex.complete.tied_minima ? CounterfactualStatus::found
-                                                                  : CounterfactualStatus::unknown;
-    } else if (!truncated) {
-        // The region is closed under perturbation, so it is the whole (unfrozen) space.
-        ex.status = CounterfactualStatus::proven_absent;
-        ex.complete.radius = ex.complete.tied_minima = true;
-    }
-    stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    return ex;
+    if (opt.max_depth && space.size > (StateIndex{1} << kHopShift))
+        throw std::invalid_argument("max_depth is supported on spaces of at most 2^40 states");
+    return Search(space, policy, seed, opt).run();
 }
 
 }  // namespace rrcf

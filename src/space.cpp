@@ -75,21 +75,6 @@ StateIndex state_index(const Space& space, std::span<const std::uint64_t> positi
     return s;
 }
 
-Distance factor_distance(const Space& space, std::size_t j, std::uint64_t a, std::uint64_t b) {
-    if (a == b) return 0;
-    const std::uint64_t delta = a > b ? a - b : b - a;
-    const std::uint64_t w = space.factors[j].weight;
-    switch (space.metric_kinds[j]) {
-        case FactorKind::numeric: return w * delta;
-        case FactorKind::categorical: return w;
-        case FactorKind::cyclic: {
-            const std::uint64_t n = space.factors[j].size;
-            return w * (delta < n - delta ? delta : n - delta);
-        }
-    }
-    return 0;
-}
-
 Distance distance(const Space& space, StateIndex a, StateIndex b) {
     Distance d = 0;
     for (std::size_t j = 0; j < space.factors.size(); ++j)

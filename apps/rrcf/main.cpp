@@ -85,7 +85,8 @@ rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
 
 // Flags of the search, shared by explain and batch.
 struct SearchArgs {
-    std::string mode = "exact";
+    std::string mode = "exact", region_output = "auto";
+    unsigned jobs = 1;
     std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
 };
 
@@ -95,6 +96,16 @@ void add_search_flags(CLI::App* cmd, SearchArgs& a) {
     cmd->add_option("--max-expanded", a.max_expanded, "budget: states dequeued and expanded")->check(kCount);
     cmd->add_option("--max-policy-queries", a.max_policy_queries, "budget: distinct states asked")->check(kCount);
     cmd->add_option("--max-depth", a.max_depth, "budget: search hops from the seed")->check(kCount);
+    cmd->add_option("--region-output", a.region_output,
+                    "auto (default: list up to 100000 states, else summary) | list | summary | mask (explain only)");
+}
+
+rrcf::RegionOutput region_output(const SearchArgs& a) {
+    if (a.region_output == "auto") return rrcf::RegionOutput::automatic;
+    if (a.region_output == "list") return rrcf::RegionOutput::list;
+    if (a.region_output == "summary") return rrcf::RegionOutput::summary;
+    if (a.region_output == "mask") return rrcf::RegionOutput::mask;
+    throw rrcf::Error("--region-output", "unknown value '" + a.region_output + "'", "auto, list, summary or mask");
 }
 
 rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOptions& policy) {
@@ -108,6 +119,8 @@ rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOption
     o.max_policy_queries = a.max_policy_queries;
     o.max_depth = a.max_depth;
     o.batch_size = policy.batch_size;
+    o.jobs = a.jobs;
+    o.boundary_limit = rrcf::boundary_limit(region_output(a));
     if (o.mode == rrcf::Mode::radius && !o.max_distance)
         throw rrcf::Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
     for (const auto& [name, value] : {std::pair{"--max-expanded", a.max_expanded},
@@ -144,9 +157,19 @@ int run_explain(const ExplainArgs& a) {
     const rrcf::SearchOptions options = search_options(a.search, popt);
     const rrcf::ReportFormat format = report_format(a);
 
+    const rrcf::RegionOutput output = region_output(a.search);
+    std::string mask;
+    if (output == rrcf::RegionOutput::mask) {
+        if (a.output.empty() || a.output == "-")
+            throw rrcf::Error("--region-output", "mask needs --output FILE", "the mask is written next to the report");
+        mask = std::filesystem::path(a.output).replace_extension(".region.npy").string();
+        if (std::filesystem::exists(mask) && !a.overwrite) throw rrcf::Error(mask, "already exists", "pass --overwrite to replace it");
+    }
+
     const auto policy = rrcf::load_policy(spec, file, popt);
     const rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
-    const std::string report = rrcf::write_report(format, {spec, file, options, ex});
+    const std::string report = rrcf::write_report(format, {spec, file, options, ex, output, mask});
+    if (!mask.empty()) rrcf::write_region_mask(mask, spec.space, ex.region, a.overwrite);
     if (a.output.empty() || a.output == "-") std::cout << report << std::flush;
     else rrcf::write_output(a.output, report, a.overwrite);
     return 0;
@@ -175,6 +198,10 @@ int run_batch(const BatchArgs& a) {
     const rrcf::PolicyOptions popt = policy_options(a.policy);
     rrcf::BatchOptions o;
     o.search = search_options(a.search, popt);
+    o.region_output = region_output(a.search);
+    if (o.region_output == rrcf::RegionOutput::mask)
+        throw rrcf::Error("--region-output", "mask is not available in batches", "use summary, list or auto");
+    o.search.jobs = 1;  // seeds run in parallel; each search on one thread
     o.out_dir = a.out;
     o.seeds_source = a.seeds;
     o.jobs = a.jobs;
@@ -223,6 +250,7 @@ int main(int argc, char** argv) {
     explain->add_option("--format", ea.format, "json | csv | text (default: text on a terminal, else json; or from --output's extension)");
     explain->add_option("--output,-o", ea.output, "write the report to FILE (atomically)");
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
+    explain->add_option("--jobs,-j", ea.search.jobs, "threads expanding the search (default 1)")->check(kCount);
 
     PolicyArgs ca;
     CLI::App* check = app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");

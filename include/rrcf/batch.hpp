@@ -13,6 +13,7 @@
 
 #include "rrcf/policy.hpp"
 #include "rrcf/policy_file.hpp"
+#include "rrcf/report.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/seeds.hpp"
 #include "rrcf/spec.hpp"
@@ -40,6 +41,7 @@ struct BatchOptions {
     bool resume = false;
     Shard shard;
     Progress progress = Progress::automatic;
+    RegionOutput region_output = RegionOutput::automatic;  // list, summary or automatic (no masks in batches)
     // Test hook: stop the process (as a crash would) after this many seeds are committed.
     std::optional<std::size_t> die_after;
 };

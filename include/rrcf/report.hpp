@@ -10,12 +10,22 @@ namespace rrcf {
 
 enum class ReportFormat { json, csv, text };
 
+// How the region (and the boundary) appear: `automatic` lists up to
+// kListLimit states and summarizes above; `mask` also writes a uint8 mask file.
+enum class RegionOutput { automatic, list, summary, mask };
+inline constexpr std::uint64_t kListLimit = 100'000;
+
 struct ReportInput {
     const Spec& spec;
     const PolicyFile& policy;
     const SearchOptions& options;
     const Explanation& explanation;
+    RegionOutput region_output = RegionOutput::automatic;
+    std::string mask_path;  // for RegionOutput::mask, as the report names it
 };
+
+// The boundary list the search should keep for a region output (nullopt: all).
+std::optional<std::uint64_t> boundary_limit(RegionOutput output);
 
 // JSON: schema rrcf.report/1, keys in a fixed order, states sorted, so two runs
 // give byte-identical files apart from stats.elapsed_s.
@@ -29,5 +39,8 @@ std::string write_report(ReportFormat format, const ReportInput& in);
 
 // "x 0→1, P R→G" for the factors in which `state` differs from `seed`.
 std::string change_text(const Space& space, StateIndex seed, StateIndex state);
+
+// A NumPy uint8 array over the state index, 1 for region states, written atomically.
+void write_region_mask(const std::string& path, const Space& space, const StateSet& region, bool overwrite);
 
 }  // namespace rrcf

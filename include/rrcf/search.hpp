@@ -8,6 +8,7 @@
 
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
+#include "rrcf/state_set.hpp"
 
 namespace rrcf {
 
@@ -23,8 +24,10 @@ struct SearchOptions {
     std::optional<Distance> max_distance;         // required by radius; a bound in any mode
     std::optional<std::uint64_t> max_expanded;     // states dequeued and expanded ("opened")
     std::optional<std::uint64_t> max_policy_queries;
-    std::optional<std::uint64_t> max_depth;        // search hops from the seed
+    std::optional<std::uint64_t> max_depth;        // search hops from the seed (spaces up to 2^40 states)
     std::size_t batch_size = 4096;                 // states handed to the policy at once
+    unsigned jobs = 1;                             // threads expanding a layer (results do not depend on it)
+    std::optional<std::uint64_t> boundary_limit;   // keep at most this many boundary counterfactuals as a list
 };
 
 struct Counterfactual {
@@ -57,8 +60,10 @@ struct Explanation {
     Mode mode = Mode::exact;
     StateIndex seed = 0;
     ActionId seed_action = 0;
-    std::vector<StateIndex> region;          // ascending index
-    std::vector<Counterfactual> boundary;    // every counterfactual met, by (distance, index)
+    StateSet region;                         // every region state opened (ascending on reading)
+    std::vector<Counterfactual> boundary;    // every counterfactual met, by (distance, index), if listed
+    bool boundary_listed = true;             // false when boundary_limit dropped the list
+    std::uint64_t boundary_size = 0;         // counterfactuals met
     std::vector<Counterfactual> minimal;     // the nearest ones, by index
     CounterfactualStatus status = CounterfactualStatus::unknown;
     std::optional<Distance> rho;             // set only when proven
@@ -68,7 +73,9 @@ struct Explanation {
 };
 
 // Throws std::invalid_argument for inconsistent options (radius without a
-// max_distance, a seed outside the space); policy errors propagate.
+// max_distance, a seed outside the space, max_depth on a space of more than
+// 2^40 states); policy errors propagate. With jobs > 1 the policy must accept
+// concurrent act() calls (tables do; CachedPolicy serializes a network).
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
 
 }  // namespace rrcf

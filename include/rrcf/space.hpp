@@ -53,39 +53,55 @@ Positions positions_of(const Space& space, StateIndex s);
 StateIndex state_index(const Space& space, std::span<const std::uint64_t> positions);
 
 // The distance term of one factor between two positions (weight included).
-Distance factor_distance(const Space& space, std::size_t factor, std::uint64_t a, std::uint64_t b);
+inline Distance factor_distance(const Space& space, std::size_t j, std::uint64_t a, std::uint64_t b) {
+    if (a == b) return 0;
+    const std::uint64_t delta = a > b ? a - b : b - a;
+    const std::uint64_t w = space.factors[j].weight;
+    switch (space.metric_kinds[j]) {
+        case FactorKind::numeric: return w * delta;
+        case FactorKind::categorical: return w;
+        case FactorKind::cyclic: {
+            const std::uint64_t n = space.factors[j].size;
+            return w * (delta < n - delta ? delta : n - delta);
+        }
+    }
+    return 0;
+}
 Distance distance(const Space& space, StateIndex a, StateIndex b);
 
 // The largest distance a single unit perturbation can add (the largest weight of
 // a perturbable factor); 0 when every factor is frozen or has one value.
 Distance max_step(const Space& space);
 
-// Calls visit(neighbour) for every state one unit perturbation away from s:
-// numeric +-1 inside the range, categorical any other value, cyclic +-1 mod n.
-// Frozen factors are never perturbed. Pure index arithmetic, no allocation.
+// Calls visit(t, j, p, q) for every state t one unit perturbation away from s,
+// where factor j moves from position p to q: numeric +-1 inside the range,
+// categorical any other value, cyclic +-1 mod n. Frozen factors are never
+// perturbed. Pure index arithmetic, one division per factor, no allocation.
 template <class Visit>
-void for_each_neighbour(const Space& space, StateIndex s, Visit&& visit) {
-    const std::size_t k = space.factors.size();
-    for (std::size_t j = 0; j < k; ++j) {
+inline __attribute__((always_inline)) void for_each_neighbour(const Space& space, StateIndex s, Visit&& visit) {
+    StateIndex rest = s;
+    for (std::size_t j = space.factors.size(); j-- > 0;) {
         const Factor& f = space.factors[j];
+        const std::uint64_t next = rest / f.size;
+        const std::uint64_t p = rest - next * f.size;
+        rest = next;
         if (f.frozen || f.size < 2) continue;
         const StateIndex stride = space.strides[j];
-        const std::uint64_t p = (s / stride) % f.size;
         const StateIndex base = s - p * stride;
         switch (space.metric_kinds[j]) {
             case FactorKind::numeric:
-                if (p > 0) visit(s - stride);
-                if (p + 1 < f.size) visit(s + stride);
+                if (p > 0) visit(s - stride, j, p, p - 1);
+                if (p + 1 < f.size) visit(s + stride, j, p, p + 1);
                 break;
             case FactorKind::categorical:
                 for (std::uint64_t q = 0; q < f.size; ++q)
-                    if (q != p) visit(base + q * stride);
+                    if (q != p) visit(base + q * stride, j, p, q);
                 break;
             case FactorKind::cyclic: {
                 const std::uint64_t up = p + 1 == f.size ? 0 : p + 1;
                 const std::uint64_t down = p == 0 ? f.size - 1 : p - 1;
-                visit(base + up * stride);
-                if (down != up) visit(base + down * stride);
+                visit(base + up * stride, j, p, up);
+                if (down != up) visit(base + down * stride, j, p, down);
                 break;
             }
         }

@@ -39,7 +39,8 @@ TEST_CASE("regions, counts and counterfactuals equal the reference implementatio
 
             std::set<StateIndex> region;
             for (const YAML::Node& t : ref["rr_tuples"]) region.insert(tuple_index(spec.space, t));
-            CHECK(std::set<StateIndex>(ex.region.begin(), ex.region.end()) == region);
+            const auto ours_region = ex.region.to_vector();
+            CHECK(std::set<StateIndex>(ours_region.begin(), ours_region.end()) == region);
 
             std::set<std::pair<StateIndex, int>> cfs, ours;
             for (const YAML::Node& c : ref["counterfactuals_found"])

@@ -1,5 +1,6 @@
 #pragma once
 // Shared test fixtures: policies from functions, temporary files, small spaces.
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -19,7 +20,7 @@ public:
         for (std::size_t i = 0; i < states.size(); ++i) actions[i] = f_(states[i]);
         calls += states.size();
     }
-    std::uint64_t calls = 0;
+    std::atomic<std::uint64_t> calls = 0;  // concurrent searches (jobs > 1) call act() from many threads
 
 private:
     std::function<ActionId(StateIndex)> f_;

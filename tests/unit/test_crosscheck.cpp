@@ -58,6 +58,7 @@ Case random_case(std::mt19937_64& rng) {
 }
 
 std::set<StateIndex> as_set(const std::vector<StateIndex>& v) { return {v.begin(), v.end()}; }
+std::set<StateIndex> as_set(const StateSet& s) { return as_set(s.to_vector()); }
 std::set<StateIndex> as_set(const std::vector<Counterfactual>& v) {
     std::set<StateIndex> s;
     for (const Counterfactual& c : v) s.insert(c.state);
@@ -227,4 +228,33 @@ TEST_CASE("budget stops keep every completeness flag honest", "[crosscheck]") {
     // The random budgets exercise both sides.
     CHECK(certified > 300);
     CHECK(stopped > 300);
+}
+
+TEST_CASE("threads and batch sizes never change a result, budgets included", "[crosscheck]") {
+    std::mt19937_64 rng(31337);
+    for (int iteration = 0; iteration < 400; ++iteration) {
+        const Case c = random_case(rng);
+        SearchOptions one;
+        one.mode = static_cast<Mode>(iteration % 2);  // exact, cutoff
+        if (iteration % 3 == 0) one.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, c.space.size)(rng);
+        if (iteration % 5 == 0) one.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
+        SearchOptions many = one;
+        many.jobs = 2;
+        many.batch_size = 2;  // small chunks, so even small layers are split across threads
+        INFO("iteration " << iteration);
+        FunctionPolicy p1([&](StateIndex s) { return c.actions[s]; });
+        FunctionPolicy p2([&](StateIndex s) { return c.actions[s]; });
+        const Explanation a = explain(c.space, p1, c.seed, one);
+        const Explanation b = explain(c.space, p2, c.seed, many);
+        REQUIRE(a.region.to_vector() == b.region.to_vector());
+        REQUIRE(as_set(a.boundary) == as_set(b.boundary));
+        REQUIRE(as_set(a.minimal) == as_set(b.minimal));
+        REQUIRE(a.rho == b.rho);
+        REQUIRE(a.status == b.status);
+        REQUIRE(a.stopped == b.stopped);
+        REQUIRE(a.stats.visited == b.stats.visited);
+        REQUIRE(a.stats.opened == b.stats.opened);
+        REQUIRE((a.complete.region == b.complete.region && a.complete.radius == b.complete.radius &&
+                 a.complete.tied_minima == b.complete.tied_minima));
+    }
 }

@@ -11,7 +11,11 @@ using namespace rrcf::test;
 namespace {
 std::set<StateIndex> neighbours(const Space& space, StateIndex s) {
     std::set<StateIndex> out;
-    for_each_neighbour(space, s, [&](StateIndex t) { REQUIRE(out.insert(t).second); });
+    for_each_neighbour(space, s, [&](StateIndex t, std::size_t j, std::uint64_t p, std::uint64_t q) {
+        REQUIRE(out.insert(t).second);
+        REQUIRE(position(space, s, j) == p);
+        REQUIRE(position(space, t, j) == q);
+    });
     return out;
 }
 }  // namespace
