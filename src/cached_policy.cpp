@@ -1,6 +1,7 @@
 #include "rrcf/cached_policy.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 namespace rrcf {
 
@@ -51,6 +52,7 @@ void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> a
 }
 
 void CachedPolicy::fill_all(std::size_t batch) {
+    const auto started = std::chrono::steady_clock::now();
     batch = std::max<std::size_t>(batch, 1);
     std::vector<StateIndex> states;
     std::vector<ActionId> actions;
@@ -62,6 +64,7 @@ void CachedPolicy::fill_all(std::size_t batch) {
         act(states, actions);
     }
     full_.store(true, std::memory_order_release);
+    fill_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }
 
 }  // namespace rrcf

@@ -79,7 +79,20 @@ public:
         : space_(spec.space), actions_(spec.actions.size()), path_(std::move(path)), r_(std::move(r)),
           // Keep one batch of encoded rows under 64 MiB (one-hot rows of big spaces are long).
           batch_(std::clamp<std::size_t>(batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))),
-          backend_(open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1)) {}
+          backend_(open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1)) {
+    }
+
+    // Sets the network up (OpenCV plans on the first run of each batch shape) at
+    // load, not in the search: for `rows` at a time, and every smaller shape too
+    // when the search will ask layers of any size.
+    void warm_up(std::size_t rows, bool every_shape) {
+        rows = std::min(rows, batch_);
+        for (std::size_t n = every_shape ? 1 : rows;; n = std::min(2 * n, rows)) {
+            rows_.assign(n * r_.width, 0.0f);
+            backend_->run(rows_.data(), n, r_.width);
+            if (n == rows) break;
+        }
+    }
 
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         for (std::size_t first = 0; first < states.size(); first += batch_) {
@@ -146,7 +159,12 @@ private:
 
 std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     Resolved r = resolve_network(spec, path, options);
-    return std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size);
+    auto policy = std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size);
+    const bool whole = options.materialize == Materialize::always ||
+                       (options.materialize == Materialize::automatic && spec.space.size <= options.materialize_threshold);
+    if (whole) policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
+    else policy->warm_up(options.batch_size, true);
+    return policy;
 }
 
 NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options) {

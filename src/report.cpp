@@ -270,7 +270,9 @@ std::string json_report(const ReportInput& in) {
     emit(out, {{"visited", ex.stats.visited},
                {"opened", ex.stats.opened},
                {"policy_queries", ex.stats.policy_queries},
-               {"elapsed_s", ex.stats.elapsed_s}},
+               {"elapsed_s", ex.stats.elapsed_s},
+               {"load_s", ex.stats.load_s},
+               {"materialize_s", ex.stats.materialize_s}},
          1);
     out += "\n}\n";
     return out;

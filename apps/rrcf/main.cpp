@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include <string>
 
 #include "rrcf/batch.hpp"
+#include "rrcf/cached_policy.hpp"
 #include "rrcf/check.hpp"
 #include "rrcf/diff.hpp"
 #include "rrcf/error.hpp"
@@ -166,8 +168,12 @@ int run_explain(const ExplainArgs& a) {
         if (std::filesystem::exists(mask) && !a.overwrite) throw rrcf::Error(mask, "already exists", "pass --overwrite to replace it");
     }
 
+    const auto load_started = std::chrono::steady_clock::now();
     const auto policy = rrcf::load_policy(spec, file, popt);
-    const rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
+    const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_started).count();
+    rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
+    ex.stats.load_s = load_s;
+    if (const auto* cached = dynamic_cast<const rrcf::CachedPolicy*>(policy.get())) ex.stats.materialize_s = cached->fill_seconds();
     const std::string report = rrcf::write_report(format, {spec, file, options, ex, output, mask});
     if (!mask.empty()) rrcf::write_region_mask(mask, spec.space, ex.region, a.overwrite);
     if (a.output.empty() || a.output == "-") std::cout << report << std::flush;

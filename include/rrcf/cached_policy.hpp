@@ -20,6 +20,7 @@ public:
     // Asks the inner policy for every state of the space, `batch` at a time, so
     // later searches run as on a table ("materialize").
     void fill_all(std::size_t batch);
+    double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
 
 private:
@@ -32,6 +33,7 @@ private:
     std::vector<std::int16_t> dense_answers_;  // -1 = not asked yet
     std::unordered_map<StateIndex, ActionId> hashed_answers_;
     std::uint64_t inner_queries_ = 0;
+    double fill_seconds_ = 0;
     mutable std::mutex mutex_;
     std::atomic<bool> full_{false};  // every state answered: lookups need no lock
     std::vector<StateIndex> misses_;

@@ -53,7 +53,9 @@ struct SearchStats {
     std::uint64_t visited = 0;         // states ever enqueued, seed included
     std::uint64_t opened = 0;          // states dequeued and asked for
     std::uint64_t policy_queries = 0;  // distinct states asked
-    double elapsed_s = 0;
+    double elapsed_s = 0;              // the search, policy queries included
+    double load_s = 0;                 // loading the policy before it (materializing a network included)
+    double materialize_s = 0;          // of which computing a network's whole table
 };
 
 struct Explanation {

@@ -38,7 +38,7 @@ def batch(out, *extra, seeds=None, policy=NET, env=None, stdin=None):
 
 def without_timing(obj):
     if isinstance(obj, dict):
-        return {k: without_timing(v) for k, v in obj.items() if k != "elapsed_s"}
+        return {k: without_timing(v) for k, v in obj.items() if not k.endswith("_s")}
     if isinstance(obj, list):
         return [without_timing(v) for v in obj]
     return obj

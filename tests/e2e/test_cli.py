@@ -32,7 +32,7 @@ def explain(*extra):
 
 def normalized(report):
     """The report with its one varying field fixed."""
-    return re.sub(r'"elapsed_s": [0-9.e+-]+', '"elapsed_s": 0', report)
+    return re.sub(r'"(elapsed_s|load_s|materialize_s)": [0-9.e+-]+', r'"\1": 0', report)
 
 
 def check(cond, what):
