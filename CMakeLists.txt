@@ -52,7 +52,8 @@ add_library(rrcf_core
   src/batch.cpp
   src/batch_files.cpp
   src/merge.cpp
-  src/diff.cpp)
+  src/diff.cpp
+  src/render.cpp)
 target_include_directories(rrcf_core PUBLIC include PRIVATE src)
 target_include_directories(rrcf_core SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto
@@ -63,3 +64,4 @@ target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11 spdlog::spdlog)
 
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(bench)

@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
-.PHONY: all deps build run test clean
+.PHONY: all deps build run test bench clean
 
 all: build
 
@@ -19,6 +19,11 @@ run: build
 
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# Benchmarks (bench/run.py): writes bench/results.md and bench/results.json.
+bench: build
+	@scripts/install-deps.sh --with-bench
+	/usr/bin/python3 bench/run.py $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

@@ -10,3 +10,11 @@ factors:
   - {name: D, kind: categorical, values: [R, G, Y, B]}
 actions: [SOUTH, NORTH, EAST, WEST, PICKUP, DROPOFF]
 distance: hybrid
+# Pictures (rrcf render, explain --render): one panel per passenger location
+# (rows) and destination (columns), the 5x5 map with its walls and R/G/Y/B.
+render:
+  grid: {x: y, y: x, origin: top-left}      # cell column: taxi column y; cell row: taxi row x
+  facets: {rows: P, cols: D}
+  overlay:
+    walls: [[2, 0, 2, 2], [1, 3, 1, 5], [3, 3, 3, 5]]
+    landmarks: [{at: [0, 0], label: R}, {at: [4, 0], label: G}, {at: [0, 4], label: Y}, {at: [3, 4], label: B}]

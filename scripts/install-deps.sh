@@ -9,6 +9,9 @@ packages=(
   catch2 libssl-dev libopencv-dnn-dev libtbb-dev
 )
 
+# --with-bench: what `make bench` needs besides (the per-state baseline, the generators).
+[ "${1:-}" = "--with-bench" ] && packages+=(python3-torch python3-onnx python3-numpy time)
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

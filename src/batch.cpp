@@ -18,6 +18,7 @@
 #include "rrcf/cached_policy.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
+#include "rrcf/render.hpp"
 #include "rrcf/report.hpp"
 #include "rrcf/version.hpp"
 
@@ -228,6 +229,13 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
             const std::string report = json_report({spec, file, o.search, ex, o.region_output, {}});
             write_output((dir / "reports" / (seed.id + ".json")).string(), report, true);
             fs::remove(dir / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
+            if (o.render) {
+                try {
+                    write_output((dir / "reports" / (seed.id + ".svg")).string(), render_svg(spec, report, {}, seed.id), true);
+                } catch (const Error& e) {
+                    spdlog::warn("seed {}: no picture: {}", seed.id, e.one_line());
+                }
+            }
             d.row = batch_files::row_from_report(Json::parse(report), seed);
         } catch (const Error& e) {
             const Json err = batch_files::error_record(spec, seed, e.one_line());

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "file_util.hpp"
 #include "rrcf/error.hpp"
 
 namespace rrcf {
@@ -48,6 +49,8 @@ void write_output_streamed(const std::string& path, bool overwrite, const std::f
         throw Error(path, std::string("cannot write: ") + std::strerror(failure), "check free disk space and permissions");
     }
 }
+
+std::string read_text_file(const std::string& path, const std::string& hint) { return files::read(path, hint); }
 
 void write_output(const std::string& path, const std::string& content, bool overwrite) {
     write_output_streamed(path, overwrite, [&](const ByteSink& sink) { sink(content.data(), content.size()); });

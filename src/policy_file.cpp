@@ -44,6 +44,18 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
 
 std::string sidecar_path(const std::string& policy_path) { return policy_path + ".yaml"; }
 
+std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
+    if (spec.space.size > options.materialize_threshold)
+        throw Error(file.path, "the space has " + std::to_string(spec.space.size) + " states, too many to ask them all",
+                    "at most --materialize-threshold states");
+    const auto policy = load_policy(spec, file, options);
+    std::vector<StateIndex> states(spec.space.size);
+    for (StateIndex s = 0; s < states.size(); ++s) states[s] = s;
+    std::vector<ActionId> actions(states.size());
+    policy->act(states, actions);
+    return actions;
+}
+
 std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     switch (file.format) {
         case PolicyFormat::csv: return load_csv_policy(spec, file.path);

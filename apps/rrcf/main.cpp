@@ -19,6 +19,7 @@
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/policy_file.hpp"
+#include "rrcf/render.hpp"
 #include "rrcf/report.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/seeds.hpp"
@@ -134,9 +135,17 @@ rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOption
 struct ExplainArgs {
     PolicyArgs policy;
     SearchArgs search;
-    std::string state, format, output;
+    std::string state, format, output, render;
     bool overwrite = false;
 };
+
+// A picture file: HTML by its extension, else SVG.
+void write_picture(const std::string& path, const rrcf::Spec& spec, const std::string& report, const rrcf::RenderOptions& o,
+                   const std::string& source, bool overwrite) {
+    const bool html = std::filesystem::path(path).extension() == ".html";
+    rrcf::write_output(path, html ? rrcf::render_html(spec, report, o, source) : rrcf::render_svg(spec, report, o, source),
+                       overwrite);
+}
 
 rrcf::ReportFormat report_format(const ExplainArgs& a) {
     std::string f = a.format;
@@ -175,6 +184,10 @@ int run_explain(const ExplainArgs& a) {
     ex.stats.load_s = load_s;
     if (const auto* cached = dynamic_cast<const rrcf::CachedPolicy*>(policy.get())) ex.stats.materialize_s = cached->fill_seconds();
     const std::string report = rrcf::write_report(format, {spec, file, options, ex, output, mask});
+    if (!a.render.empty()) {
+        const std::string json = format == rrcf::ReportFormat::json ? report : rrcf::json_report({spec, file, options, ex, output, mask});
+        write_picture(a.render, spec, json, {}, "--render", a.overwrite);
+    }
     if (!mask.empty()) rrcf::write_region_mask(mask, spec.space, ex.region, a.overwrite);
     if (a.output.empty() || a.output == "-") std::cout << report << std::flush;
     else rrcf::write_output(a.output, report, a.overwrite);
@@ -195,7 +208,7 @@ struct BatchArgs {
     std::string seeds, out, shard;
     std::optional<std::size_t> shard_count;
     unsigned jobs = 0;
-    bool resume = false, quiet = false;
+    bool resume = false, quiet = false, render = false;
 };
 
 int run_batch(const BatchArgs& a) {
@@ -208,6 +221,7 @@ int run_batch(const BatchArgs& a) {
     if (o.region_output == rrcf::RegionOutput::mask)
         throw rrcf::Error("--region-output", "mask is not available in batches", "use summary, list or auto");
     o.search.jobs = 1;  // seeds run in parallel; each search on one thread
+    o.render = a.render;
     o.out_dir = a.out;
     o.seeds_source = a.seeds;
     o.jobs = a.jobs;
@@ -257,6 +271,7 @@ int main(int argc, char** argv) {
     explain->add_option("--output,-o", ea.output, "write the report to FILE (atomically)");
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
     explain->add_option("--jobs,-j", ea.search.jobs, "threads expanding the search (default 1)")->check(kCount);
+    explain->add_option("--render", ea.render, "also draw the explanation: out.svg or out.html");
 
     PolicyArgs ca;
     CLI::App* check = app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");
@@ -273,6 +288,20 @@ int main(int argc, char** argv) {
     batch->add_option("--shard", ba.shard, "K/N: the seeds whose position % N == K; auto: from Slurm or Kubernetes");
     batch->add_option("--shard-count", ba.shard_count, "N for --shard auto with JOB_COMPLETION_INDEX")->check(kCount);
     batch->add_flag("--quiet,-q", ba.quiet, "no progress, warnings only");
+    batch->add_flag("--render", ba.render, "also draw each explanation: DIR/reports/<id>.svg");
+
+    struct RenderArgs {
+        std::string report, spec, output, show = "both", policy, policy_format;
+        bool overwrite = false;
+    } ra;
+    CLI::App* render = app.add_subcommand("render", "draw a report as SVG or HTML panels of the grid");
+    render->add_option("report", ra.report, "a report written by rrcf explain or rrcf batch")->required();
+    render->add_option("--spec", ra.spec, "the spec, for its render: block (default: the report's own factors)");
+    render->add_option("--output,-o", ra.output, "out.svg or out.html (default: SVG on standard output)");
+    render->add_option("--show", ra.show, "region | counterfactuals | both (default)");
+    render->add_option("--policy", ra.policy, "draw this policy's action in every cell, lightly, underneath");
+    render->add_option("--policy-format", ra.policy_format, "csv|yaml|json|npy|onnx (default: from the extension)");
+    render->add_flag("--overwrite", ra.overwrite, "replace an existing --output file");
 
     std::vector<std::string> merge_dirs;
     std::string merge_out;
@@ -304,6 +333,19 @@ int main(int argc, char** argv) {
         if (*explain) return run_explain(ea);
         if (*check) return run_check(ca);
         if (*batch) return run_batch(ba);
+        if (*render) {
+            const std::string report = rrcf::read_text_file(ra.report, "give a report written by rrcf explain");
+            const rrcf::Spec spec = ra.spec.empty() ? rrcf::spec_from_report(report, ra.report) : rrcf::load_spec(ra.spec);
+            rrcf::RenderOptions o;
+            if (ra.show == "region") o.show = rrcf::RenderShow::region;
+            else if (ra.show == "counterfactuals") o.show = rrcf::RenderShow::counterfactuals;
+            else if (ra.show != "both")
+                throw rrcf::Error("--show", "unknown view '" + ra.show + "'", "region, counterfactuals or both");
+            if (!ra.policy.empty()) o.policy = rrcf::all_actions(spec, rrcf::identify_policy_file(ra.policy, ra.policy_format));
+            if (ra.output.empty() || ra.output == "-") std::cout << rrcf::render_svg(spec, report, o, ra.report) << std::flush;
+            else write_picture(ra.output, spec, report, o, ra.report, ra.overwrite);
+            return 0;
+        }
         if (*merge) {
             rrcf::merge_batches(merge_dirs, merge_out);
             return 0;

@@ -42,6 +42,7 @@ struct BatchOptions {
     Shard shard;
     Progress progress = Progress::automatic;
     RegionOutput region_output = RegionOutput::automatic;  // list, summary or automatic (no masks in batches)
+    bool render = false;  // also DIR/reports/<id>.svg
     // Test hook: stop the process (as a crash would) after this many seeds are committed.
     std::optional<std::size_t> die_after;
 };

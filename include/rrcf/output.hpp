@@ -11,6 +11,9 @@ namespace rrcf {
 // cannot be written; nothing is left behind on failure.
 void write_output(const std::string& path, const std::string& content, bool overwrite);
 
+// A whole text file; rrcf::Error naming it when it cannot be read.
+std::string read_text_file(const std::string& path, const std::string& hint);
+
 // The same for content too large to hold in memory: `produce` is called with a
 // function that appends bytes to the file.
 using ByteSink = std::function<void(const char* data, std::size_t size)>;

@@ -40,6 +40,9 @@ struct PolicyOptions {
 // with materialization its whole table is computed up front, in batches.
 std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
 
+// The policy's action in every state of the space (for pictures and checks).
+std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
+
 // The side-car of a network: PATH + ".yaml", read when it exists.
 std::string sidecar_path(const std::string& policy_path);
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "rrcf/observation.hpp"
+#include "rrcf/render.hpp"
 #include "rrcf/space.hpp"
 
 namespace rrcf {
@@ -15,6 +16,7 @@ struct Spec {
     Space space;
     std::vector<std::string> actions;  // labels; the index is the action id
     ObservationConfig observation;     // how the state feeds a network (ONNX policies)
+    std::optional<RenderLayout> render;  // how states map to a picture
 };
 
 // Reads and validates a spec; throws rrcf::Error with the file, line and key.
