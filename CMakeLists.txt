@@ -21,6 +21,16 @@ find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_DNN_LIB opencv_dnn REQUIRED)
 find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
 
+option(RRCF_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RRCF_FUZZ "build the libFuzzer targets only (clang)" OFF)
+if(RRCF_SANITIZE OR RRCF_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(RRCF_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
@@ -61,6 +71,11 @@ target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json Op
 
 add_executable(rrcf apps/rrcf/main.cpp)
 target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11 spdlog::spdlog)
+
+if(RRCF_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 enable_testing()
 add_subdirectory(tests)

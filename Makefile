@@ -2,7 +2,9 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
-.PHONY: all deps build run test bench clean
+.PHONY: all deps build run test test-sanitize fuzz bench clean
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds
 
 all: build
 
@@ -19,6 +21,27 @@ run: build
 
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-sanitize: deps
+	@cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRRCF_SANITIZE=ON >/dev/null
+	@cmake --build build-sanitize -j $(JOBS)
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --test-dir build-sanitize --output-on-failure -j $(JOBS)
+
+# libFuzzer on every loader, FUZZ_SECONDS each; new inputs go to build-fuzz/corpus,
+# crashes to build-fuzz/crash-* (copy them into tests/fuzz/regressions/<target>/).
+fuzz: deps
+	@scripts/install-deps.sh --with-fuzz
+	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRRCF_FUZZ=ON >/dev/null
+	@cmake --build build-fuzz -j $(JOBS)
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  mkdir -p build-fuzz/corpus/$$t; echo "fuzz $$t for $(FUZZ_SECONDS) s"; \
+	  ASAN_OPTIONS=detect_leaks=0 build-fuzz/tests/fuzz/fuzz_$$t build-fuzz/corpus/$$t tests/fuzz/corpus/$$t \
+	    -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -timeout=10 -artifact_prefix=build-fuzz/crash-$$t- \
+	    -print_final_stats=1 2>&1 | grep -E "stat::number_of_executed_units|ERROR|SUMMARY" || true; \
+	  ls build-fuzz/crash-$$t-* >/dev/null 2>&1 && { echo "crash in $$t"; exit 1; } || true; \
+	done
 
 # Benchmarks (bench/run.py): writes bench/results.md and bench/results.json.
 bench: build

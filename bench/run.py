@@ -65,15 +65,17 @@ def case_baseline():
         rows.append({"policy": os.path.relpath(net, ROOT), "states_opened": reps[0]["stats"]["opened"],
                      "region_size": reps[0]["region"]["size"], "same_result": same, "baseline_s": b,
                      "rrcf_s": r, "rrcf_never_materialize_s": n, "speedup": b / r, "speedup_never_materialize": b / n})
-    # Tabular: rrcf on the optimal table vs the baseline on mlp-100 (the same policy as a network).
-    table = os.path.join(ROOT, "policies", "taxi-v3", "optimal.csv")
-    net = os.path.join(ROOT, "policies", "taxi-v3", "mlp-100.onnx")
-    base = median([json.loads(run([PY, "bench/baseline_per_state.py", net, seed]).stdout)["search_s"] for _ in range(RUNS)])
-    pytab = median([json.loads(run([PY, "bench/baseline_per_state.py", net, seed, "--table", table]).stdout)["search_s"]
-                    for _ in range(RUNS)])
-    tab = median([rrcf_stats(table, seed)["stats"]["elapsed_s"] for _ in range(RUNS)])
-    tabular = {"policy": "policies/taxi-v3/optimal.csv", "baseline_network_s": base, "python_table_bfs_s": pytab,
-               "rrcf_s": tab, "speedup": base / tab}
+    # Tabular: rrcf on a table vs the baseline on the same policy as a network.
+    pairs = [(os.path.join(ROOT, "policies", "taxi-v3", "mlp-100.onnx"), os.path.join(ROOT, "policies", "taxi-v3", "optimal.csv"))]
+    if os.path.exists(os.path.join(SHARED, "dqn-0.onnx")):
+        pairs.append((os.path.join(SHARED, "dqn-0.onnx"), os.path.join(SHARED, "dqn-0.state_action_mapping.yaml")))
+    tabular = []
+    for net, table in pairs:
+        log(f"case 1: table {os.path.basename(table)}")
+        base = median([json.loads(run([PY, "bench/baseline_per_state.py", net, seed]).stdout)["search_s"] for _ in range(RUNS)])
+        tab = median([rrcf_stats(table, seed)["stats"]["elapsed_s"] for _ in range(RUNS)])
+        tabular.append({"network": os.path.relpath(net, ROOT), "table": os.path.relpath(table, ROOT),
+                        "baseline_network_s": base, "rrcf_s": tab, "speedup": base / tab})
     return {"seed": seed, "networks": rows, "tabular": tabular}
 
 
@@ -180,11 +182,12 @@ def write(results):
     for r in c1["networks"]:
         md.append(f"| {r['policy']} | {r['states_opened']} | {r['same_result']} | {r['baseline_s']:.4f} | {r['rrcf_s']:.5f} | "
                   f"{r['speedup']:.0f}× | {r['rrcf_never_materialize_s']:.5f} | {r['speedup_never_materialize']:.0f}× |")
-    t = c1["tabular"]
-    md += ["", f"Tabular: rrcf on `{t['policy']}` {t['rrcf_s'] * 1e6:.0f} µs vs the baseline on the same policy as a network "
-           f"{t['baseline_network_s']:.4f} s: **{t['speedup']:.0f}×** (a Python BFS over the table: {t['python_table_bfs_s'] * 1e3:.2f} ms).", "",
-           f"Targets: ONNX ≥ 25×: {verdict(all(r['speedup'] >= 25 for r in c1['networks']))}; "
-           f"tabular ≥ 1000×: {verdict(t['speedup'] >= 1000)}.", "",
+    md += ["", "Tabular: rrcf's search on a table vs the baseline on the same policy as a network:", "",
+           "| table | network | baseline s | rrcf s | speedup |", "|---|---|---|---|---|"]
+    for t in c1["tabular"]:
+        md.append(f"| {t['table']} | {t['network']} | {t['baseline_network_s']:.4f} | {t['rrcf_s'] * 1e6:.0f} µs | {t['speedup']:.0f}× |")
+    md += ["", f"Targets: ONNX ≥ 25×: {verdict(all(r['speedup'] >= 25 for r in c1['networks']))}; "
+           f"tabular ≥ 1000×: {verdict(all(t['speedup'] >= 1000 for t in c1['tabular']))}.", "",
            "## 2. Overhead over pure inference", "",
            "rrcf (policy evaluation + search) vs OpenCV DNN alone on the same visited states in batches of 1024.", "",
            "| policy | states | inference only s | rrcf s | ratio |", "|---|---|---|---|---|"]

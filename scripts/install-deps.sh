@@ -10,7 +10,11 @@ packages=(
 )
 
 # --with-bench: what `make bench` needs besides (the per-state baseline, the generators).
+# --with-browser: Debian's chromium, for the headless screenshot test of rendered HTML.
 [ "${1:-}" = "--with-bench" ] && packages+=(python3-torch python3-onnx python3-numpy time)
+[ "${1:-}" = "--with-browser" ] && packages+=(chromium)
+# --with-fuzz: clang and its libFuzzer runtime.
+[ "${1:-}" = "--with-fuzz" ] && packages+=(clang libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -219,13 +219,16 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
     std::mutex commit;
     std::size_t committed_now = 0, finished = result.resumed;
     ProgressMeter meter(o.progress, mine.size());
+    auto interrupted = [&] { return o.search.interrupt && o.search.interrupt->load(); };
     auto explain_one = [&](std::size_t i) {
+        if (interrupted()) return;  // not started: the next --resume does it
         const Seed& seed = *mine[i];
         std::error_code ec;
         Done d;
         try {
             if (!seed.state) throw Error(o.seeds_source, seed.line, seed.error);
             const Explanation ex = explain(spec.space, policy, *seed.state, o.search);
+            if (ex.stopped == "interrupted") return;  // abandoned whole, recorded by no file
             const std::string report = json_report({spec, file, o.search, ex, o.region_output, {}});
             write_output((dir / "reports" / (seed.id + ".json")).string(), report, true);
             fs::remove(dir / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
@@ -262,6 +265,12 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
         tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) { explain_one(pending[p]); });
     });
     meter.update(finished);
+    if (interrupted()) {
+        result.interrupted = true;
+        for (const auto& d : done)
+            if (d) (d->ok ? result.ok : result.failed)++;
+        return result;  // batch.json stays "done": false
+    }
 
     for (const auto& d : done) (d->ok ? result.ok : result.failed)++;
     if (const auto* cached = dynamic_cast<const CachedPolicy*>(&policy)) result.policy_evaluations = cached->inner_queries();

@@ -38,8 +38,9 @@ public:
         while (padded < rows) padded *= 2;
         cv::dnn::Net& net = net_for(padded);
         try {
-            padded_.assign(padded * width, 0.0f);
+            padded_.resize(padded * width);
             std::copy(input, input + rows * width, padded_.begin());
+            std::fill(padded_.begin() + static_cast<std::ptrdiff_t>(rows * width), padded_.end(), 0.0f);
             const int dims[2] = {static_cast<int>(padded), static_cast<int>(width)};
             const cv::Mat blob(2, dims, CV_32F, padded_.data());
             net.setInput(blob, input_);

@@ -93,6 +93,7 @@ public:
         w |= bit;
         return fresh;
     }
+    std::uint64_t memory_bytes() const { return 8 * bits_.capacity() + 32 * hashed_.size(); }
     bool contains_atomic(StateIndex s) {
         return (std::atomic_ref<std::uint64_t>(bits_[s >> 6]).load(std::memory_order_relaxed) >> (s & 63)) & 1;
     }
@@ -118,9 +119,17 @@ public:
         ++size_;
     }
     std::size_t slots() const { return ring_.size(); }
-    void append(std::size_t slot, const std::vector<std::uint64_t>& entries) {
-        ring_[slot].insert(ring_[slot].end(), entries.begin(), entries.end());
+    std::uint64_t memory_bytes() const {
+        std::uint64_t n = spare_.capacity();
+        for (const auto& b : ring_) n += b.capacity();
+        return 8 * n;
+    }
+    // Takes the entries (moved when the slot is empty, else copied; `entries` ends empty).
+    void append(std::size_t slot, std::vector<std::uint64_t>& entries) {
         size_ += entries.size();
+        if (ring_[slot].empty()) ring_[slot].swap(entries);
+        else ring_[slot].insert(ring_[slot].end(), entries.begin(), entries.end());
+        entries.clear();
     }
     // Moves `current` to the nearest non-empty bucket; false when all are empty.
     bool advance(Distance& current) const {
@@ -192,6 +201,8 @@ private:
     }
     void merge(LayerOutput& out, Distance current);
     void sort_by_state(std::vector<std::uint64_t>& layer);
+    // The limit the search has reached ("time", "memory"), if any; checked between chunks.
+    std::optional<std::string> limit_reached(std::size_t layer_entries) const;
 
     const Space& space_;
     Policy& policy_;
@@ -206,7 +217,22 @@ private:
     Distance cut_below_ = kInfinity;
     bool truncated_ = false;
     std::vector<std::uint64_t> layer_bits_;  // scratch for sort_by_state, kept all zero
+    std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
+
+std::optional<std::string> Search::limit_reached(std::size_t layer_entries) const {
+    if (opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed)) return "interrupted";
+    if (opt_.time_limit_s &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count() >= *opt_.time_limit_s)
+        return "time";
+    if (opt_.max_memory) {
+        const std::uint64_t used = visited_.memory_bytes() + queue_.memory_bytes() + 8 * layer_entries +
+                                   ex_.region.memory_bytes() + 8 * layer_bits_.capacity() +
+                                   sizeof(Counterfactual) * (ex_.boundary.capacity() + ex_.minimal.capacity());
+        if (used > *opt_.max_memory) return "memory";
+    }
+    return std::nullopt;
+}
 
 // Large dense layers are sorted through a bitset (linear time); small ones,
 // those of hashed spaces and those carrying hop counts, by comparison.
@@ -293,10 +319,7 @@ void Search::open(std::span<const std::uint64_t> entries, Distance current, std:
 }
 
 void Search::merge(LayerOutput& out, Distance) {
-    for (std::size_t slot = 0; slot < out.next.size(); ++slot) {
-        queue_.append(slot, out.next[slot]);
-        out.next[slot].clear();
-    }
+    for (std::size_t slot = 0; slot < out.next.size(); ++slot) queue_.append(slot, out.next[slot]);
     ex_.region.insert_all(out.region);
     for (const Counterfactual& c : out.counterfactuals) {
         ++ex_.boundary_size;
@@ -328,7 +351,7 @@ void Search::merge(LayerOutput& out, Distance) {
 }
 
 Explanation Search::run() {
-    const auto started = std::chrono::steady_clock::now();
+    const auto started = started_;
     ex_.mode = opt_.mode;
     ex_.seed = seed_;
     ex_.region = StateSet(space_.size);
@@ -347,9 +370,13 @@ Explanation Search::run() {
     merge(out, 0);
 
     const bool parallel = opt_.jobs > 1 && visited_.dense() && !opt_.max_depth;
+    // Threads only when asked: even an idle arena costs a single-threaded search its start-up.
     std::optional<tbb::task_arena> arena;
-    if (parallel) arena.emplace(static_cast<int>(opt_.jobs));
-    tbb::enumerable_thread_specific<LayerOutput> outputs;
+    std::optional<tbb::enumerable_thread_specific<LayerOutput>> outputs;
+    if (parallel) {
+        arena.emplace(static_cast<int>(opt_.jobs));
+        outputs.emplace();
+    }
     const std::size_t batch = std::max<std::size_t>(opt_.batch_size, 1);
 
     Distance settled_below = kInfinity;  // every state closer than this was opened
@@ -360,9 +387,15 @@ Explanation Search::run() {
             settled_below = current;
             break;
         }
+        std::optional<std::string> budget_stop = limit_reached(0);
+        if (budget_stop) {  // nothing of this bucket opened yet
+            ex_.stopped = budget_stop;
+            truncated_ = true;
+            settled_below = current;
+            break;
+        }
         std::vector<std::uint64_t> layer = queue_.take(current);
         std::size_t allowed = layer.size();
-        std::optional<std::string> budget_stop;
         auto limit = [&](const std::optional<std::uint64_t>& budget, std::uint64_t used, const char* name) {
             if (budget && *budget - used < allowed) {
                 allowed = static_cast<std::size_t>(*budget - used);
@@ -380,25 +413,35 @@ Explanation Search::run() {
         if (parallel && todo.size() >= 2 * batch) {
             arena->execute([&] {
                 tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch), [&](const auto& r) {
-                    LayerOutput& local = outputs.local();
+                    LayerOutput& local = outputs->local();
                     local.current = current;
                     open<shared>(todo.subspan(r.begin(), r.size()), current, nearest, local);
                 });
             });
-            for (LayerOutput& o : outputs) merge(o, current);
+            for (LayerOutput& o : *outputs) {
+                merge(o, current);
+                for (auto& slot : o.next) std::vector<std::uint64_t>().swap(slot);  // layers vary; keep no peak
+            }
         } else {
             out.queue = &queue_;
             out.current = current;
-            for (std::size_t i = 0; i < todo.size(); i += batch) {
-                const auto chunk = todo.subspan(i, std::min(batch, todo.size() - i));
+            std::size_t done = 0;
+            for (; done < todo.size(); done += batch) {
+                if (done > 0)
+                    if (auto hit = limit_reached(layer.size())) {
+                        budget_stop = hit;
+                        break;
+                    }
+                const auto chunk = todo.subspan(done, std::min(batch, todo.size() - done));
                 if (visited_.dense()) open<dense>(chunk, current, nearest, out);
                 else open<hashed>(chunk, current, nearest, out);
                 merge(out, current);
             }
             out.queue = nullptr;
+            allowed = std::min(done, todo.size());
         }
-        stats.opened += todo.size();
-        stats.policy_queries += todo.size();
+        stats.opened += allowed;
+        stats.policy_queries += allowed;
         queue_.recycle(std::move(layer));
         if (budget_stop) {
             ex_.stopped = budget_stop;

@@ -1,4 +1,15 @@
 include(Catch)
+
+# The fuzz targets' corpus and every crash input, replayed by plain builds of the targets.
+set(fuzz_targets spec state policy_csv policy_yaml policy_json policy_npy seeds)
+set(fuzz_sources)
+foreach(target ${fuzz_targets})
+  list(APPEND fuzz_sources fuzz/fuzz_${target}.cpp)
+  set_source_files_properties(fuzz/fuzz_${target}.cpp PROPERTIES COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=fuzz_${target})
+endforeach()
+add_executable(rrcf_fuzz_replay fuzz/replay.cpp ${fuzz_sources})
+target_link_libraries(rrcf_fuzz_replay PRIVATE rrcf_core)
+add_test(NAME fuzz_corpus_replay COMMAND rrcf_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 add_executable(rrcf_tests
@@ -33,3 +44,13 @@ set_tests_properties(conformance_taxi_reference PROPERTIES SKIP_RETURN_CODE 77)
 
 add_test(NAME cli_batch_merge_diff
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_batch.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+add_test(NAME cli_render
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_render.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+add_test(NAME cli_bad_inputs
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_bad_inputs.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+add_test(NAME cli_limits_interrupts
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_limits.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_limits_interrupts PROPERTIES RUN_SERIAL TRUE)

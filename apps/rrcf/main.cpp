@@ -1,10 +1,12 @@
 // The rrcf command line: parses flags, calls the library, prints one-line errors.
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -31,6 +33,19 @@ namespace {
 
 constexpr int kExitError = 2;
 constexpr int kExitSeedsFailed = 3;
+constexpr int kExitInterrupted = 130;
+
+// SIGINT/SIGTERM set this flag; searches stop at their next check and nothing partial is written.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted.store(true); }
+
+void catch_signals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, nullptr);
+    ::sigaction(SIGTERM, &sa, nullptr);
+}
 
 // Budgets and distances: plain non-negative integers, said plainly when not.
 const CLI::Validator kCount(
@@ -88,7 +103,8 @@ rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
 
 // Flags of the search, shared by explain and batch.
 struct SearchArgs {
-    std::string mode = "exact", region_output = "auto";
+    std::string mode = "exact", region_output = "auto", max_memory;
+    std::optional<double> time_limit;
     unsigned jobs = 1;
     std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
 };
@@ -99,8 +115,36 @@ void add_search_flags(CLI::App* cmd, SearchArgs& a) {
     cmd->add_option("--max-expanded", a.max_expanded, "budget: states dequeued and expanded")->check(kCount);
     cmd->add_option("--max-policy-queries", a.max_policy_queries, "budget: distinct states asked")->check(kCount);
     cmd->add_option("--max-depth", a.max_depth, "budget: search hops from the seed")->check(kCount);
+    cmd->add_option("--time-limit", a.time_limit, "stop the search after SECONDS (reported as stopped: time)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--max-memory", a.max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
     cmd->add_option("--region-output", a.region_output,
                     "auto (default: list up to 100000 states, else summary) | list | summary | mask (explain only)");
+}
+
+// "512M", "4G", "1024K" or bytes.
+std::uint64_t memory_size(const std::string& text) {
+    std::size_t used = 0;
+    double value = 0;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    const std::string unit = text.substr(used);
+    const double scale = unit.empty() || unit == "B" ? 1
+                         : unit == "K" || unit == "KB" ? 1024.0
+                         : unit == "M" || unit == "MB" ? 1024.0 * 1024
+                         : unit == "G" || unit == "GB" ? 1024.0 * 1024 * 1024
+                                                       : -1;
+    if (used == 0 || scale < 0 || value < 0) throw rrcf::Error("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
+    return static_cast<std::uint64_t>(value * scale);
+}
+
+std::uint64_t default_max_memory() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    return pages > 0 && page > 0 ? static_cast<std::uint64_t>(0.8 * static_cast<double>(pages) * static_cast<double>(page))
+                                 : std::uint64_t{1} << 34;
 }
 
 rrcf::RegionOutput region_output(const SearchArgs& a) {
@@ -124,6 +168,8 @@ rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOption
     o.batch_size = policy.batch_size;
     o.jobs = a.jobs;
     o.boundary_limit = rrcf::boundary_limit(region_output(a));
+    o.time_limit_s = a.time_limit;
+    o.max_memory = a.max_memory.empty() ? default_max_memory() : memory_size(a.max_memory);
     if (o.mode == rrcf::Mode::radius && !o.max_distance)
         throw rrcf::Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
     for (const auto& [name, value] : {std::pair{"--max-expanded", a.max_expanded},
@@ -136,7 +182,7 @@ struct ExplainArgs {
     PolicyArgs policy;
     SearchArgs search;
     std::string state, format, output, render;
-    bool overwrite = false;
+    bool overwrite = false, partial_on_interrupt = false;
 };
 
 // A picture file: HTML by its extension, else SVG.
@@ -165,7 +211,8 @@ int run_explain(const ExplainArgs& a) {
     const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy.policy, a.policy.policy_format);
     const rrcf::PolicyOptions popt = policy_options(a.policy);
     const rrcf::StateIndex seed = rrcf::parse_state(spec.space, a.state, "--state");
-    const rrcf::SearchOptions options = search_options(a.search, popt);
+    rrcf::SearchOptions options = search_options(a.search, popt);
+    options.interrupt = &g_interrupted;
     const rrcf::ReportFormat format = report_format(a);
 
     const rrcf::RegionOutput output = region_output(a.search);
@@ -181,6 +228,10 @@ int run_explain(const ExplainArgs& a) {
     const auto policy = rrcf::load_policy(spec, file, popt);
     const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_started).count();
     rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
+    if (ex.stopped == "interrupted" && !a.partial_on_interrupt) {
+        std::cerr << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was reached)\n";
+        return kExitInterrupted;
+    }
     ex.stats.load_s = load_s;
     if (const auto* cached = dynamic_cast<const rrcf::CachedPolicy*>(policy.get())) ex.stats.materialize_s = cached->fill_seconds();
     const std::string report = rrcf::write_report(format, {spec, file, options, ex, output, mask});
@@ -217,6 +268,7 @@ int run_batch(const BatchArgs& a) {
     const rrcf::PolicyOptions popt = policy_options(a.policy);
     rrcf::BatchOptions o;
     o.search = search_options(a.search, popt);
+    o.search.interrupt = &g_interrupted;
     o.region_output = region_output(a.search);
     if (o.region_output == rrcf::RegionOutput::mask)
         throw rrcf::Error("--region-output", "mask is not available in batches", "use summary, list or auto");
@@ -234,6 +286,11 @@ int run_batch(const BatchArgs& a) {
 
     const auto policy = rrcf::load_policy(spec, file, popt);
     const rrcf::BatchResult r = rrcf::run_batch(spec, file, *policy, seeds, o);
+    if (r.interrupted) {
+        std::cerr << "rrcf: error: " << a.out << ": interrupted after " << r.ok + r.failed << " of " << r.seeds
+                  << " seeds (rerun with --resume to finish)\n";
+        return kExitInterrupted;
+    }
     spdlog::info("{} seeds: {} ok, {} failed{}{}", r.seeds, r.ok, r.failed,
                  r.resumed ? ", " + std::to_string(r.resumed) + " resumed" : "",
                  r.policy_evaluations ? ", " + std::to_string(*r.policy_evaluations) + " network evaluations" : "");
@@ -272,6 +329,8 @@ int main(int argc, char** argv) {
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
     explain->add_option("--jobs,-j", ea.search.jobs, "threads expanding the search (default 1)")->check(kCount);
     explain->add_option("--render", ea.render, "also draw the explanation: out.svg or out.html");
+    explain->add_flag("--partial-on-interrupt", ea.partial_on_interrupt,
+                      "on SIGINT/SIGTERM write the report reached so far (stopped: interrupted)");
 
     PolicyArgs ca;
     CLI::App* check = app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");
@@ -330,6 +389,7 @@ int main(int argc, char** argv) {
 
     try {
         setup_logging(log_level, verbose, *batch && ba.quiet);
+        catch_signals();
         if (*explain) return run_explain(ea);
         if (*check) return run_check(ca);
         if (*batch) return run_batch(ba);

@@ -53,6 +53,7 @@ struct BatchResult {
     std::size_t failed = 0;   // errors and budget stops
     std::size_t resumed = 0;  // found done on disk
     std::optional<std::uint64_t> policy_evaluations;  // network inferences, for cached policies
+    bool interrupted = false;  // options.search.interrupt was set: in-flight seeds were abandoned, not recorded
 };
 
 // Throws rrcf::Error for an output directory that cannot be used (exists

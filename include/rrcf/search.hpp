@@ -1,6 +1,7 @@
 #pragma once
 // The search: robustness region and minimal counterfactuals of one decision.
 // Knows only the space, the policy (as a black box) and the seed.
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct SearchOptions {
     std::size_t batch_size = 4096;                 // states handed to the policy at once
     unsigned jobs = 1;                             // threads expanding a layer (results do not depend on it)
     std::optional<std::uint64_t> boundary_limit;   // keep at most this many boundary counterfactuals as a list
+    std::optional<double> time_limit_s;            // stop ("time") once the search has run this long
+    std::optional<std::uint64_t> max_memory;       // stop ("memory") before its own structures pass this many bytes
+    const std::atomic<bool>* interrupt = nullptr;  // stop ("interrupted") once it is set (a signal handler's flag)
 };
 
 struct Counterfactual {

@@ -28,6 +28,7 @@ public:
         for (StateIndex s : states) insert(s);
     }
     std::uint64_t size() const { return size_; }
+    std::uint64_t memory_bytes() const { return 8 * (list_.capacity() + bits_.capacity()); }
     bool contains(StateIndex s) const {
         if (dense_) return (bits_[s >> 6] >> (s & 63)) & 1;
         return std::binary_search(list_.begin(), list_.end(), s);  // after finish()

@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""The catalogue of bad inputs (tests/bad-inputs/*.case) through the real binary.
+
+A case file: '#' description lines, then `args:` (with {dir} for the case's
+scratch directory), `exit:`, `stderr:` (a fragment of the one error line),
+optional `not-created:` (a path under {dir} that must not exist afterwards),
+then files, each after a line `--- NAME [directive]` where the directive is
+`text:CONTENT`, `copy:PATH [truncate:N]` or `npy:DESCR:SHAPE:FILL [truncate:N]`,
+and without one the lines below are the file.
+Usage: test_bad_inputs.py RRCF_BINARY SOURCE_DIR"""
+import glob
+import os
+import shlex
+import subprocess
+import sys
+import tempfile
+
+RRCF, SRC = sys.argv[1], sys.argv[2]
+
+
+def npy_bytes(descr, shape, fill):
+    dims = [int(d) for d in shape.strip("()").split(",") if d.strip()]
+    count = 1
+    for d in dims:
+        count *= d
+    header = "{'descr': '%s', 'fortran_order': False, 'shape': %s, }" % (descr, shape)
+    header += " " * (63 - (10 + len(header)) % 64) + "\n"
+    size = int(descr[2:])
+    item = int(fill).to_bytes(size, "little", signed=descr[1] == "i") if descr[1] in "iu" else b"\0" * size
+    return b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode() + item * count
+
+
+def materialize(directive, lines):
+    words = directive.split()
+    truncate = next((int(w.split(":")[1]) for w in words if w.startswith("truncate:")), None)
+    if not words:
+        data = "".join(lines).encode()
+    elif words[0].startswith("text:"):
+        data = directive[5:].encode()
+    elif words[0].startswith("copy:"):
+        data = open(os.path.join(SRC, words[0][5:]), "rb").read()
+    elif words[0].startswith("npy:"):
+        _, descr, shape, fill = words[0].split(":")
+        data = npy_bytes(descr, shape.replace("_", " "), fill)
+    else:
+        raise ValueError(f"unknown directive {directive!r}")
+    return data[:truncate] if truncate is not None else data
+
+
+def parse(path):
+    case, files, current = {}, [], None
+    for line in open(path).read().splitlines(keepends=True):
+        if line.startswith("--- "):
+            name, _, directive = line[4:].strip().partition(" ")
+            current = [name, directive, []]
+            files.append(current)
+        elif current is not None:
+            current[2].append(line)
+        elif line.startswith("#"):
+            case.setdefault("what", line[1:].strip())
+        elif ":" in line:
+            key, _, value = line.partition(":")
+            case[key.strip()] = value.strip()
+    return case, files
+
+
+def run_case(path):
+    case, files = parse(path)
+    with tempfile.TemporaryDirectory() as d:
+        for name, directive, lines in files:
+            target = os.path.join(d, name)
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            open(target, "wb").write(materialize(directive, lines))
+        before = {n: open(os.path.join(d, n), "rb").read() for n, _, _ in files}
+        args = shlex.split(case["args"].replace("{dir}", d))
+        r = subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=120)
+        code = int(case["exit"])
+        problems = []
+        if r.returncode != code:
+            problems.append(f"exit {r.returncode}, expected {code}")
+        lines = r.stderr.splitlines()
+        if code == 2:
+            if len(lines) != 1 or not lines[0].startswith("rrcf: error: "):
+                problems.append(f"stderr is not one rrcf error line: {lines!r}")
+            elif case.get("stderr") and case["stderr"] not in lines[0]:
+                problems.append(f"{case['stderr']!r} not in {lines[0]!r}")
+            if r.stdout:
+                problems.append("stdout not empty")
+        if case.get("not-created") and os.path.exists(os.path.join(d, case["not-created"])):
+            problems.append(f"{case['not-created']} was created")
+        for n, content in before.items():  # inputs are never touched
+            if open(os.path.join(d, n), "rb").read() != content:
+                problems.append(f"{n} was modified")
+        for root, _, names in os.walk(d):
+            problems += [f"temporary file left: {n}" for n in names if n.startswith(".") and ".tmp." in n]
+        return case.get("what", ""), problems
+
+
+def main():
+    paths = sorted(glob.glob(os.path.join(SRC, "tests", "bad-inputs", "*.case")))
+    passed = failed = 0
+    for p in paths:
+        what, problems = run_case(p)
+        name = os.path.basename(p)
+        if problems:
+            failed += 1
+            print(f"FAIL {name} ({what}): {'; '.join(problems)}")
+        else:
+            passed += 1
+            print(f"ok   {name}")
+    print(f"{passed} passed, {failed} failed")
+    sys.exit(1 if failed or not paths else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,165 @@
+#!/usr/bin/env python3
+"""Limits and interruption through the real binary: --max-memory, --time-limit,
+SIGTERM during explain and batch, and determinism across runs with --jobs 2.
+Usage: test_limits.py RRCF_BINARY SOURCE_DIR"""
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+RRCF, SRC = sys.argv[1], sys.argv[2]
+TMP = tempfile.mkdtemp(prefix="rrcf-limits-")
+TESTS = []
+
+
+def test(fn):
+    TESTS.append(fn)
+    return fn
+
+
+def check(cond, what):
+    if not cond:
+        raise AssertionError(what)
+
+
+def rrcf(*args):
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=300)
+
+
+def space(k, constant=True):
+    """A spec of k numeric factors of size 10 and a uint8 .npy table: all zeros
+    (one region of the whole space), or action 1 where the first factor is 9."""
+    spec = os.path.join(TMP, f"g{k}{'c' if constant else 'b'}.yaml")
+    table = spec[:-5] + ".npy"
+    if not os.path.exists(table):
+        with open(spec, "w") as f:
+            f.write(f"name: g{k}\nfactors:\n" + "".join(f"  - {{name: c{j}, kind: numeric, range: [0, 9]}}\n" for j in range(k)))
+            f.write("actions: [A, B]\n")
+        n = 10 ** k
+        header = "{'descr': '|u1', 'fortran_order': False, 'shape': (%d,), }" % n
+        header += " " * (63 - (10 + len(header)) % 64) + "\n"
+        with open(table, "wb") as f:
+            f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode())
+            block = n // 10
+            for first in range(10):
+                f.write((b"\x01" if first == 9 and not constant else b"\x00") * block)
+    return spec, table
+
+
+def untimed(text):
+    return re.sub(r'"(elapsed_s|load_s|materialize_s)": [0-9.e+-]+', "", text)
+
+
+@test
+def memory_and_time_limits_stop_cleanly():
+    spec, table = space(6)
+    seed = ",".join("0" * 6)
+    for flag, value, name in (("--max-memory", "64K", "memory"), ("--time-limit", "0", "time")):
+        r = rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, flag, value, "--format", "json")
+        check(r.returncode == 0, r.stderr)
+        rep = json.loads(r.stdout)
+        check(rep["stopped"] == name, f"{flag}: stopped {rep['stopped']}")
+        check(not rep["complete"]["region"] and rep["counterfactuals"]["status"] == "unknown", rep["complete"])
+        check(rep["stats"]["opened"] < 10 ** 6, "it stopped early")
+    r = rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, "--max-memory", "lots")
+    check(r.returncode == 2 and "--max-memory: 'lots' is not a size" in r.stderr, r.stderr)
+    r = rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, "--max-memory", "1G", "--format", "json")
+    check(json.loads(r.stdout)["stopped"] is None, "1G is enough for 10^6 states")
+
+
+@test
+def sigterm_during_explain_writes_nothing_or_a_marked_partial():
+    spec, table = space(8)
+    seed = ",".join("0" * 8)
+    out = os.path.join(TMP, "big.json")
+    for partial in (False, True):
+        args = [RRCF, "explain", "--spec", spec, "--policy", table, "--state", seed, "--region-output", "summary",
+                "--output", out, "--overwrite"] + (["--partial-on-interrupt"] if partial else [])
+        p = subprocess.Popen(args, cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(1.0)
+        p.send_signal(signal.SIGTERM)
+        stdout, stderr = p.communicate(timeout=120)
+        if partial:
+            check(p.returncode == 0, f"exit {p.returncode}: {stderr}")
+            rep = json.load(open(out))
+            check(rep["stopped"] == "interrupted" and not rep["complete"]["region"], rep["stopped"])
+        else:
+            check(p.returncode == 130 and "interrupted; nothing written" in stderr, f"exit {p.returncode}: {stderr}")
+            check(not os.path.exists(out), "a report was written")
+        check(not [n for n in os.listdir(TMP) if ".tmp." in n], "temporary files left")
+
+
+@test
+def sigterm_during_batch_then_resume():
+    spec, table = space(7, constant=False)
+    seeds = os.path.join(TMP, "seeds.txt")
+    with open(seeds, "w") as f:
+        for i in range(8):
+            f.write(",".join([str(i)] + ["0"] * 6) + "\n")
+    full, cut = os.path.join(TMP, "full"), os.path.join(TMP, "cut")
+    base = ["batch", "--spec", spec, "--policy", table, "--seeds", seeds, "--jobs", "2", "--quiet", "--region-output", "summary"]
+    check(rrcf(*base, "--out", full).returncode == 0, "uninterrupted batch")
+    p = subprocess.Popen([RRCF, *base, "--out", cut], cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.8)
+    p.send_signal(signal.SIGTERM)
+    _, stderr = p.communicate(timeout=120)
+    if p.returncode == 0:
+        print("  note: the batch finished before the signal; resume is still checked")
+    else:
+        check(p.returncode == 130 and "rerun with --resume" in stderr, f"exit {p.returncode}: {stderr}")
+        check(json.load(open(os.path.join(cut, "batch.json")))["done"] is False, "an interrupted batch is not done")
+    rows = [json.loads(l) for l in open(os.path.join(cut, "summary.jsonl"))]
+    for row in rows:  # the summary never runs ahead of the reports
+        check(os.path.exists(os.path.join(cut, "reports", row["id"] + ".json")), row["id"])
+    for name in os.listdir(os.path.join(cut, "reports")):
+        check(not name.startswith("."), f"torn file {name}")
+    r = rrcf(*base, "--out", cut, "--resume")
+    check(r.returncode == 0, r.stderr)
+    for name in sorted(os.listdir(os.path.join(full, "reports"))):
+        a = untimed(open(os.path.join(full, "reports", name)).read())
+        b = untimed(open(os.path.join(cut, "reports", name)).read())
+        check(a == b, f"{name} differs after resume")
+    strip = lambda p: [re.sub(r',"elapsed_s":[^,]*', "", l) for l in open(p)]
+    check(strip(os.path.join(full, "summary.jsonl")) == strip(os.path.join(cut, "summary.jsonl")), "summaries differ")
+
+
+@test
+def twenty_runs_with_two_threads_are_identical():
+    spec, table = space(6, constant=False)
+    seed = ",".join("0" * 6)
+    reports = set()
+    for _ in range(20):
+        r = rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, "--jobs", "2", "--format", "json",
+                 "--batch-size", "64", "--max-expanded", "123457", "--region-output", "list")
+        check(r.returncode == 0, r.stderr)
+        reports.add(untimed(r.stdout))
+    check(len(reports) == 1, f"{len(reports)} different reports from 20 runs")
+    one = untimed(rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, "--format", "json",
+                       "--batch-size", "64", "--max-expanded", "123457", "--region-output", "list").stdout)
+    check(one in reports, "--jobs 1 differs from --jobs 2")
+
+
+def main():
+    passed = failed = 0
+    try:
+        for fn in TESTS:
+            try:
+                fn()
+                passed += 1
+                print(f"ok   {fn.__name__}")
+            except Exception as e:  # noqa: BLE001 - report every failure and go on
+                failed += 1
+                print(f"FAIL {fn.__name__}: {e}")
+    finally:
+        shutil.rmtree(TMP, ignore_errors=True)
+    print(f"{passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()

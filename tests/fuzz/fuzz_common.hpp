@@ -1,0 +1,26 @@
+#pragma once
+// Shared by the fuzz targets: a fixed small spec, and a file holding the input.
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+
+#include "rrcf/spec.hpp"
+
+inline const rrcf::Spec& fuzz_spec() {
+    static const rrcf::Spec spec = rrcf::parse_spec(
+        "name: f\nfactors:\n  - {name: x, kind: numeric, range: [-1, 2]}\n"
+        "  - {name: c, kind: categorical, values: [r, g, b]}\n  - {name: h, kind: cyclic, size: 4}\n"
+        "actions: [A, B, C]\n",
+        "fuzz-spec.yaml");
+    return spec;
+}
+
+// The loaders read files: the input goes to one, named with the format's extension.
+inline std::string fuzz_file(const std::uint8_t* data, std::size_t size, const char* extension) {
+    static const std::string path = "/tmp/rrcf-fuzz-" + std::to_string(::getpid()) + extension;
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    std::fwrite(data, 1, size, f);
+    std::fclose(f);
+    return path;
+}
