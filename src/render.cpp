@@ -41,8 +41,9 @@ std::uint64_t position_of(const Factor& f, const Json& v, const std::string& sou
             if (f.labels[p] == v.get<std::string>()) return p;
     } else if (v.is_number_integer()) {
         const std::int64_t n = v.get<std::int64_t>();
-        const std::int64_t p = f.kind == FactorKind::numeric ? n - f.lo : n;
-        if (p >= 0 && static_cast<std::uint64_t>(p) < f.size) return static_cast<std::uint64_t>(p);
+        const std::int64_t lo = f.kind == FactorKind::numeric ? f.lo : 0;
+        const std::uint64_t p = static_cast<std::uint64_t>(n) - static_cast<std::uint64_t>(lo);
+        if (n >= lo && p < f.size) return p;
     }
     throw Error(source, "state value " + v.dump() + " is not in the domain of factor '" + f.name + "'",
                 "render the report with the spec it was made with");

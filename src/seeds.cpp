@@ -127,7 +127,7 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
                 nlohmann::json v;
                 try {
                     v = nlohmann::json::parse(line);
-                } catch (const nlohmann::json::parse_error& e) {
+                } catch (const nlohmann::json::exception&) {  // parse errors, and numbers out of range
                     throw Error(source, lineno, "not a JSON value", "one JSON object or array per line");
                 }
                 std::string state;

@@ -56,7 +56,7 @@ Factor read_factor(const yaml::Reader& r, const YAML::Node& node, std::size_t in
                                        "] is empty or reversed", "write [lo, hi] with lo <= hi");
         f.kind = FactorKind::numeric;
         f.lo = lo;
-        f.size = static_cast<std::uint64_t>(hi - lo) + 1;
+        f.size = static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo) + 1;  // no signed overflow
         if (f.size == 0) r.fail(range, what + " range is too large");
     } else if (kind == "categorical" || kind == "symbolic" || kind == "cyclic") {
         f.kind = kind == "cyclic" ? FactorKind::cyclic : FactorKind::categorical;

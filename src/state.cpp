@@ -46,7 +46,9 @@ std::uint64_t parse_value(const Factor& f, std::string_view token, const std::st
     std::int64_t v = 0;
     if (yaml::parse_int(token, v)) {
         if (f.kind == FactorKind::numeric) {
-            if (v >= f.lo && static_cast<std::uint64_t>(v - f.lo) < f.size) return static_cast<std::uint64_t>(v - f.lo);
+            // v - lo in unsigned arithmetic: it cannot overflow once v >= lo.
+            const std::uint64_t p = static_cast<std::uint64_t>(v) - static_cast<std::uint64_t>(f.lo);
+            if (v >= f.lo && p < f.size) return p;
         } else if (v >= 0 && static_cast<std::uint64_t>(v) < f.size) {
             return static_cast<std::uint64_t>(v);
         }

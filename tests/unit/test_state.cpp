@@ -2,6 +2,7 @@
 
 #include "helpers.hpp"
 #include "rrcf/error.hpp"
+#include "rrcf/spec.hpp"
 #include "rrcf/state.hpp"
 
 using namespace rrcf;
@@ -46,4 +47,13 @@ TEST_CASE("bad states are errors naming the source", "[state]") {
     CHECK(message("x=0,0,P=R,D=Y").find("not of the form name=value") != std::string::npos);
     CHECK(message("").find("empty state") != std::string::npos);
     CHECK(message("0,0,1.5,0").find("not a value") != std::string::npos);
+}
+
+TEST_CASE("extreme integers neither overflow nor pass (found by fuzzing)", "[state]") {
+    const Space sp = make_space({test::numeric("t", -1, 2)}, Metric::hybrid);
+    CHECK_THROWS_WITH(parse_state(sp, "9223372036854775807", "s"), Catch::Contains("out of domain"));
+    CHECK_THROWS_WITH(parse_state(sp, "-9223372036854775808", "s"), Catch::Contains("out of domain"));
+    CHECK_THROWS_WITH(parse_spec("name: t\nfactors:\n  - {name: x, kind: numeric, range: [-9223372036854775808, 9223372036854775807]}\n"
+                                 "actions: [a]\n", "s.yaml"),
+                      Catch::Contains("range is too large"));
 }
