@@ -9,26 +9,18 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, main, test  # noqa: E402
+
 RRCF, SRC = sys.argv[1], sys.argv[2]
 SPEC = "configs/taxi-v3.yaml"
 NET = "policies/taxi-v3/mlp-50.onnx"
-TESTS = []
 TMP = tempfile.mkdtemp(prefix="rrcf-batch-")
-
-
-def test(fn):
-    TESTS.append(fn)
-    return fn
 
 
 def rrcf(*args, env=None, stdin=None):
     e = dict(os.environ, **(env or {}))
     return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, env=e, input=stdin, timeout=300)
-
-
-def check(cond, what):
-    if not cond:
-        raise AssertionError(what)
 
 
 def batch(out, *extra, seeds=None, policy=NET, env=None, stdin=None):
@@ -243,22 +235,5 @@ def ci_regression_example():
     check(r.returncode == 1 and "seed pickup-at-R: action PICKUP → NORTH" in r.stdout, r.stdout + r.stderr)
 
 
-def main():
-    passed = failed = 0
-    try:
-        for fn in TESTS:
-            try:
-                fn()
-                passed += 1
-                print(f"ok   {fn.__name__}")
-            except Exception as e:  # noqa: BLE001 - report every failure and go on
-                failed += 1
-                print(f"FAIL {fn.__name__}: {e}")
-    finally:
-        shutil.rmtree(TMP, ignore_errors=True)
-    print(f"{passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
-
-
 if __name__ == "__main__":
-    main()
+    main(TMP)

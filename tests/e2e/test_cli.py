@@ -9,17 +9,14 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, main, test  # noqa: E402
+
 RRCF, SRC = sys.argv[1], sys.argv[2]
 SPEC = os.path.join(SRC, "configs/taxi-v3.yaml")
 OPTIMAL = os.path.join(SRC, "policies/taxi-v3/optimal.csv")
 GOLDEN = os.path.join(SRC, "tests/golden")
 SHARED = os.path.join(SRC, "..", "shared", "reference", "taxi-v3")
-TESTS = []
-
-
-def test(fn):
-    TESTS.append(fn)
-    return fn
 
 
 def rrcf(*args, cwd=SRC, stdin=None):
@@ -33,11 +30,6 @@ def explain(*extra):
 def normalized(report):
     """The report with its one varying field fixed."""
     return re.sub(r'"(elapsed_s|load_s|materialize_s)": [0-9.e+-]+', r'"\1": 0', report)
-
-
-def check(cond, what):
-    if not cond:
-        raise AssertionError(what)
 
 
 def check_error(result, fragment, code=2):
@@ -280,20 +272,6 @@ def version_and_help():
     check(rrcf("--version").stdout.startswith("rrcf "), "version")
     r = rrcf("explain", "--help")
     check(r.returncode == 0 and "--max-policy-queries" in r.stdout, "help")
-
-
-def main():
-    passed = failed = 0
-    for fn in TESTS:
-        try:
-            fn()
-            passed += 1
-            print(f"ok   {fn.__name__}")
-        except Exception as e:  # noqa: BLE001 - report every failure and go on
-            failed += 1
-            print(f"FAIL {fn.__name__}: {e}")
-    print(f"{passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
 
 
 if __name__ == "__main__":

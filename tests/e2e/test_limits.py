@@ -12,19 +12,11 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, main, test  # noqa: E402
+
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-limits-")
-TESTS = []
-
-
-def test(fn):
-    TESTS.append(fn)
-    return fn
-
-
-def check(cond, what):
-    if not cond:
-        raise AssertionError(what)
 
 
 def rrcf(*args):
@@ -144,22 +136,5 @@ def twenty_runs_with_two_threads_are_identical():
     check(one in reports, "--jobs 1 differs from --jobs 2")
 
 
-def main():
-    passed = failed = 0
-    try:
-        for fn in TESTS:
-            try:
-                fn()
-                passed += 1
-                print(f"ok   {fn.__name__}")
-            except Exception as e:  # noqa: BLE001 - report every failure and go on
-                failed += 1
-                print(f"FAIL {fn.__name__}: {e}")
-    finally:
-        shutil.rmtree(TMP, ignore_errors=True)
-    print(f"{passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
-
-
 if __name__ == "__main__":
-    main()
+    main(TMP)

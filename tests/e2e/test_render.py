@@ -9,26 +9,18 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, main, test  # noqa: E402
+
 RRCF, SRC = sys.argv[1], sys.argv[2]
 SPEC = "configs/taxi-v3.yaml"
 OPTIMAL = "policies/taxi-v3/optimal.csv"
 NS = "{http://www.w3.org/2000/svg}"
 TMP = tempfile.mkdtemp(prefix="rrcf-render-")
-TESTS = []
-
-
-def test(fn):
-    TESTS.append(fn)
-    return fn
 
 
 def rrcf(*args):
     return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=120)
-
-
-def check(cond, what):
-    if not cond:
-        raise AssertionError(what)
 
 
 def report(state, policy=OPTIMAL, *extra):
@@ -157,22 +149,5 @@ def chromium_screenshot_is_not_blank():
     check(len(data) > 20000, f"screenshot of {len(data)} bytes looks blank")
 
 
-def main():
-    passed = failed = 0
-    try:
-        for fn in TESTS:
-            try:
-                fn()
-                passed += 1
-                print(f"ok   {fn.__name__}")
-            except Exception as e:  # noqa: BLE001 - report every failure and go on
-                failed += 1
-                print(f"FAIL {fn.__name__}: {e}")
-    finally:
-        shutil.rmtree(TMP, ignore_errors=True)
-    print(f"{passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
-
-
 if __name__ == "__main__":
-    main()
+    main(TMP)

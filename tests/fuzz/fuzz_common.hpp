@@ -2,6 +2,7 @@
 // Shared by the fuzz targets: a fixed small spec, and a file holding the input.
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -23,4 +24,26 @@ inline std::string fuzz_file(const std::uint8_t* data, std::size_t size, const c
     std::fwrite(data, 1, size, f);
     std::fclose(f);
     return path;
+}
+
+#include <vector>
+
+#include "rrcf/error.hpp"
+#include "rrcf/policy_file.hpp"
+
+// Loads the input as a policy table of the given extension and asks it for
+// every state; any action outside the declared three is a bug.
+inline int fuzz_policy(const std::uint8_t* data, std::size_t size, const char* extension) {
+    const rrcf::Spec& spec = fuzz_spec();
+    try {
+        const auto policy = rrcf::load_policy(spec, rrcf::identify_policy_file(fuzz_file(data, size, extension)));
+        std::vector<rrcf::StateIndex> states(spec.space.size);
+        for (rrcf::StateIndex s = 0; s < states.size(); ++s) states[s] = s;
+        std::vector<rrcf::ActionId> actions(states.size());
+        policy->act(states, actions);
+        for (rrcf::ActionId a : actions)
+            if (a < 0 || a >= 3) __builtin_trap();
+    } catch (const rrcf::Error&) {
+    }
+    return 0;
 }
