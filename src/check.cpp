@@ -20,21 +20,8 @@ CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyO
                         "declare one action per network output");
     }
     if (spec.space.size <= options.materialize_threshold) {
-        PolicyOptions whole = options;
-        whole.materialize = Materialize::never;  // asked below, once
-        const auto policy = load_policy(spec, file, whole);
         std::map<ActionId, std::uint64_t> histogram;
-        std::vector<StateIndex> states;
-        std::vector<ActionId> actions;
-        const std::size_t batch = std::max<std::size_t>(options.batch_size, 1);
-        for (StateIndex first = 0; first < spec.space.size; first += batch) {
-            const StateIndex n = std::min<StateIndex>(batch, spec.space.size - first);
-            states.resize(n);
-            actions.resize(n);
-            for (StateIndex i = 0; i < n; ++i) states[i] = first + i;
-            policy->act(states, actions);
-            for (ActionId a : actions) ++histogram[a];
-        }
+        for (ActionId a : all_actions(spec, file, options)) ++histogram[a];
         result.histogram = histogram;
     } else {
         load_policy(spec, file, options);  // loads and validates what can be without asking every state

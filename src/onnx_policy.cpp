@@ -160,9 +160,7 @@ private:
 std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     Resolved r = resolve_network(spec, path, options);
     auto policy = std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size);
-    const bool whole = options.materialize == Materialize::always ||
-                       (options.materialize == Materialize::automatic && spec.space.size <= options.materialize_threshold);
-    if (whole) policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
+    if (materializes(spec, options)) policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
     else policy->warm_up(options.batch_size, true);
     return policy;
 }

@@ -44,6 +44,11 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
 
 std::string sidecar_path(const std::string& policy_path) { return policy_path + ".yaml"; }
 
+bool materializes(const Spec& spec, const PolicyOptions& options) {
+    return options.materialize == Materialize::always ||
+           (options.materialize == Materialize::automatic && spec.space.size <= options.materialize_threshold);
+}
+
 std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     if (spec.space.size > options.materialize_threshold)
         throw Error(file.path, "the space has " + std::to_string(spec.space.size) + " states, too many to ask them all",
@@ -65,9 +70,7 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
         case PolicyFormat::onnx: break;
     }
     auto cached = std::make_unique<CachedPolicy>(load_onnx_policy(spec, file.path, options), spec.space.size);
-    const bool whole = options.materialize == Materialize::always ||
-                       (options.materialize == Materialize::automatic && spec.space.size <= options.materialize_threshold);
-    if (whole) cached->fill_all(options.batch_size);
+    if (materializes(spec, options)) cached->fill_all(options.batch_size);
     return cached;
 }
 

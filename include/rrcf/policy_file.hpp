@@ -43,6 +43,9 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
 // The policy's action in every state of the space (for pictures and checks).
 std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
 
+// Whether a network's whole table is computed up front for this space.
+bool materializes(const Spec& spec, const PolicyOptions& options);
+
 // The side-car of a network: PATH + ".yaml", read when it exists.
 std::string sidecar_path(const std::string& policy_path);
 
