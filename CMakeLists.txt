@@ -63,7 +63,8 @@ add_library(rrcf_core
   src/batch_files.cpp
   src/merge.cpp
   src/diff.cpp
-  src/render.cpp)
+  src/render.cpp
+  src/checkpoint.cpp)
 target_include_directories(rrcf_core PUBLIC include PRIVATE src)
 target_include_directories(rrcf_core SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto

@@ -2,6 +2,7 @@
 // Small file helpers shared by the loaders and writers (private to src/).
 #include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace rrcf::files {
 
@@ -26,5 +27,7 @@ private:
 
 // Lower-case hex SHA-256 of a file's bytes.
 std::string sha256(const std::string& path);
+// The same of bytes in memory.
+std::string sha256_of_bytes(std::string_view bytes);
 
 }  // namespace rrcf::files

@@ -94,6 +94,25 @@ public:
         return fresh;
     }
     std::uint64_t memory_bytes() const { return 8 * bits_.capacity() + 32 * hashed_.size(); }
+    // The bit words (dense) or the states, for a continuation; the set is left empty.
+    std::vector<std::uint64_t> release() {
+        if (dense_) return std::move(bits_);
+        std::vector<std::uint64_t> states(hashed_.begin(), hashed_.end());
+        std::sort(states.begin(), states.end());
+        hashed_.clear();
+        return states;
+    }
+    void restore(bool dense, std::vector<std::uint64_t> data, StateIndex space_size) {
+        if (dense != dense_) throw std::invalid_argument("its visited set does not fit this space");
+        if (dense_) {
+            bits_ = StateSet::from_parts(space_size, true, std::move(data)).data();
+            return;
+        }
+        for (StateIndex s : data) {
+            if (s >= space_size) throw std::invalid_argument("a visited state outside the space");
+            hashed_.insert(s);
+        }
+    }
     bool contains_atomic(StateIndex s) {
         return (std::atomic_ref<std::uint64_t>(bits_[s >> 6]).load(std::memory_order_relaxed) >> (s & 63)) & 1;
     }
@@ -146,6 +165,13 @@ public:
         ring_[current % ring_.size()].swap(spare_);
         return layer;
     }
+    // Every entry with its distance, the ring read from `current` on.
+    std::vector<Continuation::Bucket> buckets(Distance current) const {
+        std::vector<Continuation::Bucket> out;
+        for (std::size_t k = 0; k < ring_.size(); ++k)
+            if (const auto& b = ring_[(current + k) % ring_.size()]; !b.empty()) out.push_back({current + k, b});
+        return out;
+    }
     // Hands back a processed layer's memory, so big layers are not reallocated.
     void recycle(std::vector<std::uint64_t>&& layer) {
         if (layer.capacity() > spare_.capacity()) spare_ = std::move(layer);
@@ -178,7 +204,8 @@ public:
           codec_{opt.max_depth.has_value()}, visited_(space.size),
           queue_(std::max<Distance>(max_step(space), 1)) {}
 
-    Explanation run();
+    // A fresh search from the seed, or one going on from `from`.
+    Explanation run(const Continuation* from);
 
 private:
     // How the visited set is touched: a hash set, a bitset, a bitset shared by threads.
@@ -200,6 +227,8 @@ private:
         else return visited_.insert(t);
     }
     void merge(LayerOutput& out, Distance current);
+    void restore(const Continuation& from, Distance& current);
+    Continuation capture(Distance current, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest);
     void sort_by_state(std::vector<std::uint64_t>& layer);
     // The limit the search has reached ("time", "memory"), if any; checked between chunks.
     std::optional<std::string> limit_reached(std::size_t layer_entries) const;
@@ -215,7 +244,11 @@ private:
     Explanation ex_;
     std::optional<Distance> nearest_;
     Distance cut_below_ = kInfinity;
-    bool truncated_ = false;
+    bool truncated_ = false;                 // a bound cut something off (a budget stop is not counted here)
+    std::optional<std::string> cut_stop_;    // the first bound that cut: max_depth or max_distance
+    std::vector<std::uint64_t> unfinished_;  // on resuming: the rest of the layer at `current`
+    std::optional<Distance> unfinished_nearest_;
+    double earlier_s_ = 0;                   // on resuming: the time the search had already run
     std::vector<std::uint64_t> layer_bits_;  // scratch for sort_by_state, kept all zero
     std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
@@ -341,8 +374,8 @@ void Search::merge(LayerOutput& out, Distance) {
     cut_below_ = std::min(cut_below_, out.cut_below);
     truncated_ = truncated_ || out.cut_by_depth || out.cut_by_distance || out.skipped;
     // In radius mode the ball is the question asked, not a budget.
-    if (!ex_.stopped && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
-        ex_.stopped = out.cut_by_depth ? "max_depth" : "max_distance";
+    if (!cut_stop_ && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
+        cut_stop_ = out.cut_by_depth ? "max_depth" : "max_distance";
     out.region.clear();
     out.counterfactuals.clear();
     out.visited = 0;
@@ -350,24 +383,91 @@ void Search::merge(LayerOutput& out, Distance) {
     out.cut_by_depth = out.cut_by_distance = out.skipped = false;
 }
 
-Explanation Search::run() {
-    const auto started = started_;
+void Search::restore(const Continuation& from, Distance& current) {
+    const auto check_state = [&](StateIndex st) {
+        if (st >= space_.size) throw std::invalid_argument("a state outside the space");
+    };
+    if (from.mode != opt_.mode || from.seed != seed_ || from.max_distance != opt_.max_distance ||
+        from.max_depth != opt_.max_depth)
+        throw std::invalid_argument("it was made with another mode, seed, max_distance or max_depth");
+    visited_.restore(from.visited_dense, from.visited, space_.size);
+    current = from.current;
+    for (const Continuation::Bucket& b : from.queue) {
+        if (b.distance < current || b.distance - current >= queue_.slots())
+            throw std::invalid_argument("a queued distance outside the search's window");
+        for (std::uint64_t e : b.entries) check_state(codec_.state(e));
+        for (std::uint64_t e : b.entries) queue_.push(b.distance, e);
+    }
+    for (std::uint64_t e : from.unfinished) check_state(codec_.state(e));
+    unfinished_ = from.unfinished;
+    unfinished_nearest_ = from.unfinished_nearest;
+    if (from.region.universe() != space_.size) throw std::invalid_argument("its region does not fit this space");
+    ex_.region = from.region;
+    for (const auto* list : {&from.boundary, &from.minimal})
+        for (const Counterfactual& c : *list) check_state(c.state);
+    ex_.seed_action = from.seed_action;
+    ex_.boundary = from.boundary;
+    ex_.minimal = from.minimal;
+    ex_.boundary_listed = from.boundary_listed;
+    ex_.boundary_size = from.boundary_size;
+    nearest_ = from.nearest;
+    cut_below_ = from.cut_below;
+    truncated_ = from.truncated;
+    cut_stop_ = from.cut_stop;
+    ex_.stats = from.stats;
+    earlier_s_ = from.stats.elapsed_s;
+}
+
+Continuation Search::capture(Distance current, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
+    Continuation c;
+    c.mode = opt_.mode;
+    c.seed = seed_;
+    c.seed_action = ex_.seed_action;
+    c.max_distance = opt_.max_distance;
+    c.max_depth = opt_.max_depth;
+    c.current = current;
+    c.queue = queue_.buckets(current);
+    c.unfinished.assign(unfinished.begin(), unfinished.end());
+    if (!unfinished.empty()) c.unfinished_nearest = nearest;
+    c.region = ex_.region;
+    c.boundary = ex_.boundary;
+    c.minimal = ex_.minimal;
+    c.boundary_listed = ex_.boundary_listed;
+    c.boundary_size = ex_.boundary_size;
+    c.nearest = nearest_;
+    c.cut_below = cut_below_;
+    c.truncated = truncated_;
+    c.cut_stop = cut_stop_;
+    c.stats = ex_.stats;
+    c.stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    c.visited_dense = visited_.dense();
+    c.visited = visited_.release();  // last: the search is over
+    return c;
+}
+
+Explanation Search::run(const Continuation* from) {
     ex_.mode = opt_.mode;
     ex_.seed = seed_;
     ex_.region = StateSet(space_.size);
     SearchStats& stats = ex_.stats;
+    Distance current = 0;
 
-    // The seed alone: its action is what the region keeps.
-    std::vector<StateIndex> one{seed_};
-    std::vector<ActionId> action(1);
-    policy_.act(one, action);
-    ex_.seed_action = action[0];
-    visited_.insert(seed_);
-    stats.visited = stats.opened = stats.policy_queries = 1;
+    if (from) {
+        restore(*from, current);
+    } else {
+        // The seed alone: its action is what the region keeps.
+        std::vector<StateIndex> one{seed_};
+        std::vector<ActionId> action(1);
+        policy_.act(one, action);
+        ex_.seed_action = action[0];
+        visited_.insert(seed_);
+        stats.visited = stats.opened = stats.policy_queries = 1;
+        LayerOutput first;
+        first.region.push_back(seed_);
+        expand<hashed>(seed_, 0, 0, std::nullopt, first);
+        merge(first, 0);
+    }
     LayerOutput out;
-    out.region.push_back(seed_);
-    expand<hashed>(seed_, 0, 0, std::nullopt, out);
-    merge(out, 0);
 
     const bool parallel = opt_.jobs > 1 && visited_.dense() && !opt_.max_depth;
     // Threads only when asked: even an idle arena costs a single-threaded search its start-up.
@@ -380,21 +480,38 @@ Explanation Search::run() {
     const std::size_t batch = std::max<std::size_t>(opt_.batch_size, 1);
 
     Distance settled_below = kInfinity;  // every state closer than this was opened
-    Distance current = 0;
-    while (queue_.advance(current)) {
-        if (opt_.mode == Mode::cutoff && nearest_ && current > *nearest_) {
-            truncated_ = true;  // the remaining entries all lie beyond rho
-            settled_below = current;
-            break;
+    bool budget_stopped = false;
+    // A budget, time, memory or interrupt stop: nothing at `current` or beyond is settled.
+    auto stop = [&](std::string why, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
+        ex_.stopped = std::move(why);
+        budget_stopped = true;
+        settled_below = current;
+        if (opt_.keep_continuation) ex_.continuation = capture(current, unfinished, nearest);
+    };
+    while (true) {
+        // On resuming, the rest of a layer comes first, opened as its start was.
+        const bool resumed_layer = !unfinished_.empty();
+        if (!resumed_layer) {
+            if (!queue_.advance(current)) break;
+            if (opt_.mode == Mode::cutoff && nearest_ && current > *nearest_) {
+                truncated_ = true;  // the remaining entries all lie beyond rho
+                settled_below = current;
+                break;
+            }
         }
         std::optional<std::string> budget_stop = limit_reached(0);
-        if (budget_stop) {  // nothing of this bucket opened yet
-            ex_.stopped = budget_stop;
-            truncated_ = true;
-            settled_below = current;
+        if (budget_stop) {  // nothing of this layer opened yet
+            stop(*budget_stop, unfinished_, unfinished_nearest_);
             break;
         }
-        std::vector<std::uint64_t> layer = queue_.take(current);
+        std::vector<std::uint64_t> layer;
+        std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
+        if (resumed_layer) {
+            layer.swap(unfinished_);
+            nearest = unfinished_nearest_;
+        } else {
+            layer = queue_.take(current);
+        }
         std::size_t allowed = layer.size();
         auto limit = [&](const std::optional<std::uint64_t>& budget, std::uint64_t used, const char* name) {
             if (budget && *budget - used < allowed) {
@@ -409,7 +526,6 @@ Explanation Search::run() {
         // (the policy table and the visited bits are then read in index order).
         if (budget_stop || layer.size() >= kSortLayers) sort_by_state(layer);
         const std::span<const std::uint64_t> todo(layer.data(), allowed);
-        const std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
         if (parallel && todo.size() >= 2 * batch) {
             arena->execute([&] {
                 tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch), [&](const auto& r) {
@@ -442,15 +558,15 @@ Explanation Search::run() {
         }
         stats.opened += allowed;
         stats.policy_queries += allowed;
-        queue_.recycle(std::move(layer));
         if (budget_stop) {
-            ex_.stopped = budget_stop;
-            truncated_ = true;
-            settled_below = current;
+            stop(*budget_stop, std::span<const std::uint64_t>(layer).subspan(allowed), nearest);
             break;
         }
+        queue_.recycle(std::move(layer));
     }
     settled_below = std::min(settled_below, cut_below_);
+    if (!ex_.stopped) ex_.stopped = cut_stop_;
+    const bool cut_short = truncated_ || budget_stopped;
 
     ex_.region.finish();
     auto by_distance = [](const Counterfactual& a, const Counterfactual& b) {
@@ -458,26 +574,23 @@ Explanation Search::run() {
     };
     std::sort(ex_.boundary.begin(), ex_.boundary.end(), by_distance);
     std::sort(ex_.minimal.begin(), ex_.minimal.end(), by_distance);
-    ex_.complete.region = ex_.complete.boundary = !truncated_;
+    ex_.complete.region = ex_.complete.boundary = !cut_short;
     if (nearest_) {
         ex_.complete.radius = *nearest_ <= settled_below;
         ex_.complete.tied_minima = *nearest_ < settled_below;
         if (ex_.complete.radius) ex_.rho = *nearest_;
         ex_.status = ex_.complete.radius && ex_.complete.tied_minima ? CounterfactualStatus::found
                                                                      : CounterfactualStatus::unknown;
-    } else if (!truncated_) {
+    } else if (!cut_short) {
         // The region is closed under perturbation, so it is the whole (unfrozen) space.
         ex_.status = CounterfactualStatus::proven_absent;
         ex_.complete.radius = ex_.complete.tied_minima = true;
     }
-    stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     return std::move(ex_);
 }
 
-}  // namespace
-
-Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
-    if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");
+void validate(const Space& space, const SearchOptions& opt) {
     if (opt.mode == Mode::radius && !opt.max_distance)
         throw std::invalid_argument("radius mode needs a maximum distance");
     if ((opt.max_expanded && *opt.max_expanded == 0) ||
@@ -485,7 +598,20 @@ Explanation explain(const Space& space, Policy& policy, StateIndex seed, const S
         throw std::invalid_argument("budgets must allow at least the seed state");
     if (opt.max_depth && space.size > (StateIndex{1} << kHopShift))
         throw std::invalid_argument("max_depth is supported on spaces of at most 2^40 states");
-    return Search(space, policy, seed, opt).run();
+}
+
+}  // namespace
+
+Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
+    if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");
+    validate(space, opt);
+    return Search(space, policy, seed, opt).run(nullptr);
+}
+
+Explanation resume(const Space& space, Policy& policy, const Continuation& from, const SearchOptions& opt) {
+    if (from.seed >= space.size) throw std::invalid_argument("its seed state is outside the space");
+    validate(space, opt);
+    return Search(space, policy, from.seed, opt).run(&from);
 }
 
 }  // namespace rrcf

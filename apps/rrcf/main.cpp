@@ -17,6 +17,7 @@
 #include "rrcf/batch.hpp"
 #include "rrcf/cached_policy.hpp"
 #include "rrcf/check.hpp"
+#include "rrcf/checkpoint.hpp"
 #include "rrcf/diff.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
@@ -181,7 +182,7 @@ rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOption
 struct ExplainArgs {
     PolicyArgs policy;
     SearchArgs search;
-    std::string state, format, output, render;
+    std::string state, format, output, render, checkpoint, resume_from;
     bool overwrite = false, partial_on_interrupt = false;
 };
 
@@ -224,10 +225,38 @@ int run_explain(const ExplainArgs& a) {
         if (std::filesystem::exists(mask) && !a.overwrite) throw rrcf::Error(mask, "already exists", "pass --overwrite to replace it");
     }
 
+    const rrcf::CheckpointKey key = rrcf::checkpoint_key(spec, file, popt, seed, options);
+    options.keep_continuation = !a.checkpoint.empty();
+    if (!a.checkpoint.empty() && std::filesystem::exists(a.checkpoint) && !a.overwrite)
+        throw rrcf::Error(a.checkpoint, "already exists", "pass --overwrite to replace it");
+    std::optional<rrcf::Continuation> from;
+    if (!a.resume_from.empty()) from = rrcf::read_checkpoint(a.resume_from, key);
+
     const auto load_started = std::chrono::steady_clock::now();
     const auto policy = rrcf::load_policy(spec, file, popt);
     const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_started).count();
-    rrcf::Explanation ex = rrcf::explain(spec.space, *policy, seed, options);
+    rrcf::Explanation ex;
+    if (from) {
+        try {
+            ex = rrcf::resume(spec.space, *policy, *from, options);
+        } catch (const std::invalid_argument& e) {
+            throw rrcf::Error(a.resume_from, std::string("checkpoint does not fit this search: ") + e.what(),
+                              "write it again with rrcf explain --checkpoint");
+        }
+        from.reset();
+    } else {
+        ex = rrcf::explain(spec.space, *policy, seed, options);
+    }
+    if (!a.checkpoint.empty()) {
+        if (ex.continuation) {
+            rrcf::write_checkpoint(a.checkpoint, key, *ex.continuation, a.overwrite);
+            spdlog::info("stopped ({}); checkpoint {} written: continue with --resume-from {} and larger limits", *ex.stopped,
+                         a.checkpoint, a.checkpoint);
+            ex.continuation.reset();
+        } else {
+            spdlog::info("the search ended without a stop; no checkpoint written");
+        }
+    }
     if (ex.stopped == "interrupted" && !a.partial_on_interrupt) {
         std::cerr << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was reached)\n";
         return kExitInterrupted;
@@ -329,6 +358,9 @@ int main(int argc, char** argv) {
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
     explain->add_option("--jobs,-j", ea.search.jobs, "threads expanding the search (default 1)")->check(kCount);
     explain->add_option("--render", ea.render, "also draw the explanation: out.svg or out.html");
+    explain->add_option("--checkpoint", ea.checkpoint,
+                        "on a budget, time, memory or interrupt stop, save the search to FILE for --resume-from");
+    explain->add_option("--resume-from", ea.resume_from, "go on from a checkpoint written by --checkpoint (same spec, policy, state, mode, bounds)");
     explain->add_flag("--partial-on-interrupt", ea.partial_on_interrupt,
                       "on SIGINT/SIGTERM write the report reached so far (stopped: interrupted)");
 

@@ -32,6 +32,7 @@ struct SearchOptions {
     std::optional<double> time_limit_s;            // stop ("time") once the search has run this long
     std::optional<std::uint64_t> max_memory;       // stop ("memory") before its own structures pass this many bytes
     const std::atomic<bool>* interrupt = nullptr;  // stop ("interrupted") once it is set (a signal handler's flag)
+    bool keep_continuation = false;                // on a budget, time, memory or interrupt stop, fill Explanation::continuation
 };
 
 struct Counterfactual {
@@ -62,6 +63,38 @@ struct SearchStats {
     double materialize_s = 0;          // of which computing a network's whole table
 };
 
+// Where a stopped search stands, so that resume() can go on from there: the
+// visited set, the queue, the part of a layer not yet opened, and the answers
+// and counts so far. Only the count budgets, time, memory and interrupts may
+// differ on resuming; the mode, seed, max_distance and max_depth shape the
+// frontier and must be those of the first run.
+struct Continuation {
+    Mode mode = Mode::exact;
+    StateIndex seed = 0;
+    ActionId seed_action = 0;
+    std::optional<Distance> max_distance;
+    std::optional<std::uint64_t> max_depth;
+    bool visited_dense = false;
+    std::vector<std::uint64_t> visited;          // bit words over the index, or the states
+    Distance current = 0;                        // the distance being opened
+    struct Bucket {
+        Distance distance = 0;
+        std::vector<std::uint64_t> entries;      // queue entries (state, hop count, flags)
+    };
+    std::vector<Bucket> queue;
+    std::vector<std::uint64_t> unfinished;       // rest of the layer at `current` being opened
+    std::optional<Distance> unfinished_nearest;  // the nearest distance that layer was opened with
+    StateSet region;
+    std::vector<Counterfactual> boundary, minimal;
+    bool boundary_listed = true;
+    std::uint64_t boundary_size = 0;
+    std::optional<Distance> nearest;
+    Distance cut_below = 0;                      // smallest distance a bound cut off
+    bool truncated = false;                      // a bound (not a budget) cut something off
+    std::optional<std::string> cut_stop;         // max_depth / max_distance, when one cut
+    SearchStats stats;
+};
+
 struct Explanation {
     Mode mode = Mode::exact;
     StateIndex seed = 0;
@@ -76,6 +109,7 @@ struct Explanation {
     Completeness complete;
     std::optional<std::string> stopped;      // the budget that stopped the search
     SearchStats stats;
+    std::optional<Continuation> continuation;  // when stopped early and options.keep_continuation
 };
 
 // Throws std::invalid_argument for inconsistent options (radius without a
@@ -83,5 +117,11 @@ struct Explanation {
 // 2^40 states); policy errors propagate. With jobs > 1 the policy must accept
 // concurrent act() calls (tables do; CachedPolicy serializes a network).
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
+
+// Goes on from a stopped search with new budgets. When it ends without another
+// stop, its explanation is exactly that of one uninterrupted explain() (stats
+// are cumulative). Throws std::invalid_argument when the continuation does not
+// fit the space and options (another mode, bound or space; a damaged state).
+Explanation resume(const Space& space, Policy& policy, const Continuation& from, const SearchOptions& options);
 
 }  // namespace rrcf

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "rrcf/space.hpp"
@@ -52,6 +53,27 @@ public:
         v.reserve(size_);
         for_each([&](StateIndex s) { v.push_back(s); });
         return v;
+    }
+    // Its parts, for saving (a checkpoint) and restoring: the list or the bit words.
+    StateIndex universe() const { return universe_; }
+    bool dense() const { return dense_; }
+    const std::vector<std::uint64_t>& data() const { return dense_ ? bits_ : list_; }
+    // Throws std::invalid_argument when the parts do not make a set over `universe`.
+    static StateSet from_parts(StateIndex universe, bool dense, std::vector<std::uint64_t> data) {
+        StateSet set(universe);
+        if (dense) {
+            if (data.size() != universe / 64 + 1 || data.back() >> (universe & 63))
+                throw std::invalid_argument("a state bitset of the wrong size");
+            for (std::uint64_t w : data) set.size_ += static_cast<std::uint64_t>(__builtin_popcountll(w));
+            set.bits_ = std::move(data);
+            set.dense_ = true;
+        } else {
+            for (StateIndex s : data)
+                if (s >= universe) throw std::invalid_argument("a state outside the space");
+            set.size_ = data.size();
+            set.list_ = std::move(data);
+        }
+        return set;
     }
     bool operator==(const std::vector<StateIndex>& v) const { return to_vector() == v; }
     bool operator==(const StateSet& o) const { return to_vector() == o.to_vector(); }

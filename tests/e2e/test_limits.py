@@ -120,6 +120,77 @@ def sigterm_during_batch_then_resume():
     check(strip(os.path.join(full, "summary.jsonl")) == strip(os.path.join(cut, "summary.jsonl")), "summaries differ")
 
 
+def without_limits(text):
+    rep = json.loads(text)
+    for key in ("elapsed_s", "load_s", "materialize_s"):
+        rep["stats"].pop(key, None)
+    rep.pop("limits", None)
+    rep.pop("notes", None)
+    return rep
+
+
+@test
+def checkpoint_and_resume_end_with_the_uninterrupted_report():
+    spec, table = space(5, constant=False)
+    seed = ",".join("0" * 5)
+    base = ["explain", "--spec", spec, "--policy", table, "--state", seed, "--format", "json", "--region-output", "list"]
+    whole = rrcf(*base)
+    check(whole.returncode == 0, whole.stderr)
+    ck = os.path.join(TMP, "search.ckpt")
+    # Three steps by a growing budget, one by a time limit of zero (stops at once), then to the end.
+    steps = [["--max-expanded", "1000"], ["--max-policy-queries", "20000"], ["--time-limit", "0"], ["--max-expanded", "70000"], []]
+    resume = []
+    for i, flags in enumerate(steps):
+        r = rrcf(*base, *flags, *resume, "--checkpoint", ck, "--overwrite")
+        check(r.returncode == 0, r.stderr)
+        rep = json.loads(r.stdout)
+        if i < len(steps) - 1:
+            check(rep["stopped"] is not None and "checkpoint" in r.stderr and os.path.exists(ck), f"step {i}: {r.stderr}")
+        else:
+            check(rep["stopped"] is None and "no checkpoint written" in r.stderr, r.stderr)
+        resume = ["--resume-from", ck]
+    check(without_limits(r.stdout) == without_limits(whole.stdout), "the resumed report differs from the uninterrupted one")
+
+    # Another question is refused in one line, naming what differs.
+    r = rrcf(*base, "--max-expanded", "10", "--checkpoint", ck, "--overwrite")
+    for flags, what in ((["--state", "1" + seed[1:]], "another seed state"), (["--mode", "cutoff"], "another --mode"),
+                        (["--max-distance", "3"], "another --max-distance")):
+        args = base + flags if flags[0] != "--state" else base[:5] + flags + base[7:]
+        r = rrcf(*args, "--resume-from", ck)
+        check(r.returncode == 2 and what in r.stderr and r.stderr.count("\n") == 1, r.stderr)
+    other = os.path.join(TMP, "other.npy")
+    shutil.copy(table, other)
+    with open(other, "r+b") as f:
+        f.seek(-1, 2)
+        f.write(b"\x00")
+    r = rrcf(*[other if a == table else a for a in base], "--resume-from", ck)
+    check(r.returncode == 2 and "policy file differs" in r.stderr, r.stderr)
+    r = rrcf(*base, "--resume-from", table)
+    check(r.returncode == 2 and "not an rrcf checkpoint" in r.stderr, r.stderr)
+    r = rrcf(*base, "--max-expanded", "10", "--checkpoint", ck)
+    check(r.returncode == 2 and "already exists" in r.stderr, r.stderr)
+
+
+@test
+def sigterm_with_a_checkpoint_resumes_to_the_same_report():
+    spec, table = space(7, constant=False)
+    seed = ",".join("0" * 7)
+    base = ["explain", "--spec", spec, "--policy", table, "--state", seed, "--format", "json", "--region-output", "summary"]
+    ck = os.path.join(TMP, "term.ckpt")
+    p = subprocess.Popen([RRCF, *base, "--checkpoint", ck], cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGTERM)
+    _, stderr = p.communicate(timeout=120)
+    if p.returncode == 0:
+        print("  note: the search finished before the signal")
+        return
+    check(p.returncode == 130 and os.path.exists(ck), f"exit {p.returncode}: {stderr}")
+    r = rrcf(*base, "--resume-from", ck)
+    check(r.returncode == 0, r.stderr)
+    check(without_limits(r.stdout) == without_limits(rrcf(*base).stdout), "resumed after SIGTERM differs")
+
+
 @test
 def twenty_runs_with_two_threads_are_identical():
     spec, table = space(6, constant=False)

@@ -4,6 +4,8 @@
 
 #include "helpers.hpp"
 #include "oracle.hpp"
+#include "rrcf/checkpoint.hpp"
+#include "rrcf/output.hpp"
 #include "rrcf/search.hpp"
 
 using namespace rrcf;
@@ -257,4 +259,161 @@ TEST_CASE("threads and batch sizes never change a result, budgets included", "[c
         REQUIRE((a.complete.region == b.complete.region && a.complete.radius == b.complete.radius &&
                  a.complete.tied_minima == b.complete.tied_minima));
     }
+}
+
+namespace {
+
+void require_same(const Explanation& a, const Explanation& b) {
+    REQUIRE(a.seed_action == b.seed_action);
+    REQUIRE(a.region.to_vector() == b.region.to_vector());
+    REQUIRE(a.boundary.size() == b.boundary.size());
+    for (std::size_t i = 0; i < a.boundary.size(); ++i)
+        REQUIRE((a.boundary[i].state == b.boundary[i].state && a.boundary[i].distance == b.boundary[i].distance &&
+                 a.boundary[i].action == b.boundary[i].action));
+    REQUIRE(as_set(a.minimal) == as_set(b.minimal));
+    REQUIRE(a.boundary_size == b.boundary_size);
+    REQUIRE(a.rho == b.rho);
+    REQUIRE(a.status == b.status);
+    REQUIRE(a.stopped == b.stopped);
+    REQUIRE(a.stats.visited == b.stats.visited);
+    REQUIRE(a.stats.opened == b.stats.opened);
+    REQUIRE(a.stats.policy_queries == b.stats.policy_queries);
+    REQUIRE((a.complete.region == b.complete.region && a.complete.boundary == b.complete.boundary &&
+             a.complete.radius == b.complete.radius && a.complete.tied_minima == b.complete.tied_minima));
+}
+
+}  // namespace
+
+TEST_CASE("a resumed search ends with exactly the uninterrupted result", "[crosscheck][checkpoint]") {
+    std::mt19937_64 rng(8);
+    const std::string dir = temp_dir();
+    int chained = 0;
+    for (int iteration = 0; iteration < 600; ++iteration) {
+        const Case c = random_case(rng);
+        SearchOptions base;
+        base.mode = static_cast<Mode>(iteration % 3);
+        if (base.mode == Mode::radius || iteration % 7 == 0)
+            base.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
+        if (iteration % 11 == 0) base.max_depth = std::uniform_int_distribution<std::uint64_t>(0, 4)(rng);
+        base.batch_size = std::uniform_int_distribution<std::size_t>(1, 4)(rng);
+        base.jobs = iteration % 4 == 3 ? 2 : 1;
+        INFO("iteration " << iteration);
+        FunctionPolicy p0([&](StateIndex s) { return c.actions[s]; });
+        const Explanation whole = explain(c.space, p0, c.seed, base);
+
+        // Stop by growing count budgets, each resume going on from the last stop;
+        // every other iteration through a checkpoint file.
+        SearchOptions opt = base;
+        opt.keep_continuation = true;
+        const std::uint64_t first = std::uniform_int_distribution<std::uint64_t>(1, whole.stats.opened + 1)(rng);
+        (iteration % 2 ? opt.max_expanded : opt.max_policy_queries) = first;
+        FunctionPolicy p1([&](StateIndex s) { return c.actions[s]; });
+        Explanation ex = explain(c.space, p1, c.seed, opt);
+        std::uint64_t asked = p1.calls;
+        for (int step = 0; ex.continuation; ++step) {
+            REQUIRE(step < 1000);
+            Continuation from = std::move(*ex.continuation);
+            if (iteration % 2) {
+                const std::string path = dir + "/c" + std::to_string(iteration);
+                CheckpointKey key;
+                key.seed = c.seed;
+                key.mode = to_string(base.mode);
+                key.max_distance = base.max_distance;
+                key.max_depth = base.max_depth;
+                write_checkpoint(path, key, from, true);
+                from = read_checkpoint(path, key);
+            }
+            const std::uint64_t grown = ex.stats.opened + std::uniform_int_distribution<std::uint64_t>(0, 3)(rng);
+            if (opt.max_expanded) opt.max_expanded = std::max<std::uint64_t>(grown, 1);
+            if (opt.max_policy_queries) opt.max_policy_queries = std::max<std::uint64_t>(grown, 1);
+            // At that budget the uninterrupted search stops in the same place.
+            SearchOptions direct = opt;
+            direct.keep_continuation = false;
+            FunctionPolicy pd([&](StateIndex s) { return c.actions[s]; });
+            const Explanation expected = explain(c.space, pd, c.seed, direct);
+            FunctionPolicy p2([&](StateIndex s) { return c.actions[s]; });
+            ex = resume(c.space, p2, from, opt);
+            asked += p2.calls;
+            require_same(ex, expected);
+            ++chained;
+        }
+        REQUIRE(asked == ex.stats.policy_queries);  // no state asked twice over all the runs
+        if (!ex.stopped || *ex.stopped == "max_distance" || *ex.stopped == "max_depth") require_same(ex, whole);
+    }
+    CHECK(chained > 500);
+}
+
+TEST_CASE("time, memory and interrupt stops resume to the uninterrupted result", "[crosscheck][checkpoint]") {
+    std::mt19937_64 rng(9);
+    for (int iteration = 0; iteration < 300; ++iteration) {
+        const Case c = random_case(rng);
+        SearchOptions base;
+        base.mode = static_cast<Mode>(iteration % 2);
+        base.batch_size = 2;
+        INFO("iteration " << iteration);
+        FunctionPolicy p0([&](StateIndex s) { return c.actions[s]; });
+        const Explanation whole = explain(c.space, p0, c.seed, base);
+
+        SearchOptions opt = base;
+        opt.keep_continuation = true;
+        std::atomic<bool> interrupt{false};
+        const std::uint64_t after = std::uniform_int_distribution<std::uint64_t>(1, whole.stats.opened)(rng);
+        switch (iteration % 3) {
+            case 0: opt.max_memory = 1; break;   // stops at the first check
+            case 1: opt.time_limit_s = 0; break;
+            default: opt.interrupt = &interrupt;
+        }
+        std::uint64_t calls = 0;
+        FunctionPolicy p1([&](StateIndex s) {
+            if (++calls >= after) interrupt = true;
+            return c.actions[s];
+        });
+        const Explanation stopped = explain(c.space, p1, c.seed, opt);
+        if (!stopped.stopped) {  // an interrupt after the last query
+            require_same(stopped, whole);
+            continue;
+        }
+        REQUIRE(stopped.continuation);
+        FunctionPolicy p2([&](StateIndex s) { return c.actions[s]; });
+        const Explanation ex = resume(c.space, p2, *stopped.continuation, base);
+        REQUIRE(p1.calls + p2.calls == whole.stats.policy_queries);
+        require_same(ex, whole);
+    }
+}
+
+TEST_CASE("a continuation for another search is refused", "[checkpoint]") {
+    Space space = make_space({numeric("x", 0, 9), numeric("y", 0, 9)}, Metric::hybrid);
+    FunctionPolicy policy([](StateIndex s) { return s == 99 ? 1 : 0; });
+    SearchOptions opt;
+    opt.max_expanded = 3;
+    opt.keep_continuation = true;
+    const Explanation ex = explain(space, policy, 0, opt);
+    REQUIRE(ex.continuation);
+    SearchOptions cutoff;
+    cutoff.mode = Mode::cutoff;
+    REQUIRE_THROWS_AS(resume(space, policy, *ex.continuation, cutoff), std::invalid_argument);
+    SearchOptions bounded;
+    bounded.max_distance = 3;
+    REQUIRE_THROWS_AS(resume(space, policy, *ex.continuation, bounded), std::invalid_argument);
+    Space bigger = make_space({numeric("x", 0, 10), numeric("y", 0, 9)}, Metric::hybrid);
+    REQUIRE_THROWS_AS(resume(bigger, policy, *ex.continuation, {}), std::invalid_argument);
+
+    const std::string path = temp_dir() + "/c";
+    CheckpointKey key;
+    key.mode = "exact";
+    write_checkpoint(path, key, *ex.continuation, false);
+    CheckpointKey other = key;
+    other.seed = 5;
+    REQUIRE_THROWS_WITH(read_checkpoint(path, other), Catch::Contains("another seed state"));
+    other = key;
+    other.policy_sha256 = "ab";
+    REQUIRE_THROWS_WITH(read_checkpoint(path, other), Catch::Contains("policy file differs"));
+    std::string bytes = read_text_file(path, "");
+    bytes[bytes.size() - 3] ^= 1;
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    REQUIRE_THROWS_WITH(read_checkpoint(path, key), Catch::Contains("checksum"));
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << "rrcf.checkpoint/1\n{}";
+    REQUIRE_THROWS_WITH(read_checkpoint(path, key), Catch::Contains("damaged"));
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << "hello";
+    REQUIRE_THROWS_WITH(read_checkpoint(path, key), Catch::Contains("not an rrcf checkpoint"));
 }
