@@ -16,10 +16,12 @@ find_package(OpenSSL REQUIRED)
 find_package(TBB REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Catch2 2 REQUIRED)
+find_package(muparser REQUIRED)  # spec constraints
 # OpenCV DNN (libopencv-dnn-dev) ships no CMake config without the full libopencv-dev.
 find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_DNN_LIB opencv_dnn REQUIRED)
 find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
+
 
 option(RRCF_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RRCF_FUZZ "build the libFuzzer targets only (clang)" OFF)
@@ -64,11 +66,13 @@ add_library(rrcf_core
   src/merge.cpp
   src/diff.cpp
   src/render.cpp
-  src/checkpoint.cpp)
+  src/checkpoint.cpp
+  src/validity.cpp
+  src/metric_walk.cpp)
 target_include_directories(rrcf_core PUBLIC include PRIVATE src)
 target_include_directories(rrcf_core SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto
-  ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB} TBB::tbb spdlog::spdlog)
+  ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB} muparser::muparser TBB::tbb spdlog::spdlog)
 
 add_executable(rrcf apps/rrcf/main.cpp)
 target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11 spdlog::spdlog)

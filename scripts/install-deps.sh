@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config python3
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libspdlog-dev
-  catch2 libssl-dev libopencv-dnn-dev libtbb-dev
+  catch2 libssl-dev libopencv-dnn-dev libtbb-dev libmuparser-dev
 )
 
 # --with-bench: what `make bench` needs besides (the per-state baseline, the generators).

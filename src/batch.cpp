@@ -227,8 +227,10 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
         Done d;
         try {
             if (!seed.state) throw Error(o.seeds_source, seed.line, seed.error);
+            if (auto why = invalid_reason(spec.space, spec.validity, *seed.state))
+                throw Error(o.seeds_source, seed.line, "the seed state " + *why, "give a valid state");
             const Explanation ex = explain(spec.space, policy, *seed.state, o.search);
-            if (ex.stopped == "interrupted") return;  // abandoned whole, recorded by no file
+            if (ex.stopped == "interrupted" || (ex.walk && ex.walk->stopped == "interrupted")) return;  // abandoned whole, recorded by no file
             const std::string report = json_report({spec, file, o.search, ex, o.region_output, {}});
             write_output((dir / "reports" / (seed.id + ".json")).string(), report, true);
             fs::remove(dir / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run

@@ -51,16 +51,16 @@ void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> a
     for (std::size_t i = 0; i < states.size(); ++i) lookup(states[i], actions[i]);
 }
 
-void CachedPolicy::fill_all(std::size_t batch) {
+void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity) {
     const auto started = std::chrono::steady_clock::now();
     batch = std::max<std::size_t>(batch, 1);
     std::vector<StateIndex> states;
     std::vector<ActionId> actions;
-    for (StateIndex first = 0; first < size_; first += batch) {
-        const StateIndex n = std::min<StateIndex>(batch, size_ - first);
-        states.resize(n);
-        for (StateIndex i = 0; i < n; ++i) states[i] = first + i;
-        actions.resize(n);
+    for (StateIndex next = 0; next < size_;) {
+        states.clear();
+        for (; next < size_ && states.size() < batch; ++next)
+            if (!validity || validity->valid(next)) states.push_back(next);
+        actions.resize(states.size());
         act(states, actions);
     }
     full_.store(true, std::memory_order_release);

@@ -21,7 +21,7 @@ CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyO
     }
     if (spec.space.size <= options.materialize_threshold) {
         std::map<ActionId, std::uint64_t> histogram;
-        for (ActionId a : all_actions(spec, file, options)) ++histogram[a];
+        for (ActionId a : all_actions(spec, file, options)) ++histogram[a];  // kInvalidState counts the invalid
         result.histogram = histogram;
     } else {
         load_policy(spec, file, options);  // loads and validates what can be without asking every state
@@ -65,6 +65,8 @@ std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResu
             const auto it = r.histogram->find(static_cast<ActionId>(a));
             out << "  " << spec.actions[a] << " " << (it == r.histogram->end() ? 0 : it->second) << "\n";
         }
+        if (const auto it = r.histogram->find(kInvalidState); it != r.histogram->end())
+            out << "  (invalid, never asked) " << it->second << "\n";
     } else {
         out << "(more than the materialize threshold of states: no action histogram)\n";
     }

@@ -170,6 +170,7 @@ void write_checkpoint(const std::string& path, const CheckpointKey& key, const C
     head["cut_below"] = c.cut_below;
     head["truncated"] = c.truncated;
     head["cut_stop"] = optional_json(c.cut_stop);
+    head["nearest_invalid"] = optional_json(c.nearest_invalid);
     head["stats"] = {{"visited", c.stats.visited},
                      {"opened", c.stats.opened},
                      {"policy_queries", c.stats.policy_queries},
@@ -213,6 +214,7 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
         c.cut_below = head.at("cut_below").get<Distance>();
         c.truncated = head.at("truncated").get<bool>();
         c.cut_stop = json_optional<std::string>(head.at("cut_stop"));
+        c.nearest_invalid = json_optional<Distance>(head.at("nearest_invalid"));
         const Json& stats = head.at("stats");
         c.stats.visited = stats.at("visited").get<std::uint64_t>();
         c.stats.opened = stats.at("opened").get<std::uint64_t>();

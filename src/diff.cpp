@@ -87,6 +87,27 @@ std::vector<std::string> compare_reports(const Json& a, const Json& b) {
                  items(b, b["counterfactuals"]["minimal"], true), out);
     compare_sets("boundary counterfactuals", items(a, a["counterfactuals"]["boundary"], true),
                  items(b, b["counterfactuals"]["boundary"], true), out);
+    // Added in later reports: absent keys read as null and compare equal.
+    field("cf search", a["counterfactuals"].value("search", Json()), b["counterfactuals"].value("search", Json()));
+    field("metric_minimal", a["counterfactuals"].value("metric_minimal", Json()), b["counterfactuals"].value("metric_minimal", Json()));
+    const Json none = Json::array();
+    const Json& ta = a.contains("targets") ? a["targets"] : none;
+    const Json& tb = b.contains("targets") ? b["targets"] : none;
+    std::map<std::string, const Json*> by_action;
+    for (const Json& t : tb) by_action[t["action_label"].get<std::string>()] = &t;
+    for (const Json& t : ta) {
+        const std::string name = t["action_label"].get<std::string>();
+        const auto it = by_action.find(name);
+        if (it == by_action.end()) {
+            out.push_back("target " + name + " only in the first");
+            continue;
+        }
+        field("target " + name + " status", t["status"], (*it->second)["status"]);
+        field("target " + name + " distance", t["distance"], (*it->second)["distance"]);
+        compare_sets("target " + name + " states", items(a, t["states"], true), items(b, (*it->second)["states"], true), out);
+        by_action.erase(it);
+    }
+    for (const auto& [name, t] : by_action) out.push_back("target " + name + " only in the second");
     return out;
 }
 

@@ -54,10 +54,14 @@ std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, cons
         throw Error(file.path, "the space has " + std::to_string(spec.space.size) + " states, too many to ask them all",
                     "at most --materialize-threshold states");
     const auto policy = load_policy(spec, file, options);
-    std::vector<StateIndex> states(spec.space.size);
-    for (StateIndex s = 0; s < states.size(); ++s) states[s] = s;
-    std::vector<ActionId> actions(states.size());
-    policy->act(states, actions);
+    const auto validity = make_state_filter(spec.space, spec.validity);
+    std::vector<StateIndex> states;
+    for (StateIndex s = 0; s < spec.space.size; ++s)
+        if (!validity || validity->valid(s)) states.push_back(s);
+    std::vector<ActionId> asked(states.size());
+    policy->act(states, asked);
+    std::vector<ActionId> actions(spec.space.size, kInvalidState);
+    for (std::size_t i = 0; i < states.size(); ++i) actions[states[i]] = asked[i];
     return actions;
 }
 
@@ -70,7 +74,7 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
         case PolicyFormat::onnx: break;
     }
     auto cached = std::make_unique<CachedPolicy>(load_onnx_policy(spec, file.path, options), spec.space.size);
-    if (materializes(spec, options)) cached->fill_all(options.batch_size);
+    if (materializes(spec, options)) cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get());
     return cached;
 }
 

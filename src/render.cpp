@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "rrcf/error.hpp"
+#include "rrcf/policy_file.hpp"
 #include "rrcf/spec.hpp"
 
 namespace rrcf {
@@ -69,7 +70,8 @@ struct Picture {
     ActionId seed_action = 0;
     std::string title;
     std::set<StateIndex> region;
-    std::vector<Counterfactual> minimal, boundary;
+    std::vector<Counterfactual> minimal, boundary, targets;  // targets: the nearest states of each --target
+    std::vector<std::string> target_lines;                  // "why not NORTH? d=2" per target
     std::string rho, status, mode, policy;
     std::uint64_t region_size = 0;
 };
@@ -113,6 +115,13 @@ Picture read_picture(const Spec& spec, const std::string& text, const std::strin
                 (std::string(list) == "minimal" ? p.minimal : p.boundary)
                     .push_back({index_of(spec.space, c["state"], source), c["action"].get<ActionId>(), change_list(c["changes"])});
         }
+        if (r.contains("targets"))
+            for (const Json& t : r["targets"]) {
+                const std::string d = t["distance"].is_null() ? t["status"].get<std::string>() : "d=" + t["distance"].dump();
+                p.target_lines.push_back("why not " + t["action_label"].get<std::string>() + "? " + d);
+                for (const Json& c : t["states"])
+                    p.targets.push_back({index_of(spec.space, c["state"], source), c["action"].get<ActionId>(), change_list(c["changes"])});
+            }
     } catch (const Json::exception&) {
         throw Error(source, "the report lacks a field rrcf render needs", "give a report written by rrcf explain or rrcf batch");
     }
@@ -155,6 +164,8 @@ Spec spec_from_report(const std::string& text, const std::string& source) {
             yaml << ", weight: " << f.value("weight", 1) << ", frozen: " << (f.value("frozen", false) ? "true" : "false") << "}\n";
         }
         yaml << "actions: " << s.at("actions").dump() << "\ndistance: " << s.at("distance").get<std::string>() << "\n";
+        if (s.contains("constraints")) yaml << "constraints: " << s["constraints"].dump() << "\n";
+        if (s.contains("forbid")) yaml << "forbid: " << s["forbid"].dump() << "\n";
         return parse_spec(yaml.str(), source);
     } catch (const Json::exception&) {
         throw Error(source, "not an rrcf report with a spec section", "give a report written by rrcf explain or rrcf batch");
@@ -180,9 +191,11 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
     const int legend_x = kMargin + facet_cols * (panel_w + kGap);
     const Positions seed_pos = positions_of(space, pic.seed);
 
-    std::unordered_map<StateIndex, const Counterfactual*> boundary, minimal;
+    std::unordered_map<StateIndex, const Counterfactual*> boundary, minimal, targets;
     for (const Counterfactual& c : pic.boundary) boundary[c.state] = &c;
     for (const Counterfactual& c : pic.minimal) minimal[c.state] = &c;
+    for (const Counterfactual& c : pic.targets) targets[c.state] = &c;
+    const auto validity = make_state_filter(space, spec.validity);
 
     // Legend lines: actions, then the minimal counterfactuals.
     std::vector<std::pair<std::string, std::string>> legend;  // (colour, text)
@@ -192,7 +205,13 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
         changes.emplace_back(colour(pic.minimal[i].action),
                              pic.minimal[i].changes + " ⇒ " + spec.actions[static_cast<std::size_t>(pic.minimal[i].action)]);
     if (pic.minimal.size() > 24) changes.emplace_back("#FFFFFF", "… " + std::to_string(pic.minimal.size() - 24) + " more");
-    const int legend_h = static_cast<int>(legend.size() + changes.size() + 4) * kLine;
+    std::vector<std::pair<std::string, std::string>> target_legend;
+    for (const std::string& line : pic.target_lines) target_legend.emplace_back("", line);
+    for (std::size_t i = 0; i < pic.targets.size() && i < 12; ++i)
+        target_legend.emplace_back(colour(pic.targets[i].action), pic.targets[i].changes + " ⇒ " +
+                                                                      spec.actions[static_cast<std::size_t>(pic.targets[i].action)]);
+    const int legend_h =
+        static_cast<int>(legend.size() + changes.size() + 4 + (target_legend.empty() ? 0 : target_legend.size() + 2)) * kLine;
     const int width = legend_x + kLegend;
     const int height = std::max(kTitle + facet_rows * (panel_h + kGap + kPanelTitle), kTitle + legend_h) + kMargin;
 
@@ -235,7 +254,13 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
                             << kCell - 2 * inset << "\" height=\"" << kCell - 2 * inset << "\" " << attrs << "/>\n";
                     };
                     rect("cell", 0, "fill=\"#FFFFFF\" stroke=\"#DDDDDD\"");
-                    if (!options.policy.empty())
+                    if (validity && !validity->valid(s)) {  // a state that cannot exist: grey, crossed
+                        rect("invalid", 1, "fill=\"#BBBBBB\"");
+                        svg << "<path class=\"invalid-cross\" d=\"M" << x + 4 << " " << y + 4 << " L" << x + kCell - 4 << " "
+                            << y + kCell - 4 << " M" << x + kCell - 4 << " " << y + 4 << " L" << x + 4 << " " << y + kCell - 4
+                            << "\" stroke=\"#777777\" stroke-width=\"1.5\"/>\n";
+                    }
+                    if (!options.policy.empty() && options.policy[s] != kInvalidState)
                         rect("policy", 1, std::string("fill=\"") + colour(options.policy[s]) + "\" fill-opacity=\"0.25\"");
                     if (show_region && pic.region.count(s))
                         rect("region", 1, std::string("fill=\"") + colour(pic.seed_action) + "\" fill-opacity=\"0.85\"");
@@ -252,6 +277,10 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
                             else
                                 rect("cf-min", 1, "fill=\"" + fill + "\"");
                         }
+                    if (auto t = targets.find(s); t != targets.end())  // a diamond in the target action's colour
+                        svg << "<path class=\"target\" d=\"M" << x + kCell / 2 << " " << y + 3 << " L" << x + kCell - 3 << " "
+                            << y + kCell / 2 << " L" << x + kCell / 2 << " " << y + kCell - 3 << " L" << x + 3 << " " << y + kCell / 2
+                            << " Z\" fill=\"none\" stroke=\"" << colour(t->second->action) << "\" stroke-width=\"3\"/>\n";
                     if (s == pic.seed)  // a white disc ringed in the seed action's colour, an S on it
                         svg << "<g class=\"seed\"><circle cx=\"" << x + kCell / 2 << "\" cy=\"" << y + kCell / 2
                             << "\" r=\"9\" fill=\"#FFFFFF\" stroke=\"" << colour(pic.seed_action)
@@ -289,6 +318,18 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
         svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11 << "\" width=\"12\" height=\"12\" fill=\"" << fill
             << "\"/>\n<text class=\"change\" x=\"" << legend_x + 18 << "\" y=\"" << ly << "\">" << escape(text) << "</text>\n";
     }
+    if (!target_legend.empty()) {
+        ly += kLine * 2;
+        svg << "<text x=\"" << legend_x << "\" y=\"" << ly << "\" font-weight=\"bold\">Targets (diamonds)</text>\n";
+        for (const auto& [fill, text] : target_legend) {
+            ly += kLine;
+            if (!fill.empty())
+                svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11 << "\" width=\"12\" height=\"12\" fill=\""
+                    << fill << "\"/>\n";
+            svg << "<text class=\"target-line\" x=\"" << legend_x + (fill.empty() ? 0 : 18) << "\" y=\"" << ly << "\">"
+                << escape(text) << "</text>\n";
+        }
+    }
     svg << "</g>\n</svg>\n";
     return svg.str();
 }
@@ -312,7 +353,17 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
         html << "<tr><td>" << escape(state_text(spec.space, c.state)) << "</td><td>" << escape(c.changes)
              << "</td><td><span class=\"swatch\" style=\"background:" << colour(c.action) << "\"></span>"
              << escape(spec.actions[static_cast<std::size_t>(c.action)]) << "</td></tr>\n";
-    html << "</table>\n</body>\n</html>\n";
+    html << "</table>\n";
+    if (!pic.target_lines.empty()) {
+        html << "<h2>Targets</h2>\n<ul>\n";
+        for (const std::string& line : pic.target_lines) html << "<li>" << escape(line) << "</li>\n";
+        html << "</ul>\n<table>\n<tr><th>state</th><th>changes</th><th>action</th></tr>\n";
+        for (const Counterfactual& c : pic.targets)
+            html << "<tr><td>" << escape(state_text(spec.space, c.state)) << "</td><td>" << escape(c.changes) << "</td><td>"
+                 << escape(spec.actions[static_cast<std::size_t>(c.action)]) << "</td></tr>\n";
+        html << "</table>\n";
+    }
+    html << "</body>\n</html>\n";
     return html.str();
 }
 

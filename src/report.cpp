@@ -114,6 +114,20 @@ Json spec_json(const Spec& spec) {
     j["actions"] = spec.actions;
     j["distance"] = to_string(spec.space.metric);
     j["states"] = spec.space.size;
+    if (!spec.validity.constraints.empty()) {
+        Json list = Json::array();
+        for (const Constraint& c : spec.validity.constraints) list.push_back(c.expression);
+        j["constraints"] = list;
+    }
+    if (!spec.validity.forbid.empty()) {
+        Json list = Json::array();
+        for (const ForbiddenAssignment& f : spec.validity.forbid) {
+            Json one = Json::object();
+            for (const auto& [k, p] : f.positions) one[spec.space.factors[k].name] = value_json(spec.space.factors[k], p);
+            list.push_back(one);
+        }
+        j["forbid"] = list;
+    }
     return j;
 }
 
@@ -255,8 +269,11 @@ std::string json_report(const ReportInput& in) {
     }, true);
     out += "  },\n";
 
-    out += "  \"counterfactuals\": {\n    \"status\": \"" + std::string(to_string(ex.status)) + "\",\n    \"rho\": " +
-           (ex.rho ? std::to_string(*ex.rho) : std::string("null")) + ",\n";
+    auto number_or_null = [](const std::optional<Distance>& d) { return d ? std::to_string(*d) : std::string("null"); };
+    out += "  \"counterfactuals\": {\n    \"search\": \"" + std::string(to_string(ex.cf_search)) + "\",\n    \"status\": \"" +
+           std::string(to_string(ex.status)) + "\",\n    \"rho\": " + number_or_null(ex.rho) +
+           ",\n    \"metric_minimal\": " + (ex.metric_minimal ? "true" : "false") +
+           ",\n    \"nearest_invalid\": " + number_or_null(ex.nearest_invalid) + ",\n";
     auto cf_list = [&](const std::vector<Counterfactual>& list) {
         return [&](auto&& item) {
             for (const Counterfactual& c : list) item([&](std::string& o) { w.counterfactual(o, ex.seed, c); });
@@ -265,6 +282,26 @@ std::string json_report(const ReportInput& in) {
     emit_list(out, "minimal", true, ex.minimal.size(), cf_list(ex.minimal), false);
     emit_list(out, "boundary", l.boundary, ex.boundary.size(), cf_list(ex.boundary), false);
     out += "    \"boundary_size\": " + std::to_string(ex.boundary_size) + "\n  },\n";
+    out += "  \"targets\": [";
+    for (std::size_t i = 0; i < ex.targets.size(); ++i) {
+        const TargetResult& t = ex.targets[i];
+        out += i ? ",\n    {\n" : "\n    {\n";
+        out += "      \"action\": " + std::to_string(t.action) + ",\n      \"action_label\": " + Json(label(spec, t.action)).dump() +
+               ",\n      \"status\": \"" + to_string(t.status) + "\",\n      \"distance\": " + number_or_null(t.distance) +
+               ",\n      \"states\": ";
+        if (t.states.empty()) out += "[]";
+        else {
+            out += "[\n";
+            for (std::size_t k = 0; k < t.states.size(); ++k) {
+                out += "        ";
+                w.counterfactual(out, ex.seed, t.states[k]);
+                out += k + 1 < t.states.size() ? ",\n" : "\n";
+            }
+            out += "      ]";
+        }
+        out += "\n    }";
+    }
+    out += ex.targets.empty() ? "],\n" : "\n  ],\n";
     field(out, "notes", l.notes);
     out += "  \"stats\": ";
     emit(out, {{"visited", ex.stats.visited},
@@ -272,7 +309,13 @@ std::string json_report(const ReportInput& in) {
                {"policy_queries", ex.stats.policy_queries},
                {"elapsed_s", ex.stats.elapsed_s},
                {"load_s", ex.stats.load_s},
-               {"materialize_s", ex.stats.materialize_s}},
+               {"materialize_s", ex.stats.materialize_s},
+               {"walk", ex.walk ? Json{{"opened", ex.walk->opened},
+                                       {"policy_queries", ex.walk->policy_queries},
+                                       {"invalid", ex.walk->invalid},
+                                       {"stopped", ex.walk->stopped ? Json(*ex.walk->stopped) : Json(nullptr)},
+                                       {"elapsed_s", ex.walk->elapsed_s}}
+                                : Json(nullptr)}},
          1);
     out += "\n}\n";
     return out;
@@ -297,6 +340,8 @@ std::string csv_report(const ReportInput& in) {
     for (const Counterfactual& c : ex.minimal) row("minimal", c.state, c.distance, c.action);
     if (l.boundary)
         for (const Counterfactual& c : ex.boundary) row("boundary", c.state, c.distance, c.action);
+    for (const TargetResult& t : ex.targets)
+        for (const Counterfactual& c : t.states) row("target", c.state, c.distance, c.action);
     return out.str();
 }
 
@@ -336,6 +381,21 @@ std::string text_report(const ReportInput& in) {
     }
     for (const Counterfactual& c : ex.minimal)
         out << "  " << change_text(spec.space, ex.seed, c.state) << " ⇒ " << label(spec, c.action) << "\n";
+    if (ex.cf_search == CfSearch::ball) out << "counterfactuals by metric walk (--cf-search ball)\n";
+    else if (ex.nearest_invalid && ex.status == CounterfactualStatus::found)
+        out << (ex.metric_minimal ? "metric-minimal: no invalid state nearer than ρ\n"
+                                  : "not proven metric-minimal: an invalid state at distance " + std::to_string(*ex.nearest_invalid) +
+                                        " (try --cf-search ball)\n");
+    for (const TargetResult& t : ex.targets) {
+        out << "why not " << label(spec, t.action) << "? ";
+        switch (t.status) {
+            case TargetStatus::found: out << "nearest at distance " << *t.distance << ":\n"; break;
+            case TargetStatus::proven_absent: out << "no valid state chooses it\n"; break;
+            case TargetStatus::not_found: out << "not found within the bounds and budgets\n"; break;
+            case TargetStatus::unknown: out << "met, but not certified (stopped by " << ex.walk->stopped.value_or("?") << "):\n"; break;
+        }
+        for (const Counterfactual& c : t.states) out << "  " << change_text(spec.space, ex.seed, c.state) << "\n";
+    }
     out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size << " boundary counterfactuals; visited "
         << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries << "\n";
     return out.str();

@@ -14,6 +14,9 @@
 // states opened are the same for any order and any number of threads.
 #include "rrcf/search.hpp"
 
+#include "frontier.hpp"
+#include "metric_walk.hpp"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -32,6 +35,18 @@ const char* to_string(Mode mode) {
         case Mode::exact: return "exact";
         case Mode::cutoff: return "cutoff";
         case Mode::radius: return "radius";
+    }
+    return "?";
+}
+
+const char* to_string(CfSearch cf) { return cf == CfSearch::ball ? "ball" : "region"; }
+
+const char* to_string(TargetStatus status) {
+    switch (status) {
+        case TargetStatus::found: return "found";
+        case TargetStatus::proven_absent: return "proven_absent";
+        case TargetStatus::not_found: return "not_found";
+        case TargetStatus::unknown: return "unknown";
     }
     return "?";
 }
@@ -65,124 +80,6 @@ struct EntryCodec {
     }
 };
 
-// A bitset over the state index when it fits comfortably, a hash set otherwise.
-class VisitedSet {
-public:
-    explicit VisitedSet(StateIndex space_size) : dense_(space_size <= kDenseLimit) {
-        if (dense_) bits_.assign(space_size / 64 + 1, 0);
-    }
-    bool dense() const { return dense_; }
-    bool contains(StateIndex s) const {
-        return dense_ ? (bits_[s >> 6] >> (s & 63)) & 1 : hashed_.count(s) != 0;
-    }
-    // True when s was not in the set.
-    bool insert(StateIndex s) {
-        if (!dense_) return hashed_.insert(s).second;
-        std::uint64_t& w = bits_[s >> 6];
-        const std::uint64_t bit = std::uint64_t{1} << (s & 63);
-        if (w & bit) return false;
-        w |= bit;
-        return true;
-    }
-    // The dense set without the dense/hashed test: the hot loop's variant.
-    bool contains_dense(StateIndex s) const { return (bits_[s >> 6] >> (s & 63)) & 1; }
-    bool insert_dense(StateIndex s) {
-        std::uint64_t& w = bits_[s >> 6];
-        const std::uint64_t bit = std::uint64_t{1} << (s & 63);
-        const bool fresh = !(w & bit);
-        w |= bit;
-        return fresh;
-    }
-    std::uint64_t memory_bytes() const { return 8 * bits_.capacity() + 32 * hashed_.size(); }
-    // The bit words (dense) or the states, for a continuation; the set is left empty.
-    std::vector<std::uint64_t> release() {
-        if (dense_) return std::move(bits_);
-        std::vector<std::uint64_t> states(hashed_.begin(), hashed_.end());
-        std::sort(states.begin(), states.end());
-        hashed_.clear();
-        return states;
-    }
-    void restore(bool dense, std::vector<std::uint64_t> data, StateIndex space_size) {
-        if (dense != dense_) throw std::invalid_argument("its visited set does not fit this space");
-        if (dense_) {
-            bits_ = StateSet::from_parts(space_size, true, std::move(data)).data();
-            return;
-        }
-        for (StateIndex s : data) {
-            if (s >= space_size) throw std::invalid_argument("a visited state outside the space");
-            hashed_.insert(s);
-        }
-    }
-    bool contains_atomic(StateIndex s) {
-        return (std::atomic_ref<std::uint64_t>(bits_[s >> 6]).load(std::memory_order_relaxed) >> (s & 63)) & 1;
-    }
-    bool insert_atomic(StateIndex s) {
-        const std::uint64_t bit = std::uint64_t{1} << (s & 63);
-        return !(std::atomic_ref<std::uint64_t>(bits_[s >> 6]).fetch_or(bit, std::memory_order_relaxed) & bit);
-    }
-
-private:
-    static constexpr StateIndex kDenseLimit = StateIndex{1} << 36;  // 8 GiB of bits at most
-    bool dense_;
-    std::vector<std::uint64_t> bits_;
-    std::unordered_set<StateIndex> hashed_;
-};
-
-// Dial's queue: entries always lie within [current, current + max_step], so a
-// ring of max_step + 1 buckets holds each distance in its own slot.
-class BucketQueue {
-public:
-    explicit BucketQueue(Distance max_step) : ring_(max_step + 1) {}
-    void push(Distance d, std::uint64_t e) {
-        ring_[d % ring_.size()].push_back(e);
-        ++size_;
-    }
-    std::size_t slots() const { return ring_.size(); }
-    std::uint64_t memory_bytes() const {
-        std::uint64_t n = spare_.capacity();
-        for (const auto& b : ring_) n += b.capacity();
-        return 8 * n;
-    }
-    // Takes the entries (moved when the slot is empty, else copied; `entries` ends empty).
-    void append(std::size_t slot, std::vector<std::uint64_t>& entries) {
-        size_ += entries.size();
-        if (ring_[slot].empty()) ring_[slot].swap(entries);
-        else ring_[slot].insert(ring_[slot].end(), entries.begin(), entries.end());
-        entries.clear();
-    }
-    // Moves `current` to the nearest non-empty bucket; false when all are empty.
-    bool advance(Distance& current) const {
-        if (size_ == 0) return false;
-        while (ring_[current % ring_.size()].empty()) ++current;
-        return true;
-    }
-    // The bucket's entries; the bucket is left with a spare vector's memory.
-    std::vector<std::uint64_t> take(Distance current) {
-        std::vector<std::uint64_t> layer;
-        layer.swap(ring_[current % ring_.size()]);
-        size_ -= layer.size();
-        spare_.clear();
-        ring_[current % ring_.size()].swap(spare_);
-        return layer;
-    }
-    // Every entry with its distance, the ring read from `current` on.
-    std::vector<Continuation::Bucket> buckets(Distance current) const {
-        std::vector<Continuation::Bucket> out;
-        for (std::size_t k = 0; k < ring_.size(); ++k)
-            if (const auto& b = ring_[(current + k) % ring_.size()]; !b.empty()) out.push_back({current + k, b});
-        return out;
-    }
-    // Hands back a processed layer's memory, so big layers are not reallocated.
-    void recycle(std::vector<std::uint64_t>&& layer) {
-        if (layer.capacity() > spare_.capacity()) spare_ = std::move(layer);
-    }
-
-private:
-    std::vector<std::vector<std::uint64_t>> ring_;
-    std::vector<std::uint64_t> spare_;
-    std::size_t size_ = 0;
-};
-
 // What opening part of a layer produced, merged into the search afterwards.
 struct LayerOutput {
     BucketQueue* queue = nullptr;  // single-threaded: enqueue directly, at or above `current`
@@ -192,6 +89,7 @@ struct LayerOutput {
     std::vector<Counterfactual> counterfactuals;
     std::uint64_t visited = 0;
     Distance cut_below = kInfinity;  // smallest distance a bound cut off
+    Distance nearest_invalid = kInfinity;
     bool cut_by_depth = false, cut_by_distance = false, skipped = false;
     std::vector<StateIndex> states;  // scratch
     std::vector<ActionId> actions;
@@ -244,6 +142,7 @@ private:
     Explanation ex_;
     std::optional<Distance> nearest_;
     Distance cut_below_ = kInfinity;
+    Distance nearest_invalid_ = kInfinity;   // the nearest invalid state met
     bool truncated_ = false;                 // a bound cut something off (a budget stop is not counted here)
     std::optional<std::string> cut_stop_;    // the first bound that cut: max_depth or max_distance
     std::vector<std::uint64_t> unfinished_;  // on resuming: the rest of the layer at `current`
@@ -318,6 +217,10 @@ void Search::expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional
             out.skipped = true;  // Algorithm 2 never enqueues beyond the nearest distance
             return;
         }
+        if (opt_.validity && !opt_.validity->valid(t)) {
+            if (mark<A>(t)) out.nearest_invalid = std::min(out.nearest_invalid, dt);  // marked: judged once
+            return;
+        }
         if (!mark<A>(t)) return;
         ++out.visited;
         const std::uint64_t e = codec_.make(t, hops + 1);
@@ -372,6 +275,7 @@ void Search::merge(LayerOutput& out, Distance) {
     }
     ex_.stats.visited += out.visited;
     cut_below_ = std::min(cut_below_, out.cut_below);
+    nearest_invalid_ = std::min(nearest_invalid_, out.nearest_invalid);
     truncated_ = truncated_ || out.cut_by_depth || out.cut_by_distance || out.skipped;
     // In radius mode the ball is the question asked, not a budget.
     if (!cut_stop_ && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
@@ -379,7 +283,7 @@ void Search::merge(LayerOutput& out, Distance) {
     out.region.clear();
     out.counterfactuals.clear();
     out.visited = 0;
-    out.cut_below = kInfinity;
+    out.cut_below = out.nearest_invalid = kInfinity;
     out.cut_by_depth = out.cut_by_distance = out.skipped = false;
 }
 
@@ -414,6 +318,7 @@ void Search::restore(const Continuation& from, Distance& current) {
     cut_below_ = from.cut_below;
     truncated_ = from.truncated;
     cut_stop_ = from.cut_stop;
+    nearest_invalid_ = from.nearest_invalid.value_or(kInfinity);
     ex_.stats = from.stats;
     earlier_s_ = from.stats.elapsed_s;
 }
@@ -438,6 +343,7 @@ Continuation Search::capture(Distance current, std::span<const std::uint64_t> un
     c.cut_below = cut_below_;
     c.truncated = truncated_;
     c.cut_stop = cut_stop_;
+    if (nearest_invalid_ != kInfinity) c.nearest_invalid = nearest_invalid_;
     c.stats = ex_.stats;
     c.stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     c.visited_dense = visited_.dense();
@@ -447,6 +353,7 @@ Continuation Search::capture(Distance current, std::span<const std::uint64_t> un
 
 Explanation Search::run(const Continuation* from) {
     ex_.mode = opt_.mode;
+    ex_.cf_search = opt_.cf_search;
     ex_.seed = seed_;
     ex_.region = StateSet(space_.size);
     SearchStats& stats = ex_.stats;
@@ -575,16 +482,22 @@ Explanation Search::run(const Continuation* from) {
     std::sort(ex_.boundary.begin(), ex_.boundary.end(), by_distance);
     std::sort(ex_.minimal.begin(), ex_.minimal.end(), by_distance);
     ex_.complete.region = ex_.complete.boundary = !cut_short;
+    if (nearest_invalid_ != kInfinity) ex_.nearest_invalid = nearest_invalid_;
     if (nearest_) {
         ex_.complete.radius = *nearest_ <= settled_below;
         ex_.complete.tied_minima = *nearest_ < settled_below;
+        // Cut short, the bucket order certifies only up to the nearest invalid
+        // state: beyond it a detour may reach boundary states late.
+        if (cut_short && nearest_invalid_ < *nearest_) ex_.complete.radius = ex_.complete.tied_minima = false;
         if (ex_.complete.radius) ex_.rho = *nearest_;
         ex_.status = ex_.complete.radius && ex_.complete.tied_minima ? CounterfactualStatus::found
                                                                      : CounterfactualStatus::unknown;
+        ex_.metric_minimal = ex_.status == CounterfactualStatus::found && nearest_invalid_ >= *nearest_;
     } else if (!cut_short) {
-        // The region is closed under perturbation, so it is the whole (unfrozen) space.
+        // The region is closed under valid perturbations: without invalid states met, the whole (unfrozen) space.
         ex_.status = CounterfactualStatus::proven_absent;
         ex_.complete.radius = ex_.complete.tied_minima = true;
+        ex_.metric_minimal = nearest_invalid_ == kInfinity;
     }
     stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     return std::move(ex_);
@@ -604,14 +517,19 @@ void validate(const Space& space, const SearchOptions& opt) {
 
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
     if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");
+    if (opt.validity && !opt.validity->valid(seed)) throw std::invalid_argument("the seed state is invalid");
     validate(space, opt);
-    return Search(space, policy, seed, opt).run(nullptr);
+    Explanation ex = Search(space, policy, seed, opt).run(nullptr);
+    walk_by_metric(space, policy, opt, ex);
+    return ex;
 }
 
 Explanation resume(const Space& space, Policy& policy, const Continuation& from, const SearchOptions& opt) {
     if (from.seed >= space.size) throw std::invalid_argument("its seed state is outside the space");
     validate(space, opt);
-    return Search(space, policy, from.seed, opt).run(&from);
+    Explanation ex = Search(space, policy, from.seed, opt).run(&from);
+    walk_by_metric(space, policy, opt, ex);
+    return ex;
 }
 
 }  // namespace rrcf

@@ -5,6 +5,7 @@
 
 #include "file_util.hpp"
 #include "observation_yaml.hpp"
+#include "rrcf/state.hpp"
 #include "yaml_util.hpp"
 
 namespace rrcf {
@@ -160,6 +161,37 @@ RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Sp
     return l;
 }
 
+// `constraints:` (expressions, checked here) and `forbid:` (partial assignments).
+Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Space& space) {
+    Validity v;
+    if (const YAML::Node list = root["constraints"]) {
+        r.require_sequence(list, "constraints");
+        for (const YAML::Node& c : list) v.constraints.push_back({r.string(c, "each constraint"), yaml::line_of(c)});
+        check_constraints(space, v, r.source);
+    }
+    if (const YAML::Node list = root["forbid"]) {
+        r.require_sequence(list, "forbid");
+        for (const YAML::Node& item : list) {
+            r.require_map(item, "each forbid entry");
+            if (item.size() == 0) r.fail(item, "an empty forbid entry would forbid every state", "e.g. {x: 2, y: 1}");
+            ForbiddenAssignment f;
+            f.line = yaml::line_of(item);
+            for (const auto& kv : item) {
+                const std::string name = r.string(kv.first, "a forbid factor");
+                std::size_t j = 0;
+                while (j < space.factors.size() && space.factors[j].name != name) ++j;
+                if (j == space.factors.size()) r.fail(kv.first, "unknown factor '" + name + "' in forbid");
+                const std::string value = r.string(kv.second, "forbid value of '" + name + "'");
+                f.positions.emplace_back(j, parse_value(space.factors[j], value, r.source, yaml::line_of(kv.second)));
+                f.text += (f.text.empty() ? "{" : ", ") + name + ": " + value;
+            }
+            f.text += "}";
+            v.forbid.push_back(std::move(f));
+        }
+    }
+    return v;
+}
+
 }  // namespace
 
 Spec parse_spec(const std::string& text, const std::string& source) {
@@ -167,7 +199,8 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     const YAML::Node root = yaml::parse(text, source);
     if (!root || root.IsNull()) throw Error(source, "the spec is empty", "see README: Spec format");
     r.require_map(root, "the spec");
-    r.only_keys(root, {"name", "description", "factors", "actions", "distance", "observation", "render"}, "the spec");
+    r.only_keys(root, {"name", "description", "factors", "actions", "distance", "constraints", "forbid", "observation", "render"},
+                "the spec");
 
     Spec spec;
     spec.path = source;
@@ -210,6 +243,7 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     } catch (const std::invalid_argument& e) {
         r.fail(factors, e.what(), "use fewer or smaller factors");
     }
+    if (root["constraints"] || root["forbid"]) spec.validity = read_validity(r, root, spec.space);
     if (root["observation"]) spec.observation = read_observation(r, root["observation"], spec.space, "observation");
     if (root["render"]) spec.render = read_render(r, root["render"], spec.space);
     return spec;

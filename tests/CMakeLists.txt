@@ -21,6 +21,7 @@ add_executable(rrcf_tests
   unit/test_search.cpp
   unit/test_crosscheck.cpp
   unit/test_onnx.cpp
+  unit/test_constraints.cpp
 )
 target_link_libraries(rrcf_tests PRIVATE rrcf_core Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -54,3 +55,5 @@ add_test(NAME cli_bad_inputs
 add_test(NAME cli_limits_interrupts
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_limits.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_limits_interrupts PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME cli_constraints_targets
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_constraints.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -104,7 +105,8 @@ rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
 
 // Flags of the search, shared by explain and batch.
 struct SearchArgs {
-    std::string mode = "exact", region_output = "auto", max_memory;
+    std::string mode = "exact", region_output = "auto", max_memory, cf_search = "region";
+    std::vector<std::string> targets;
     std::optional<double> time_limit;
     unsigned jobs = 1;
     std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
@@ -119,6 +121,11 @@ void add_search_flags(CLI::App* cmd, SearchArgs& a) {
     cmd->add_option("--time-limit", a.time_limit, "stop the search after SECONDS (reported as stopped: time)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-memory", a.max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
+    cmd->add_option("--cf-search", a.cf_search,
+                    "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid states: the metric minimum)");
+    cmd->add_option("--target", a.targets, "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
+        ->take_all()
+        ->expected(1);
     cmd->add_option("--region-output", a.region_output,
                     "auto (default: list up to 100000 states, else summary) | list | summary | mask (explain only)");
 }
@@ -156,8 +163,15 @@ rrcf::RegionOutput region_output(const SearchArgs& a) {
     throw rrcf::Error("--region-output", "unknown value '" + a.region_output + "'", "auto, list, summary or mask");
 }
 
-rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOptions& policy) {
+rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOptions& policy, const rrcf::Spec& spec) {
     rrcf::SearchOptions o;
+    if (a.cf_search == "region") o.cf_search = rrcf::CfSearch::region;
+    else if (a.cf_search == "ball") o.cf_search = rrcf::CfSearch::ball;
+    else throw rrcf::Error("--cf-search", "unknown value '" + a.cf_search + "'", "region or ball");
+    for (const std::string& t : a.targets) {
+        const rrcf::ActionId id = rrcf::action_id(spec, t, "--target");
+        if (std::find(o.targets.begin(), o.targets.end(), id) == o.targets.end()) o.targets.push_back(id);
+    }
     if (a.mode == "exact") o.mode = rrcf::Mode::exact;
     else if (a.mode == "cutoff") o.mode = rrcf::Mode::cutoff;
     else if (a.mode == "radius") o.mode = rrcf::Mode::radius;
@@ -212,8 +226,12 @@ int run_explain(const ExplainArgs& a) {
     const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy.policy, a.policy.policy_format);
     const rrcf::PolicyOptions popt = policy_options(a.policy);
     const rrcf::StateIndex seed = rrcf::parse_state(spec.space, a.state, "--state");
-    rrcf::SearchOptions options = search_options(a.search, popt);
+    if (auto why = rrcf::invalid_reason(spec.space, spec.validity, seed))
+        throw rrcf::Error("--state", "the seed state " + *why, "give a valid state");
+    const auto validity = rrcf::make_state_filter(spec.space, spec.validity);
+    rrcf::SearchOptions options = search_options(a.search, popt, spec);
     options.interrupt = &g_interrupted;
+    options.validity = validity.get();
     const rrcf::ReportFormat format = report_format(a);
 
     const rrcf::RegionOutput output = region_output(a.search);
@@ -257,7 +275,8 @@ int run_explain(const ExplainArgs& a) {
             spdlog::info("the search ended without a stop; no checkpoint written");
         }
     }
-    if (ex.stopped == "interrupted" && !a.partial_on_interrupt) {
+    const bool interrupted = ex.stopped == "interrupted" || (ex.walk && ex.walk->stopped == "interrupted");
+    if (interrupted && !a.partial_on_interrupt) {
         std::cerr << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was reached)\n";
         return kExitInterrupted;
     }
@@ -296,8 +315,10 @@ int run_batch(const BatchArgs& a) {
     const rrcf::PolicyFile file = rrcf::identify_policy_file(a.policy.policy, a.policy.policy_format);
     const rrcf::PolicyOptions popt = policy_options(a.policy);
     rrcf::BatchOptions o;
-    o.search = search_options(a.search, popt);
+    o.search = search_options(a.search, popt, spec);
     o.search.interrupt = &g_interrupted;
+    const auto validity = rrcf::make_state_filter(spec.space, spec.validity);
+    o.search.validity = validity.get();
     o.region_output = region_output(a.search);
     if (o.region_output == rrcf::RegionOutput::mask)
         throw rrcf::Error("--region-output", "mask is not available in batches", "use summary, list or auto");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rrcf/policy.hpp"
+#include "rrcf/validity.hpp"
 
 namespace rrcf {
 
@@ -17,9 +18,10 @@ public:
     CachedPolicy(std::unique_ptr<Policy> inner, StateIndex space_size);
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override;
 
-    // Asks the inner policy for every state of the space, `batch` at a time, so
-    // later searches run as on a table ("materialize").
-    void fill_all(std::size_t batch);
+    // Asks the inner policy for every valid state of the space, `batch` at a
+    // time, so later searches run as on a table ("materialize"). Invalid states
+    // are never asked; looking one up afterwards gives -1.
+    void fill_all(std::size_t batch, const StateFilter* validity = nullptr);
     double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
 

@@ -40,7 +40,9 @@ struct PolicyOptions {
 // with materialization its whole table is computed up front, in batches.
 std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
 
-// The policy's action in every state of the space (for pictures and checks).
+// The policy's action in every state of the space (for pictures and checks);
+// kInvalidState for the states the spec's constraints rule out (never asked).
+inline constexpr ActionId kInvalidState = -1;
 std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
 
 // Whether a network's whole table is computed up front for this space.

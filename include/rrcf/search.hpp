@@ -10,6 +10,7 @@
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
 #include "rrcf/state_set.hpp"
+#include "rrcf/validity.hpp"
 
 namespace rrcf {
 
@@ -19,6 +20,12 @@ enum class Mode {
     radius,  // never leave the ball d(s0, s) <= max_distance
 };
 const char* to_string(Mode mode);
+
+// How the minimal counterfactuals are sought. region: the thesis' way, among the
+// region's boundary. ball: by a walk in order of metric distance over the whole
+// space, through invalid states, so they are the metric minimum over valid states.
+enum class CfSearch { region, ball };
+const char* to_string(CfSearch cf);
 
 struct SearchOptions {
     Mode mode = Mode::exact;
@@ -33,6 +40,9 @@ struct SearchOptions {
     std::optional<std::uint64_t> max_memory;       // stop ("memory") before its own structures pass this many bytes
     const std::atomic<bool>* interrupt = nullptr;  // stop ("interrupted") once it is set (a signal handler's flag)
     bool keep_continuation = false;                // on a budget, time, memory or interrupt stop, fill Explanation::continuation
+    const StateFilter* validity = nullptr;         // which states exist (nullptr: all); never asked, counted or reported
+    CfSearch cf_search = CfSearch::region;
+    std::vector<ActionId> targets;                 // "why not a'?": the nearest valid states choosing each
 };
 
 struct Counterfactual {
@@ -43,6 +53,28 @@ struct Counterfactual {
 
 enum class CounterfactualStatus { found, proven_absent, unknown };
 const char* to_string(CounterfactualStatus status);
+
+// found: the nearest distance and every state at it (certified). proven_absent:
+// no valid state chooses it. not_found: none met within the bounds and budgets.
+// unknown: some met, but a budget stopped the walk before certifying them.
+enum class TargetStatus { found, proven_absent, not_found, unknown };
+const char* to_string(TargetStatus status);
+
+struct TargetResult {
+    ActionId action = 0;
+    TargetStatus status = TargetStatus::not_found;
+    std::optional<Distance> distance;     // set when found
+    std::vector<Counterfactual> states;   // the nearest met, by index
+};
+
+// The metric walk's own counts (cf_search ball or targets).
+struct WalkStats {
+    std::uint64_t opened = 0;          // states dequeued, invalid ones included
+    std::uint64_t policy_queries = 0;  // valid states asked
+    std::uint64_t invalid = 0;         // invalid states passed through
+    double elapsed_s = 0;
+    std::optional<std::string> stopped;
+};
 
 // What the report may claim. region/boundary: the lists are the full robustness
 // region R and all its boundary counterfactuals. radius: rho is proven to be the
@@ -92,6 +124,7 @@ struct Continuation {
     Distance cut_below = 0;                      // smallest distance a bound cut off
     bool truncated = false;                      // a bound (not a budget) cut something off
     std::optional<std::string> cut_stop;         // max_depth / max_distance, when one cut
+    std::optional<Distance> nearest_invalid;
     SearchStats stats;
 };
 
@@ -108,7 +141,14 @@ struct Explanation {
     std::optional<Distance> rho;             // set only when proven
     Completeness complete;
     std::optional<std::string> stopped;      // the budget that stopped the search
+    CfSearch cf_search = CfSearch::region;
+    // Proven: no valid state nearer than rho chooses another action, and every
+    // one at rho is listed (for region, when no invalid state lies nearer than rho).
+    bool metric_minimal = false;
+    std::optional<Distance> nearest_invalid;  // the nearest invalid state the region search met
+    std::vector<TargetResult> targets;       // one per SearchOptions::targets, in order
     SearchStats stats;
+    std::optional<WalkStats> walk;
     std::optional<Continuation> continuation;  // when stopped early and options.keep_continuation
 };
 

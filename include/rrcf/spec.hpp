@@ -7,6 +7,7 @@
 #include "rrcf/observation.hpp"
 #include "rrcf/render.hpp"
 #include "rrcf/space.hpp"
+#include "rrcf/validity.hpp"
 
 namespace rrcf {
 
@@ -15,6 +16,7 @@ struct Spec {
     std::string name;
     Space space;
     std::vector<std::string> actions;  // labels; the index is the action id
+    Validity validity;                 // constraints and forbidden assignments (all valid when empty)
     ObservationConfig observation;     // how the state feeds a network (ONNX policies)
     std::optional<RenderLayout> render;  // how states map to a picture
 };

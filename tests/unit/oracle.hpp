@@ -17,6 +17,9 @@ struct Oracle {
     const Space& space;
     std::vector<ActionId> actions;  // pi(s) for every state index
     StateIndex seed;
+    std::vector<bool> valid = {};   // empty: every state is valid
+
+    bool ok(StateIndex s) const { return valid.empty() || valid[s]; }
 
     FactorKind kind(std::size_t j) const {
         if (space.metric == Metric::manhattan) return FactorKind::numeric;
@@ -76,7 +79,7 @@ struct Oracle {
             const StateIndex s = q.front();
             q.pop_front();
             for (StateIndex t : neighbours(s))
-                if (actions[t] == actions[seed] && dist(seed, t) <= ball && r.insert(t).second) q.push_back(t);
+                if (ok(t) && actions[t] == actions[seed] && dist(seed, t) <= ball && r.insert(t).second) q.push_back(t);
         }
         return r;
     }
@@ -86,15 +89,40 @@ struct Oracle {
         std::set<StateIndex> c;
         for (StateIndex s : r)
             for (StateIndex t : neighbours(s))
-                if (actions[t] != actions[seed] && dist(seed, t) <= ball) c.insert(t);
+                if (ok(t) && actions[t] != actions[seed] && dist(seed, t) <= ball) c.insert(t);
         return c;
+    }
+
+    // The nearest valid states of the slice whose action `wanted` accepts.
+    template <class Wanted>
+    std::set<StateIndex> nearest(Wanted&& wanted, std::optional<Distance>& d) const {
+        std::set<StateIndex> m;
+        d.reset();
+        for (StateIndex s = 0; s < space.size; ++s) {
+            if (!in_slice(s) || !ok(s) || !wanted(actions[s])) continue;
+            const Distance ds = dist(seed, s);
+            if (!d || ds < *d) {
+                d = ds;
+                m.clear();
+            }
+            if (ds == *d) m.insert(s);
+        }
+        return m;
+    }
+
+    // The nearest invalid state of the slice, if any.
+    std::optional<Distance> nearest_invalid() const {
+        std::optional<Distance> d;
+        for (StateIndex s = 0; s < space.size; ++s)
+            if (in_slice(s) && !ok(s)) d = d ? std::min(*d, dist(seed, s)) : dist(seed, s);
+        return d;
     }
 
     // rho: the minimum distance over every counterfactual state of the slice.
     std::optional<Distance> rho() const {
         std::optional<Distance> best;
         for (StateIndex s = 0; s < space.size; ++s)
-            if (in_slice(s) && actions[s] != actions[seed]) best = best ? std::min(*best, dist(seed, s)) : dist(seed, s);
+            if (in_slice(s) && ok(s) && actions[s] != actions[seed]) best = best ? std::min(*best, dist(seed, s)) : dist(seed, s);
         return best;
     }
 
@@ -102,7 +130,7 @@ struct Oracle {
         std::set<StateIndex> m;
         const auto r = rho();
         for (StateIndex s = 0; s < space.size; ++s)
-            if (r && in_slice(s) && actions[s] != actions[seed] && dist(seed, s) == *r) m.insert(s);
+            if (r && in_slice(s) && ok(s) && actions[s] != actions[seed] && dist(seed, s) == *r) m.insert(s);
         return m;
     }
 };

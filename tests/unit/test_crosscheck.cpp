@@ -4,6 +4,7 @@
 
 #include "helpers.hpp"
 #include "oracle.hpp"
+#include "random_case.hpp"
 #include "rrcf/checkpoint.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/search.hpp"
@@ -12,52 +13,6 @@ using namespace rrcf;
 using namespace rrcf::test;
 
 namespace {
-
-struct Case {
-    Space space;
-    std::vector<ActionId> actions;
-    StateIndex seed = 0;
-};
-
-Case random_case(std::mt19937_64& rng) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-    std::vector<Factor> fs;
-    const int k = pick(1, 4);
-    const bool weighted = pick(0, 1);
-    for (int j = 0; j < k; ++j) {
-        Factor f;
-        f.name = "f" + std::to_string(j);
-        f.kind = static_cast<FactorKind>(pick(0, 2));
-        f.size = static_cast<std::uint64_t>(pick(1, k <= 2 ? 7 : 5));
-        f.lo = f.kind == FactorKind::numeric ? pick(-3, 3) : 0;
-        f.weight = weighted ? static_cast<std::uint64_t>(pick(1, 3)) : 1;
-        f.frozen = pick(0, 6) == 0;
-        fs.push_back(f);
-    }
-    Case c;
-    c.space = make_space(fs, static_cast<Metric>(pick(0, 5) < 4 ? 0 : pick(1, 2)));
-    const Space& sp = c.space;
-    // Blobby policies: the action of the nearest of a few centres, plus noise,
-    // so regions are large and irregular; sometimes constant.
-    const int n_actions = pick(1, 4);
-    const int n_centres = pick(1, 5);
-    std::vector<StateIndex> centres;
-    std::vector<ActionId> centre_action;
-    for (int i = 0; i < n_centres; ++i) {
-        centres.push_back(std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng));
-        centre_action.push_back(pick(0, n_actions - 1));
-    }
-    const int noise = pick(0, 3) * 5;  // percent
-    c.actions.resize(sp.size);
-    for (StateIndex s = 0; s < sp.size; ++s) {
-        std::size_t best = 0;
-        for (std::size_t i = 1; i < centres.size(); ++i)
-            if (distance(sp, s, centres[i]) < distance(sp, s, centres[best])) best = i;
-        c.actions[s] = pick(0, 99) < noise ? pick(0, n_actions - 1) : centre_action[best];
-    }
-    c.seed = std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng);
-    return c;
-}
 
 std::set<StateIndex> as_set(const std::vector<StateIndex>& v) { return {v.begin(), v.end()}; }
 std::set<StateIndex> as_set(const StateSet& s) { return as_set(s.to_vector()); }

@@ -1,0 +1,368 @@
+// Constraints against the definitions: random constraints and forbidden
+// assignments on random small spaces; the region, the boundary, the metric
+// minimum (--cf-search ball) and --target compared set by set.
+#include <catch2/catch.hpp>
+
+#include "oracle.hpp"
+#include "random_case.hpp"
+#include "rrcf/search.hpp"
+#include "rrcf/spec.hpp"
+#include "rrcf/validity.hpp"
+
+using namespace rrcf;
+using namespace rrcf::test;
+
+namespace {
+
+std::int64_t value(const Space& sp, StateIndex s, std::size_t j) {
+    const Factor& f = sp.factors[j];
+    const auto p = static_cast<std::int64_t>(position(sp, s, j));
+    return f.kind == FactorKind::numeric ? f.lo + p : p;
+}
+
+// A random Validity in muParser syntax, and the same rule computed here in C++.
+struct RandomValidity {
+    Validity validity;
+    std::vector<bool> mask;
+};
+
+RandomValidity random_validity(const Space& sp, std::mt19937_64& rng) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    const int k = static_cast<int>(sp.factors.size());
+    RandomValidity r;
+    std::vector<std::function<bool(StateIndex)>> rules;
+    const int n = pick(1, 3);
+    for (int i = 0; i < n; ++i) {
+        const std::size_t a = static_cast<std::size_t>(pick(0, k - 1)), b = static_cast<std::size_t>(pick(0, k - 1));
+        const std::string fa = sp.factors[a].name, fb = sp.factors[b].name;
+        const int c = pick(-2, 4);
+        switch (pick(0, 3)) {
+            case 0:
+                r.validity.constraints.push_back({fa + " != " + fb + " || " + fb + " == " + std::to_string(c), 0});
+                rules.push_back([&sp, a, b, c](StateIndex s) { return value(sp, s, a) != value(sp, s, b) || value(sp, s, b) == c; });
+                break;
+            case 1:
+                r.validity.constraints.push_back({fa + " + " + fb + " <= " + std::to_string(c + 3), 0});
+                rules.push_back([&sp, a, b, c](StateIndex s) { return value(sp, s, a) + value(sp, s, b) <= c + 3; });
+                break;
+            case 2:
+                r.validity.constraints.push_back({"!(" + fa + " == " + std::to_string(c) + " && " + fb + " == 1)", 0});
+                rules.push_back([&sp, a, b, c](StateIndex s) { return !(value(sp, s, a) == c && value(sp, s, b) == 1); });
+                break;
+            default: {
+                ForbiddenAssignment f;
+                f.text = "{random}";
+                const std::uint64_t pa = static_cast<std::uint64_t>(pick(0, static_cast<int>(sp.factors[a].size) - 1));
+                f.positions.emplace_back(a, pa);
+                if (b != a) f.positions.emplace_back(b, static_cast<std::uint64_t>(pick(0, static_cast<int>(sp.factors[b].size) - 1)));
+                const auto positions = f.positions;
+                r.validity.forbid.push_back(f);
+                rules.push_back([&sp, positions](StateIndex s) {
+                    for (const auto& [j, p] : positions)
+                        if (position(sp, s, j) != p) return true;
+                    return false;
+                });
+            }
+        }
+    }
+    r.mask.resize(sp.size);
+    for (StateIndex s = 0; s < sp.size; ++s) {
+        bool ok = true;
+        for (const auto& rule : rules) ok = ok && rule(s);
+        r.mask[s] = ok;
+    }
+    check_constraints(sp, r.validity, "random");
+    return r;
+}
+
+// A case with constraints whose seed is valid (and some states invalid), or none.
+bool constrained_case(std::mt19937_64& rng, Case& c, RandomValidity& v) {
+    for (int tries = 0; tries < 20; ++tries) {
+        c = random_case(rng);
+        v = random_validity(c.space, rng);
+        std::vector<StateIndex> valid;
+        for (StateIndex s = 0; s < c.space.size; ++s)
+            if (v.mask[s]) valid.push_back(s);
+        if (valid.empty() || valid.size() == c.space.size) continue;
+        c.seed = valid[std::uniform_int_distribution<std::size_t>(0, valid.size() - 1)(rng)];
+        return true;
+    }
+    return false;
+}
+
+std::set<StateIndex> states_of(const StateSet& set) {
+    const auto v = set.to_vector();
+    return {v.begin(), v.end()};
+}
+
+std::set<StateIndex> states_of(const std::vector<Counterfactual>& v) {
+    std::set<StateIndex> s;
+    for (const Counterfactual& c : v) s.insert(c.state);
+    return s;
+}
+
+struct Run {
+    Explanation ex;
+    std::uint64_t invalid_asked = 0;
+};
+
+Run run(const Case& c, const RandomValidity& v, SearchOptions o) {
+    const auto filter = make_state_filter(c.space, v.validity);
+    o.validity = filter.get();
+    Run r;
+    FunctionPolicy policy([&](StateIndex s) {
+        if (!v.mask[s]) ++r.invalid_asked;
+        return c.actions[s];
+    });
+    r.ex = explain(c.space, policy, c.seed, o);
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("the filter agrees with the rule computed directly", "[constraints]") {
+    std::mt19937_64 rng(1);
+    for (int i = 0; i < 300; ++i) {
+        const Case c = random_case(rng);
+        const RandomValidity v = random_validity(c.space, rng);
+        const auto filter = make_state_filter(c.space, v.validity);
+        for (StateIndex s = 0; s < c.space.size; ++s) {
+            REQUIRE(filter->valid(s) == v.mask[s]);
+            REQUIRE(invalid_reason(c.space, v.validity, s).has_value() == !v.mask[s]);
+        }
+    }
+}
+
+TEST_CASE("region search under constraints equals the definitions", "[constraints][crosscheck]") {
+    std::mt19937_64 rng(2026);
+    int not_minimal = 0, minimal = 0;
+    for (int iteration = 0; iteration < 600; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        const Oracle o{c.space, c.actions, c.seed, v.mask};
+        INFO("iteration " << iteration << " size " << c.space.size << " seed " << c.seed);
+        const Run r = run(c, v, {});
+        const Explanation& ex = r.ex;
+        REQUIRE(r.invalid_asked == 0);
+        const auto R = o.region();
+        const auto C = o.boundary(R);
+        REQUIRE(states_of(ex.region) == R);
+        REQUIRE(states_of(ex.boundary) == C);
+        REQUIRE(ex.stats.visited == R.size() + C.size());  // invalid states are not counted
+        // rho and the minimal counterfactuals: the nearest of the boundary.
+        std::optional<Distance> region_rho;
+        for (StateIndex s : C) region_rho = region_rho ? std::min(*region_rho, o.dist(c.seed, s)) : o.dist(c.seed, s);
+        REQUIRE(ex.rho == region_rho);
+        // Provably metric-minimal exactly when no invalid state lies nearer than rho.
+        const auto invalid = o.nearest_invalid();
+        const bool expected = region_rho ? (!invalid || *invalid >= *region_rho) : !invalid;
+        REQUIRE(ex.metric_minimal == expected);
+        if (ex.metric_minimal) {
+            REQUIRE(ex.rho == o.rho());
+            REQUIRE(states_of(ex.minimal) == o.minimal());
+            ++minimal;
+        } else {
+            ++not_minimal;
+        }
+    }
+    CHECK(minimal > 50);
+    CHECK(not_minimal > 50);
+}
+
+TEST_CASE("cut-short searches under constraints keep their flags honest", "[constraints][crosscheck]") {
+    std::mt19937_64 rng(77);
+    for (int iteration = 0; iteration < 1000; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        const Oracle o{c.space, c.actions, c.seed, v.mask};
+        const auto R = o.region();
+        const auto C = o.boundary(R);
+        SearchOptions opt;
+        opt.mode = iteration % 2 ? Mode::cutoff : Mode::exact;
+        if (iteration % 3) opt.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, R.size() + C.size() + 1)(rng);
+        INFO("iteration " << iteration);
+        const Run r = run(c, v, opt);
+        const Explanation& ex = r.ex;
+        REQUIRE(r.invalid_asked == 0);
+        std::optional<Distance> region_rho;
+        std::set<StateIndex> region_minimal;
+        for (StateIndex s : C) {
+            const Distance d = o.dist(c.seed, s);
+            if (!region_rho || d < *region_rho) region_minimal.clear(), region_rho = d;
+            if (d == *region_rho) region_minimal.insert(s);
+        }
+        for (StateIndex s : states_of(ex.region)) REQUIRE(R.count(s));
+        if (ex.complete.radius) REQUIRE(ex.rho == region_rho);
+        if (ex.status == CounterfactualStatus::found) REQUIRE(states_of(ex.minimal) == region_minimal);
+        if (ex.metric_minimal && ex.rho) {
+            REQUIRE(ex.rho == o.rho());
+            REQUIRE(states_of(ex.minimal) == o.minimal());
+        }
+    }
+}
+
+TEST_CASE("--cf-search ball finds the metric minimum over valid states", "[constraints][crosscheck]") {
+    std::mt19937_64 rng(5);
+    int budgeted = 0;
+    for (int iteration = 0; iteration < 800; ++iteration) {
+        Case c;
+        RandomValidity v;
+        const bool constrained = iteration % 5 != 0;
+        if (constrained) {
+            if (!constrained_case(rng, c, v)) continue;
+        } else {
+            c = random_case(rng);  // without constraints: ball and region agree
+            v.mask.assign(c.space.size, true);
+        }
+        const Oracle o{c.space, c.actions, c.seed, v.mask};
+        SearchOptions opt;
+        opt.cf_search = CfSearch::ball;
+        opt.mode = static_cast<Mode>(iteration % 2);
+        const bool budget = iteration % 4 == 3;
+        if (budget) {
+            opt.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, c.space.size)(rng);
+            ++budgeted;
+        }
+        INFO("iteration " << iteration);
+        const Run r = run(c, v, opt);
+        const Explanation& ex = r.ex;
+        REQUIRE(r.invalid_asked == 0);
+        REQUIRE(ex.walk);
+        std::optional<Distance> rho;
+        const auto minimal = o.nearest([&](ActionId a) { return a != c.actions[c.seed]; }, rho);
+        if (!budget) {
+            REQUIRE(ex.rho == rho);
+            REQUIRE(states_of(ex.minimal) == minimal);
+            REQUIRE(ex.status == (rho ? CounterfactualStatus::found : CounterfactualStatus::proven_absent));
+            REQUIRE(ex.metric_minimal);
+            if (!constrained) {
+                SearchOptions region_opt;
+                FunctionPolicy p([&](StateIndex s) { return c.actions[s]; });
+                const Explanation plain = explain(c.space, p, c.seed, region_opt);
+                REQUIRE(plain.rho == ex.rho);
+                REQUIRE(states_of(plain.minimal) == states_of(ex.minimal));
+            }
+        } else {
+            REQUIRE(ex.walk->opened <= *opt.max_expanded);
+            if (ex.status == CounterfactualStatus::found) {
+                REQUIRE(ex.rho == rho);
+                REQUIRE(states_of(ex.minimal) == minimal);
+            }
+            if (ex.complete.radius && rho) REQUIRE(ex.minimal.front().distance == *rho);
+            if (ex.status == CounterfactualStatus::proven_absent) REQUIRE(!rho);
+        }
+    }
+    CHECK(budgeted > 100);
+}
+
+TEST_CASE("--target finds the nearest valid states choosing each action", "[constraints][crosscheck]") {
+    std::mt19937_64 rng(6);
+    int absent = 0, found = 0;
+    for (int iteration = 0; iteration < 800; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        const Oracle o{c.space, c.actions, c.seed, v.mask};
+        SearchOptions opt;
+        opt.targets = {0, 1, 2, 3, 4};  // 4: an action no random policy takes
+        if (iteration % 3 == 0) opt.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
+        INFO("iteration " << iteration);
+        const Run r = run(c, v, opt);
+        REQUIRE(r.invalid_asked == 0);
+        REQUIRE(r.ex.targets.size() == 5);
+        for (const TargetResult& t : r.ex.targets) {
+            std::optional<Distance> d;
+            const auto states = o.nearest([&](ActionId a) { return a == t.action; }, d);
+            if (opt.max_distance && (!d || *d > *opt.max_distance)) {
+                REQUIRE(t.status != TargetStatus::found);
+                REQUIRE(t.states.empty());
+                continue;
+            }
+            if (!d) {
+                // Without a bound, an action never taken is proven absent, not an error.
+                REQUIRE(t.status == (opt.max_distance ? TargetStatus::not_found : TargetStatus::proven_absent));
+                ++absent;
+                continue;
+            }
+            REQUIRE(t.status == TargetStatus::found);
+            REQUIRE(t.distance == d);
+            REQUIRE(states_of(t.states) == states);
+            ++found;
+        }
+    }
+    CHECK(found > 500);
+    CHECK(absent > 300);
+}
+
+TEST_CASE("a wall across the only short path: region and ball differ, and the report says so", "[constraints]") {
+    // A 7x4 grid; the column x=3 is a wall except at y=3. The seed (2,0) says GO;
+    // STOP is just behind the wall at (4,0), metric distance 2; the gap (3,3)
+    // says LEFT, so the region (the 12 states left of the wall) never gets past it.
+    const Spec spec = parse_spec(R"(name: wall
+factors:
+  - {name: x, kind: numeric, range: [0, 6]}
+  - {name: y, kind: numeric, range: [0, 3]}
+actions: [GO, STOP, LEFT]
+forbid:
+  - {x: 3, y: 0}
+  - {x: 3, y: 1}
+  - {x: 3, y: 2}
+)", "wall.yaml");
+    const Space& sp = spec.space;
+    auto at = [&](std::uint64_t x, std::uint64_t y) { return state_index(sp, std::vector<std::uint64_t>{x, y}); };
+    const auto filter = make_state_filter(sp, spec.validity);
+    auto pi = [&](StateIndex s) { return s == at(4, 0) ? 1 : s == at(3, 3) ? 2 : 0; };
+    SearchOptions opt;
+    opt.validity = filter.get();
+    FunctionPolicy p1(pi);
+    const Explanation region = explain(sp, p1, at(2, 0), opt);
+    REQUIRE(region.region.size() == 12);
+    REQUIRE(region.rho == Distance{4});
+    REQUIRE(region.minimal.size() == 1);
+    REQUIRE(region.minimal[0].state == at(3, 3));
+    REQUIRE(region.nearest_invalid == Distance{1});
+    REQUIRE(!region.metric_minimal);  // an invalid state lies nearer than rho
+
+    opt.cf_search = CfSearch::ball;
+    FunctionPolicy p2(pi);
+    const Explanation ball = explain(sp, p2, at(2, 0), opt);
+    REQUIRE(ball.region.size() == 12);  // the region is the same
+    REQUIRE(ball.rho == Distance{2});
+    REQUIRE(ball.metric_minimal);
+    REQUIRE(ball.minimal.size() == 1);
+    REQUIRE(ball.minimal[0].state == at(4, 0));
+    REQUIRE(ball.walk->invalid >= 1);
+
+    opt.targets = {2};
+    FunctionPolicy p3(pi);
+    const Explanation why_not_left = explain(sp, p3, at(2, 0), opt);
+    REQUIRE(why_not_left.targets.size() == 1);
+    REQUIRE(why_not_left.targets[0].status == TargetStatus::found);
+    REQUIRE(why_not_left.targets[0].distance == Distance{4});
+}
+
+TEST_CASE("constraint errors name the line and the problem", "[constraints]") {
+    auto spec_with = [](const std::string& extra) {
+        return "name: t\nfactors:\n  - {name: x, kind: numeric, range: [0, 3]}\n"
+               "  - {name: P, kind: categorical, values: [R, G]}\n  - {name: D, kind: categorical, values: [G, R]}\n"
+               "actions: [A, B]\n" + extra;
+    };
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - x +\n"), "s.yaml"), Catch::Contains("s.yaml:8"));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - y == 1\n"), "s.yaml"), Catch::Contains("unknown name 'y'"));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - x = 1\n"), "s.yaml"), Catch::Contains("compare with =="));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - P == R\n"), "s.yaml"),
+                        Catch::Contains("different positions"));  // R is 0 in P, 1 in D
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {z: 1}\n"), "s.yaml"), Catch::Contains("unknown factor 'z'"));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {x: 9}\n"), "s.yaml"), Catch::Contains("s.yaml:8"));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {}\n"), "s.yaml"), Catch::Contains("every state"));
+    const Spec ok = parse_spec(spec_with("constraints:\n  - x < 3 && !(x == 0 && P == 1)\nforbid:\n  - {x: 1, D: R}\n"), "s.yaml");
+    REQUIRE(ok.validity.constraints.size() == 1);
+    REQUIRE(ok.validity.forbid.size() == 1);
+    REQUIRE(invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{3, 0, 0}))->find("violates") !=
+            std::string::npos);
+    REQUIRE(invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 1}))->find("forbidden") !=
+            std::string::npos);
+    REQUIRE(!invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 0})));
+}
