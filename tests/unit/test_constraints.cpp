@@ -203,7 +203,7 @@ TEST_CASE("cut-short searches under constraints keep their flags honest", "[cons
     }
 }
 
-TEST_CASE("--cf-search ball finds the metric minimum over valid states", "[constraints][crosscheck]") {
+TEST_CASE("ball counterfactual search finds the metric minimum over valid states", "[constraints][crosscheck]") {
     std::mt19937_64 rng(5);
     int budgeted = 0;
     for (int iteration = 0; iteration < 800; ++iteration) {
@@ -257,7 +257,7 @@ TEST_CASE("--cf-search ball finds the metric minimum over valid states", "[const
     CHECK(budgeted > 100);
 }
 
-TEST_CASE("--target finds the nearest valid states choosing each action", "[constraints][crosscheck]") {
+TEST_CASE("targets: the walk finds the nearest valid states choosing each action", "[constraints][crosscheck]") {
     std::mt19937_64 rng(6);
     int absent = 0, found = 0;
     for (int iteration = 0; iteration < 800; ++iteration) {
