@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "file_util.hpp"
+#include "identifier.hpp"
 #include "observation_yaml.hpp"
 #include "rrcf/state.hpp"
 #include "yaml_util.hpp"
@@ -12,12 +13,6 @@ namespace rrcf {
 
 namespace {
 
-bool is_identifier(const std::string& s) {
-    if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-    for (char c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-    return true;
-}
 
 std::vector<std::string> read_labels(const yaml::Reader& r, const YAML::Node& node, const std::string& what) {
     r.require_sequence(node, what);

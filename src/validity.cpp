@@ -8,25 +8,20 @@
 
 #include <map>
 
+#include "identifier.hpp"
 #include "rrcf/error.hpp"
 
 namespace rrcf {
 
 namespace {
 
-bool is_name(const std::string& s) {
-    if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-    for (char c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-    return true;
-}
 
 // Labels usable as constants: identifiers, not factor names, with one position wherever they appear.
 std::map<std::string, std::optional<std::uint64_t>> label_constants(const Space& space) {
     std::map<std::string, std::optional<std::uint64_t>> labels;
     for (const Factor& f : space.factors)
         for (std::uint64_t p = 0; p < f.labels.size(); ++p) {
-            if (!is_name(f.labels[p])) continue;
+            if (!is_identifier(f.labels[p])) continue;
             auto [it, fresh] = labels.emplace(f.labels[p], p);
             if (!fresh && it->second != p) it->second = std::nullopt;  // ambiguous
         }
@@ -120,7 +115,7 @@ void check_constraints(const Space& space, const Validity& validity, const std::
             if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && labels.count(token))
                 throw Error(source, c.line, "constraint '" + e + "': label '" + token + "' has different positions in different factors",
                             "compare with the position number instead");
-            if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && is_name(token))
+            if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && is_identifier(token))
                 throw Error(source, c.line, "constraint '" + e + "': unknown name '" + token + "'",
                             "use factor names and their labels");
             throw Error(source, c.line, "constraint '" + e + "': " + err.GetMsg(),
