@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 
 .PHONY: all deps build run test test-sanitize fuzz bench clean
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds
+FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint
 
 all: build
 

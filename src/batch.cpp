@@ -117,6 +117,8 @@ Json manifest(const Spec& spec, const PolicyFile& file, const std::vector<Seed>&
     m["spec"] = spec.path;
     m["policy"] = {{"path", file.path}, {"sha256", file.sha256}};
     m["mode"] = to_string(o.search.mode);
+    m["cf_search"] = to_string(o.search.cf_search);
+    m["targets"] = o.search.targets;
     m["seeds"] = {{"source", o.seeds_source}, {"count", seeds.size()}, {"ids", ids}};
     m["shard"] = {{"index", o.shard.index}, {"count", o.shard.count}};
     m["done"] = false;
@@ -125,13 +127,13 @@ Json manifest(const Spec& spec, const PolicyFile& file, const std::vector<Seed>&
 
 // Checks a resumed directory holds this very batch.
 void check_same_batch(const Json& on_disk, const Json& ours, const std::string& path) {
-    for (const char* key : {"spec", "policy", "mode", "seeds", "shard"}) {
+    for (const char* key : {"spec", "policy", "mode", "cf_search", "targets", "seeds", "shard"}) {
         Json a = on_disk.value(key, Json()), b = ours[key];
         if (a.is_object()) a.erase("source");
         if (b.is_object()) b.erase("source");
         if (a != b)
             throw Error(path, std::string("holds a different batch (its ") + key + " differs)",
-                        "resume with the same spec, policy, seeds, mode and shard, or choose another --out");
+                        "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or choose another --out");
     }
 }
 

@@ -150,6 +150,8 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
         ex.targets.push_back(std::move(t));
     }
     if (!stats.stopped && cut) stats.stopped = "max_distance";
+    // A budget that stopped the walk stopped the explanation too; the ball of --max-distance is the question asked.
+    if (!ex.stopped && stats.stopped && *stats.stopped != "max_distance") ex.stopped = stats.stopped;
     stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     ex.walk = stats;
 }

@@ -140,7 +140,7 @@ struct Explanation {
     CounterfactualStatus status = CounterfactualStatus::unknown;
     std::optional<Distance> rho;             // set only when proven
     Completeness complete;
-    std::optional<std::string> stopped;      // the budget that stopped the search
+    std::optional<std::string> stopped;      // the limit that stopped the region search, else the metric walk
     CfSearch cf_search = CfSearch::region;
     // Proven: no valid state nearer than rho chooses another action, and every
     // one at rho is listed (for region, when no invalid state lies nearer than rho).

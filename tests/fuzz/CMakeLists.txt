@@ -1,5 +1,5 @@
 # libFuzzer targets (make fuzz; clang only): each loader on arbitrary bytes.
-foreach(target spec state policy_csv policy_yaml policy_json policy_npy seeds)
+foreach(target spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE rrcf_core)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

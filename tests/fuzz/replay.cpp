@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#define TARGETS(X) X(spec) X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds)
+#define TARGETS(X) X(spec) X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds) X(checkpoint)
 #define DECLARE(name) extern "C" int fuzz_##name(const std::uint8_t*, std::size_t);
 TARGETS(DECLARE)
 
