@@ -16,12 +16,23 @@ namespace rrcf {
 namespace {
 
 
-// Labels usable as constants: identifiers, not factor names, with one position wherever they appear.
+// Whether muParser takes the name (it limits length and reserves some names).
+bool muparser_accepts(const std::string& name) {
+    try {
+        mu::Parser p;
+        p.DefineConst(name, 0);
+        return true;
+    } catch (const mu::Parser::exception_type&) {
+        return false;
+    }
+}
+
+// Labels usable as constants: identifiers muParser takes, not factor names, with one position wherever they appear.
 std::map<std::string, std::optional<std::uint64_t>> label_constants(const Space& space) {
     std::map<std::string, std::optional<std::uint64_t>> labels;
     for (const Factor& f : space.factors)
         for (std::uint64_t p = 0; p < f.labels.size(); ++p) {
-            if (!is_identifier(f.labels[p])) continue;
+            if (!is_identifier(f.labels[p]) || !muparser_accepts(f.labels[p])) continue;
             auto [it, fresh] = labels.emplace(f.labels[p], p);
             if (!fresh && it->second != p) it->second = std::nullopt;  // ambiguous
         }
@@ -103,7 +114,12 @@ void check_constraints(const Space& space, const Validity& validity, const std::
                 throw Error(source, c.line, "constraint '" + e + "' assigns with '='", "compare with ==");
         mu::Parser p;
         p.DefineInfixOprt("!", logical_not);
-        for (std::size_t j = 0; j < space.factors.size(); ++j) p.DefineVar(space.factors[j].name, &values[j]);
+        for (std::size_t j = 0; j < space.factors.size(); ++j) try {
+                p.DefineVar(space.factors[j].name, &values[j]);
+            } catch (const mu::Parser::exception_type& err) {
+                throw Error(source, c.line, "factor name '" + space.factors[j].name + "' cannot be used in constraints: " + err.GetMsg(),
+                            "rename the factor (short, not a muParser function or constant name)");
+            }
         for (const auto& [label, position] : labels)
             if (position) p.DefineConst(label, static_cast<double>(*position));
         try {
