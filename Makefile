@@ -47,6 +47,7 @@ fuzz: deps
 bench: build
 	@scripts/install-deps.sh --with-bench
 	/usr/bin/python3 bench/run.py $(BUILD)
+	/usr/bin/python3 bench/constraints.py $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

@@ -161,7 +161,11 @@ Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Spac
     Validity v;
     if (const YAML::Node list = root["constraints"]) {
         r.require_sequence(list, "constraints");
-        for (const YAML::Node& c : list) v.constraints.push_back({r.string(c, "each constraint"), yaml::line_of(c)});
+        for (const YAML::Node& c : list) {
+            if (!c.Tag().empty() && c.Tag() != "?" && c.Tag() != "!")
+                r.fail(c, "a constraint starting with '!' reads as a YAML tag (" + c.Tag() + ")", "quote it: - \"!(x == 1)\"");
+            v.constraints.push_back({r.string(c, "each constraint"), yaml::line_of(c)});
+        }
         check_constraints(space, v, r.source);
     }
     if (const YAML::Node list = root["forbid"]) {
