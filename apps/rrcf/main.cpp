@@ -272,7 +272,7 @@ int run_explain(const ExplainArgs& a) {
                          a.checkpoint, a.checkpoint);
             ex.continuation.reset();
         } else {
-            spdlog::info("the search ended without a stop; no checkpoint written");
+            spdlog::info("the region search ended without a stop; no checkpoint written");
         }
     }
     const bool interrupted = ex.stopped == "interrupted" || (ex.walk && ex.walk->stopped == "interrupted");

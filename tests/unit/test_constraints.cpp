@@ -366,3 +366,39 @@ TEST_CASE("constraint errors name the line and the problem", "[constraints]") {
             std::string::npos);
     REQUIRE(!invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 0})));
 }
+
+TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrupted one", "[constraints][checkpoint]") {
+    std::mt19937_64 rng(11);
+    int resumed = 0;
+    for (int iteration = 0; iteration < 400; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        SearchOptions opt;
+        opt.mode = static_cast<Mode>(iteration % 2);
+        opt.cf_search = iteration % 3 ? CfSearch::region : CfSearch::ball;
+        const Run whole = run(c, v, opt);
+        SearchOptions first = opt;
+        first.keep_continuation = true;
+        first.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, whole.ex.stats.opened)(rng);
+        const Run stopped = run(c, v, first);
+        if (!stopped.ex.continuation) continue;
+        INFO("iteration " << iteration);
+        const auto filter = make_state_filter(c.space, v.validity);
+        SearchOptions rest = opt;
+        rest.validity = filter.get();
+        FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
+        const Explanation ex = resume(c.space, policy, *stopped.ex.continuation, rest);
+        REQUIRE(states_of(ex.region) == states_of(whole.ex.region));
+        REQUIRE(states_of(ex.boundary) == states_of(whole.ex.boundary));
+        REQUIRE(states_of(ex.minimal) == states_of(whole.ex.minimal));
+        REQUIRE(ex.rho == whole.ex.rho);
+        REQUIRE(ex.status == whole.ex.status);
+        REQUIRE(ex.metric_minimal == whole.ex.metric_minimal);
+        REQUIRE(ex.nearest_invalid == whole.ex.nearest_invalid);
+        REQUIRE(ex.stats.visited == whole.ex.stats.visited);
+        REQUIRE(ex.stats.opened == whole.ex.stats.opened);
+        ++resumed;
+    }
+    CHECK(resumed > 100);
+}
