@@ -7,6 +7,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <map>
+#include <stdexcept>
 
 #include "identifier.hpp"
 #include "rrcf/error.hpp"
@@ -14,7 +15,6 @@
 namespace rrcf {
 
 namespace {
-
 
 // Whether muParser takes the name (it limits length and reserves some names).
 bool muparser_accepts(const std::string& name) {
@@ -27,14 +27,17 @@ bool muparser_accepts(const std::string& name) {
     }
 }
 
-// Labels usable as constants: identifiers muParser takes, not factor names, with one position wherever they appear.
-std::map<std::string, std::optional<std::uint64_t>> label_constants(const Space& space) {
-    std::map<std::string, std::optional<std::uint64_t>> labels;
+// Labels usable as constants: identifiers muParser takes, not factor names, with one position
+// wherever they appear (nullopt: ambiguous, so not defined).
+using Labels = std::map<std::string, std::optional<std::uint64_t>>;
+
+Labels label_constants(const Space& space) {
+    Labels labels;
     for (const Factor& f : space.factors)
         for (std::uint64_t p = 0; p < f.labels.size(); ++p) {
             if (!is_identifier(f.labels[p]) || !muparser_accepts(f.labels[p])) continue;
             auto [it, fresh] = labels.emplace(f.labels[p], p);
-            if (!fresh && it->second != p) it->second = std::nullopt;  // ambiguous
+            if (!fresh && it->second != p) it->second = std::nullopt;
         }
     for (const Factor& f : space.factors) labels.erase(f.name);
     return labels;
@@ -42,17 +45,27 @@ std::map<std::string, std::optional<std::uint64_t>> label_constants(const Space&
 
 double logical_not(double v) { return v == 0 ? 1 : 0; }
 
+// Gives a parser the names of a spec: `!`, each factor as a variable in `values`,
+// each usable label as a constant. Throws std::invalid_argument for a factor
+// name muParser refuses.
+void define_names(mu::Parser& p, const Space& space, const Labels& labels, std::vector<double>& values) {
+    p.DefineInfixOprt("!", logical_not);
+    for (std::size_t j = 0; j < space.factors.size(); ++j) try {
+            p.DefineVar(space.factors[j].name, &values[j]);
+        } catch (const mu::Parser::exception_type& err) {
+            throw std::invalid_argument("factor name '" + space.factors[j].name + "' cannot be used in constraints: " + err.GetMsg());
+        }
+    for (const auto& [label, position] : labels)
+        if (position) p.DefineConst(label, static_cast<double>(*position));
+}
+
 class Evaluator {
 public:
-    Evaluator(const Space& space, const Validity& validity) : values_(space.factors.size()), parsers_(validity.constraints.size()) {
-        const auto labels = label_constants(space);
+    Evaluator(const Space& space, const Validity& validity, const Labels& labels)
+        : values_(space.factors.size()), parsers_(validity.constraints.size()) {
         for (std::size_t c = 0; c < parsers_.size(); ++c) {
-            mu::Parser& p = parsers_[c];
-            p.DefineInfixOprt("!", logical_not);
-            for (std::size_t j = 0; j < space.factors.size(); ++j) p.DefineVar(space.factors[j].name, &values_[j]);
-            for (const auto& [label, position] : labels)
-                if (position) p.DefineConst(label, static_cast<double>(*position));
-            p.SetExpr(validity.constraints[c].expression);
+            define_names(parsers_[c], space, labels, values_);
+            parsers_[c].SetExpr(validity.constraints[c].expression);
         }
     }
     // Index of the first constraint s violates, or -1.
@@ -89,7 +102,8 @@ int forbidden_by(const Space& space, const Validity& validity, StateIndex s) {
 class ConstraintFilter final : public StateFilter {
 public:
     ConstraintFilter(const Space& space, const Validity& validity)
-        : space_(space), validity_(validity), evaluators_([this] { return Evaluator(space_, validity_); }) {}
+        : space_(space), validity_(validity), labels_(label_constants(space)),
+          evaluators_([this] { return Evaluator(space_, validity_, labels_); }) {}
     bool valid(StateIndex s) const override {
         if (forbidden_by(space_, validity_, s) >= 0) return false;
         return validity_.constraints.empty() || evaluators_.local().violated(space_, s) < 0;
@@ -98,6 +112,7 @@ public:
 private:
     const Space& space_;
     const Validity& validity_;
+    const Labels labels_;
     mutable tbb::enumerable_thread_specific<Evaluator> evaluators_;
 };
 
@@ -113,15 +128,11 @@ void check_constraints(const Space& space, const Validity& validity, const std::
                 (i + 1 == e.size() || e[i + 1] != '='))
                 throw Error(source, c.line, "constraint '" + e + "' assigns with '='", "compare with ==");
         mu::Parser p;
-        p.DefineInfixOprt("!", logical_not);
-        for (std::size_t j = 0; j < space.factors.size(); ++j) try {
-                p.DefineVar(space.factors[j].name, &values[j]);
-            } catch (const mu::Parser::exception_type& err) {
-                throw Error(source, c.line, "factor name '" + space.factors[j].name + "' cannot be used in constraints: " + err.GetMsg(),
-                            "rename the factor (short, not a muParser function or constant name)");
-            }
-        for (const auto& [label, position] : labels)
-            if (position) p.DefineConst(label, static_cast<double>(*position));
+        try {
+            define_names(p, space, labels, values);
+        } catch (const std::invalid_argument& err) {
+            throw Error(source, c.line, err.what(), "rename the factor (short, not a muParser function or constant name)");
+        }
         try {
             p.SetExpr(e);
             p.Eval();
@@ -149,7 +160,7 @@ std::optional<std::string> invalid_reason(const Space& space, const Validity& va
     if (const int k = forbidden_by(space, validity, s); k >= 0)
         return "is forbidden by " + validity.forbid[k].text + " (line " + std::to_string(validity.forbid[k].line) + ")";
     if (validity.constraints.empty()) return std::nullopt;
-    Evaluator evaluator(space, validity);
+    Evaluator evaluator(space, validity, label_constants(space));
     if (const int c = evaluator.violated(space, s); c >= 0)
         return "violates the constraint '" + validity.constraints[c].expression + "' (line " +
                std::to_string(validity.constraints[c].line) + ")";
