@@ -1,9 +1,13 @@
 #pragma once
-// The search's two structures, shared by the region search and the metric walk
-// (private to src/): the set of states seen, and Dial's bucket queue.
+// What the region search and the metric walk share
+// (private to src/): the set of states seen, Dial's bucket queue, and the
+// limits both check.
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <stdexcept>
 #include <unordered_set>
 #include <vector>
@@ -129,5 +133,14 @@ private:
     std::vector<std::uint64_t> spare_;
     std::size_t size_ = 0;
 };
+
+// The limits outside the search's own counts: a signal ("interrupted") and the clock ("time").
+inline std::optional<std::string> interrupt_or_time(const SearchOptions& opt, std::chrono::steady_clock::time_point started) {
+    if (opt.interrupt && opt.interrupt->load(std::memory_order_relaxed)) return "interrupted";
+    if (opt.time_limit_s &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >= *opt.time_limit_s)
+        return "time";
+    return std::nullopt;
+}
 
 }  // namespace rrcf

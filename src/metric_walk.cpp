@@ -47,9 +47,7 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
     std::vector<ActionId> actions;
 
     auto limit_reached = [&]() -> std::optional<std::string> {
-        if (opt.interrupt && opt.interrupt->load(std::memory_order_relaxed)) return "interrupted";
-        if (opt.time_limit_s && std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >= *opt.time_limit_s)
-            return "time";
+        if (auto hit = interrupt_or_time(opt, started)) return hit;
         if (opt.max_memory && visited.memory_bytes() + queue.memory_bytes() > *opt.max_memory) return "memory";
         if (opt.max_expanded && stats.opened >= *opt.max_expanded) return "max_expanded";
         if (opt.max_policy_queries && stats.policy_queries >= *opt.max_policy_queries) return "max_policy_queries";

@@ -153,10 +153,7 @@ private:
 };
 
 std::optional<std::string> Search::limit_reached(std::size_t layer_entries) const {
-    if (opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed)) return "interrupted";
-    if (opt_.time_limit_s &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count() >= *opt_.time_limit_s)
-        return "time";
+    if (auto hit = interrupt_or_time(opt_, started_)) return hit;
     if (opt_.max_memory) {
         const std::uint64_t used = visited_.memory_bytes() + queue_.memory_bytes() + 8 * layer_entries +
                                    ex_.region.memory_bytes() + 8 * layer_bits_.capacity() +
