@@ -98,28 +98,32 @@ Json key_json(const CheckpointKey& k) {
             {"max_distance", optional_json(k.max_distance)}, {"max_depth", optional_json(k.max_depth)}};
 }
 
-// The first part of the key that differs, said for a person.
+// The first part of the key that differs, said for a person (with both values
+// where they mean something to one).
 std::optional<std::string> key_difference(const Json& saved, const CheckpointKey& expected) {
     const Json now = key_json(expected);
-    const std::pair<const char*, const char*> parts[] = {
-        {"spec_sha256", "the spec file differs"},
-        {"policy_sha256", "the policy file differs"},
-        {"sidecar_sha256", "the policy's side-car differs"},
-        {"observation", "the observation flags differ"},
-        {"seed", "it is for another seed state"},
-        {"mode", "it is for another --mode"},
-        {"max_distance", "it is for another --max-distance"},
-        {"max_depth", "it is for another --max-depth"},
+    struct Part {
+        const char* name;
+        const char* what;
+        bool show_values;
     };
-    for (const auto& [name, what] : parts)
-        if (!saved.contains(name) || saved[name] != now[name]) {
-            std::string detail = what;
-            if (std::string(name) == "seed" || std::string(name) == "mode" || std::string(name) == "max_distance" ||
-                std::string(name) == "max_depth")
-                detail += " (" + (saved.contains(name) ? saved[name].dump() : std::string("none")) + ", not " +
-                          now[name].dump() + ")";
-            return detail;
-        }
+    const Part parts[] = {
+        {"spec_sha256", "the spec file differs", false},
+        {"policy_sha256", "the policy file differs", false},
+        {"sidecar_sha256", "the policy's side-car differs", false},
+        {"observation", "the observation flags differ", false},
+        {"seed", "it is for another seed state", true},
+        {"mode", "it is for another --mode", true},
+        {"max_distance", "it is for another --max-distance", true},
+        {"max_depth", "it is for another --max-depth", true},
+    };
+    for (const Part& p : parts) {
+        if (saved.contains(p.name) && saved[p.name] == now[p.name]) continue;
+        std::string detail = p.what;
+        if (p.show_values)
+            detail += " (" + (saved.contains(p.name) ? saved[p.name].dump() : std::string("none")) + ", not " + now[p.name].dump() + ")";
+        return detail;
+    }
     return std::nullopt;
 }
 
@@ -241,8 +245,8 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("damaged checkpoint header: ") + e.what(), kHint);
     }
-    for (const auto& [name, m] : {std::pair{"exact", Mode::exact}, {"cutoff", Mode::cutoff}, {"radius", Mode::radius}})
-        if (expected.mode == name) c.mode = m;
+    for (Mode m : {Mode::exact, Mode::cutoff, Mode::radius})
+        if (expected.mode == to_string(m)) c.mode = m;
     return c;
 }
 
