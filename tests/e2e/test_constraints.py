@@ -70,23 +70,11 @@ def a_target_never_met_within_the_bounds_is_not_found_not_an_error():
     check(rep["targets"][0]["status"] in ("not_found", "unknown") and rep["stats"]["walk"]["policy_queries"] <= 3, rep["targets"])
 
 
-WALL_SPEC = """name: wall
-factors:
-  - {name: x, kind: numeric, range: [0, 6]}
-  - {name: y, kind: numeric, range: [0, 3]}
-actions: [GO, STOP, LEFT]
-forbid:
-  - {x: 3, y: 0}
-  - {x: 3, y: 1}
-  - {x: 3, y: 2}
-"""
 
 
 @test
 def a_wall_makes_region_and_ball_differ_and_the_report_says_so():
-    spec, policy = os.path.join(TMP, "wall.yaml"), os.path.join(TMP, "wall.csv")
-    with open(spec, "w") as f:
-        f.write(WALL_SPEC)
+    spec, policy = os.path.join(SRC, "tests", "fixtures", "constraints", "wall.yaml"), os.path.join(TMP, "wall.csv")
     with open(policy, "w") as f:
         f.write("x,y,action\n")
         for x in range(7):
@@ -114,6 +102,17 @@ def a_wall_makes_region_and_ball_differ_and_the_report_says_so():
     check(r.returncode == 1 and "rho 4 → 2" in r.stdout, r.stdout)
     svg = rrcf("render", os.path.join(TMP, "b.json"), "--spec", spec).stdout
     check(svg.count('class="invalid"') == 3, "three wall cells drawn as invalid")
+    # rrcf diff compares targets: the same seed asked "why not LEFT?" with and without a bound.
+    near, far = report(*args, "--target", "LEFT", "--max-distance", "3"), report(*args, "--target", "LEFT")
+    check(near["targets"][0]["status"] == "not_found" and far["targets"][0]["distance"] == 4, (near["targets"], far["targets"]))
+    for name, rep in (("near.json", near), ("far.json", far)):
+        with open(os.path.join(TMP, name), "w") as f:
+            f.write(json.dumps(rep))
+    r = rrcf("diff", os.path.join(TMP, "near.json"), os.path.join(TMP, "far.json"))
+    check(r.returncode == 1 and "target LEFT status not_found → found" in r.stdout and "target LEFT distance null → 4" in r.stdout,
+          r.stdout)
+    r = rrcf("diff", os.path.join(TMP, "far.json"), os.path.join(TMP, "far.json"))
+    check(r.returncode == 0, r.stdout)
 
 
 @test
@@ -133,6 +132,11 @@ def minigrid_empty_explains_and_draws():
     check(svg.count('class="invalid"') == 4, "the goal cell is invalid in each of the 4 heading panels")
     check(svg.count('class="target"') == len(rep["targets"][0]["states"]), "one diamond per target state")
     check(svg.count('class="panel"') == 4 and ">goal<" in svg, "panels and the goal landmark")
+    html = os.path.join(TMP, "empty.html")
+    r = rrcf("render", out, "--spec", "configs/minigrid-empty-6x6.yaml", "--output", html)
+    check(r.returncode == 0, r.stderr)
+    text = open(html).read()
+    check("<h2>Targets</h2>" in text and "why not left? d=" in text, "the HTML lists the targets")
     r = rrcf("explain", *EMPTY, "--state", "x=4,y=4,dir=up,goal_x=4,goal_y=4")
     check(r.returncode == 2 and "violates the constraint 'x != goal_x || y != goal_y'" in r.stderr, r.stderr)
     r = rrcf("check", *EMPTY)
@@ -174,6 +178,10 @@ def batch_reports_an_invalid_seed_as_a_failed_seed():
     check("violates the constraint" in open(os.path.join(out, "errors", errors[0])).read(), "error record")
     reps = [n for n in os.listdir(os.path.join(out, "reports")) if n.endswith(".json")]
     check(len(reps) == 1 and json.load(open(os.path.join(out, "reports", reps[0])))["targets"][0]["distance"] == 1, reps)
+    # Resuming with other questions would mix two kinds of report: refused.
+    for flags, key in ((["--target", "SOUTH"], "targets"), (["--target", "NORTH", "--cf-search", "ball"], "cf_search")):
+        r = rrcf("batch", *TAXI, "--seeds", seeds, "--out", out, "--quiet", "--resume", *flags)
+        check(r.returncode == 2 and f"its {key} differs" in r.stderr, r.stderr)
 
 
 if __name__ == "__main__":

@@ -90,6 +90,20 @@ bool constrained_case(std::mt19937_64& rng, Case& c, RandomValidity& v) {
     return false;
 }
 
+// Calls f(rng, iteration, case, validity, oracle) for each of `n` random cases
+// with constraints (a valid seed, some states invalid); skips the rare draw with none.
+template <class F>
+void for_constrained_cases(std::uint64_t seed, int n, F&& f) {
+    std::mt19937_64 rng(seed);
+    for (int iteration = 0; iteration < n; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        const Oracle o{c.space, c.actions, c.seed, v.mask};
+        f(rng, iteration, c, v, o);
+    }
+}
+
 std::set<StateIndex> states_of(const StateSet& set) {
     const auto v = set.to_vector();
     return {v.begin(), v.end()};
@@ -134,13 +148,8 @@ TEST_CASE("the filter agrees with the rule computed directly", "[constraints]") 
 }
 
 TEST_CASE("region search under constraints equals the definitions", "[constraints][crosscheck]") {
-    std::mt19937_64 rng(2026);
     int not_minimal = 0, minimal = 0;
-    for (int iteration = 0; iteration < 600; ++iteration) {
-        Case c;
-        RandomValidity v;
-        if (!constrained_case(rng, c, v)) continue;
-        const Oracle o{c.space, c.actions, c.seed, v.mask};
+    for_constrained_cases(2026, 600, [&](std::mt19937_64&, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
         INFO("iteration " << iteration << " size " << c.space.size << " seed " << c.seed);
         const Run r = run(c, v, {});
         const Explanation& ex = r.ex;
@@ -165,18 +174,13 @@ TEST_CASE("region search under constraints equals the definitions", "[constraint
         } else {
             ++not_minimal;
         }
-    }
+    });
     CHECK(minimal > 50);
     CHECK(not_minimal > 50);
 }
 
 TEST_CASE("cut-short searches under constraints keep their flags honest", "[constraints][crosscheck]") {
-    std::mt19937_64 rng(77);
-    for (int iteration = 0; iteration < 1000; ++iteration) {
-        Case c;
-        RandomValidity v;
-        if (!constrained_case(rng, c, v)) continue;
-        const Oracle o{c.space, c.actions, c.seed, v.mask};
+    for_constrained_cases(77, 1000, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
         const auto R = o.region();
         const auto C = o.boundary(R);
         SearchOptions opt;
@@ -200,7 +204,7 @@ TEST_CASE("cut-short searches under constraints keep their flags honest", "[cons
             REQUIRE(ex.rho == o.rho());
             REQUIRE(states_of(ex.minimal) == o.minimal());
         }
-    }
+    });
 }
 
 TEST_CASE("ball counterfactual search finds the metric minimum over valid states", "[constraints][crosscheck]") {
@@ -258,13 +262,8 @@ TEST_CASE("ball counterfactual search finds the metric minimum over valid states
 }
 
 TEST_CASE("targets: the walk finds the nearest valid states choosing each action", "[constraints][crosscheck]") {
-    std::mt19937_64 rng(6);
     int absent = 0, found = 0;
-    for (int iteration = 0; iteration < 800; ++iteration) {
-        Case c;
-        RandomValidity v;
-        if (!constrained_case(rng, c, v)) continue;
-        const Oracle o{c.space, c.actions, c.seed, v.mask};
+    for_constrained_cases(6, 800, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
         SearchOptions opt;
         opt.targets = {0, 1, 2, 3, 4};  // 4: an action no random policy takes
         if (iteration % 3 == 0) opt.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
@@ -291,7 +290,7 @@ TEST_CASE("targets: the walk finds the nearest valid states choosing each action
             REQUIRE(states_of(t.states) == states);
             ++found;
         }
-    }
+    });
     CHECK(found > 500);
     CHECK(absent > 300);
 }
@@ -300,16 +299,7 @@ TEST_CASE("a wall across the only short path: region and ball differ, and the re
     // A 7x4 grid; the column x=3 is a wall except at y=3. The seed (2,0) says GO;
     // STOP is just behind the wall at (4,0), metric distance 2; the gap (3,3)
     // says LEFT, so the region (the 12 states left of the wall) never gets past it.
-    const Spec spec = parse_spec(R"(name: wall
-factors:
-  - {name: x, kind: numeric, range: [0, 6]}
-  - {name: y, kind: numeric, range: [0, 3]}
-actions: [GO, STOP, LEFT]
-forbid:
-  - {x: 3, y: 0}
-  - {x: 3, y: 1}
-  - {x: 3, y: 2}
-)", "wall.yaml");
+    const Spec spec = load_spec(std::string(RRCF_SOURCE_DIR) + "/tests/fixtures/constraints/wall.yaml");
     const Space& sp = spec.space;
     auto at = [&](std::uint64_t x, std::uint64_t y) { return state_index(sp, std::vector<std::uint64_t>{x, y}); };
     const auto filter = make_state_filter(sp, spec.validity);
@@ -368,12 +358,8 @@ TEST_CASE("constraint errors name the line and the problem", "[constraints]") {
 }
 
 TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrupted one", "[constraints][checkpoint]") {
-    std::mt19937_64 rng(11);
     int resumed = 0;
-    for (int iteration = 0; iteration < 400; ++iteration) {
-        Case c;
-        RandomValidity v;
-        if (!constrained_case(rng, c, v)) continue;
+    for_constrained_cases(11, 400, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle&) {
         SearchOptions opt;
         opt.mode = static_cast<Mode>(iteration % 2);
         opt.cf_search = iteration % 3 ? CfSearch::region : CfSearch::ball;
@@ -382,7 +368,7 @@ TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrup
         first.keep_continuation = true;
         first.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, whole.ex.stats.opened)(rng);
         const Run stopped = run(c, v, first);
-        if (!stopped.ex.continuation) continue;
+        if (!stopped.ex.continuation) return;
         INFO("iteration " << iteration);
         const auto filter = make_state_filter(c.space, v.validity);
         SearchOptions rest = opt;
@@ -399,6 +385,6 @@ TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrup
         REQUIRE(ex.stats.visited == whole.ex.stats.visited);
         REQUIRE(ex.stats.opened == whole.ex.stats.opened);
         ++resumed;
-    }
+    });
     CHECK(resumed > 100);
 }
