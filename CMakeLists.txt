@@ -39,43 +39,10 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)
 endif()
 
-add_library(rrcf_core
-  src/error.cpp
-  src/space.cpp
-  src/spec.cpp
-  src/state.cpp
-  src/search.cpp
-  src/policy_file.cpp
-  src/table_policy.cpp
-  src/npy_policy.cpp
-  src/report.cpp
-  src/output.cpp
-  src/file_util.cpp
-  src/yaml_util.cpp
-  src/observation.cpp
-  src/observation_yaml.cpp
-  src/onnx_model.cpp
-  src/onnx_policy.cpp
-  src/opencv_backend.cpp
-  src/cached_policy.cpp
-  src/check.cpp
-  src/csv_util.cpp
-  src/seeds.cpp
-  src/batch.cpp
-  src/batch_files.cpp
-  src/merge.cpp
-  src/diff.cpp
-  src/render.cpp
-  src/checkpoint.cpp
-  src/validity.cpp
-  src/metric_walk.cpp)
-target_include_directories(rrcf_core PUBLIC include PRIVATE src)
-target_include_directories(rrcf_core SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
-target_link_libraries(rrcf_core PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenSSL::Crypto
-  ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB} muparser::muparser TBB::tbb spdlog::spdlog)
+add_subdirectory(src)
 
 add_executable(rrcf apps/rrcf/main.cpp)
-target_link_libraries(rrcf PRIVATE rrcf_core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog)
 
 if(RRCF_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -8,7 +8,7 @@ foreach(target ${fuzz_targets})
   set_source_files_properties(fuzz/fuzz_${target}.cpp PROPERTIES COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=fuzz_${target})
 endforeach()
 add_executable(rrcf_fuzz_replay fuzz/replay.cpp ${fuzz_sources})
-target_link_libraries(rrcf_fuzz_replay PRIVATE rrcf_core)
+target_link_libraries(rrcf_fuzz_replay PRIVATE rrcf_lib)
 add_test(NAME fuzz_corpus_replay COMMAND rrcf_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
@@ -23,7 +23,7 @@ add_executable(rrcf_tests
   unit/test_onnx.cpp
   unit/test_constraints.cpp
 )
-target_link_libraries(rrcf_tests PRIVATE rrcf_core Catch2::Catch2)
+target_link_libraries(rrcf_tests PRIVATE rrcf_lib Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(rrcf_tests PRIVATE
   RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -36,7 +36,7 @@ add_test(NAME cli_end_to_end
 
 add_executable(rrcf_conformance conformance/main.cpp conformance/test_reference_regions.cpp
   conformance/test_reference_networks.cpp)
-target_link_libraries(rrcf_conformance PRIVATE rrcf_core Catch2::Catch2 yaml-cpp)
+target_link_libraries(rrcf_conformance PRIVATE rrcf_lib Catch2::Catch2 yaml-cpp)
 target_compile_definitions(rrcf_conformance PRIVATE
   RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RRCF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

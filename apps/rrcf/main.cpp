@@ -16,7 +16,6 @@
 #include <string>
 
 #include "rrcf/batch.hpp"
-#include "rrcf/cached_policy.hpp"
 #include "rrcf/check.hpp"
 #include "rrcf/checkpoint.hpp"
 #include "rrcf/diff.hpp"
@@ -85,12 +84,12 @@ rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
     if (!a.onnx_input.empty()) o.observation.input = a.onnx_input;
     if (!a.onnx_output.empty()) o.observation.output = a.onnx_output;
     if (!a.encoding.empty()) {
-        o.observation.encoding = rrcf::encoding_named(a.encoding);
+        o.observation.encoding = rrcf::from_name<rrcf::Encoding>(a.encoding);
         if (!o.observation.encoding)
             throw rrcf::Error("--encoding", "unknown encoding '" + a.encoding + "'", "one_hot_index, factors, one_hot_factors or template");
     }
     if (!a.action_from.empty()) {
-        o.observation.action_from = rrcf::action_from_named(a.action_from);
+        o.observation.action_from = rrcf::from_name<rrcf::ActionFrom>(a.action_from);
         if (!o.observation.action_from) throw rrcf::Error("--action-from", "unknown value '" + a.action_from + "'", "argmax or value");
     }
     if (a.batch_size == 0) throw rrcf::Error("--batch-size", "must be at least 1");
@@ -268,20 +267,20 @@ int run_explain(const ExplainArgs& a) {
     if (!a.checkpoint.empty()) {
         if (ex.continuation) {
             rrcf::write_checkpoint(a.checkpoint, key, *ex.continuation, a.overwrite);
-            spdlog::info("stopped ({}); checkpoint {} written: continue with --resume-from {} and larger limits", *ex.stopped,
+            spdlog::info("stopped ({}); checkpoint {} written: continue with --resume-from {} and larger limits", rrcf::to_string(*ex.stopped),
                          a.checkpoint, a.checkpoint);
             ex.continuation.reset();
         } else {
             spdlog::info("the region search ended without a stop; no checkpoint written");
         }
     }
-    const bool interrupted = ex.stopped == "interrupted" || (ex.walk && ex.walk->stopped == "interrupted");
+    const bool interrupted = ex.stopped == rrcf::StopReason::interrupted || (ex.walk && ex.walk->stopped == rrcf::StopReason::interrupted);
     if (interrupted && !a.partial_on_interrupt) {
         std::cerr << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was reached)\n";
         return kExitInterrupted;
     }
     ex.stats.load_s = load_s;
-    if (const auto* cached = dynamic_cast<const rrcf::CachedPolicy*>(policy.get())) ex.stats.materialize_s = cached->fill_seconds();
+    ex.stats.materialize_s = policy->counters().materialize_s;
     const std::string report = rrcf::write_report(format, {spec, file, options, ex, output, mask});
     if (!a.render.empty()) {
         const std::string json = format == rrcf::ReportFormat::json ? report : rrcf::json_report({spec, file, options, ex, output, mask});

@@ -13,7 +13,7 @@
 
 #include "rrcf/policy.hpp"
 #include "rrcf/policy_file.hpp"
-#include "rrcf/report.hpp"
+#include "rrcf/region_output.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/seeds.hpp"
 #include "rrcf/spec.hpp"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "rrcf/policy.hpp"
-#include "rrcf/validity.hpp"
+#include "rrcf/state_filter.hpp"
 
 namespace rrcf {
 
@@ -24,6 +24,7 @@ public:
     void fill_all(std::size_t batch, const StateFilter* validity = nullptr);
     double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
+    PolicyCounters counters() const override { return {inner_queries(), fill_seconds_}; }
 
 private:
     bool lookup(StateIndex s, ActionId& a) const;

@@ -4,17 +4,11 @@
 #include <optional>
 #include <string>
 
+#include "rrcf/network.hpp"
 #include "rrcf/policy_file.hpp"
 #include "rrcf/spec.hpp"
 
 namespace rrcf {
-
-struct NetworkSummary {
-    Observation observation;
-    std::size_t encoding_size = 0;
-    std::string input, output, input_shape, output_shape, input_type, output_type;
-    std::optional<std::int64_t> output_width;  // when the graph declares it
-};
 
 struct CheckResult {
     std::optional<NetworkSummary> network;                   // ONNX policies only

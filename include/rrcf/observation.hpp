@@ -17,13 +17,15 @@ enum class Encoding {
     one_hot_factors,  // one one-hot block per factor, concatenated
     template_slots,   // a constant vector with factor values written into slots
 };
-enum class ActionFrom { argmax, value };
+inline constexpr Named<Encoding> kEncodingNames[] = {{Encoding::one_hot_index, "one_hot_index"},
+                                                     {Encoding::factors, "factors"},
+                                                     {Encoding::one_hot_factors, "one_hot_factors"},
+                                                     {Encoding::template_slots, "template"}};
+constexpr NameTable<Encoding> names_of(Encoding) { return {"encoding", kEncodingNames}; }
 
-const char* to_string(Encoding e);
-const char* to_string(ActionFrom a);
-// The names used in YAML and flags; nullopt when unknown.
-std::optional<Encoding> encoding_named(const std::string& name);
-std::optional<ActionFrom> action_from_named(const std::string& name);
+enum class ActionFrom { argmax, value };
+inline constexpr Named<ActionFrom> kActionFromNames[] = {{ActionFrom::argmax, "argmax"}, {ActionFrom::value, "value"}};
+constexpr NameTable<ActionFrom> names_of(ActionFrom) { return {"action_from", kActionFromNames}; }
 
 // One layer of observation settings as written in YAML (the spec's
 // `observation:`, a policy side-car, flags); unset keys fall through.

@@ -6,34 +6,17 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/render_layout.hpp"
 #include "rrcf/space.hpp"
 
 namespace rrcf {
 
 struct Spec;
 
-struct Wall {  // a segment along cell edges, in cell units (0..columns, 0..rows)
-    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-};
-struct Landmark {
-    int column = 0, row = 0;
-    std::string label;
-};
-
-// The spec's `render:` block.
-struct RenderLayout {
-    std::size_t grid_x = 0, grid_y = 1;  // factors giving the cell's column and row
-    bool origin_bottom = false;          // row 0 drawn at the bottom
-    std::optional<std::size_t> facet_rows, facet_cols;  // one panel per value
-    std::vector<Wall> walls;
-    std::vector<Landmark> landmarks;
-    bool outline = true;                 // a frame around each panel
-};
-
-// Without a render block: the first two factors make the grid, the next two the facets.
-RenderLayout default_layout(const Space& space);
-
 enum class RenderShow { region, counterfactuals, both };
+inline constexpr Named<RenderShow> kRenderShowNames[] = {
+    {RenderShow::region, "region"}, {RenderShow::counterfactuals, "counterfactuals"}, {RenderShow::both, "both"}};
+constexpr NameTable<RenderShow> names_of(RenderShow) { return {"view", kRenderShowNames}; }
 
 struct RenderOptions {
     RenderShow show = RenderShow::both;

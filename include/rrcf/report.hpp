@@ -3,17 +3,16 @@
 #include <string>
 
 #include "rrcf/policy_file.hpp"
+#include "rrcf/region_output.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/spec.hpp"
 
 namespace rrcf {
 
 enum class ReportFormat { json, csv, text };
-
-// How the region (and the boundary) appear: `automatic` lists up to
-// kListLimit states and summarizes above; `mask` also writes a uint8 mask file.
-enum class RegionOutput { automatic, list, summary, mask };
-inline constexpr std::uint64_t kListLimit = 100'000;
+inline constexpr Named<ReportFormat> kReportFormatNames[] = {
+    {ReportFormat::json, "json"}, {ReportFormat::csv, "csv"}, {ReportFormat::text, "text"}};
+constexpr NameTable<ReportFormat> names_of(ReportFormat) { return {"format", kReportFormatNames}; }
 
 struct ReportInput {
     const Spec& spec;
@@ -23,9 +22,6 @@ struct ReportInput {
     RegionOutput region_output = RegionOutput::automatic;
     std::string mask_path;  // for RegionOutput::mask, as the report names it
 };
-
-// The boundary list the search should keep for a region output (nullopt: all).
-std::optional<std::uint64_t> boundary_limit(RegionOutput output);
 
 // JSON: schema rrcf.report/1, keys in a fixed order, states sorted, so two runs
 // give byte-identical files apart from stats.elapsed_s.

@@ -10,7 +10,7 @@
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
 #include "rrcf/state_set.hpp"
-#include "rrcf/validity.hpp"
+#include "rrcf/state_filter.hpp"
 
 namespace rrcf {
 
@@ -19,13 +19,27 @@ enum class Mode {
     cutoff,  // Algorithm 2: stop once every state at distance <= rho is settled
     radius,  // never leave the ball d(s0, s) <= max_distance
 };
-const char* to_string(Mode mode);
+inline constexpr Named<Mode> kModeNames[] = {{Mode::exact, "exact"}, {Mode::cutoff, "cutoff"}, {Mode::radius, "radius"}};
+constexpr NameTable<Mode> names_of(Mode) { return {"mode", kModeNames}; }
 
 // How the minimal counterfactuals are sought. region: the thesis' way, among the
 // region's boundary. ball: by a walk in order of metric distance over the whole
 // space, through invalid states, so they are the metric minimum over valid states.
 enum class CfSearch { region, ball };
-const char* to_string(CfSearch cf);
+inline constexpr Named<CfSearch> kCfSearchNames[] = {{CfSearch::region, "region"}, {CfSearch::ball, "ball"}};
+constexpr NameTable<CfSearch> names_of(CfSearch) { return {"value", kCfSearchNames}; }
+
+// Why a search ended before answering everything: a budget, a bound, the clock,
+// memory or a signal. Reports and checkpoints write the names.
+enum class StopReason { max_expanded, max_policy_queries, max_depth, max_distance, time, memory, interrupted };
+inline constexpr Named<StopReason> kStopReasonNames[] = {{StopReason::max_expanded, "max_expanded"},
+                                                         {StopReason::max_policy_queries, "max_policy_queries"},
+                                                         {StopReason::max_depth, "max_depth"},
+                                                         {StopReason::max_distance, "max_distance"},
+                                                         {StopReason::time, "time"},
+                                                         {StopReason::memory, "memory"},
+                                                         {StopReason::interrupted, "interrupted"}};
+constexpr NameTable<StopReason> names_of(StopReason) { return {"stop reason", kStopReasonNames}; }
 
 struct SearchOptions {
     Mode mode = Mode::exact;
@@ -52,13 +66,21 @@ struct Counterfactual {
 };
 
 enum class CounterfactualStatus { found, proven_absent, unknown };
-const char* to_string(CounterfactualStatus status);
+inline constexpr Named<CounterfactualStatus> kCounterfactualStatusNames[] = {
+    {CounterfactualStatus::found, "found"},
+    {CounterfactualStatus::proven_absent, "proven_absent"},
+    {CounterfactualStatus::unknown, "unknown"}};
+constexpr NameTable<CounterfactualStatus> names_of(CounterfactualStatus) { return {"status", kCounterfactualStatusNames}; }
 
 // found: the nearest distance and every state at it (certified). proven_absent:
 // no valid state chooses it. not_found: none met within the bounds and budgets.
 // unknown: some met, but a budget stopped the walk before certifying them.
 enum class TargetStatus { found, proven_absent, not_found, unknown };
-const char* to_string(TargetStatus status);
+inline constexpr Named<TargetStatus> kTargetStatusNames[] = {{TargetStatus::found, "found"},
+                                                             {TargetStatus::proven_absent, "proven_absent"},
+                                                             {TargetStatus::not_found, "not_found"},
+                                                             {TargetStatus::unknown, "unknown"}};
+constexpr NameTable<TargetStatus> names_of(TargetStatus) { return {"target status", kTargetStatusNames}; }
 
 struct TargetResult {
     ActionId action = 0;
@@ -73,7 +95,7 @@ struct WalkStats {
     std::uint64_t policy_queries = 0;  // valid states asked
     std::uint64_t invalid = 0;         // invalid states passed through
     double elapsed_s = 0;
-    std::optional<std::string> stopped;
+    std::optional<StopReason> stopped;
 };
 
 // What the report may claim. region/boundary: the lists are the full robustness
@@ -123,7 +145,7 @@ struct Continuation {
     std::optional<Distance> nearest;
     Distance cut_below = 0;                      // smallest distance a bound cut off
     bool truncated = false;                      // a bound (not a budget) cut something off
-    std::optional<std::string> cut_stop;         // max_depth / max_distance, when one cut
+    std::optional<StopReason> cut_stop;          // max_depth / max_distance, when one cut
     std::optional<Distance> nearest_invalid;
     SearchStats stats;
 };
@@ -140,7 +162,7 @@ struct Explanation {
     CounterfactualStatus status = CounterfactualStatus::unknown;
     std::optional<Distance> rho;             // set only when proven
     Completeness complete;
-    std::optional<std::string> stopped;      // the limit that stopped the region search, else the metric walk
+    std::optional<StopReason> stopped;       // the limit that stopped the region search, else the metric walk
     CfSearch cf_search = CfSearch::region;
     // Proven: no valid state nearer than rho chooses another action, and every
     // one at rho is listed (for region, when no invalid state lies nearer than rho).

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/names.hpp"
+
 namespace rrcf {
 
 using StateIndex = std::uint64_t;
@@ -18,7 +20,16 @@ using ActionId = std::int32_t;
 using Positions = std::vector<std::uint64_t>;  // one position per factor
 
 enum class FactorKind { numeric, categorical, cyclic };
+inline constexpr Named<FactorKind> kFactorKindNames[] = {{FactorKind::numeric, "numeric"},
+                                                         {FactorKind::categorical, "categorical"},
+                                                         {FactorKind::cyclic, "cyclic"},
+                                                         {FactorKind::categorical, "symbolic"}};
+constexpr NameTable<FactorKind> names_of(FactorKind) { return {"kind", kFactorKindNames}; }
+
 enum class Metric { hybrid, manhattan, hamming };
+inline constexpr Named<Metric> kMetricNames[] = {
+    {Metric::hybrid, "hybrid"}, {Metric::manhattan, "manhattan"}, {Metric::hamming, "hamming"}};
+constexpr NameTable<Metric> names_of(Metric) { return {"distance", kMetricNames}; }
 
 struct Factor {
     std::string name;
@@ -42,9 +53,6 @@ struct Space {
 // Validates the factors (non-empty domains, positive weights, unique names, a
 // product that fits 63 bits) and derives strides; throws std::invalid_argument.
 Space make_space(std::vector<Factor> factors, Metric metric);
-
-const char* to_string(FactorKind kind);
-const char* to_string(Metric metric);
 
 inline std::uint64_t position(const Space& space, StateIndex s, std::size_t factor) {
     return (s / space.strides[factor]) % space.factors[factor].size;

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "rrcf/observation.hpp"
-#include "rrcf/render.hpp"
+#include "rrcf/render_layout.hpp"
 #include "rrcf/space.hpp"
 #include "rrcf/validity.hpp"
 

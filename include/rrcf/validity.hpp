@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "rrcf/space.hpp"
+#include "rrcf/state_filter.hpp"
 
 namespace rrcf {
 
@@ -28,13 +29,6 @@ struct Validity {
     std::vector<Constraint> constraints;
     std::vector<ForbiddenAssignment> forbid;
     bool everything_valid() const { return constraints.empty() && forbid.empty(); }
-};
-
-// What the search asks; implementations are safe to call from many threads.
-class StateFilter {
-public:
-    virtual ~StateFilter() = default;
-    virtual bool valid(StateIndex s) const = 0;
 };
 
 // In expressions a numeric factor is its value, a categorical or cyclic one its

@@ -1,7 +1,7 @@
 # libFuzzer targets (make fuzz; clang only): each loader on arbitrary bytes.
 foreach(target spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
-  target_link_libraries(fuzz_${target} PRIVATE rrcf_core)
+  target_link_libraries(fuzz_${target} PRIVATE rrcf_lib)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -293,7 +293,7 @@ TEST_CASE("a resumed search ends with exactly the uninterrupted result", "[cross
             ++chained;
         }
         REQUIRE(asked == ex.stats.policy_queries);  // no state asked twice over all the runs
-        if (!ex.stopped || *ex.stopped == "max_distance" || *ex.stopped == "max_depth") require_same(ex, whole);
+        if (!ex.stopped || *ex.stopped == StopReason::max_distance || *ex.stopped == StopReason::max_depth) require_same(ex, whole);
     }
     CHECK(chained > 500);
 }

@@ -146,9 +146,9 @@ TEST_CASE("NPY errors", "[policy]") {
 
 TEST_CASE("policy formats come from the extension or the override", "[policy]") {
     const std::string csv = write_temp("p.csv", "a,c,action\n");
-    CHECK(identify_policy_file(csv).format == PolicyFormat::csv);
-    CHECK(identify_policy_file(csv, "yaml").format == PolicyFormat::yaml);
-    CHECK(identify_policy_file(write_temp("p.YML", "")).format == PolicyFormat::yaml);
+    CHECK(identify_policy_file(csv).format == "csv");
+    CHECK(identify_policy_file(csv, "yaml").format == "yaml");
+    CHECK(identify_policy_file(write_temp("p.YML", "")).format == "yaml");
     CHECK_THROWS_WITH(identify_policy_file(write_temp("p.pkl", "")), Catch::Contains("unknown policy format 'pkl'"));
     CHECK_THROWS_WITH(identify_policy_file("/nonexistent.csv"), Catch::Contains("no such file"));
     // sha256 of "a,c,action\n"

@@ -121,7 +121,7 @@ TEST_CASE("budgets: stopped, counts reached and honest flags", "[search]") {
     SearchOptions opt;
     opt.max_expanded = 4;
     Explanation ex = explain(sp, policy, 3, opt);
-    CHECK(ex.stopped == "max_expanded");
+    CHECK(ex.stopped == StopReason::max_expanded);
     CHECK(ex.stats.opened == 4);
     CHECK_FALSE(ex.complete.region);
     CHECK(ex.status == CounterfactualStatus::unknown);
@@ -129,13 +129,13 @@ TEST_CASE("budgets: stopped, counts reached and honest flags", "[search]") {
     opt = {};
     opt.max_policy_queries = 3;
     ex = explain(sp, policy, 3, opt);
-    CHECK(ex.stopped == "max_policy_queries");
+    CHECK(ex.stopped == StopReason::max_policy_queries);
     CHECK(ex.stats.policy_queries == 3);
 
     opt = {};
     opt.max_depth = 1;
     ex = explain(sp, policy, 3, opt);
-    CHECK(ex.stopped == "max_depth");
+    CHECK(ex.stopped == StopReason::max_depth);
     CHECK(ex.region == std::vector<StateIndex>{2, 3, 4});
 
     // Enough budget to reach rho (x = 7 at distance 4) but not every tie elsewhere.

@@ -1,0 +1,35 @@
+#pragma once
+// How network policies are run (batching, materializing, the observation given
+// by flags); tables ignore these.
+#include <cstddef>
+#include <string>
+
+#include "rrcf/names.hpp"
+#include "rrcf/observation.hpp"
+#include "rrcf/space.hpp"
+
+namespace rrcf {
+
+enum class Materialize { automatic, always, never };
+inline constexpr Named<Materialize> kMaterializeNames[] = {
+    {Materialize::automatic, "auto"}, {Materialize::always, "always"}, {Materialize::never, "never"}};
+constexpr NameTable<Materialize> names_of(Materialize) { return {"value", kMaterializeNames}; }
+
+// How network policies are run; tables ignore these.
+struct PolicyOptions {
+    ObservationConfig observation;       // flags: override the spec and the side-car
+    std::size_t batch_size = 1024;       // states per network call
+    Materialize materialize = Materialize::automatic;
+    StateIndex materialize_threshold = 1'000'000;  // automatic: whole table when |S| <= this
+};
+
+// Whether a network's whole table is computed up front for a space of `states`.
+inline bool materializes(StateIndex states, const PolicyOptions& options) {
+    return options.materialize == Materialize::always ||
+           (options.materialize == Materialize::automatic && states <= options.materialize_threshold);
+}
+
+// The side-car of a network: PATH + ".yaml", read when it exists.
+inline std::string sidecar_path(const std::string& policy_path) { return policy_path + ".yaml"; }
+
+}  // namespace rrcf

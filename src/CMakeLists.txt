@@ -1,0 +1,73 @@
+# One library per layer; each links only the layers below it and the packages
+# it needs, so the dependencies point one way:
+#
+#   util ── core ── spec ── policy (+ policy/onnx) ── report ── render ── batch, verify ── apps/rrcf
+#
+# core (the search) links oneTBB and nothing else: an include of a file,
+# YAML or ONNX header there fails to link, and tests/layering.py fails.
+
+add_library(rrcf_core
+  core/space.cpp
+  core/search.cpp
+  core/metric_walk.cpp)
+target_link_libraries(rrcf_core PUBLIC TBB::tbb)
+
+add_library(rrcf_util
+  util/error.cpp
+  util/files.cpp
+  util/output.cpp
+  util/csv.cpp)
+target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto)
+
+add_library(rrcf_spec
+  spec/spec.cpp
+  spec/state.cpp
+  spec/validity.cpp
+  spec/observation.cpp
+  spec/observation_yaml.cpp
+  spec/render_layout.cpp
+  spec/yaml_util.cpp)
+target_link_libraries(rrcf_spec PUBLIC rrcf_core rrcf_util yaml-cpp PRIVATE muparser::muparser TBB::tbb)
+
+add_library(rrcf_policy_onnx
+  policy/onnx/onnx_model.cpp
+  policy/onnx/onnx_policy.cpp
+  policy/onnx/opencv_backend.cpp)
+target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(rrcf_policy_onnx PUBLIC rrcf_spec PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB})
+
+add_library(rrcf_policy
+  policy/formats.cpp
+  policy/policy_file.cpp
+  policy/table.cpp
+  policy/csv_policy.cpp
+  policy/index_map_policy.cpp
+  policy/npy_policy.cpp
+  policy/cached_policy.cpp
+  policy/check.cpp)
+target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx)
+
+add_library(rrcf_report
+  report/report.cpp)
+target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nlohmann_json)
+
+add_library(rrcf_render
+  render/render.cpp)
+target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json)
+
+add_library(rrcf_batch
+  batch/batch.cpp
+  batch/batch_files.cpp
+  batch/merge.cpp
+  batch/diff.cpp
+  batch/seeds.cpp
+  batch/checkpoint.cpp)
+target_link_libraries(rrcf_batch PUBLIC rrcf_render PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog TBB::tbb)
+
+foreach(layer core util spec policy_onnx policy report render batch)
+  target_include_directories(rrcf_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+
+# Everything, for the binary, the tests and the fuzz targets.
+add_library(rrcf_lib INTERFACE)
+target_link_libraries(rrcf_lib INTERFACE rrcf_batch rrcf_render rrcf_report rrcf_policy rrcf_spec rrcf_core rrcf_util)

@@ -1,0 +1,257 @@
+// A checkpoint file: a first line naming the format, one line of JSON with the
+// key and the scalars, then the arrays as little-endian 64-bit words, each with
+// its length in front. The JSON gives the body's size and SHA-256.
+#include "rrcf/checkpoint.hpp"
+
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "util/files.hpp"
+#include "rrcf/error.hpp"
+#include "rrcf/output.hpp"
+
+namespace rrcf {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+constexpr const char* kMagic = "rrcf.checkpoint/1";
+const char* const kHint = "give a file written by rrcf explain --checkpoint";
+
+class Body {
+public:
+    void word(std::uint64_t w) { bytes_.append(reinterpret_cast<const char*>(&w), sizeof w); }
+    void words(const std::vector<std::uint64_t>& v) {
+        word(v.size());
+        bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(std::uint64_t));
+    }
+    void counterfactuals(const std::vector<Counterfactual>& list) {
+        word(list.size());
+        for (const Counterfactual& c : list) {
+            word(c.state);
+            word(static_cast<std::uint64_t>(static_cast<std::int64_t>(c.action)));
+            word(c.distance);
+        }
+    }
+    const std::string& bytes() const { return bytes_; }
+
+private:
+    std::string bytes_;
+};
+
+class BodyReader {
+public:
+    BodyReader(std::string_view bytes, const std::string& path) : bytes_(bytes), path_(path) {}
+    std::uint64_t word() {
+        if (bytes_.size() - at_ < sizeof(std::uint64_t)) damaged("it ends early");
+        std::uint64_t w;
+        std::memcpy(&w, bytes_.data() + at_, sizeof w);
+        at_ += sizeof w;
+        return w;
+    }
+    std::vector<std::uint64_t> words() {
+        const std::uint64_t n = word();
+        if (n > (bytes_.size() - at_) / sizeof(std::uint64_t)) damaged("an array runs past its end");
+        std::vector<std::uint64_t> v(n);
+        std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(std::uint64_t));
+        at_ += n * sizeof(std::uint64_t);
+        return v;
+    }
+    std::vector<Counterfactual> counterfactuals() {
+        const std::uint64_t n = word();
+        if (n > (bytes_.size() - at_) / (3 * sizeof(std::uint64_t))) damaged("a list runs past its end");
+        std::vector<Counterfactual> list(n);
+        for (Counterfactual& c : list) {
+            c.state = word();
+            c.action = static_cast<ActionId>(static_cast<std::int64_t>(word()));
+            c.distance = word();
+        }
+        return list;
+    }
+    void finish() const {
+        if (at_ != bytes_.size()) damaged("it has bytes after its end");
+    }
+    [[noreturn]] void damaged(const std::string& what) const {
+        throw Error(path_, "damaged checkpoint: " + what, "write it again with rrcf explain --checkpoint");
+    }
+
+private:
+    std::string_view bytes_;
+    std::size_t at_ = 0;
+    const std::string& path_;
+};
+
+template <class T>
+Json optional_json(const std::optional<T>& v) {
+    return v ? Json(*v) : Json(nullptr);
+}
+template <class T>
+std::optional<T> json_optional(const Json& j) {
+    return j.is_null() ? std::nullopt : std::optional<T>(j.get<T>());
+}
+
+Json key_json(const CheckpointKey& k) {
+    return {{"spec_sha256", k.spec_sha256},       {"policy_sha256", k.policy_sha256},
+            {"sidecar_sha256", k.sidecar_sha256}, {"observation", k.observation},
+            {"seed", k.seed},                     {"mode", k.mode},
+            {"max_distance", optional_json(k.max_distance)}, {"max_depth", optional_json(k.max_depth)}};
+}
+
+// The first part of the key that differs, said for a person (with both values
+// where they mean something to one).
+std::optional<std::string> key_difference(const Json& saved, const CheckpointKey& expected) {
+    const Json now = key_json(expected);
+    struct Part {
+        const char* name;
+        const char* what;
+        bool show_values;
+    };
+    const Part parts[] = {
+        {"spec_sha256", "the spec file differs", false},
+        {"policy_sha256", "the policy file differs", false},
+        {"sidecar_sha256", "the policy's side-car differs", false},
+        {"observation", "the observation flags differ", false},
+        {"seed", "it is for another seed state", true},
+        {"mode", "it is for another --mode", true},
+        {"max_distance", "it is for another --max-distance", true},
+        {"max_depth", "it is for another --max-depth", true},
+    };
+    for (const Part& p : parts) {
+        if (saved.contains(p.name) && saved[p.name] == now[p.name]) continue;
+        std::string detail = p.what;
+        if (p.show_values)
+            detail += " (" + (saved.contains(p.name) ? saved[p.name].dump() : std::string("none")) + ", not " + now[p.name].dump() + ")";
+        return detail;
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
+CheckpointKey checkpoint_key(const Spec& spec, const PolicyFile& policy, const PolicyOptions& policy_options,
+                             StateIndex seed, const SearchOptions& search) {
+    CheckpointKey k;
+    k.spec_sha256 = spec.path.empty() ? "" : files::sha256(spec.path);
+    k.policy_sha256 = policy.sha256;
+    if (is_network(policy) && std::filesystem::exists(sidecar_path(policy.path)))
+        k.sidecar_sha256 = files::sha256(sidecar_path(policy.path));
+    const ObservationConfig& o = policy_options.observation;
+    k.observation = "input=" + o.input.value_or("") + " output=" + o.output.value_or("") +
+                    " encoding=" + (o.encoding ? to_string(*o.encoding) : "") +
+                    " action_from=" + (o.action_from ? to_string(*o.action_from) : "");
+    k.seed = seed;
+    k.mode = to_string(search.mode);
+    k.max_distance = search.max_distance;
+    k.max_depth = search.max_depth;
+    return k;
+}
+
+void write_checkpoint(const std::string& path, const CheckpointKey& key, const Continuation& c, bool overwrite) {
+    Body body;
+    body.words(c.visited);
+    body.word(c.queue.size());
+    for (const Continuation::Bucket& b : c.queue) {
+        body.word(b.distance);
+        body.words(b.entries);
+    }
+    body.words(c.unfinished);
+    body.words(c.region.data());
+    body.counterfactuals(c.boundary);
+    body.counterfactuals(c.minimal);
+
+    Json head;
+    head["key"] = key_json(key);
+    head["seed_action"] = c.seed_action;
+    head["visited_dense"] = c.visited_dense;
+    head["current"] = c.current;
+    head["unfinished_nearest"] = optional_json(c.unfinished_nearest);
+    head["space_size"] = c.region.universe();
+    head["region_dense"] = c.region.dense();
+    head["boundary_listed"] = c.boundary_listed;
+    head["boundary_size"] = c.boundary_size;
+    head["nearest"] = optional_json(c.nearest);
+    head["cut_below"] = c.cut_below;
+    head["truncated"] = c.truncated;
+    head["cut_stop"] = c.cut_stop ? Json(to_string(*c.cut_stop)) : Json(nullptr);
+    head["nearest_invalid"] = optional_json(c.nearest_invalid);
+    head["stats"] = {{"visited", c.stats.visited},
+                     {"opened", c.stats.opened},
+                     {"policy_queries", c.stats.policy_queries},
+                     {"elapsed_s", c.stats.elapsed_s}};
+    head["body_bytes"] = body.bytes().size();
+    head["body_sha256"] = files::sha256_of_bytes(body.bytes());
+    const std::string first = std::string(kMagic) + "\n" + head.dump() + "\n";
+    write_output_streamed(path, overwrite, [&](const ByteSink& sink) {
+        sink(first.data(), first.size());
+        sink(body.bytes().data(), body.bytes().size());
+    });
+}
+
+Continuation read_checkpoint(const std::string& path, const CheckpointKey& expected) {
+    const std::string text = files::read(path, kHint);
+    const std::size_t line1 = text.find('\n');
+    if (line1 == std::string::npos || text.compare(0, line1, kMagic) != 0)
+        throw Error(path, "not an rrcf checkpoint", kHint);
+    const std::size_t line2 = text.find('\n', line1 + 1);
+    if (line2 == std::string::npos) throw Error(path, "damaged checkpoint: no header", kHint);
+    const std::string_view body(text.data() + line2 + 1, text.size() - line2 - 1);
+    Continuation c;
+    try {
+        const Json head = Json::parse(text.substr(line1 + 1, line2 - line1 - 1));
+        if (head.at("body_bytes").get<std::uint64_t>() != body.size() ||
+            head.at("body_sha256").get<std::string>() != files::sha256_of_bytes(body))
+            throw Error(path, "damaged checkpoint: its body does not match its checksum", "write it again with rrcf explain --checkpoint");
+        if (auto differs = key_difference(head.at("key"), expected))
+            throw Error(path, "checkpoint made for another question: " + *differs,
+                        "resume with the spec, policy, --state, --mode and bounds it was written with");
+        c.seed = expected.seed;
+        c.max_distance = expected.max_distance;
+        c.max_depth = expected.max_depth;
+        c.seed_action = head.at("seed_action").get<ActionId>();
+        c.visited_dense = head.at("visited_dense").get<bool>();
+        c.current = head.at("current").get<Distance>();
+        c.unfinished_nearest = json_optional<Distance>(head.at("unfinished_nearest"));
+        c.boundary_listed = head.at("boundary_listed").get<bool>();
+        c.boundary_size = head.at("boundary_size").get<std::uint64_t>();
+        c.nearest = json_optional<Distance>(head.at("nearest"));
+        c.cut_below = head.at("cut_below").get<Distance>();
+        c.truncated = head.at("truncated").get<bool>();
+        if (const auto stop = json_optional<std::string>(head.at("cut_stop"))) {
+            c.cut_stop = from_name<StopReason>(*stop);
+            if (!c.cut_stop) throw std::invalid_argument("an unknown stop reason '" + *stop + "'");
+        }
+        c.nearest_invalid = json_optional<Distance>(head.at("nearest_invalid"));
+        const Json& stats = head.at("stats");
+        c.stats.visited = stats.at("visited").get<std::uint64_t>();
+        c.stats.opened = stats.at("opened").get<std::uint64_t>();
+        c.stats.policy_queries = stats.at("policy_queries").get<std::uint64_t>();
+        c.stats.elapsed_s = stats.at("elapsed_s").get<double>();
+
+        BodyReader in(body, path);
+        c.visited = in.words();
+        c.queue.resize(in.word());
+        for (Continuation::Bucket& b : c.queue) {
+            b.distance = in.word();
+            b.entries = in.words();
+        }
+        c.unfinished = in.words();
+        const bool region_dense = head.at("region_dense").get<bool>();
+        std::vector<std::uint64_t> region = in.words();
+        c.boundary = in.counterfactuals();
+        c.minimal = in.counterfactuals();
+        in.finish();
+        // Its universe is checked against the space on resuming.
+        c.region = StateSet::from_parts(head.at("space_size").get<StateIndex>(), region_dense, std::move(region));
+    } catch (const std::invalid_argument& e) {
+        throw Error(path, std::string("damaged checkpoint: ") + e.what(), kHint);
+    } catch (const nlohmann::json::exception& e) {
+        throw Error(path, std::string("damaged checkpoint header: ") + e.what(), kHint);
+    }
+    const std::optional<Mode> mode = from_name<Mode>(expected.mode);
+    if (!mode) throw Error(path, "checkpoint for an unknown mode '" + expected.mode + "'", kHint);
+    c.mode = *mode;
+    return c;
+}
+
+}  // namespace rrcf

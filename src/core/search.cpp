@@ -1,0 +1,502 @@
+// The search visits states in order of metric distance from the seed, with a
+// bucket (Dial) queue; with all weights 1 this is exactly breadth-first search.
+//
+// Why metric order certifies minimal counterfactuals: in a product space with
+// these metrics every geodesic from s0 is a chain of unit perturbations whose
+// distances strictly increase, so every state closer than the nearest
+// counterfactual is reachable from s0 through states of the seed action. Once
+// every bucket below distance B is exhausted (and nothing below B was cut off by
+// a bound), every state at distance < B up to rho has been opened.
+//
+// A bucket is opened as one layer, in parallel chunks when jobs > 1. Results
+// are sets, so the order inside a layer cannot change them; where a budget ends
+// the search inside a layer, the layer is first sorted by state index, so the
+// states opened are the same for any order and any number of threads.
+#include "rrcf/search.hpp"
+
+#include "core/frontier.hpp"
+#include "core/metric_walk.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <limits>
+#include <stdexcept>
+#include <unordered_set>
+
+namespace rrcf {
+
+namespace {
+
+constexpr Distance kInfinity = std::numeric_limits<Distance>::max();
+constexpr std::size_t kSortLayers = 1 << 16;
+
+// Queue entries are one word: the state, its hop count in bits 40..62 when
+// max_depth is tracked, and bit 63 set when it was queued below its distance.
+constexpr std::uint64_t kBelowBucket = std::uint64_t{1} << 63;
+constexpr unsigned kHopShift = 40;
+constexpr std::uint64_t kMaxHops = (std::uint64_t{1} << 23) - 1;
+
+struct EntryCodec {
+    bool hops;
+    StateIndex state(std::uint64_t e) const { return hops ? e & ((std::uint64_t{1} << kHopShift) - 1) : e & ~kBelowBucket; }
+    std::uint64_t hop_count(std::uint64_t e) const { return hops ? (e & ~kBelowBucket) >> kHopShift : 0; }
+    std::uint64_t make(StateIndex s, std::uint64_t hop_count) const {
+        return hops ? s | (std::min(hop_count, kMaxHops) << kHopShift) : s;
+    }
+};
+
+// What opening part of a layer produced, merged into the search afterwards.
+struct LayerOutput {
+    BucketQueue* queue = nullptr;  // single-threaded: enqueue directly, at or above `current`
+    Distance current = 0;
+    std::vector<std::vector<std::uint64_t>> next;  // else entries to enqueue, by queue slot
+    std::vector<StateIndex> region;
+    std::vector<Counterfactual> counterfactuals;
+    std::uint64_t visited = 0;
+    Distance cut_below = kInfinity;  // smallest distance a bound cut off
+    Distance nearest_invalid = kInfinity;
+    bool cut_by_depth = false, cut_by_distance = false, skipped = false;
+    std::vector<StateIndex> states;  // scratch
+    std::vector<ActionId> actions;
+};
+
+class Search {
+public:
+    Search(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
+        : space_(space), policy_(policy), seed_(seed), opt_(opt), seed_pos_(positions_of(space, seed)),
+          codec_{opt.max_depth.has_value()}, visited_(space.size),
+          queue_(std::max<Distance>(max_step(space), 1)) {}
+
+    // A fresh search from the seed, or one going on from `from`.
+    Explanation run(const Continuation* from);
+
+private:
+    // How the visited set is touched: a hash set, a bitset, a bitset shared by threads.
+    enum Access { hashed, dense, shared };
+    template <Access A>
+    void open(std::span<const std::uint64_t> entries, Distance current, std::optional<Distance> nearest, LayerOutput& out);
+    template <Access A>
+    void expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional<Distance> nearest, LayerOutput& out);
+    template <Access A>
+    bool seen(StateIndex t) {
+        if constexpr (A == shared) return visited_.contains_atomic(t);
+        else if constexpr (A == dense) return visited_.contains_dense(t);
+        else return visited_.contains(t);
+    }
+    template <Access A>
+    bool mark(StateIndex t) {
+        if constexpr (A == shared) return visited_.insert_atomic(t);
+        else if constexpr (A == dense) return visited_.insert_dense(t);
+        else return visited_.insert(t);
+    }
+    void merge(LayerOutput& out, Distance current);
+    void restore(const Continuation& from, Distance& current);
+    Continuation capture(Distance current, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest);
+    void sort_by_state(std::vector<std::uint64_t>& layer);
+    // The limit the search has reached ("time", "memory"), if any; checked between chunks.
+    std::optional<StopReason> limit_reached(std::size_t layer_entries) const;
+
+    const Space& space_;
+    Policy& policy_;
+    StateIndex seed_;
+    const SearchOptions& opt_;
+    Positions seed_pos_;
+    EntryCodec codec_;
+    VisitedSet visited_;
+    BucketQueue queue_;
+    Explanation ex_;
+    std::optional<Distance> nearest_;
+    Distance cut_below_ = kInfinity;
+    Distance nearest_invalid_ = kInfinity;   // the nearest invalid state met
+    bool truncated_ = false;                 // a bound cut something off (a budget stop is not counted here)
+    std::optional<StopReason> cut_stop_;    // the first bound that cut: max_depth or max_distance
+    std::vector<std::uint64_t> unfinished_;  // on resuming: the rest of the layer at `current`
+    std::optional<Distance> unfinished_nearest_;
+    double earlier_s_ = 0;                   // on resuming: the time the search had already run
+    std::vector<std::uint64_t> layer_bits_;  // scratch for sort_by_state, kept all zero
+    std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+};
+
+std::optional<StopReason> Search::limit_reached(std::size_t layer_entries) const {
+    if (auto hit = interrupt_or_time(opt_, started_)) return hit;
+    if (opt_.max_memory) {
+        const std::uint64_t used = visited_.memory_bytes() + queue_.memory_bytes() + 8 * layer_entries +
+                                   ex_.region.memory_bytes() + 8 * layer_bits_.capacity() +
+                                   sizeof(Counterfactual) * (ex_.boundary.capacity() + ex_.minimal.capacity());
+        if (used > *opt_.max_memory) return StopReason::memory;
+    }
+    return std::nullopt;
+}
+
+// Large dense layers are sorted through a bitset (linear time); small ones,
+// those of hashed spaces and those carrying hop counts, by comparison.
+void Search::sort_by_state(std::vector<std::uint64_t>& layer) {
+    auto by_state = [&](std::uint64_t a, std::uint64_t b) { return codec_.state(a) < codec_.state(b); };
+    if (layer.size() < kSortLayers || codec_.hops || !visited_.dense()) {
+        std::sort(layer.begin(), layer.end(), by_state);
+        return;
+    }
+    if (layer_bits_.empty()) layer_bits_.assign(space_.size / 64 + 1, 0);
+    std::vector<std::uint64_t> below;  // entries queued below their distance keep their flag
+    StateIndex lo = ~StateIndex{0}, hi = 0;
+    for (std::uint64_t e : layer) {
+        if (e & kBelowBucket) {
+            below.push_back(e);
+            continue;
+        }
+        layer_bits_[e >> 6] |= std::uint64_t{1} << (e & 63);
+        lo = std::min(lo, e);
+        hi = std::max(hi, e);
+    }
+    std::sort(below.begin(), below.end(), by_state);
+    std::size_t n = 0, b = 0;
+    if (hi >= lo)
+        for (std::size_t w = lo >> 6; w <= (hi >> 6); ++w) {
+            for (std::uint64_t word = layer_bits_[w]; word; word &= word - 1) {
+                const StateIndex s = w * 64 + static_cast<unsigned>(__builtin_ctzll(word));
+                while (b < below.size() && codec_.state(below[b]) < s) layer[n++] = below[b++];
+                layer[n++] = s;
+            }
+            layer_bits_[w] = 0;
+        }
+    while (b < below.size()) layer[n++] = below[b++];
+}
+
+template <Search::Access A>
+void Search::expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional<Distance> nearest, LayerOutput& out) {
+    for_each_neighbour(space_, s, [&](StateIndex t, std::size_t j, std::uint64_t p, std::uint64_t q) __attribute__((always_inline)) {
+        if (seen<A>(t)) return;
+        // d(s0,t) differs from d(s0,s) in factor j only.
+        const Distance dt = ds - factor_distance(space_, j, seed_pos_[j], p) + factor_distance(space_, j, seed_pos_[j], q);
+        const bool beyond_distance = opt_.max_distance && dt > *opt_.max_distance;
+        const bool beyond_depth = opt_.max_depth && hops + 1 > *opt_.max_depth;
+        if (beyond_distance || beyond_depth) {
+            out.cut_below = std::min(out.cut_below, dt);
+            (beyond_depth ? out.cut_by_depth : out.cut_by_distance) = true;
+            return;
+        }
+        if (opt_.mode == Mode::cutoff && nearest && dt > *nearest) {
+            out.skipped = true;  // Algorithm 2 never enqueues beyond the nearest distance
+            return;
+        }
+        if (opt_.validity && !opt_.validity->valid(t)) {
+            if (mark<A>(t)) out.nearest_invalid = std::min(out.nearest_invalid, dt);  // marked: judged once
+            return;
+        }
+        if (!mark<A>(t)) return;
+        ++out.visited;
+        const std::uint64_t e = codec_.make(t, hops + 1);
+        if (out.queue) {
+            if (dt >= out.current) out.queue->push(dt, e);
+            else out.queue->push(out.current, e | kBelowBucket);
+        } else {
+            if (out.next.empty()) out.next.resize(queue_.slots());
+            if (dt >= out.current) out.next[dt % out.next.size()].push_back(e);
+            else out.next[out.current % out.next.size()].push_back(e | kBelowBucket);
+        }
+    });
+}
+
+template <Search::Access A>
+void Search::open(std::span<const std::uint64_t> entries, Distance current, std::optional<Distance> nearest,
+                  LayerOutput& out) {
+    out.states.resize(entries.size());
+    out.actions.assign(entries.size(), 0);
+    for (std::size_t k = 0; k < entries.size(); ++k) out.states[k] = codec_.state(entries[k]);
+    policy_.act(out.states, out.actions);
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+        const StateIndex s = out.states[k];
+        const Distance d = entries[k] & kBelowBucket ? distance(space_, seed_, s) : current;
+        if (out.actions[k] == ex_.seed_action) {
+            out.region.push_back(s);
+            expand<A>(s, d, codec_.hop_count(entries[k]), nearest, out);
+        } else {
+            out.counterfactuals.push_back({s, out.actions[k], d});
+        }
+    }
+}
+
+void Search::merge(LayerOutput& out, Distance) {
+    for (std::size_t slot = 0; slot < out.next.size(); ++slot) queue_.append(slot, out.next[slot]);
+    ex_.region.insert_all(out.region);
+    for (const Counterfactual& c : out.counterfactuals) {
+        ++ex_.boundary_size;
+        if (ex_.boundary_listed) {
+            if (opt_.boundary_limit && ex_.boundary.size() >= *opt_.boundary_limit) {
+                ex_.boundary_listed = false;
+                std::vector<Counterfactual>().swap(ex_.boundary);
+            } else {
+                ex_.boundary.push_back(c);
+            }
+        }
+        if (!nearest_ || c.distance < *nearest_) {
+            nearest_ = c.distance;
+            ex_.minimal.clear();
+        }
+        if (c.distance == *nearest_) ex_.minimal.push_back(c);
+    }
+    ex_.stats.visited += out.visited;
+    cut_below_ = std::min(cut_below_, out.cut_below);
+    nearest_invalid_ = std::min(nearest_invalid_, out.nearest_invalid);
+    truncated_ = truncated_ || out.cut_by_depth || out.cut_by_distance || out.skipped;
+    // In radius mode the ball is the question asked, not a budget.
+    if (!cut_stop_ && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
+        cut_stop_ = out.cut_by_depth ? StopReason::max_depth : StopReason::max_distance;
+    out.region.clear();
+    out.counterfactuals.clear();
+    out.visited = 0;
+    out.cut_below = out.nearest_invalid = kInfinity;
+    out.cut_by_depth = out.cut_by_distance = out.skipped = false;
+}
+
+void Search::restore(const Continuation& from, Distance& current) {
+    const auto check_state = [&](StateIndex st) {
+        if (st >= space_.size) throw std::invalid_argument("a state outside the space");
+    };
+    if (from.mode != opt_.mode || from.seed != seed_ || from.max_distance != opt_.max_distance ||
+        from.max_depth != opt_.max_depth)
+        throw std::invalid_argument("it was made with another mode, seed, max_distance or max_depth");
+    visited_.restore(from.visited_dense, from.visited, space_.size);
+    current = from.current;
+    for (const Continuation::Bucket& b : from.queue) {
+        if (b.distance < current || b.distance - current >= queue_.slots())
+            throw std::invalid_argument("a queued distance outside the search's window");
+        for (std::uint64_t e : b.entries) check_state(codec_.state(e));
+        for (std::uint64_t e : b.entries) queue_.push(b.distance, e);
+    }
+    for (std::uint64_t e : from.unfinished) check_state(codec_.state(e));
+    unfinished_ = from.unfinished;
+    unfinished_nearest_ = from.unfinished_nearest;
+    if (from.region.universe() != space_.size) throw std::invalid_argument("its region does not fit this space");
+    ex_.region = from.region;
+    for (const auto* list : {&from.boundary, &from.minimal})
+        for (const Counterfactual& c : *list) check_state(c.state);
+    ex_.seed_action = from.seed_action;
+    ex_.boundary = from.boundary;
+    ex_.minimal = from.minimal;
+    ex_.boundary_listed = from.boundary_listed;
+    ex_.boundary_size = from.boundary_size;
+    nearest_ = from.nearest;
+    cut_below_ = from.cut_below;
+    truncated_ = from.truncated;
+    cut_stop_ = from.cut_stop;
+    nearest_invalid_ = from.nearest_invalid.value_or(kInfinity);
+    ex_.stats = from.stats;
+    earlier_s_ = from.stats.elapsed_s;
+}
+
+Continuation Search::capture(Distance current, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
+    Continuation c;
+    c.mode = opt_.mode;
+    c.seed = seed_;
+    c.seed_action = ex_.seed_action;
+    c.max_distance = opt_.max_distance;
+    c.max_depth = opt_.max_depth;
+    c.current = current;
+    c.queue = queue_.buckets(current);
+    c.unfinished.assign(unfinished.begin(), unfinished.end());
+    if (!unfinished.empty()) c.unfinished_nearest = nearest;
+    c.region = ex_.region;
+    c.boundary = ex_.boundary;
+    c.minimal = ex_.minimal;
+    c.boundary_listed = ex_.boundary_listed;
+    c.boundary_size = ex_.boundary_size;
+    c.nearest = nearest_;
+    c.cut_below = cut_below_;
+    c.truncated = truncated_;
+    c.cut_stop = cut_stop_;
+    if (nearest_invalid_ != kInfinity) c.nearest_invalid = nearest_invalid_;
+    c.stats = ex_.stats;
+    c.stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    c.visited_dense = visited_.dense();
+    c.visited = visited_.release();  // last: the search is over
+    return c;
+}
+
+Explanation Search::run(const Continuation* from) {
+    ex_.mode = opt_.mode;
+    ex_.cf_search = opt_.cf_search;
+    ex_.seed = seed_;
+    ex_.region = StateSet(space_.size);
+    SearchStats& stats = ex_.stats;
+    Distance current = 0;
+
+    if (from) {
+        restore(*from, current);
+    } else {
+        // The seed alone: its action is what the region keeps.
+        std::vector<StateIndex> one{seed_};
+        std::vector<ActionId> action(1);
+        policy_.act(one, action);
+        ex_.seed_action = action[0];
+        visited_.insert(seed_);
+        stats.visited = stats.opened = stats.policy_queries = 1;
+        LayerOutput first;
+        first.region.push_back(seed_);
+        expand<hashed>(seed_, 0, 0, std::nullopt, first);
+        merge(first, 0);
+    }
+    LayerOutput out;
+
+    const bool parallel = opt_.jobs > 1 && visited_.dense() && !opt_.max_depth;
+    // Threads only when asked: even an idle arena costs a single-threaded search its start-up.
+    std::optional<tbb::task_arena> arena;
+    std::optional<tbb::enumerable_thread_specific<LayerOutput>> outputs;
+    if (parallel) {
+        arena.emplace(static_cast<int>(opt_.jobs));
+        outputs.emplace();
+    }
+    const std::size_t batch = std::max<std::size_t>(opt_.batch_size, 1);
+
+    Distance settled_below = kInfinity;  // every state closer than this was opened
+    bool budget_stopped = false;
+    // A budget, time, memory or interrupt stop: nothing at `current` or beyond is settled.
+    auto stop = [&](StopReason why, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
+        ex_.stopped = why;
+        budget_stopped = true;
+        settled_below = current;
+        if (opt_.keep_continuation) ex_.continuation = capture(current, unfinished, nearest);
+    };
+    while (true) {
+        // On resuming, the rest of a layer comes first, opened as its start was.
+        const bool resumed_layer = !unfinished_.empty();
+        if (!resumed_layer) {
+            if (!queue_.advance(current)) break;
+            if (opt_.mode == Mode::cutoff && nearest_ && current > *nearest_) {
+                truncated_ = true;  // the remaining entries all lie beyond rho
+                settled_below = current;
+                break;
+            }
+        }
+        std::optional<StopReason> budget_stop = limit_reached(0);
+        if (budget_stop) {  // nothing of this layer opened yet
+            stop(*budget_stop, unfinished_, unfinished_nearest_);
+            break;
+        }
+        std::vector<std::uint64_t> layer;
+        std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
+        if (resumed_layer) {
+            layer.swap(unfinished_);
+            nearest = unfinished_nearest_;
+        } else {
+            layer = queue_.take(current);
+        }
+        std::size_t allowed = layer.size();
+        auto limit = [&](const std::optional<std::uint64_t>& budget, std::uint64_t used, StopReason name) {
+            if (budget && *budget - used < allowed) {
+                allowed = static_cast<std::size_t>(*budget - used);
+                budget_stop = name;
+            }
+        };
+        limit(opt_.max_expanded, stats.opened, StopReason::max_expanded);
+        limit(opt_.max_policy_queries, stats.policy_queries, StopReason::max_policy_queries);
+        // Sorted by state: where a budget ends the layer, a canonical part of it,
+        // whatever the order it was queued in; for large layers, memory locality
+        // (the policy table and the visited bits are then read in index order).
+        if (budget_stop || layer.size() >= kSortLayers) sort_by_state(layer);
+        const std::span<const std::uint64_t> todo(layer.data(), allowed);
+        if (parallel && todo.size() >= 2 * batch) {
+            arena->execute([&] {
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch), [&](const auto& r) {
+                    LayerOutput& local = outputs->local();
+                    local.current = current;
+                    open<shared>(todo.subspan(r.begin(), r.size()), current, nearest, local);
+                });
+            });
+            for (LayerOutput& o : *outputs) {
+                merge(o, current);
+                for (auto& slot : o.next) std::vector<std::uint64_t>().swap(slot);  // layers vary; keep no peak
+            }
+        } else {
+            out.queue = &queue_;
+            out.current = current;
+            std::size_t done = 0;
+            for (; done < todo.size(); done += batch) {
+                if (done > 0)
+                    if (auto hit = limit_reached(layer.size())) {
+                        budget_stop = hit;
+                        break;
+                    }
+                const auto chunk = todo.subspan(done, std::min(batch, todo.size() - done));
+                if (visited_.dense()) open<dense>(chunk, current, nearest, out);
+                else open<hashed>(chunk, current, nearest, out);
+                merge(out, current);
+            }
+            out.queue = nullptr;
+            allowed = std::min(done, todo.size());
+        }
+        stats.opened += allowed;
+        stats.policy_queries += allowed;
+        if (budget_stop) {
+            stop(*budget_stop, std::span<const std::uint64_t>(layer).subspan(allowed), nearest);
+            break;
+        }
+        queue_.recycle(std::move(layer));
+    }
+    settled_below = std::min(settled_below, cut_below_);
+    if (!ex_.stopped) ex_.stopped = cut_stop_;
+    const bool cut_short = truncated_ || budget_stopped;
+
+    ex_.region.finish();
+    auto by_distance = [](const Counterfactual& a, const Counterfactual& b) {
+        return a.distance != b.distance ? a.distance < b.distance : a.state < b.state;
+    };
+    std::sort(ex_.boundary.begin(), ex_.boundary.end(), by_distance);
+    std::sort(ex_.minimal.begin(), ex_.minimal.end(), by_distance);
+    ex_.complete.region = ex_.complete.boundary = !cut_short;
+    if (nearest_invalid_ != kInfinity) ex_.nearest_invalid = nearest_invalid_;
+    if (nearest_) {
+        ex_.complete.radius = *nearest_ <= settled_below;
+        ex_.complete.tied_minima = *nearest_ < settled_below;
+        // Cut short, the bucket order certifies only up to the nearest invalid
+        // state: beyond it a detour may reach boundary states late.
+        if (cut_short && nearest_invalid_ < *nearest_) ex_.complete.radius = ex_.complete.tied_minima = false;
+        if (ex_.complete.radius) ex_.rho = *nearest_;
+        ex_.status = ex_.complete.radius && ex_.complete.tied_minima ? CounterfactualStatus::found
+                                                                     : CounterfactualStatus::unknown;
+        ex_.metric_minimal = ex_.status == CounterfactualStatus::found && nearest_invalid_ >= *nearest_;
+    } else if (!cut_short) {
+        // The region is closed under valid perturbations: without invalid states met, the whole (unfrozen) space.
+        ex_.status = CounterfactualStatus::proven_absent;
+        ex_.complete.radius = ex_.complete.tied_minima = true;
+        ex_.metric_minimal = nearest_invalid_ == kInfinity;
+    }
+    stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    return std::move(ex_);
+}
+
+void validate(const Space& space, const SearchOptions& opt) {
+    if (opt.mode == Mode::radius && !opt.max_distance)
+        throw std::invalid_argument("radius mode needs a maximum distance");
+    if ((opt.max_expanded && *opt.max_expanded == 0) ||
+        (opt.max_policy_queries && *opt.max_policy_queries == 0))
+        throw std::invalid_argument("budgets must allow at least the seed state");
+    if (opt.max_depth && space.size > (StateIndex{1} << kHopShift))
+        throw std::invalid_argument("max_depth is supported on spaces of at most 2^40 states");
+}
+
+}  // namespace
+
+Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
+    if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");
+    if (opt.validity && !opt.validity->valid(seed)) throw std::invalid_argument("the seed state is invalid");
+    validate(space, opt);
+    Explanation ex = Search(space, policy, seed, opt).run(nullptr);
+    walk_by_metric(space, policy, opt, ex);
+    return ex;
+}
+
+Explanation resume(const Space& space, Policy& policy, const Continuation& from, const SearchOptions& opt) {
+    if (from.seed >= space.size) throw std::invalid_argument("its seed state is outside the space");
+    validate(space, opt);
+    Explanation ex = Search(space, policy, from.seed, opt).run(&from);
+    walk_by_metric(space, policy, opt, ex);
+    return ex;
+}
+
+}  // namespace rrcf

@@ -1,0 +1,78 @@
+// CSV tables: a header of factor names and `action`, one row per state.
+#include <vector>
+
+#include "policy/table.hpp"
+#include "rrcf/error.hpp"
+#include "rrcf/policy_file.hpp"
+#include "rrcf/state.hpp"
+#include "util/csv.hpp"
+#include "util/files.hpp"
+
+namespace rrcf {
+
+std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&) {
+    check_action_count(spec, path);
+    const std::string text = files::read(path, "check the path given to --policy");
+    const Space& space = spec.space;
+    auto table = std::make_unique<TablePolicy>(spec, path);
+
+    std::vector<std::string> lines;
+    std::size_t start = 0;
+    for (std::size_t i = 0; i <= text.size(); ++i)
+        if (i == text.size() || text[i] == '\n') {
+            std::string l = text.substr(start, i - start);
+            if (!l.empty() && l.back() == '\r') l.pop_back();
+            lines.push_back(std::move(l));
+            start = i + 1;
+        }
+    std::size_t first = 0;
+    while (first < lines.size() && lines[first].empty()) ++first;
+    if (first == lines.size()) throw Error(path, "the CSV table is empty", "write a header of factor names and action");
+
+    const std::size_t k = space.factors.size();
+    std::string expected;
+    for (const Factor& f : space.factors) expected += f.name + ",";
+    expected += "action";
+    const std::vector<std::string> header = csv::split(lines[first], path, static_cast<int>(first + 1));
+    std::vector<std::size_t> column_of(k + 1, SIZE_MAX);  // factor j (k = action) -> column
+    for (std::size_t c = 0; c < header.size(); ++c) {
+        std::size_t j = 0;
+        while (j < k && space.factors[j].name != header[c]) ++j;
+        if (j == k && header[c] != "action")
+            throw Error(path, static_cast<int>(first + 1), "unknown column '" + header[c] + "'",
+                        "expected columns " + expected);
+        if (column_of[j] != SIZE_MAX)
+            throw Error(path, static_cast<int>(first + 1), "column '" + header[c] + "' appears twice");
+        column_of[j] = c;
+    }
+    for (std::size_t j = 0; j <= k; ++j)
+        if (column_of[j] == SIZE_MAX)
+            throw Error(path, static_cast<int>(first + 1),
+                        "missing column '" + (j < k ? space.factors[j].name : std::string("action")) + "'",
+                        "expected columns " + expected);
+
+    std::uint64_t rows = 0;
+    Positions pos(k);
+    for (std::size_t i = first + 1; i < lines.size(); ++i) {
+        const int lineno = static_cast<int>(i + 1);
+        if (lines[i].find_first_not_of(" \t") == std::string::npos) continue;
+        const std::vector<std::string> cells = csv::split(lines[i], path, lineno);
+        if (cells.size() != header.size())
+            throw Error(path, lineno,
+                        "row has " + std::to_string(cells.size()) + " cells, the header has " +
+                            std::to_string(header.size()),
+                        "one cell per column");
+        for (std::size_t j = 0; j < k; ++j) pos[j] = parse_value(space.factors[j], cells[column_of[j]], path, lineno);
+        const ActionId a = action_id(spec, cells[column_of[k]], path + ":" + std::to_string(lineno));
+        const StateIndex s = state_index(space, pos);
+        if (int earlier = table->set(s, a, lineno))
+            throw Error(path, lineno, "state " + state_text(space, s) + " appears twice",
+                        "first at line " + std::to_string(earlier) + "; keep one row per state");
+        ++rows;
+    }
+    if (rows == 0) throw Error(path, "the CSV table has a header but no rows", kTableHint);
+    table->done_loading();
+    return table;
+}
+
+}  // namespace rrcf

@@ -1,0 +1,33 @@
+// The format table. To add a policy format: write its loader in its own file,
+// declare it below, add its row, and list the file in src/CMakeLists.txt.
+#include "policy/formats.hpp"
+
+namespace rrcf {
+
+std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&);        // csv_policy.cpp
+std::unique_ptr<Policy> load_index_map_policy(const Spec& spec, const std::string& path, const PolicyOptions&);  // index_map_policy.cpp
+std::unique_ptr<Policy> load_npy_policy(const Spec& spec, const std::string& path, const PolicyOptions&);        // npy_policy.cpp
+std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options);  // onnx/onnx_policy.cpp
+NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options);
+
+namespace {
+
+const PolicyFormatInfo kFormats[] = {
+    {"csv", "csv", load_csv_policy},
+    {"yaml", "yaml yml", load_index_map_policy},
+    {"json", "json", load_index_map_policy},
+    {"npy", "npy", load_npy_policy},
+    {"onnx", "onnx", load_onnx_policy, true, describe_onnx},
+};
+
+}  // namespace
+
+std::span<const PolicyFormatInfo> policy_formats() { return kFormats; }
+
+const PolicyFormatInfo* policy_format_named(const std::string& name) {
+    for (const PolicyFormatInfo& f : kFormats)
+        if (name == f.name) return &f;
+    return nullptr;
+}
+
+}  // namespace rrcf

@@ -1,0 +1,26 @@
+#pragma once
+// The format table (private to src/): one row per policy file format.
+#include <memory>
+#include <span>
+#include <string>
+
+#include "rrcf/network.hpp"
+#include "rrcf/policy_file.hpp"
+
+namespace rrcf {
+
+struct PolicyFormatInfo {
+    const char* name;        // --policy-format and the report's policy.format
+    const char* extensions;  // space-separated, without the dot
+    std::unique_ptr<Policy> (*load)(const Spec& spec, const std::string& path, const PolicyOptions& options);
+    // Networks: the answers sit behind a cache (one evaluation per state) and may
+    // be materialized; describe() says what rrcf check shows of the network.
+    bool network = false;
+    NetworkSummary (*describe)(const Spec& spec, const std::string& path, const PolicyOptions& options) = nullptr;
+};
+
+std::span<const PolicyFormatInfo> policy_formats();
+// nullptr when no row has that name.
+const PolicyFormatInfo* policy_format_named(const std::string& name);
+
+}  // namespace rrcf

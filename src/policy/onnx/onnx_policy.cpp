@@ -1,0 +1,186 @@
+#include "rrcf/network.hpp"
+#include "rrcf/policy.hpp"
+#include "rrcf/policy_options.hpp"
+#include "rrcf/spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "util/files.hpp"
+#include "spec/observation_yaml.hpp"
+#include "policy/onnx/onnx_model.hpp"
+#include "rrcf/error.hpp"
+#include "rrcf/inference.hpp"
+
+namespace rrcf {
+
+namespace {
+
+struct Resolved {
+    OnnxModelInfo info;
+    Observation obs;
+    OnnxTensorInfo input, output;
+    std::size_t width = 0;
+};
+
+const OnnxTensorInfo& pick(const std::vector<OnnxTensorInfo>& list, const std::string& name, const std::string& path,
+                           const char* what) {
+    if (name.empty()) return list.front();
+    std::string names;
+    for (const OnnxTensorInfo& t : list) {
+        if (t.name == name) return t;
+        names += (names.empty() ? "" : ", ") + t.name;
+    }
+    throw Error(path, std::string("the network has no ") + what + " named '" + name + "'", std::string(what) + "s: " + names);
+}
+
+Resolved resolve_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
+    const std::string hint = "export the policy with torch.onnx.export";
+    Resolved r;
+    r.info = read_onnx_info(files::read(path, "check the path given to --policy"), path);
+
+    ObservationConfig config = spec.observation;
+    const std::string sidecar = sidecar_path(path);
+    if (std::filesystem::is_regular_file(sidecar)) {
+        const yaml::Reader reader{sidecar};
+        const YAML::Node node = yaml::parse(files::read(sidecar, ""), sidecar);
+        if (!node.IsNull()) config = merge(config, read_observation(reader, node, spec.space, "the side-car"));
+    }
+    config = merge(config, options.observation);
+    try {
+        r.obs = resolve(config, spec.space);
+    } catch (const std::invalid_argument& e) {
+        throw Error(spec.path, e.what(), "set observation: in the spec, in " + sidecar + " or by flags");
+    }
+    r.input = pick(r.info.inputs, r.obs.input, path, "input");
+    r.output = pick(r.info.outputs, r.obs.output, path, "output");
+    r.width = observation_size(r.obs, spec.space);
+
+    if (r.input.elem_type != 1)
+        throw Error(path, "input '" + r.input.name + "' is " + onnx_type_name(r.input.elem_type) + ", rrcf feeds float32",
+                    "export the network with a float32 observation input");
+    const auto& in = r.input.shape;
+    if (!in.empty() && in.back() >= 0 && static_cast<std::size_t>(in.back()) != r.width)
+        throw Error(path,
+                    "input '" + r.input.name + "' takes " + std::to_string(in.back()) + " values per state, the " +
+                        to_string(r.obs.encoding) + " encoding gives " + std::to_string(r.width),
+                    "fix observation.encoding or the spec's factors");
+    if (in.size() > 2)
+        throw Error(path, "input '" + r.input.name + "' has shape " + shape_text(in) + "; rrcf feeds [N, width]",
+                    "fold other layouts into the exported graph");
+    const auto& out = r.output.shape;
+    if (out.size() > 2)
+        throw Error(path, "output '" + r.output.name + "' has shape " + shape_text(out) + "; rrcf needs [N] or [N, actions]",
+                    "flatten the output in the exported graph");
+    return r;
+}
+
+class OnnxPolicy final : public Policy {
+public:
+    OnnxPolicy(const Spec& spec, std::string path, Resolved r, std::size_t batch)
+        : space_(spec.space), actions_(spec.actions.size()), path_(std::move(path)), r_(std::move(r)),
+          // Keep one batch of encoded rows under 64 MiB (one-hot rows of big spaces are long).
+          batch_(std::clamp<std::size_t>(batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))),
+          backend_(open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1)) {
+    }
+
+    // Sets the network up (OpenCV plans on the first run of each batch shape) at
+    // load, not in the search: for `rows` at a time, and every smaller shape too
+    // when the search will ask layers of any size.
+    void warm_up(std::size_t rows, bool every_shape) {
+        rows = std::min(rows, batch_);
+        for (std::size_t n = every_shape ? 1 : rows;; n = std::min(2 * n, rows)) {
+            rows_.assign(n * r_.width, 0.0f);
+            backend_->run(rows_.data(), n, r_.width);
+            if (n == rows) break;
+        }
+    }
+
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        for (std::size_t first = 0; first < states.size(); first += batch_) {
+            const std::size_t n = std::min(batch_, states.size() - first);
+            rows_.resize(n * r_.width);
+            for (std::size_t i = 0; i < n; ++i) encode(r_.obs, space_, states[first + i], rows_.data() + i * r_.width);
+            const Tensor t = backend_->run(rows_.data(), n, r_.width);
+            read_actions(t, states.subspan(first, n), actions.subspan(first, n));
+        }
+    }
+
+private:
+    void read_actions(const Tensor& t, std::span<const StateIndex> states, std::span<ActionId> actions) const {
+        const std::size_t n = states.size();
+        const bool shape_ok = (t.shape.size() == 1 || t.shape.size() == 2) && static_cast<std::size_t>(t.shape[0]) == n;
+        if (!shape_ok) {
+            std::string got;
+            for (int d : t.shape) got += (got.empty() ? "" : ",") + std::to_string(d);
+            throw Error(path_, "output '" + r_.output.name + "' came back with shape [" + got + "] for " + std::to_string(n) +
+                                   " states; rrcf needs [N] or [N, actions]",
+                        "flatten the output in the exported graph");
+        }
+        const std::size_t m = t.shape.size() == 2 ? static_cast<std::size_t>(t.shape[1]) : 1;
+        if (r_.obs.action_from == ActionFrom::value && m != 1)
+            throw Error(path_, "action_from: value needs an output of shape [N] or [N,1], got width " + std::to_string(m),
+                        "use action_from: argmax for Q-values or logits");
+        for (std::size_t i = 0; i < n; ++i) {
+            const float* row = t.data.data() + i * m;
+            for (std::size_t a = 0; a < m; ++a)
+                if (!std::isfinite(row[a]))
+                    throw Error(path_, "the network output for state " + state_text(space_, states[i]) + " is " +
+                                           (std::isnan(row[a]) ? "NaN" : "infinite"),
+                                "check the model and the observation encoding");
+            std::int64_t action = 0;
+            if (r_.obs.action_from == ActionFrom::argmax) {
+                for (std::size_t a = 1; a < m; ++a)
+                    if (row[a] > row[action]) action = static_cast<std::int64_t>(a);  // ties: lowest index
+            } else {
+                action = static_cast<std::int64_t>(std::llround(row[0]));
+                if (static_cast<double>(action) != static_cast<double>(row[0]))
+                    throw Error(path_, "the network output for state " + state_text(space_, states[i]) + " is " +
+                                           std::to_string(row[0]) + ", not an action index",
+                                "action_from: value expects integer outputs");
+            }
+            if (action < 0 || static_cast<std::size_t>(action) >= actions_)
+                throw Error(path_, "the network chose action " + std::to_string(action) + " for state " +
+                                       state_text(space_, states[i]) + ", outside the " + std::to_string(actions_) +
+                                       " declared actions",
+                            "declare every action of the network in the spec");
+            actions[i] = static_cast<ActionId>(action);
+        }
+    }
+
+    const Space& space_;
+    std::size_t actions_;
+    std::string path_;
+    Resolved r_;
+    std::size_t batch_;
+    std::unique_ptr<InferenceBackend> backend_;
+    std::vector<float> rows_;
+};
+
+}  // namespace
+
+std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
+    Resolved r = resolve_network(spec, path, options);
+    auto policy = std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size);
+    if (materializes(spec.space.size, options)) policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
+    else policy->warm_up(options.batch_size, true);
+    return policy;
+}
+
+NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options) {
+    const Resolved r = resolve_network(spec, path, options);
+    NetworkSummary s;
+    s.observation = r.obs;
+    s.encoding_size = r.width;
+    s.input = r.input.name;
+    s.output = r.output.name;
+    s.input_shape = shape_text(r.input.shape);
+    s.output_shape = shape_text(r.output.shape);
+    s.input_type = onnx_type_name(r.input.elem_type);
+    s.output_type = onnx_type_name(r.output.elem_type);
+    if (r.output.shape.size() == 2 && r.output.shape[1] >= 0) s.output_width = r.output.shape[1];
+    return s;
+}
+
+}  // namespace rrcf

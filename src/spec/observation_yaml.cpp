@@ -1,0 +1,79 @@
+#include "spec/observation_yaml.hpp"
+
+#include <cmath>
+
+namespace rrcf {
+
+namespace {
+
+double number(const yaml::Reader& r, const YAML::Node& node, const std::string& what) {
+    if (node.IsScalar()) {
+        try {
+            std::size_t used = 0;
+            const double v = std::stod(node.Scalar(), &used);
+            if (used == node.Scalar().size() && std::isfinite(v)) return v;
+        } catch (const std::exception&) {
+        }
+    }
+    r.fail(node, what + " must be a finite number");
+}
+
+std::size_t factor_named(const yaml::Reader& r, const YAML::Node& key, const Space& space, const std::string& what) {
+    const std::string name = key.IsScalar() ? key.Scalar() : "";
+    for (std::size_t j = 0; j < space.factors.size(); ++j)
+        if (space.factors[j].name == name) return j;
+    std::string names;
+    for (const Factor& f : space.factors) names += (names.empty() ? "" : ", ") + f.name;
+    r.fail(key, "unknown factor '" + name + "' in " + what, "factors: " + names);
+}
+
+// A number for every factor, or a map factor -> number (others get `fallback`).
+std::vector<double> per_factor(const yaml::Reader& r, const YAML::Node& node, const Space& space, double fallback,
+                               const std::string& what) {
+    std::vector<double> v(space.factors.size(), fallback);
+    if (node.IsMap()) {
+        for (const auto& kv : node) v[factor_named(r, kv.first, space, what)] = number(r, kv.second, what);
+    } else {
+        std::fill(v.begin(), v.end(), number(r, node, what));
+    }
+    return v;
+}
+
+}  // namespace
+
+ObservationConfig read_observation(const yaml::Reader& r, const YAML::Node& node, const Space& space,
+                                   const std::string& where) {
+    r.require_map(node, where);
+    r.only_keys(node, {"input", "output", "encoding", "dtype", "scale", "offset", "base", "size", "slots", "action_from"},
+                where);
+    ObservationConfig c;
+    if (node["input"]) c.input = r.string(node["input"], where + " input");
+    if (node["output"]) c.output = r.string(node["output"], where + " output");
+    if (node["dtype"]) c.dtype = r.string(node["dtype"], where + " dtype");
+    if (node["encoding"]) c.encoding = r.named<Encoding>(node["encoding"], where + " encoding");
+    if (node["action_from"]) c.action_from = r.named<ActionFrom>(node["action_from"], where + " action_from");
+    if (node["scale"]) c.scale = per_factor(r, node["scale"], space, 1.0, where + " scale");
+    if (node["offset"]) c.offset = per_factor(r, node["offset"], space, 0.0, where + " offset");
+    if (node["base"] && node["size"]) r.fail(node["size"], where + " has both 'base' and 'size'", "keep one");
+    if (node["base"]) {
+        r.require_sequence(node["base"], where + " base");
+        std::vector<double> base;
+        for (const YAML::Node& v : node["base"]) base.push_back(number(r, v, where + " base"));
+        if (base.empty()) r.fail(node["base"], where + " base is empty");
+        c.base = base;
+    }
+    if (node["size"]) c.base = std::vector<double>(r.positive(node["size"], where + " size"), 0.0);
+    if (node["slots"]) {
+        r.require_map(node["slots"], where + " slots");
+        std::vector<std::pair<std::size_t, std::size_t>> slots;
+        for (const auto& kv : node["slots"]) {
+            const std::int64_t at = r.integer(kv.second, where + " slot");
+            if (at < 0) r.fail(kv.second, where + " slot must be >= 0");
+            slots.emplace_back(factor_named(r, kv.first, space, where + " slots"), static_cast<std::size_t>(at));
+        }
+        c.slots = slots;
+    }
+    return c;
+}
+
+}  // namespace rrcf

@@ -1,0 +1,84 @@
+#include "spec/yaml_util.hpp"
+
+#include <charconv>
+
+namespace rrcf::yaml {
+
+int line_of(const YAML::Node& node) {
+    const YAML::Mark m = node.Mark();
+    return m.line >= 0 ? m.line + 1 : 0;
+}
+
+YAML::Node parse(const std::string& text, const std::string& source) {
+    try {
+        return YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+        const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
+        throw Error(source, line, "YAML syntax error: " + e.msg, "check indentation, colons and brackets");
+    }
+}
+
+bool parse_int(std::string_view text, std::int64_t& out) {
+    if (text.empty()) return false;
+    const char* first = text.data();
+    if (*first == '+') ++first;
+    const char* last = text.data() + text.size();
+    auto [ptr, ec] = std::from_chars(first, last, out);
+    return ec == std::errc() && ptr == last;
+}
+
+void Reader::fail(const YAML::Node& at, const std::string& what, const std::string& hint) const {
+    throw Error(source, line_of(at), what, hint);
+}
+
+void Reader::only_keys(const YAML::Node& map, std::initializer_list<const char*> allowed,
+                       const std::string& where) const {
+    for (const auto& kv : map) {
+        const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+        bool ok = false;
+        std::string list;
+        for (const char* a : allowed) {
+            ok = ok || key == a;
+            list += list.empty() ? a : std::string(", ") + a;
+        }
+        if (!ok) fail(kv.first, "unknown key '" + key + "' in " + where, "allowed: " + list);
+    }
+}
+
+const YAML::Node& Reader::require_map(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsMap()) fail(node, what + " must be a mapping");
+    return node;
+}
+
+const YAML::Node& Reader::require_sequence(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsSequence()) fail(node, what + " must be a list");
+    return node;
+}
+
+std::string Reader::string(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsScalar() || node.Scalar().empty()) fail(node, what + " must be a non-empty string");
+    return node.Scalar();
+}
+
+std::int64_t Reader::integer(const YAML::Node& node, const std::string& what) const {
+    std::int64_t v = 0;
+    if (!node.IsScalar() || !parse_int(node.Scalar(), v)) fail(node, what + " must be an integer");
+    return v;
+}
+
+std::uint64_t Reader::positive(const YAML::Node& node, const std::string& what) const {
+    const std::int64_t v = integer(node, what);
+    if (v <= 0) fail(node, what + " must be a positive integer", "got " + std::to_string(v));
+    return static_cast<std::uint64_t>(v);
+}
+
+bool Reader::boolean(const YAML::Node& node, const std::string& what) const {
+    if (node.IsScalar()) {
+        const std::string& s = node.Scalar();
+        if (s == "true" || s == "True") return true;
+        if (s == "false" || s == "False") return false;
+    }
+    fail(node, what + " must be true or false");
+}
+
+}  // namespace rrcf::yaml
