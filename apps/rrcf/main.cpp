@@ -2,9 +2,9 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -51,8 +51,8 @@ void catch_signals() {
 // Budgets and distances: plain non-negative integers, said plainly when not.
 const CLI::Validator kCount(
     [](std::string& text) -> std::string {
-        const bool digits = !text.empty() && text.size() <= 19 &&
-                            text.find_first_not_of("0123456789") == std::string::npos;
+        const bool digits =
+            !text.empty() && text.size() <= 19 && text.find_first_not_of("0123456789") == std::string::npos;
         return digits ? std::string() : "'" + text + "' is not a non-negative integer";
     },
     "N");
@@ -74,8 +74,10 @@ void add_policy_flags(CLI::App* cmd, PolicyArgs& a) {
     cmd->add_option("--encoding", a.encoding, "one_hot_index|factors|one_hot_factors|template");
     cmd->add_option("--action-from", a.action_from, "argmax (default) | value");
     cmd->add_option("--batch-size", a.batch_size, "states per network call (default 1024)")->check(kCount);
-    cmd->add_option("--materialize", a.materialize, "auto (default) | always | never: compute the whole network table first");
-    cmd->add_option("--materialize-threshold", a.materialize_threshold, "auto materializes spaces up to N states (default 1000000)")
+    cmd->add_option("--materialize", a.materialize,
+                    "auto (default) | always | never: compute the whole network table first");
+    cmd->add_option("--materialize-threshold", a.materialize_threshold,
+                    "auto materializes spaces up to N states (default 1000000)")
         ->check(kCount);
 }
 
@@ -86,18 +88,24 @@ rrcf::PolicyOptions policy_options(const PolicyArgs& a) {
     if (!a.encoding.empty()) {
         o.observation.encoding = rrcf::from_name<rrcf::Encoding>(a.encoding);
         if (!o.observation.encoding)
-            throw rrcf::Error("--encoding", "unknown encoding '" + a.encoding + "'", "one_hot_index, factors, one_hot_factors or template");
+            throw rrcf::Error("--encoding", "unknown encoding '" + a.encoding + "'",
+                              "one_hot_index, factors, one_hot_factors or template");
     }
     if (!a.action_from.empty()) {
         o.observation.action_from = rrcf::from_name<rrcf::ActionFrom>(a.action_from);
-        if (!o.observation.action_from) throw rrcf::Error("--action-from", "unknown value '" + a.action_from + "'", "argmax or value");
+        if (!o.observation.action_from)
+            throw rrcf::Error("--action-from", "unknown value '" + a.action_from + "'", "argmax or value");
     }
     if (a.batch_size == 0) throw rrcf::Error("--batch-size", "must be at least 1");
     o.batch_size = a.batch_size;
-    if (a.materialize == "auto") o.materialize = rrcf::Materialize::automatic;
-    else if (a.materialize == "always") o.materialize = rrcf::Materialize::always;
-    else if (a.materialize == "never") o.materialize = rrcf::Materialize::never;
-    else throw rrcf::Error("--materialize", "unknown value '" + a.materialize + "'", "auto, always or never");
+    if (a.materialize == "auto")
+        o.materialize = rrcf::Materialize::automatic;
+    else if (a.materialize == "always")
+        o.materialize = rrcf::Materialize::always;
+    else if (a.materialize == "never")
+        o.materialize = rrcf::Materialize::never;
+    else
+        throw rrcf::Error("--materialize", "unknown value '" + a.materialize + "'", "auto, always or never");
     o.materialize_threshold = a.materialize_threshold;
     return o;
 }
@@ -113,7 +121,8 @@ struct SearchArgs {
 
 void add_search_flags(CLI::App* cmd, SearchArgs& a) {
     cmd->add_option("--mode", a.mode, "exact (default) | cutoff | radius");
-    cmd->add_option("--max-distance", a.max_distance, "never leave the ball d(s0,s) <= D (required by radius)")->check(kCount);
+    cmd->add_option("--max-distance", a.max_distance, "never leave the ball d(s0,s) <= D (required by radius)")
+        ->check(kCount);
     cmd->add_option("--max-expanded", a.max_expanded, "budget: states dequeued and expanded")->check(kCount);
     cmd->add_option("--max-policy-queries", a.max_policy_queries, "budget: distinct states asked")->check(kCount);
     cmd->add_option("--max-depth", a.max_depth, "budget: search hops from the seed")->check(kCount);
@@ -121,8 +130,10 @@ void add_search_flags(CLI::App* cmd, SearchArgs& a) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-memory", a.max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
     cmd->add_option("--cf-search", a.cf_search,
-                    "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid states: the metric minimum)");
-    cmd->add_option("--target", a.targets, "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
+                    "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid "
+                    "states: the metric minimum)");
+    cmd->add_option("--target", a.targets,
+                    "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
         ->take_all()
         ->expected(1);
     cmd->add_option("--region-output", a.region_output,
@@ -139,19 +150,21 @@ std::uint64_t memory_size(const std::string& text) {
         used = 0;
     }
     const std::string unit = text.substr(used);
-    const double scale = unit.empty() || unit == "B" ? 1
+    const double scale = unit.empty() || unit == "B"   ? 1
                          : unit == "K" || unit == "KB" ? 1024.0
                          : unit == "M" || unit == "MB" ? 1024.0 * 1024
                          : unit == "G" || unit == "GB" ? 1024.0 * 1024 * 1024
                                                        : -1;
-    if (used == 0 || scale < 0 || value < 0) throw rrcf::Error("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
+    if (used == 0 || scale < 0 || value < 0)
+        throw rrcf::Error("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
     return static_cast<std::uint64_t>(value * scale);
 }
 
 std::uint64_t default_max_memory() {
     const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-    return pages > 0 && page > 0 ? static_cast<std::uint64_t>(0.8 * static_cast<double>(pages) * static_cast<double>(page))
-                                 : std::uint64_t{1} << 34;
+    return pages > 0 && page > 0
+               ? static_cast<std::uint64_t>(0.8 * static_cast<double>(pages) * static_cast<double>(page))
+               : std::uint64_t{1} << 34;
 }
 
 rrcf::RegionOutput region_output(const SearchArgs& a) {
@@ -164,17 +177,24 @@ rrcf::RegionOutput region_output(const SearchArgs& a) {
 
 rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOptions& policy, const rrcf::Spec& spec) {
     rrcf::SearchOptions o;
-    if (a.cf_search == "region") o.cf_search = rrcf::CfSearch::region;
-    else if (a.cf_search == "ball") o.cf_search = rrcf::CfSearch::ball;
-    else throw rrcf::Error("--cf-search", "unknown value '" + a.cf_search + "'", "region or ball");
+    if (a.cf_search == "region")
+        o.cf_search = rrcf::CfSearch::region;
+    else if (a.cf_search == "ball")
+        o.cf_search = rrcf::CfSearch::ball;
+    else
+        throw rrcf::Error("--cf-search", "unknown value '" + a.cf_search + "'", "region or ball");
     for (const std::string& t : a.targets) {
         const rrcf::ActionId id = rrcf::action_id(spec, t, "--target");
         if (std::find(o.targets.begin(), o.targets.end(), id) == o.targets.end()) o.targets.push_back(id);
     }
-    if (a.mode == "exact") o.mode = rrcf::Mode::exact;
-    else if (a.mode == "cutoff") o.mode = rrcf::Mode::cutoff;
-    else if (a.mode == "radius") o.mode = rrcf::Mode::radius;
-    else throw rrcf::Error("--mode", "unknown mode '" + a.mode + "'", "exact, cutoff or radius");
+    if (a.mode == "exact")
+        o.mode = rrcf::Mode::exact;
+    else if (a.mode == "cutoff")
+        o.mode = rrcf::Mode::cutoff;
+    else if (a.mode == "radius")
+        o.mode = rrcf::Mode::radius;
+    else
+        throw rrcf::Error("--mode", "unknown mode '" + a.mode + "'", "exact, cutoff or radius");
     o.max_distance = a.max_distance;
     o.max_expanded = a.max_expanded;
     o.max_policy_queries = a.max_policy_queries;
@@ -186,8 +206,8 @@ rrcf::SearchOptions search_options(const SearchArgs& a, const rrcf::PolicyOption
     o.max_memory = a.max_memory.empty() ? default_max_memory() : memory_size(a.max_memory);
     if (o.mode == rrcf::Mode::radius && !o.max_distance)
         throw rrcf::Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
-    for (const auto& [name, value] : {std::pair{"--max-expanded", a.max_expanded},
-                                      std::pair{"--max-policy-queries", a.max_policy_queries}})
+    for (const auto& [name, value] :
+         {std::pair{"--max-expanded", a.max_expanded}, std::pair{"--max-policy-queries", a.max_policy_queries}})
         if (value && *value == 0) throw rrcf::Error(name, "must be at least 1", "the seed itself needs one");
     return o;
 }
@@ -200,11 +220,11 @@ struct ExplainArgs {
 };
 
 // A picture file: HTML by its extension, else SVG.
-void write_picture(const std::string& path, const rrcf::Spec& spec, const std::string& report, const rrcf::RenderOptions& o,
-                   const std::string& source, bool overwrite) {
+void write_picture(const std::string& path, const rrcf::Spec& spec, const std::string& report,
+                   const rrcf::RenderOptions& o, const std::string& source, bool overwrite) {
     const bool html = std::filesystem::path(path).extension() == ".html";
-    rrcf::write_output(path, html ? rrcf::render_html(spec, report, o, source) : rrcf::render_svg(spec, report, o, source),
-                       overwrite);
+    rrcf::write_output(
+        path, html ? rrcf::render_html(spec, report, o, source) : rrcf::render_svg(spec, report, o, source), overwrite);
 }
 
 rrcf::ReportFormat report_format(const ExplainArgs& a) {
@@ -239,7 +259,8 @@ int run_explain(const ExplainArgs& a) {
         if (a.output.empty() || a.output == "-")
             throw rrcf::Error("--region-output", "mask needs --output FILE", "the mask is written next to the report");
         mask = std::filesystem::path(a.output).replace_extension(".region.npy").string();
-        if (std::filesystem::exists(mask) && !a.overwrite) throw rrcf::Error(mask, "already exists", "pass --overwrite to replace it");
+        if (std::filesystem::exists(mask) && !a.overwrite)
+            throw rrcf::Error(mask, "already exists", "pass --overwrite to replace it");
     }
 
     const rrcf::CheckpointKey key = rrcf::checkpoint_key(spec, file, popt, seed, options);
@@ -267,28 +288,33 @@ int run_explain(const ExplainArgs& a) {
     if (!a.checkpoint.empty()) {
         if (ex.continuation) {
             rrcf::write_checkpoint(a.checkpoint, key, *ex.continuation, a.overwrite);
-            spdlog::info("stopped ({}); checkpoint {} written: continue with --resume-from {} and larger limits", rrcf::to_string(*ex.stopped),
-                         a.checkpoint, a.checkpoint);
+            spdlog::info("stopped ({}); checkpoint {} written: continue with --resume-from {} and larger limits",
+                         rrcf::to_string(*ex.stopped), a.checkpoint, a.checkpoint);
             ex.continuation.reset();
         } else {
             spdlog::info("the region search ended without a stop; no checkpoint written");
         }
     }
-    const bool interrupted = ex.stopped == rrcf::StopReason::interrupted || (ex.walk && ex.walk->stopped == rrcf::StopReason::interrupted);
+    const bool interrupted =
+        ex.stopped == rrcf::StopReason::interrupted || (ex.walk && ex.walk->stopped == rrcf::StopReason::interrupted);
     if (interrupted && !a.partial_on_interrupt) {
-        std::cerr << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was reached)\n";
+        std::cerr
+            << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was reached)\n";
         return kExitInterrupted;
     }
     ex.stats.load_s = load_s;
     ex.stats.materialize_s = policy->counters().materialize_s;
     const std::string report = rrcf::write_report(format, {spec, file, options, ex, output, mask});
     if (!a.render.empty()) {
-        const std::string json = format == rrcf::ReportFormat::json ? report : rrcf::json_report({spec, file, options, ex, output, mask});
+        const std::string json =
+            format == rrcf::ReportFormat::json ? report : rrcf::json_report({spec, file, options, ex, output, mask});
         write_picture(a.render, spec, json, {}, "--render", a.overwrite);
     }
     if (!mask.empty()) rrcf::write_region_mask(mask, spec.space, ex.region, a.overwrite);
-    if (a.output.empty() || a.output == "-") std::cout << report << std::flush;
-    else rrcf::write_output(a.output, report, a.overwrite);
+    if (a.output.empty() || a.output == "-")
+        std::cout << report << std::flush;
+    else
+        rrcf::write_output(a.output, report, a.overwrite);
     return 0;
 }
 
@@ -328,8 +354,10 @@ int run_batch(const BatchArgs& a) {
     o.jobs = a.jobs;
     o.resume = a.resume;
     o.progress = a.quiet ? rrcf::Progress::quiet : rrcf::Progress::automatic;
-    if (a.shard == "auto") o.shard = rrcf::shard_from_environment(a.shard_count);
-    else if (!a.shard.empty()) o.shard = rrcf::parse_shard(a.shard);
+    if (a.shard == "auto")
+        o.shard = rrcf::shard_from_environment(a.shard_count);
+    else if (!a.shard.empty())
+        o.shard = rrcf::parse_shard(a.shard);
     if (const char* die = std::getenv("RRCF_TEST_DIE_AFTER")) o.die_after = std::stoul(die);
     const std::vector<rrcf::Seed> seeds = rrcf::read_seeds(spec.space, a.seeds);
 
@@ -369,29 +397,36 @@ int main(int argc, char** argv) {
     app.add_flag("-v,--verbose", verbose, "log debug messages");
 
     ExplainArgs ea;
-    CLI::App* explain = app.add_subcommand("explain", "explain one decision: robustness region and minimal counterfactuals");
+    CLI::App* explain =
+        app.add_subcommand("explain", "explain one decision: robustness region and minimal counterfactuals");
     add_policy_flags(explain, ea.policy);
     explain->add_option("--state", ea.state, "seed state: 0,1,2,1 or x=0,y=1,P=Y,D=G")->required();
     add_search_flags(explain, ea.search);
-    explain->add_option("--format", ea.format, "json | csv | text (default: text on a terminal, else json; or from --output's extension)");
+    explain->add_option("--format", ea.format,
+                        "json | csv | text (default: text on a terminal, else json; or from --output's extension)");
     explain->add_option("--output,-o", ea.output, "write the report to FILE (atomically)");
     explain->add_flag("--overwrite", ea.overwrite, "replace an existing --output file");
     explain->add_option("--jobs,-j", ea.search.jobs, "threads expanding the search (default 1)")->check(kCount);
     explain->add_option("--render", ea.render, "also draw the explanation: out.svg or out.html");
     explain->add_option("--checkpoint", ea.checkpoint,
                         "on a budget, time, memory or interrupt stop, save the search to FILE for --resume-from");
-    explain->add_option("--resume-from", ea.resume_from, "go on from a checkpoint written by --checkpoint (same spec, policy, state, mode, bounds)");
+    explain->add_option("--resume-from", ea.resume_from,
+                        "go on from a checkpoint written by --checkpoint (same spec, policy, state, mode, bounds)");
     explain->add_flag("--partial-on-interrupt", ea.partial_on_interrupt,
                       "on SIGINT/SIGTERM write the report reached so far (stopped: interrupted)");
 
     PolicyArgs ca;
-    CLI::App* check = app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");
+    CLI::App* check =
+        app.add_subcommand("check", "check a spec and a policy together: sizes, tensors, action histogram");
     add_policy_flags(check, ca);
 
     BatchArgs ba;
     CLI::App* batch = app.add_subcommand("batch", "explain every seed of a list: parallel, resumable, shardable");
     add_policy_flags(batch, ba.policy);
-    batch->add_option("--seeds", ba.seeds, "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin")->required();
+    batch
+        ->add_option("--seeds", ba.seeds,
+                     "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin")
+        ->required();
     batch->add_option("--out", ba.out, "output directory")->required();
     add_search_flags(batch, ba.search);
     batch->add_option("--jobs,-j", ba.jobs, "threads (default: all cores)")->check(kCount);
@@ -421,7 +456,8 @@ int main(int argc, char** argv) {
     merge->add_option("--out", merge_out, "merged batch directory")->required();
 
     std::string diff_a, diff_b;
-    CLI::App* diff = app.add_subcommand("diff", "compare two reports or batch directories by explanation (exit 1 when they differ)");
+    CLI::App* diff =
+        app.add_subcommand("diff", "compare two reports or batch directories by explanation (exit 1 when they differ)");
     diff->add_option("a", diff_a, "report or batch directory")->required();
     diff->add_option("b", diff_b, "report or batch directory")->required();
 
@@ -447,15 +483,21 @@ int main(int argc, char** argv) {
         if (*batch) return run_batch(ba);
         if (*render) {
             const std::string report = rrcf::read_text_file(ra.report, "give a report written by rrcf explain");
-            const rrcf::Spec spec = ra.spec.empty() ? rrcf::spec_from_report(report, ra.report) : rrcf::load_spec(ra.spec);
+            const rrcf::Spec spec =
+                ra.spec.empty() ? rrcf::spec_from_report(report, ra.report) : rrcf::load_spec(ra.spec);
             rrcf::RenderOptions o;
-            if (ra.show == "region") o.show = rrcf::RenderShow::region;
-            else if (ra.show == "counterfactuals") o.show = rrcf::RenderShow::counterfactuals;
+            if (ra.show == "region")
+                o.show = rrcf::RenderShow::region;
+            else if (ra.show == "counterfactuals")
+                o.show = rrcf::RenderShow::counterfactuals;
             else if (ra.show != "both")
                 throw rrcf::Error("--show", "unknown view '" + ra.show + "'", "region, counterfactuals or both");
-            if (!ra.policy.empty()) o.policy = rrcf::all_actions(spec, rrcf::identify_policy_file(ra.policy, ra.policy_format));
-            if (ra.output.empty() || ra.output == "-") std::cout << rrcf::render_svg(spec, report, o, ra.report) << std::flush;
-            else write_picture(ra.output, spec, report, o, ra.report, ra.overwrite);
+            if (!ra.policy.empty())
+                o.policy = rrcf::all_actions(spec, rrcf::identify_policy_file(ra.policy, ra.policy_format));
+            if (ra.output.empty() || ra.output == "-")
+                std::cout << rrcf::render_svg(spec, report, o, ra.report) << std::flush;
+            else
+                write_picture(ra.output, spec, report, o, ra.report, ra.overwrite);
             return 0;
         }
         if (*merge) {

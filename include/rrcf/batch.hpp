@@ -42,16 +42,16 @@ struct BatchOptions {
     Shard shard;
     Progress progress = Progress::automatic;
     RegionOutput region_output = RegionOutput::automatic;  // list, summary or automatic (no masks in batches)
-    bool render = false;  // also DIR/reports/<id>.svg
+    bool render = false;                                   // also DIR/reports/<id>.svg
     // Test hook: stop the process (as a crash would) after this many seeds are committed.
     std::optional<std::size_t> die_after;
 };
 
 struct BatchResult {
-    std::size_t seeds = 0;    // in this shard
+    std::size_t seeds = 0;  // in this shard
     std::size_t ok = 0;
-    std::size_t failed = 0;   // errors and budget stops
-    std::size_t resumed = 0;  // found done on disk
+    std::size_t failed = 0;                           // errors and budget stops
+    std::size_t resumed = 0;                          // found done on disk
     std::optional<std::uint64_t> policy_evaluations;  // network inferences, for cached policies
     bool interrupted = false;  // options.search.interrupt was set: in-flight seeds were abandoned, not recorded
 };

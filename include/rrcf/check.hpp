@@ -11,7 +11,7 @@
 namespace rrcf {
 
 struct CheckResult {
-    std::optional<NetworkSummary> network;                   // ONNX policies only
+    std::optional<NetworkSummary> network;                       // ONNX policies only
     std::optional<std::map<ActionId, std::uint64_t>> histogram;  // spaces up to the threshold
 };
 

@@ -27,7 +27,8 @@ CheckpointKey checkpoint_key(const Spec& spec, const PolicyFile& policy, const P
                              StateIndex seed, const SearchOptions& search);
 
 // Writes atomically (binary, little-endian, with a SHA-256 of its body).
-void write_checkpoint(const std::string& path, const CheckpointKey& key, const Continuation& continuation, bool overwrite);
+void write_checkpoint(const std::string& path, const CheckpointKey& key, const Continuation& continuation,
+                      bool overwrite);
 
 // Throws rrcf::Error naming the file when it is not a checkpoint, is damaged,
 // or was made for another question (saying which part differs from `expected`).

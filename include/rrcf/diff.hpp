@@ -9,9 +9,9 @@ namespace rrcf {
 
 struct DiffResult {
     bool equal = true;
-    std::size_t compared = 0;   // seeds compared
+    std::size_t compared = 0;  // seeds compared
     std::size_t differing = 0;
-    std::string text;           // what differs, per seed, for a person
+    std::string text;  // what differs, per seed, for a person
 };
 
 // Throws rrcf::Error when a path is missing, unreadable, or the two are not of one kind.

@@ -13,7 +13,7 @@ public:
         : Error(std::move(file), 0, std::move(what), std::move(hint)) {}
 
     const std::string& file() const { return file_; }
-    int line() const { return line_; }               // 0 when unknown
+    int line() const { return line_; }  // 0 when unknown
     const std::string& message() const { return message_; }
     const std::string& hint() const { return hint_; }
 

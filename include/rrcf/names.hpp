@@ -27,7 +27,7 @@ struct NameTable {
 
 template <class E>
 concept NamedEnum = requires(E e) {
-    { names_of(e).rows };
+    {names_of(e).rows};
 };
 
 template <NamedEnum E>

@@ -33,8 +33,8 @@ struct ObservationConfig {
     std::optional<std::string> input, output, dtype;
     std::optional<Encoding> encoding;
     std::optional<ActionFrom> action_from;
-    std::optional<std::vector<double>> scale, offset;  // per factor
-    std::optional<std::vector<double>> base;           // template
+    std::optional<std::vector<double>> scale, offset;                       // per factor
+    std::optional<std::vector<double>> base;                                // template
     std::optional<std::vector<std::pair<std::size_t, std::size_t>>> slots;  // (factor, position)
 };
 

@@ -17,6 +17,7 @@ std::string read_text_file(const std::string& path, const std::string& hint);
 // The same for content too large to hold in memory: `produce` is called with a
 // function that appends bytes to the file.
 using ByteSink = std::function<void(const char* data, std::size_t size)>;
-void write_output_streamed(const std::string& path, bool overwrite, const std::function<void(const ByteSink&)>& produce);
+void write_output_streamed(const std::string& path, bool overwrite,
+                           const std::function<void(const ByteSink&)>& produce);
 
 }  // namespace rrcf

@@ -17,8 +17,8 @@ constexpr NameTable<Materialize> names_of(Materialize) { return {"value", kMater
 
 // How network policies are run; tables ignore these.
 struct PolicyOptions {
-    ObservationConfig observation;       // flags: override the spec and the side-car
-    std::size_t batch_size = 1024;       // states per network call
+    ObservationConfig observation;  // flags: override the spec and the side-car
+    std::size_t batch_size = 1024;  // states per network call
     Materialize materialize = Materialize::automatic;
     StateIndex materialize_threshold = 1'000'000;  // automatic: whole table when |S| <= this
 };

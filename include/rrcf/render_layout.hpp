@@ -19,12 +19,12 @@ struct Landmark {
 };
 
 struct RenderLayout {
-    std::size_t grid_x = 0, grid_y = 1;  // factors giving the cell's column and row
-    bool origin_bottom = false;          // row 0 drawn at the bottom
+    std::size_t grid_x = 0, grid_y = 1;                 // factors giving the cell's column and row
+    bool origin_bottom = false;                         // row 0 drawn at the bottom
     std::optional<std::size_t> facet_rows, facet_cols;  // one panel per value
     std::vector<Wall> walls;
     std::vector<Landmark> landmarks;
-    bool outline = true;                 // a frame around each panel
+    bool outline = true;  // a frame around each panel
 };
 
 // Without a render block: the first two factors make the grid, the next two the facets.

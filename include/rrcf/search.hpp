@@ -9,8 +9,8 @@
 
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
-#include "rrcf/state_set.hpp"
 #include "rrcf/state_filter.hpp"
+#include "rrcf/state_set.hpp"
 
 namespace rrcf {
 
@@ -19,7 +19,8 @@ enum class Mode {
     cutoff,  // Algorithm 2: stop once every state at distance <= rho is settled
     radius,  // never leave the ball d(s0, s) <= max_distance
 };
-inline constexpr Named<Mode> kModeNames[] = {{Mode::exact, "exact"}, {Mode::cutoff, "cutoff"}, {Mode::radius, "radius"}};
+inline constexpr Named<Mode> kModeNames[] = {
+    {Mode::exact, "exact"}, {Mode::cutoff, "cutoff"}, {Mode::radius, "radius"}};
 constexpr NameTable<Mode> names_of(Mode) { return {"mode", kModeNames}; }
 
 // How the minimal counterfactuals are sought. region: the thesis' way, among the
@@ -43,8 +44,8 @@ constexpr NameTable<StopReason> names_of(StopReason) { return {"stop reason", kS
 
 struct SearchOptions {
     Mode mode = Mode::exact;
-    std::optional<Distance> max_distance;         // required by radius; a bound in any mode
-    std::optional<std::uint64_t> max_expanded;     // states dequeued and expanded ("opened")
+    std::optional<Distance> max_distance;       // required by radius; a bound in any mode
+    std::optional<std::uint64_t> max_expanded;  // states dequeued and expanded ("opened")
     std::optional<std::uint64_t> max_policy_queries;
     std::optional<std::uint64_t> max_depth;        // search hops from the seed (spaces up to 2^40 states)
     std::size_t batch_size = 4096;                 // states handed to the policy at once
@@ -53,10 +54,10 @@ struct SearchOptions {
     std::optional<double> time_limit_s;            // stop ("time") once the search has run this long
     std::optional<std::uint64_t> max_memory;       // stop ("memory") before its own structures pass this many bytes
     const std::atomic<bool>* interrupt = nullptr;  // stop ("interrupted") once it is set (a signal handler's flag)
-    bool keep_continuation = false;                // on a budget, time, memory or interrupt stop, fill Explanation::continuation
-    const StateFilter* validity = nullptr;         // which states exist (nullptr: all); never asked, counted or reported
+    bool keep_continuation = false;  // on a budget, time, memory or interrupt stop, fill Explanation::continuation
+    const StateFilter* validity = nullptr;  // which states exist (nullptr: all); never asked, counted or reported
     CfSearch cf_search = CfSearch::region;
-    std::vector<ActionId> targets;                 // "why not a'?": the nearest valid states choosing each
+    std::vector<ActionId> targets;  // "why not a'?": the nearest valid states choosing each
 };
 
 struct Counterfactual {
@@ -70,7 +71,9 @@ inline constexpr Named<CounterfactualStatus> kCounterfactualStatusNames[] = {
     {CounterfactualStatus::found, "found"},
     {CounterfactualStatus::proven_absent, "proven_absent"},
     {CounterfactualStatus::unknown, "unknown"}};
-constexpr NameTable<CounterfactualStatus> names_of(CounterfactualStatus) { return {"status", kCounterfactualStatusNames}; }
+constexpr NameTable<CounterfactualStatus> names_of(CounterfactualStatus) {
+    return {"status", kCounterfactualStatusNames};
+}
 
 // found: the nearest distance and every state at it (certified). proven_absent:
 // no valid state chooses it. not_found: none met within the bounds and budgets.
@@ -85,8 +88,8 @@ constexpr NameTable<TargetStatus> names_of(TargetStatus) { return {"target statu
 struct TargetResult {
     ActionId action = 0;
     TargetStatus status = TargetStatus::not_found;
-    std::optional<Distance> distance;     // set when found
-    std::vector<Counterfactual> states;   // the nearest met, by index
+    std::optional<Distance> distance;    // set when found
+    std::vector<Counterfactual> states;  // the nearest met, by index
 };
 
 // The metric walk's own counts (cf_search ball or targets).
@@ -129,11 +132,11 @@ struct Continuation {
     std::optional<Distance> max_distance;
     std::optional<std::uint64_t> max_depth;
     bool visited_dense = false;
-    std::vector<std::uint64_t> visited;          // bit words over the index, or the states
-    Distance current = 0;                        // the distance being opened
+    std::vector<std::uint64_t> visited;  // bit words over the index, or the states
+    Distance current = 0;                // the distance being opened
     struct Bucket {
         Distance distance = 0;
-        std::vector<std::uint64_t> entries;      // queue entries (state, hop count, flags)
+        std::vector<std::uint64_t> entries;  // queue entries (state, hop count, flags)
     };
     std::vector<Bucket> queue;
     std::vector<std::uint64_t> unfinished;       // rest of the layer at `current` being opened
@@ -143,9 +146,9 @@ struct Continuation {
     bool boundary_listed = true;
     std::uint64_t boundary_size = 0;
     std::optional<Distance> nearest;
-    Distance cut_below = 0;                      // smallest distance a bound cut off
-    bool truncated = false;                      // a bound (not a budget) cut something off
-    std::optional<StopReason> cut_stop;          // max_depth / max_distance, when one cut
+    Distance cut_below = 0;              // smallest distance a bound cut off
+    bool truncated = false;              // a bound (not a budget) cut something off
+    std::optional<StopReason> cut_stop;  // max_depth / max_distance, when one cut
     std::optional<Distance> nearest_invalid;
     SearchStats stats;
 };
@@ -154,21 +157,21 @@ struct Explanation {
     Mode mode = Mode::exact;
     StateIndex seed = 0;
     ActionId seed_action = 0;
-    StateSet region;                         // every region state opened (ascending on reading)
-    std::vector<Counterfactual> boundary;    // every counterfactual met, by (distance, index), if listed
-    bool boundary_listed = true;             // false when boundary_limit dropped the list
-    std::uint64_t boundary_size = 0;         // counterfactuals met
-    std::vector<Counterfactual> minimal;     // the nearest ones, by index
+    StateSet region;                       // every region state opened (ascending on reading)
+    std::vector<Counterfactual> boundary;  // every counterfactual met, by (distance, index), if listed
+    bool boundary_listed = true;           // false when boundary_limit dropped the list
+    std::uint64_t boundary_size = 0;       // counterfactuals met
+    std::vector<Counterfactual> minimal;   // the nearest ones, by index
     CounterfactualStatus status = CounterfactualStatus::unknown;
-    std::optional<Distance> rho;             // set only when proven
+    std::optional<Distance> rho;  // set only when proven
     Completeness complete;
-    std::optional<StopReason> stopped;       // the limit that stopped the region search, else the metric walk
+    std::optional<StopReason> stopped;  // the limit that stopped the region search, else the metric walk
     CfSearch cf_search = CfSearch::region;
     // Proven: no valid state nearer than rho chooses another action, and every
     // one at rho is listed (for region, when no invalid state lies nearer than rho).
     bool metric_minimal = false;
     std::optional<Distance> nearest_invalid;  // the nearest invalid state the region search met
-    std::vector<TargetResult> targets;       // one per SearchOptions::targets, in order
+    std::vector<TargetResult> targets;        // one per SearchOptions::targets, in order
     SearchStats stats;
     std::optional<WalkStats> walk;
     std::optional<Continuation> continuation;  // when stopped early and options.keep_continuation

@@ -12,7 +12,7 @@ namespace rrcf {
 
 struct Seed {
     std::string id;
-    std::size_t position = 0;         // 0-based place in the list (shards select by it)
+    std::size_t position = 0;  // 0-based place in the list (shards select by it)
     int line = 0;
     std::optional<StateIndex> state;  // absent when the seed itself is bad
     std::string error;                // why, when absent

@@ -47,7 +47,7 @@ struct Space {
     // Derived by make_space.
     std::vector<FactorKind> metric_kinds;  // kind as the metric sees it (manhattan/hamming override)
     std::vector<StateIndex> strides;
-    StateIndex size = 0;                   // number of states
+    StateIndex size = 0;  // number of states
 };
 
 // Validates the factors (non-empty domains, positive weights, unique names, a

@@ -12,12 +12,12 @@
 namespace rrcf {
 
 struct Spec {
-    std::string path;                  // the file it came from ("" when built in code)
+    std::string path;  // the file it came from ("" when built in code)
     std::string name;
     Space space;
-    std::vector<std::string> actions;  // labels; the index is the action id
-    Validity validity;                 // constraints and forbidden assignments (all valid when empty)
-    ObservationConfig observation;     // how the state feeds a network (ONNX policies)
+    std::vector<std::string> actions;    // labels; the index is the action id
+    Validity validity;                   // constraints and forbidden assignments (all valid when empty)
+    ObservationConfig observation;       // how the state feeds a network (ONNX policies)
     std::optional<RenderLayout> render;  // how states map to a picture
 };
 

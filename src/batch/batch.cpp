@@ -3,10 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdlib>
@@ -132,7 +132,8 @@ void check_same_batch(const Json& on_disk, const Json& ours, const std::string& 
         if (b.is_object()) b.erase("source");
         if (a != b)
             throw Error(path, std::string("holds a different batch (its ") + key + " differs)",
-                        "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or choose another --out");
+                        "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or choose "
+                        "another --out");
     }
 }
 
@@ -174,7 +175,8 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
             throw Error(o.out_dir, "already exists", "pass --resume to continue that batch, or choose another --out");
         if (o.resume && !fs::is_empty(dir, ec)) {
             const auto on_disk = batch_files::read_json(manifest_path);
-            if (!on_disk) throw Error(o.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
+            if (!on_disk)
+                throw Error(o.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
             check_same_batch(*on_disk, m, manifest_path);
         }
     }
@@ -213,9 +215,10 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
     std::vector<std::size_t> pending;
     for (std::size_t i = 0; i < mine.size(); ++i)
         if (!done[i]) pending.push_back(i);
-    spdlog::info("batch of {} seeds{}: {} to explain, {} already done", mine.size(),
-                 o.shard.count > 1 ? " (shard " + std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count) + ")" : "",
-                 pending.size(), result.resumed);
+    spdlog::info(
+        "batch of {} seeds{}: {} to explain, {} already done", mine.size(),
+        o.shard.count > 1 ? " (shard " + std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count) + ")" : "",
+        pending.size(), result.resumed);
 
     std::mutex commit;
     std::size_t committed_now = 0, finished = result.resumed;
@@ -231,13 +234,15 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
             if (auto why = invalid_reason(spec.space, spec.validity, *seed.state))
                 throw Error(o.seeds_source, seed.line, "the seed state " + *why, "give a valid state");
             const Explanation ex = explain(spec.space, policy, *seed.state, o.search);
-            if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted)) return;  // abandoned whole, recorded by no file
+            if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted))
+                return;  // abandoned whole, recorded by no file
             const std::string report = json_report({spec, file, o.search, ex, o.region_output, {}});
             write_output((dir / "reports" / (seed.id + ".json")).string(), report, true);
             fs::remove(dir / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
             if (o.render) {
                 try {
-                    write_output((dir / "reports" / (seed.id + ".svg")).string(), render_svg(spec, report, {}, seed.id), true);
+                    write_output((dir / "reports" / (seed.id + ".svg")).string(), render_svg(spec, report, {}, seed.id),
+                                 true);
                 } catch (const Error& e) {
                     spdlog::warn("seed {}: no picture: {}", seed.id, e.one_line());
                 }
@@ -264,9 +269,8 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
     };
     const unsigned jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     tbb::task_arena arena(static_cast<int>(jobs));
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) { explain_one(pending[p]); });
-    });
+    arena.execute(
+        [&] { tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) { explain_one(pending[p]); }); });
     meter.update(finished);
     if (interrupted()) {
         result.interrupted = true;
@@ -278,8 +282,11 @@ BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, 
     for (const auto& d : done) (d->ok ? result.ok : result.failed)++;
     result.policy_evaluations = policy.counters().evaluations;
     m["done"] = true;
-    m["summary"] = {{"seeds", result.seeds}, {"ok", result.ok}, {"failed", result.failed},
-                    {"policy_evaluations", result.policy_evaluations ? Json(*result.policy_evaluations) : Json(nullptr)}};
+    m["summary"] = {
+        {"seeds", result.seeds},
+        {"ok", result.ok},
+        {"failed", result.failed},
+        {"policy_evaluations", result.policy_evaluations ? Json(*result.policy_evaluations) : Json(nullptr)}};
     write_output(manifest_path, m.dump(2) + "\n", true);
     return result;
 }

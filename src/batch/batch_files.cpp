@@ -3,15 +3,15 @@
 #include <fstream>
 #include <sstream>
 
-#include "util/csv.hpp"
 #include "rrcf/space.hpp"
+#include "util/csv.hpp"
 
 namespace rrcf::batch_files {
 
 namespace {
 
-const char* const kColumns[] = {"id",      "position", "state",          "action",    "region_size", "rho",
-                                "minimal", "complete", "visited",        "policy_queries", "elapsed_s", "status"};
+const char* const kColumns[] = {"id",      "position", "state",   "action",         "region_size", "rho",
+                                "minimal", "complete", "visited", "policy_queries", "elapsed_s",   "status"};
 
 std::string state_cells(const Json& state) {
     std::string s;
@@ -35,8 +35,8 @@ std::optional<Json> read_json(const std::string& path) {
 
 Json row_from_report(const Json& r, const Seed& seed) {
     const Json& c = r["complete"];
-    const bool complete = c["region"].get<bool>() && c["boundary"].get<bool>() && c["radius"].get<bool>() &&
-                          c["tied_minima"].get<bool>();
+    const bool complete =
+        c["region"].get<bool>() && c["boundary"].get<bool>() && c["radius"].get<bool>() && c["tied_minima"].get<bool>();
     Json row;
     row["id"] = seed.id;
     row["position"] = seed.position;
@@ -76,7 +76,8 @@ Json row_from_error(const Json& e) {
     row["id"] = e["id"];
     row["position"] = e["position"];
     row["state"] = e["state"].is_null() ? Json("") : e["state"];
-    for (const char* k : {"action", "region_size", "rho", "minimal", "complete", "visited", "policy_queries", "elapsed_s"})
+    for (const char* k :
+         {"action", "region_size", "rho", "minimal", "complete", "visited", "policy_queries", "elapsed_s"})
         row[k] = nullptr;
     row["status"] = e["status"];
     return row;
@@ -109,7 +110,8 @@ std::optional<Json> existing_row(const std::filesystem::path& dir, const Seed& s
             return row_from_report(*r, seed);
     }
     if (auto e = read_json((dir / "errors" / (seed.id + ".json")).string())) {
-        if (e->is_object() && e->value("schema", "") == "rrcf.seed-error/1" && e->value("position", ~std::size_t{0}) == seed.position)
+        if (e->is_object() && e->value("schema", "") == "rrcf.seed-error/1" &&
+            e->value("position", ~std::size_t{0}) == seed.position)
             return row_from_error(*e);
     }
     return std::nullopt;

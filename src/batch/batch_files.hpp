@@ -22,8 +22,8 @@ Json row_from_report(const Json& report, const Seed& seed);
 Json error_record(const Spec& spec, const Seed& seed, const std::string& message);
 Json row_from_error(const Json& record);
 bool row_ok(const Json& row);
-std::string summary_csv_header();                 // with its newline
-std::string summary_csv_line(const Json& row);    // without
+std::string summary_csv_header();               // with its newline
+std::string summary_csv_line(const Json& row);  // without
 
 // The row of a seed already done in `dir` (a report or an error record that
 // matches the seed), else nullopt.

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "util/files.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
@@ -92,10 +92,14 @@ std::optional<T> json_optional(const Json& j) {
 }
 
 Json key_json(const CheckpointKey& k) {
-    return {{"spec_sha256", k.spec_sha256},       {"policy_sha256", k.policy_sha256},
-            {"sidecar_sha256", k.sidecar_sha256}, {"observation", k.observation},
-            {"seed", k.seed},                     {"mode", k.mode},
-            {"max_distance", optional_json(k.max_distance)}, {"max_depth", optional_json(k.max_depth)}};
+    return {{"spec_sha256", k.spec_sha256},
+            {"policy_sha256", k.policy_sha256},
+            {"sidecar_sha256", k.sidecar_sha256},
+            {"observation", k.observation},
+            {"seed", k.seed},
+            {"mode", k.mode},
+            {"max_distance", optional_json(k.max_distance)},
+            {"max_depth", optional_json(k.max_depth)}};
 }
 
 // The first part of the key that differs, said for a person (with both values
@@ -121,7 +125,8 @@ std::optional<std::string> key_difference(const Json& saved, const CheckpointKey
         if (saved.contains(p.name) && saved[p.name] == now[p.name]) continue;
         std::string detail = p.what;
         if (p.show_values)
-            detail += " (" + (saved.contains(p.name) ? saved[p.name].dump() : std::string("none")) + ", not " + now[p.name].dump() + ")";
+            detail += " (" + (saved.contains(p.name) ? saved[p.name].dump() : std::string("none")) + ", not " +
+                      now[p.name].dump() + ")";
         return detail;
     }
     return std::nullopt;
@@ -201,7 +206,8 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
         const Json head = Json::parse(text.substr(line1 + 1, line2 - line1 - 1));
         if (head.at("body_bytes").get<std::uint64_t>() != body.size() ||
             head.at("body_sha256").get<std::string>() != files::sha256_of_bytes(body))
-            throw Error(path, "damaged checkpoint: its body does not match its checksum", "write it again with rrcf explain --checkpoint");
+            throw Error(path, "damaged checkpoint: its body does not match its checksum",
+                        "write it again with rrcf explain --checkpoint");
         if (auto differs = key_difference(head.at("key"), expected))
             throw Error(path, "checkpoint made for another question: " + *differs,
                         "resume with the spec, policy, --state, --mode and bounds it was written with");

@@ -18,7 +18,8 @@ namespace {
 Json load(const std::string& path, const char* schema) {
     const auto j = batch_files::read_json(path);
     if (!j || !j->is_object() || j->value("schema", "") != schema)
-        throw Error(path, std::string("is not a readable ") + schema + " file", "give rrcf reports or batch directories");
+        throw Error(path, std::string("is not a readable ") + schema + " file",
+                    "give rrcf reports or batch directories");
     return *j;
 }
 
@@ -27,7 +28,8 @@ std::string state_text(const Json& report, const Json& state) {
     const Json& factors = report["spec"]["factors"];
     for (std::size_t j = 0; j < state.size(); ++j) {
         const Json& v = state[j];
-        s += (j ? "," : "") + factors[j]["name"].get<std::string>() + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+        s += (j ? "," : "") + factors[j]["name"].get<std::string>() + "=" +
+             (v.is_string() ? v.get<std::string>() : v.dump());
     }
     return s + ")";
 }
@@ -89,7 +91,8 @@ std::vector<std::string> compare_reports(const Json& a, const Json& b) {
                  items(b, b["counterfactuals"]["boundary"], true), out);
     // Added in later reports: absent keys read as null and compare equal.
     field("cf search", a["counterfactuals"].value("search", Json()), b["counterfactuals"].value("search", Json()));
-    field("metric_minimal", a["counterfactuals"].value("metric_minimal", Json()), b["counterfactuals"].value("metric_minimal", Json()));
+    field("metric_minimal", a["counterfactuals"].value("metric_minimal", Json()),
+          b["counterfactuals"].value("metric_minimal", Json()));
     const Json none = Json::array();
     const Json& ta = a.contains("targets") ? a["targets"] : none;
     const Json& tb = b.contains("targets") ? b["targets"] : none;
@@ -104,7 +107,8 @@ std::vector<std::string> compare_reports(const Json& a, const Json& b) {
         }
         field("target " + name + " status", t["status"], (*it->second)["status"]);
         field("target " + name + " distance", t["distance"], (*it->second)["distance"]);
-        compare_sets("target " + name + " states", items(a, t["states"], true), items(b, (*it->second)["states"], true), out);
+        compare_sets("target " + name + " states", items(a, t["states"], true), items(b, (*it->second)["states"], true),
+                     out);
         by_action.erase(it);
     }
     for (const auto& [name, t] : by_action) out.push_back("target " + name + " only in the second");
@@ -119,7 +123,8 @@ std::map<std::string, std::string> entries(const std::string& dir) {
         std::error_code ec;
         for (const auto& e : fs::directory_iterator(fs::path(dir) / sub, ec)) {
             const std::string name = e.path().filename().string();
-            if (name.size() > 5 && name[0] != '.' && name.ends_with(".json")) m[name.substr(0, name.size() - 5)] = e.path().string();
+            if (name.size() > 5 && name[0] != '.' && name.ends_with(".json"))
+                m[name.substr(0, name.size() - 5)] = e.path().string();
         }
     }
     return m;
@@ -130,7 +135,9 @@ std::vector<std::string> compare_entries(const std::string& pa, const std::strin
     if (ra && rb) return compare_reports(load(pa, "rrcf.report/1"), load(pb, "rrcf.report/1"));
     const Json a = ra ? load(pa, "rrcf.report/1") : load(pa, "rrcf.seed-error/1");
     const Json b = rb ? load(pb, "rrcf.report/1") : load(pb, "rrcf.seed-error/1");
-    auto status = [](const Json& j, bool report) { return report ? std::string("explained") : j["status"].get<std::string>(); };
+    auto status = [](const Json& j, bool report) {
+        return report ? std::string("explained") : j["status"].get<std::string>();
+    };
     if (status(a, ra) == status(b, rb)) return {};
     return {"status " + status(a, ra) + " → " + status(b, rb)};
 }
@@ -158,14 +165,18 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
         for (const auto& [id, path] : eb) ids.insert(id);
         for (const std::string& id : ids) {
             const auto ia = ea.find(id), ib = eb.find(id);
-            if (ia == ea.end()) note("seed " + id, {"missing in " + a});
-            else if (ib == eb.end()) note("seed " + id, {"missing in " + b});
-            else note("seed " + id, compare_entries(ia->second, ib->second));
+            if (ia == ea.end())
+                note("seed " + id, {"missing in " + a});
+            else if (ib == eb.end())
+                note("seed " + id, {"missing in " + b});
+            else
+                note("seed " + id, compare_entries(ia->second, ib->second));
         }
     }
     r.equal = r.differing == 0;
-    r.text += r.equal ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
-                      : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
+    r.text += r.equal
+                  ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
+                  : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
     return r;
 }
 

@@ -29,8 +29,10 @@ void merge_batches(const std::vector<std::string>& dirs, const std::string& out_
         const std::string manifest_path = (fs::path(dir) / "batch.json").string();
         const auto m = batch_files::read_json(manifest_path);
         if (!m || m->value("schema", "") != "rrcf.batch/1")
-            throw Error(dir, "is not a batch directory (no readable batch.json)", "give the --out directories of rrcf batch");
-        if (!m->value("done", false)) throw Error(dir, "is an unfinished batch", "finish it with rrcf batch --resume first");
+            throw Error(dir, "is not a batch directory (no readable batch.json)",
+                        "give the --out directories of rrcf batch");
+        if (!m->value("done", false))
+            throw Error(dir, "is an unfinished batch", "finish it with rrcf batch --resume first");
         if (!first) {
             first = m;
         } else {
@@ -47,20 +49,23 @@ void merge_batches(const std::vector<std::string>& dirs, const std::string& out_
             try {
                 row = Json::parse(line);
             } catch (const Json::exception&) {
-                throw Error((fs::path(dir) / "summary.jsonl").string(), lineno, "not a summary row", "was the shard finished?");
+                throw Error((fs::path(dir) / "summary.jsonl").string(), lineno, "not a summary row",
+                            "was the shard finished?");
             }
             const std::size_t pos = row["position"].get<std::size_t>();
             if (auto it = rows.find(pos); it != rows.end())
-                throw Error(dir, "seed '" + row["id"].get<std::string>() + "' appears twice (also in " + it->second.dir + ")",
-                            "merge each shard once");
+                throw Error(
+                    dir, "seed '" + row["id"].get<std::string>() + "' appears twice (also in " + it->second.dir + ")",
+                    "merge each shard once");
             rows[pos] = {row, dir};
         }
     }
     const Json& ids = (*first)["seeds"]["ids"];
     for (std::size_t p = 0; p < ids.size(); ++p)
         if (!rows.count(p))
-            throw Error(out_dir, "seed '" + ids[p].get<std::string>() + "' is missing from every shard",
-                        "run and merge shard " + std::to_string(p % (*first)["shard"]["count"].get<std::size_t>()) + " too");
+            throw Error(
+                out_dir, "seed '" + ids[p].get<std::string>() + "' is missing from every shard",
+                "run and merge shard " + std::to_string(p % (*first)["shard"]["count"].get<std::size_t>()) + " too");
 
     fs::create_directories(fs::path(out_dir) / "reports");
     fs::create_directories(fs::path(out_dir) / "errors");

@@ -8,10 +8,10 @@
 #include <set>
 #include <sstream>
 
-#include "util/csv.hpp"
-#include "util/files.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/state.hpp"
+#include "util/csv.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
@@ -52,7 +52,8 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
     std::vector<std::string> lines;
     {
         std::istringstream in(text);
-        for (std::string l; std::getline(in, l);) lines.push_back(l.empty() || l.back() != '\r' ? l : l.substr(0, l.size() - 1));
+        for (std::string l; std::getline(in, l);)
+            lines.push_back(l.empty() || l.back() != '\r' ? l : l.substr(0, l.size() - 1));
     }
     auto content = [&](std::size_t i) {
         const std::string t = trim(lines[i]);
@@ -64,8 +65,10 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
 
     const std::string head = trim(lines[first]);
     if (!format) {
-        if (head[0] == '{') format = SeedFormat::jsonl;
-        else if (head[0] == '[' && nlohmann::json::accept(head)) format = SeedFormat::jsonl;
+        if (head[0] == '{')
+            format = SeedFormat::jsonl;
+        else if (head[0] == '[' && nlohmann::json::accept(head))
+            format = SeedFormat::jsonl;
         else {
             // A header is a row of factor names (and maybe id).
             bool header = true;
@@ -90,20 +93,22 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
         seed.position = seeds.size();
         seed.id = std::to_string(lineno);
         switch (*format) {
-            case SeedFormat::lines:
-                resolve_state(space, seed, line, source);
-                break;
+            case SeedFormat::lines: resolve_state(space, seed, line, source); break;
             case SeedFormat::csv: {
                 const std::vector<std::string> cells = csv::split(line, source, lineno);
                 if (column_of.empty()) {  // the header
                     columns = cells.size();
                     column_of.assign(space.factors.size(), SIZE_MAX);
                     for (std::size_t c = 0; c < cells.size(); ++c) {
-                        if (cells[c] == "id") { id_column = c; continue; }
+                        if (cells[c] == "id") {
+                            id_column = c;
+                            continue;
+                        }
                         std::size_t j = 0;
                         while (j < space.factors.size() && space.factors[j].name != cells[c]) ++j;
                         if (j == space.factors.size())
-                            throw Error(source, lineno, "unknown column '" + cells[c] + "'", "columns are factor names and id");
+                            throw Error(source, lineno, "unknown column '" + cells[c] + "'",
+                                        "columns are factor names and id");
                         column_of[j] = c;
                     }
                     for (std::size_t j = 0; j < space.factors.size(); ++j)
@@ -113,9 +118,10 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
                     continue;
                 }
                 if (cells.size() != columns)
-                    throw Error(source, lineno,
-                                "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(columns),
-                                "one cell per column");
+                    throw Error(
+                        source, lineno,
+                        "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(columns),
+                        "one cell per column");
                 if (id_column != SIZE_MAX) seed.id = cells[id_column];
                 std::string state;
                 for (std::size_t j = 0; j < space.factors.size(); ++j)
@@ -147,8 +153,10 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
                 } else {
                     throw Error(source, lineno, "a seed must be a JSON object or array", "e.g. {\"x\": 0, \"y\": 1}");
                 }
-                if (state.empty()) seed.error = "empty state";
-                else resolve_state(space, seed, state, source);
+                if (state.empty())
+                    seed.error = "empty state";
+                else
+                    resolve_state(space, seed, state, source);
                 break;
             }
         }
@@ -160,7 +168,8 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
         if (!safe_id(s.id))
             throw Error(source, s.line, "seed id '" + s.id + "' is not a safe file name",
                         "use letters, digits, '.', '_' and '-'");
-        if (!ids.insert(s.id).second) throw Error(source, s.line, "seed id '" + s.id + "' is used twice", "ids must be unique");
+        if (!ids.insert(s.id).second)
+            throw Error(source, s.line, "seed id '" + s.id + "' is used twice", "ids must be unique");
     }
     return seeds;
 }
@@ -172,8 +181,10 @@ std::vector<Seed> read_seeds(const Space& space, const std::string& path) {
     }
     std::string ext = std::filesystem::path(path).extension().string();
     std::optional<SeedFormat> format;
-    if (ext == ".csv") format = SeedFormat::csv;
-    else if (ext == ".jsonl" || ext == ".ndjson" || ext == ".json") format = SeedFormat::jsonl;
+    if (ext == ".csv")
+        format = SeedFormat::csv;
+    else if (ext == ".jsonl" || ext == ".ndjson" || ext == ".json")
+        format = SeedFormat::jsonl;
     return parse_seeds(space, files::read(path, "check the path given to --seeds"), path, format);
 }
 

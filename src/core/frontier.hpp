@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
-#include <string>
 #include <stdexcept>
+#include <string>
 #include <unordered_set>
 #include <vector>
 
@@ -23,9 +23,7 @@ public:
         if (dense_) bits_.assign(space_size / 64 + 1, 0);
     }
     bool dense() const { return dense_; }
-    bool contains(StateIndex s) const {
-        return dense_ ? (bits_[s >> 6] >> (s & 63)) & 1 : hashed_.count(s) != 0;
-    }
+    bool contains(StateIndex s) const { return dense_ ? (bits_[s >> 6] >> (s & 63)) & 1 : hashed_.count(s) != 0; }
     // True when s was not in the set.
     bool insert(StateIndex s) {
         if (!dense_) return hashed_.insert(s).second;
@@ -97,8 +95,10 @@ public:
     // Takes the entries (moved when the slot is empty, else copied; `entries` ends empty).
     void append(std::size_t slot, std::vector<std::uint64_t>& entries) {
         size_ += entries.size();
-        if (ring_[slot].empty()) ring_[slot].swap(entries);
-        else ring_[slot].insert(ring_[slot].end(), entries.begin(), entries.end());
+        if (ring_[slot].empty())
+            ring_[slot].swap(entries);
+        else
+            ring_[slot].insert(ring_[slot].end(), entries.begin(), entries.end());
         entries.clear();
     }
     // Moves `current` to the nearest non-empty bucket; false when all are empty.
@@ -135,7 +135,8 @@ private:
 };
 
 // The limits outside the search's own counts: a signal ("interrupted") and the clock ("time").
-inline std::optional<StopReason> interrupt_or_time(const SearchOptions& opt, std::chrono::steady_clock::time_point started) {
+inline std::optional<StopReason> interrupt_or_time(const SearchOptions& opt,
+                                                   std::chrono::steady_clock::time_point started) {
     if (opt.interrupt && opt.interrupt->load(std::memory_order_relaxed)) return StopReason::interrupted;
     if (opt.time_limit_s &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >= *opt.time_limit_s)

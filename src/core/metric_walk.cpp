@@ -48,9 +48,11 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
 
     auto limit_reached = [&]() -> std::optional<StopReason> {
         if (auto hit = interrupt_or_time(opt, started)) return hit;
-        if (opt.max_memory && visited.memory_bytes() + queue.memory_bytes() > *opt.max_memory) return StopReason::memory;
+        if (opt.max_memory && visited.memory_bytes() + queue.memory_bytes() > *opt.max_memory)
+            return StopReason::memory;
         if (opt.max_expanded && stats.opened >= *opt.max_expanded) return StopReason::max_expanded;
-        if (opt.max_policy_queries && stats.policy_queries >= *opt.max_policy_queries) return StopReason::max_policy_queries;
+        if (opt.max_policy_queries && stats.policy_queries >= *opt.max_policy_queries)
+            return StopReason::max_policy_queries;
         return std::nullopt;
     };
     auto all_settled = [&](Distance current) {
@@ -73,7 +75,8 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
             }
             // A chunk of states to open, ending where a count budget would be passed.
             const std::uint64_t open_left = opt.max_expanded ? *opt.max_expanded - stats.opened : kNever;
-            const std::uint64_t ask_left = opt.max_policy_queries ? *opt.max_policy_queries - stats.policy_queries : kNever;
+            const std::uint64_t ask_left =
+                opt.max_policy_queries ? *opt.max_policy_queries - stats.policy_queries : kNever;
             const std::size_t end = std::min(layer.size(), done + batch);
             std::size_t n = 0;
             ask.clear();
@@ -81,8 +84,10 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
                 const StateIndex s = layer[done + n];
                 const bool valid = !opt.validity || opt.validity->valid(s);
                 if (valid && ask.size() >= ask_left) break;
-                if (valid) ask.push_back(s);
-                else ++stats.invalid;
+                if (valid)
+                    ask.push_back(s);
+                else
+                    ++stats.invalid;
             }
             actions.assign(ask.size(), 0);
             policy.act(ask, actions);
@@ -97,7 +102,8 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
             for (std::size_t k = done; k < done + n; ++k)
                 for_each_neighbour(space, layer[k], [&](StateIndex t, std::size_t j, std::uint64_t p, std::uint64_t q) {
                     if (visited.contains(t)) return;
-                    const Distance dt = current - factor_distance(space, j, seed_pos[j], p) + factor_distance(space, j, seed_pos[j], q);
+                    const Distance dt =
+                        current - factor_distance(space, j, seed_pos[j], p) + factor_distance(space, j, seed_pos[j], q);
                     if (opt.max_distance && dt > *opt.max_distance) {
                         cut = true;
                         return;
@@ -128,7 +134,7 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
         ex.complete.radius = g.nearest ? *g.nearest <= settled_below : whole_space;
         ex.complete.tied_minima = g.nearest ? certified(g) : whole_space;
         if (certified(g)) ex.rho = g.nearest;
-        ex.status = certified(g)       ? CounterfactualStatus::found
+        ex.status = certified(g)                ? CounterfactualStatus::found
                     : !g.nearest && whole_space ? CounterfactualStatus::proven_absent
                                                 : CounterfactualStatus::unknown;
         ex.metric_minimal = ex.status != CounterfactualStatus::unknown;
@@ -142,7 +148,9 @@ void walk_by_metric(const Space& space, Policy& policy, const SearchOptions& opt
             t.status = TargetStatus::found;
             t.distance = g.nearest;
         } else {
-            t.status = g.nearest ? TargetStatus::unknown : whole_space ? TargetStatus::proven_absent : TargetStatus::not_found;
+            t.status = g.nearest     ? TargetStatus::unknown
+                       : whole_space ? TargetStatus::proven_absent
+                                     : TargetStatus::not_found;
         }
         t.states = std::move(g.states);
         ex.targets.push_back(std::move(t));

@@ -43,7 +43,9 @@ constexpr std::uint64_t kMaxHops = (std::uint64_t{1} << 23) - 1;
 
 struct EntryCodec {
     bool hops;
-    StateIndex state(std::uint64_t e) const { return hops ? e & ((std::uint64_t{1} << kHopShift) - 1) : e & ~kBelowBucket; }
+    StateIndex state(std::uint64_t e) const {
+        return hops ? e & ((std::uint64_t{1} << kHopShift) - 1) : e & ~kBelowBucket;
+    }
     std::uint64_t hop_count(std::uint64_t e) const { return hops ? (e & ~kBelowBucket) >> kHopShift : 0; }
     std::uint64_t make(StateIndex s, std::uint64_t hop_count) const {
         return hops ? s | (std::min(hop_count, kMaxHops) << kHopShift) : s;
@@ -68,8 +70,8 @@ struct LayerOutput {
 class Search {
 public:
     Search(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
-        : space_(space), policy_(policy), seed_(seed), opt_(opt), seed_pos_(positions_of(space, seed)),
-          codec_{opt.max_depth.has_value()}, visited_(space.size),
+        : space_(space), policy_(policy), seed_(seed), opt_(opt),
+          seed_pos_(positions_of(space, seed)), codec_{opt.max_depth.has_value()}, visited_(space.size),
           queue_(std::max<Distance>(max_step(space), 1)) {}
 
     // A fresh search from the seed, or one going on from `from`.
@@ -79,20 +81,27 @@ private:
     // How the visited set is touched: a hash set, a bitset, a bitset shared by threads.
     enum Access { hashed, dense, shared };
     template <Access A>
-    void open(std::span<const std::uint64_t> entries, Distance current, std::optional<Distance> nearest, LayerOutput& out);
+    void open(std::span<const std::uint64_t> entries, Distance current, std::optional<Distance> nearest,
+              LayerOutput& out);
     template <Access A>
     void expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional<Distance> nearest, LayerOutput& out);
     template <Access A>
     bool seen(StateIndex t) {
-        if constexpr (A == shared) return visited_.contains_atomic(t);
-        else if constexpr (A == dense) return visited_.contains_dense(t);
-        else return visited_.contains(t);
+        if constexpr (A == shared)
+            return visited_.contains_atomic(t);
+        else if constexpr (A == dense)
+            return visited_.contains_dense(t);
+        else
+            return visited_.contains(t);
     }
     template <Access A>
     bool mark(StateIndex t) {
-        if constexpr (A == shared) return visited_.insert_atomic(t);
-        else if constexpr (A == dense) return visited_.insert_dense(t);
-        else return visited_.insert(t);
+        if constexpr (A == shared)
+            return visited_.insert_atomic(t);
+        else if constexpr (A == dense)
+            return visited_.insert_dense(t);
+        else
+            return visited_.insert(t);
     }
     void merge(LayerOutput& out, Distance current);
     void restore(const Continuation& from, Distance& current);
@@ -114,7 +123,7 @@ private:
     Distance cut_below_ = kInfinity;
     Distance nearest_invalid_ = kInfinity;   // the nearest invalid state met
     bool truncated_ = false;                 // a bound cut something off (a budget stop is not counted here)
-    std::optional<StopReason> cut_stop_;    // the first bound that cut: max_depth or max_distance
+    std::optional<StopReason> cut_stop_;     // the first bound that cut: max_depth or max_distance
     std::vector<std::uint64_t> unfinished_;  // on resuming: the rest of the layer at `current`
     std::optional<Distance> unfinished_nearest_;
     double earlier_s_ = 0;                   // on resuming: the time the search had already run
@@ -169,37 +178,43 @@ void Search::sort_by_state(std::vector<std::uint64_t>& layer) {
 
 template <Search::Access A>
 void Search::expand(StateIndex s, Distance ds, std::uint64_t hops, std::optional<Distance> nearest, LayerOutput& out) {
-    for_each_neighbour(space_, s, [&](StateIndex t, std::size_t j, std::uint64_t p, std::uint64_t q) __attribute__((always_inline)) {
-        if (seen<A>(t)) return;
-        // d(s0,t) differs from d(s0,s) in factor j only.
-        const Distance dt = ds - factor_distance(space_, j, seed_pos_[j], p) + factor_distance(space_, j, seed_pos_[j], q);
-        const bool beyond_distance = opt_.max_distance && dt > *opt_.max_distance;
-        const bool beyond_depth = opt_.max_depth && hops + 1 > *opt_.max_depth;
-        if (beyond_distance || beyond_depth) {
-            out.cut_below = std::min(out.cut_below, dt);
-            (beyond_depth ? out.cut_by_depth : out.cut_by_distance) = true;
-            return;
-        }
-        if (opt_.mode == Mode::cutoff && nearest && dt > *nearest) {
-            out.skipped = true;  // Algorithm 2 never enqueues beyond the nearest distance
-            return;
-        }
-        if (opt_.validity && !opt_.validity->valid(t)) {
-            if (mark<A>(t)) out.nearest_invalid = std::min(out.nearest_invalid, dt);  // marked: judged once
-            return;
-        }
-        if (!mark<A>(t)) return;
-        ++out.visited;
-        const std::uint64_t e = codec_.make(t, hops + 1);
-        if (out.queue) {
-            if (dt >= out.current) out.queue->push(dt, e);
-            else out.queue->push(out.current, e | kBelowBucket);
-        } else {
-            if (out.next.empty()) out.next.resize(queue_.slots());
-            if (dt >= out.current) out.next[dt % out.next.size()].push_back(e);
-            else out.next[out.current % out.next.size()].push_back(e | kBelowBucket);
-        }
-    });
+    for_each_neighbour(
+        space_, s, [&](StateIndex t, std::size_t j, std::uint64_t p, std::uint64_t q) __attribute__((always_inline)) {
+            if (seen<A>(t)) return;
+            // d(s0,t) differs from d(s0,s) in factor j only.
+            const Distance dt =
+                ds - factor_distance(space_, j, seed_pos_[j], p) + factor_distance(space_, j, seed_pos_[j], q);
+            const bool beyond_distance = opt_.max_distance && dt > *opt_.max_distance;
+            const bool beyond_depth = opt_.max_depth && hops + 1 > *opt_.max_depth;
+            if (beyond_distance || beyond_depth) {
+                out.cut_below = std::min(out.cut_below, dt);
+                (beyond_depth ? out.cut_by_depth : out.cut_by_distance) = true;
+                return;
+            }
+            if (opt_.mode == Mode::cutoff && nearest && dt > *nearest) {
+                out.skipped = true;  // Algorithm 2 never enqueues beyond the nearest distance
+                return;
+            }
+            if (opt_.validity && !opt_.validity->valid(t)) {
+                if (mark<A>(t)) out.nearest_invalid = std::min(out.nearest_invalid, dt);  // marked: judged once
+                return;
+            }
+            if (!mark<A>(t)) return;
+            ++out.visited;
+            const std::uint64_t e = codec_.make(t, hops + 1);
+            if (out.queue) {
+                if (dt >= out.current)
+                    out.queue->push(dt, e);
+                else
+                    out.queue->push(out.current, e | kBelowBucket);
+            } else {
+                if (out.next.empty()) out.next.resize(queue_.slots());
+                if (dt >= out.current)
+                    out.next[dt % out.next.size()].push_back(e);
+                else
+                    out.next[out.current % out.next.size()].push_back(e | kBelowBucket);
+            }
+        });
 }
 
 template <Search::Access A>
@@ -290,7 +305,8 @@ void Search::restore(const Continuation& from, Distance& current) {
     earlier_s_ = from.stats.elapsed_s;
 }
 
-Continuation Search::capture(Distance current, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
+Continuation Search::capture(Distance current, std::span<const std::uint64_t> unfinished,
+                             std::optional<Distance> nearest) {
     Continuation c;
     c.mode = opt_.mode;
     c.seed = seed_;
@@ -423,8 +439,10 @@ Explanation Search::run(const Continuation* from) {
                         break;
                     }
                 const auto chunk = todo.subspan(done, std::min(batch, todo.size() - done));
-                if (visited_.dense()) open<dense>(chunk, current, nearest, out);
-                else open<hashed>(chunk, current, nearest, out);
+                if (visited_.dense())
+                    open<dense>(chunk, current, nearest, out);
+                else
+                    open<hashed>(chunk, current, nearest, out);
                 merge(out, current);
             }
             out.queue = nullptr;
@@ -473,8 +491,7 @@ Explanation Search::run(const Continuation* from) {
 void validate(const Space& space, const SearchOptions& opt) {
     if (opt.mode == Mode::radius && !opt.max_distance)
         throw std::invalid_argument("radius mode needs a maximum distance");
-    if ((opt.max_expanded && *opt.max_expanded == 0) ||
-        (opt.max_policy_queries && *opt.max_policy_queries == 0))
+    if ((opt.max_expanded && *opt.max_expanded == 0) || (opt.max_policy_queries && *opt.max_policy_queries == 0))
         throw std::invalid_argument("budgets must allow at least the seed state");
     if (opt.max_depth && space.size > (StateIndex{1} << kHopShift))
         throw std::invalid_argument("max_depth is supported on spaces of at most 2^40 states");

@@ -15,8 +15,7 @@ Space make_space(std::vector<Factor> factors, Metric metric) {
         if (f.weight == 0) throw std::invalid_argument("factor '" + f.name + "' has weight 0");
         if (!f.labels.empty() && f.labels.size() != f.size)
             throw std::invalid_argument("factor '" + f.name + "' has labels for only part of its domain");
-        if (!names.insert(f.name).second)
-            throw std::invalid_argument("factor name '" + f.name + "' is used twice");
+        if (!names.insert(f.name).second) throw std::invalid_argument("factor name '" + f.name + "' is used twice");
         FactorKind kind = f.kind;
         if (metric == Metric::manhattan) kind = FactorKind::numeric;
         if (metric == Metric::hamming) kind = FactorKind::categorical;

@@ -22,8 +22,10 @@ bool CachedPolicy::lookup(StateIndex s, ActionId& a) const {
 }
 
 void CachedPolicy::store(StateIndex s, ActionId a) {
-    if (dense_) dense_answers_[s] = static_cast<std::int16_t>(a);
-    else hashed_answers_[s] = a;
+    if (dense_)
+        dense_answers_[s] = static_cast<std::int16_t>(a);
+    else
+        hashed_answers_[s] = a;
 }
 
 std::uint64_t CachedPolicy::inner_queries() const {

@@ -16,8 +16,8 @@ CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyO
         if (n.observation.action_from == ActionFrom::argmax && n.output_width &&
             static_cast<std::size_t>(*n.output_width) != spec.actions.size())
             throw Error(file.path,
-                        "output '" + n.output + "' has " + std::to_string(*n.output_width) + " values per state, the spec declares " +
-                            std::to_string(spec.actions.size()) + " actions",
+                        "output '" + n.output + "' has " + std::to_string(*n.output_width) +
+                            " values per state, the spec declares " + std::to_string(spec.actions.size()) + " actions",
                         "declare one action per network output");
     }
     if (spec.space.size <= options.materialize_threshold) {
@@ -39,7 +39,8 @@ std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResu
     for (const Factor& f : sp.factors) {
         std::string domain;
         if (f.kind == FactorKind::numeric) {
-            domain = "[" + std::to_string(f.lo) + ", " + std::to_string(f.lo + static_cast<std::int64_t>(f.size - 1)) + "]";
+            domain =
+                "[" + std::to_string(f.lo) + ", " + std::to_string(f.lo + static_cast<std::int64_t>(f.size - 1)) + "]";
         } else if (!f.labels.empty()) {
             for (const std::string& l : f.labels) domain += (domain.empty() ? "" : " ") + l;
         } else {

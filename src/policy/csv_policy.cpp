@@ -58,10 +58,10 @@ std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& pat
         if (lines[i].find_first_not_of(" \t") == std::string::npos) continue;
         const std::vector<std::string> cells = csv::split(lines[i], path, lineno);
         if (cells.size() != header.size())
-            throw Error(path, lineno,
-                        "row has " + std::to_string(cells.size()) + " cells, the header has " +
-                            std::to_string(header.size()),
-                        "one cell per column");
+            throw Error(
+                path, lineno,
+                "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(header.size()),
+                "one cell per column");
         for (std::size_t j = 0; j < k; ++j) pos[j] = parse_value(space.factors[j], cells[column_of[j]], path, lineno);
         const ActionId a = action_id(spec, cells[column_of[k]], path + ":" + std::to_string(lineno));
         const StateIndex s = state_index(space, pos);

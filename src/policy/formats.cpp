@@ -4,10 +4,14 @@
 
 namespace rrcf {
 
-std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&);        // csv_policy.cpp
-std::unique_ptr<Policy> load_index_map_policy(const Spec& spec, const std::string& path, const PolicyOptions&);  // index_map_policy.cpp
-std::unique_ptr<Policy> load_npy_policy(const Spec& spec, const std::string& path, const PolicyOptions&);        // npy_policy.cpp
-std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options);  // onnx/onnx_policy.cpp
+std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path,
+                                        const PolicyOptions&);  // csv_policy.cpp
+std::unique_ptr<Policy> load_index_map_policy(const Spec& spec, const std::string& path,
+                                              const PolicyOptions&);  // index_map_policy.cpp
+std::unique_ptr<Policy> load_npy_policy(const Spec& spec, const std::string& path,
+                                        const PolicyOptions&);  // npy_policy.cpp
+std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path,
+                                         const PolicyOptions& options);  // onnx/onnx_policy.cpp
 NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options);
 
 namespace {

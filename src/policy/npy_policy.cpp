@@ -3,9 +3,9 @@
 #include <cstring>
 #include <regex>
 
-#include "util/files.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
@@ -14,7 +14,7 @@ namespace {
 const char* const kNpyHint = "save with numpy.save(path, actions.astype(numpy.int64)), C order";
 
 struct NpyHeader {
-    char kind = 'i';   // 'i' signed, 'u' unsigned
+    char kind = 'i';  // 'i' signed, 'u' unsigned
     int itemsize = 8;
     bool big_endian = false;
     std::vector<std::uint64_t> shape;
@@ -24,8 +24,7 @@ struct NpyHeader {
 NpyHeader parse_header(const files::MappedFile& file, const std::string& path) {
     const unsigned char* d = file.data();
     const std::size_t n = file.size();
-    if (n < 10 || std::memcmp(d, "\x93NUMPY", 6) != 0)
-        throw Error(path, "not a NumPy .npy file (bad magic)", kNpyHint);
+    if (n < 10 || std::memcmp(d, "\x93NUMPY", 6) != 0) throw Error(path, "not a NumPy .npy file (bad magic)", kNpyHint);
     const int major = d[6];
     std::size_t header_len = 0, start = 0;
     if (major == 1) {
@@ -49,13 +48,13 @@ NpyHeader parse_header(const files::MappedFile& file, const std::string& path) {
     h.big_endian = m[1] == ">";
     h.kind = m[2].str()[0];
     h.itemsize = std::stoi(m[3]);
-    if ((h.kind != 'i' && h.kind != 'u') ||
-        (h.itemsize != 1 && h.itemsize != 2 && h.itemsize != 4 && h.itemsize != 8))
+    if ((h.kind != 'i' && h.kind != 'u') || (h.itemsize != 1 && h.itemsize != 2 && h.itemsize != 4 && h.itemsize != 8))
         throw Error(path, "dtype '" + m[1].str() + m[2].str() + m[3].str() + "' is not an integer type",
                     "actions must be stored as int8..int64 or uint8..uint64");
     if (!std::regex_search(header, m, std::regex(R"('fortran_order'\s*:\s*(True|False))")))
         throw Error(path, "the .npy header has no readable 'fortran_order'", kNpyHint);
-    if (m[1] == "True") throw Error(path, "the array is in Fortran order", "save it in C order (numpy.ascontiguousarray)");
+    if (m[1] == "True")
+        throw Error(path, "the array is in Fortran order", "save it in C order (numpy.ascontiguousarray)");
     if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(([^)]*)\))")))
         throw Error(path, "the .npy header has no readable 'shape'", kNpyHint);
     const std::string dims = m[1];
@@ -78,7 +77,8 @@ public:
         bool shape_ok = h_.shape.size() == 1 && h_.shape[0] == space_.size;
         if (!shape_ok && h_.shape.size() == space_.factors.size()) {
             shape_ok = true;
-            for (std::size_t j = 0; j < h_.shape.size(); ++j) shape_ok = shape_ok && h_.shape[j] == space_.factors[j].size;
+            for (std::size_t j = 0; j < h_.shape.size(); ++j)
+                shape_ok = shape_ok && h_.shape[j] == space_.factors[j].size;
         }
         if (!shape_ok) {
             std::string got = "(";
@@ -88,8 +88,9 @@ public:
         }
         const std::size_t need = h_.data_offset + space_.size * static_cast<std::size_t>(h_.itemsize);
         if (file_.size() < need)
-            throw Error(path, "truncated data: " + std::to_string(file_.size() - h_.data_offset) + " bytes, expected " +
-                                  std::to_string(need - h_.data_offset),
+            throw Error(path,
+                        "truncated data: " + std::to_string(file_.size() - h_.data_offset) + " bytes, expected " +
+                            std::to_string(need - h_.data_offset),
                         kNpyHint);
         data_ = file_.data() + h_.data_offset;
     }
@@ -120,9 +121,11 @@ private:
                 std::memcpy(&v, b, sizeof(T));
             }
             const auto a = static_cast<std::int64_t>(v);
-            if (a < 0 || a >= actions_ || (std::is_same_v<T, std::uint64_t> && static_cast<std::uint64_t>(v) > 1u << 30))
-                throw Error(path_, "state " + state_text(space_, states[i]) + " has action " + std::to_string(v) +
-                                       ", outside the " + std::to_string(actions_) + " declared actions",
+            if (a < 0 || a >= actions_ ||
+                (std::is_same_v<T, std::uint64_t> && static_cast<std::uint64_t>(v) > 1u << 30))
+                throw Error(path_,
+                            "state " + state_text(space_, states[i]) + " has action " + std::to_string(v) +
+                                ", outside the " + std::to_string(actions_) + " declared actions",
                             "actions are indices 0.." + std::to_string(actions_ - 1));
             out[i] = static_cast<ActionId>(a);
         }

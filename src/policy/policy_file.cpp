@@ -100,7 +100,8 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
     auto policy = format.load(spec, file.path, options);
     if (!format.network) return policy;
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);
-    if (materializes(spec.space.size, options)) cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get());
+    if (materializes(spec.space.size, options))
+        cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get());
     return cached;
 }
 

@@ -30,8 +30,9 @@ void TablePolicy::act(std::span<const StateIndex> states, std::span<ActionId> ac
             a = it->second;
         }
         if (a == kMissing)
-            throw Error(path_, "state " + state_text(space_, states[i]) + " (index " + std::to_string(states[i]) +
-                                   ") is not in the table",
+            throw Error(path_,
+                        "state " + state_text(space_, states[i]) + " (index " + std::to_string(states[i]) +
+                            ") is not in the table",
                         kTableHint);
         actions[i] = a;
     }

@@ -52,7 +52,8 @@ std::uint64_t position_of(const Factor& f, const Json& v, const std::string& sou
 
 StateIndex index_of(const Space& space, const Json& state, const std::string& source) {
     if (!state.is_array() || state.size() != space.factors.size())
-        throw Error(source, "a state of the report does not match the spec's factors", "render with the report's own spec");
+        throw Error(source, "a state of the report does not match the spec's factors",
+                    "render with the report's own spec");
     Positions p(space.factors.size());
     for (std::size_t j = 0; j < p.size(); ++j) p[j] = position_of(space.factors[j], state[j], source);
     return state_index(space, p);
@@ -71,7 +72,7 @@ struct Picture {
     std::string title;
     std::set<StateIndex> region;
     std::vector<Counterfactual> minimal, boundary, targets;  // targets: the nearest states of each --target
-    std::vector<std::string> target_lines;                  // "why not NORTH? d=2" per target
+    std::vector<std::string> target_lines;                   // "why not NORTH? d=2" per target
     std::string rho, status, mode, policy;
     std::uint64_t region_size = 0;
 };
@@ -93,7 +94,8 @@ Picture read_picture(const Spec& spec, const std::string& text, const std::strin
         throw Error(source, "not a JSON report", "give a report written by rrcf explain or rrcf batch");
     }
     if (!r.is_object() || r.value("schema", "") != "rrcf.report/1")
-        throw Error(source, "not an rrcf report (schema rrcf.report/1)", "give a report written by rrcf explain or rrcf batch");
+        throw Error(source, "not an rrcf report (schema rrcf.report/1)",
+                    "give a report written by rrcf explain or rrcf batch");
     Picture p;
     try {
         p.seed = index_of(spec.space, r["seed"]["state"], source);
@@ -113,21 +115,26 @@ Picture read_picture(const Spec& spec, const std::string& text, const std::strin
             if (cfs.is_null()) continue;
             for (const Json& c : cfs)
                 (std::string(list) == "minimal" ? p.minimal : p.boundary)
-                    .push_back({index_of(spec.space, c["state"], source), c["action"].get<ActionId>(), change_list(c["changes"])});
+                    .push_back({index_of(spec.space, c["state"], source), c["action"].get<ActionId>(),
+                                change_list(c["changes"])});
         }
         if (r.contains("targets"))
             for (const Json& t : r["targets"]) {
-                const std::string d = t["distance"].is_null() ? t["status"].get<std::string>() : "d=" + t["distance"].dump();
+                const std::string d =
+                    t["distance"].is_null() ? t["status"].get<std::string>() : "d=" + t["distance"].dump();
                 p.target_lines.push_back("why not " + t["action_label"].get<std::string>() + "? " + d);
                 for (const Json& c : t["states"])
-                    p.targets.push_back({index_of(spec.space, c["state"], source), c["action"].get<ActionId>(), change_list(c["changes"])});
+                    p.targets.push_back({index_of(spec.space, c["state"], source), c["action"].get<ActionId>(),
+                                         change_list(c["changes"])});
             }
     } catch (const Json::exception&) {
-        throw Error(source, "the report lacks a field rrcf render needs", "give a report written by rrcf explain or rrcf batch");
+        throw Error(source, "the report lacks a field rrcf render needs",
+                    "give a report written by rrcf explain or rrcf batch");
     }
     for (ActionId a : {p.seed_action})
         if (a < 0 || static_cast<std::size_t>(a) >= spec.actions.size())
-            throw Error(source, "the report's actions do not match the spec", "render with the spec the report was made with");
+            throw Error(source, "the report's actions do not match the spec",
+                        "render with the spec the report was made with");
     p.title = spec.actions[static_cast<std::size_t>(p.seed_action)] + " at " + state_text(spec.space, p.seed);
     return p;
 }
@@ -151,14 +158,16 @@ Spec spec_from_report(const std::string& text, const std::string& source) {
             if (f.contains("range")) yaml << ", range: " << f["range"].dump();
             if (f.contains("values")) yaml << ", values: " << f["values"].dump();
             if (f.contains("size")) yaml << ", size: " << f["size"].dump();
-            yaml << ", weight: " << f.value("weight", 1) << ", frozen: " << (f.value("frozen", false) ? "true" : "false") << "}\n";
+            yaml << ", weight: " << f.value("weight", 1)
+                 << ", frozen: " << (f.value("frozen", false) ? "true" : "false") << "}\n";
         }
         yaml << "actions: " << s.at("actions").dump() << "\ndistance: " << s.at("distance").get<std::string>() << "\n";
         if (s.contains("constraints")) yaml << "constraints: " << s["constraints"].dump() << "\n";
         if (s.contains("forbid")) yaml << "forbid: " << s["forbid"].dump() << "\n";
         return parse_spec(yaml.str(), source);
     } catch (const Json::exception&) {
-        throw Error(source, "not an rrcf report with a spec section", "give a report written by rrcf explain or rrcf batch");
+        throw Error(source, "not an rrcf report with a spec section",
+                    "give a report written by rrcf explain or rrcf batch");
     }
 }
 
@@ -189,75 +198,90 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
 
     // Legend lines: actions, then the minimal counterfactuals.
     std::vector<std::pair<std::string, std::string>> legend;  // (colour, text)
-    for (std::size_t a = 0; a < spec.actions.size(); ++a) legend.emplace_back(colour(static_cast<ActionId>(a)), spec.actions[a]);
+    for (std::size_t a = 0; a < spec.actions.size(); ++a)
+        legend.emplace_back(colour(static_cast<ActionId>(a)), spec.actions[a]);
     std::vector<std::pair<std::string, std::string>> changes;
     for (std::size_t i = 0; i < pic.minimal.size() && i < 24; ++i)
-        changes.emplace_back(colour(pic.minimal[i].action),
-                             pic.minimal[i].changes + " ⇒ " + spec.actions[static_cast<std::size_t>(pic.minimal[i].action)]);
-    if (pic.minimal.size() > 24) changes.emplace_back("#FFFFFF", "… " + std::to_string(pic.minimal.size() - 24) + " more");
+        changes.emplace_back(
+            colour(pic.minimal[i].action),
+            pic.minimal[i].changes + " ⇒ " + spec.actions[static_cast<std::size_t>(pic.minimal[i].action)]);
+    if (pic.minimal.size() > 24)
+        changes.emplace_back("#FFFFFF", "… " + std::to_string(pic.minimal.size() - 24) + " more");
     std::vector<std::pair<std::string, std::string>> target_legend;
     for (const std::string& line : pic.target_lines) target_legend.emplace_back("", line);
     for (std::size_t i = 0; i < pic.targets.size() && i < 12; ++i)
-        target_legend.emplace_back(colour(pic.targets[i].action), pic.targets[i].changes + " ⇒ " +
-                                                                      spec.actions[static_cast<std::size_t>(pic.targets[i].action)]);
+        target_legend.emplace_back(
+            colour(pic.targets[i].action),
+            pic.targets[i].changes + " ⇒ " + spec.actions[static_cast<std::size_t>(pic.targets[i].action)]);
     const int legend_h =
-        static_cast<int>(legend.size() + changes.size() + 4 + (target_legend.empty() ? 0 : target_legend.size() + 2)) * kLine;
+        static_cast<int>(legend.size() + changes.size() + 4 + (target_legend.empty() ? 0 : target_legend.size() + 2)) *
+        kLine;
     const int width = legend_x + kLegend;
     const int height = std::max(kTitle + facet_rows * (panel_h + kGap + kPanelTitle), kTitle + legend_h) + kMargin;
 
     std::ostringstream svg;
-    svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height << "\" viewBox=\"0 0 "
-        << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-    svg << "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" << width << "\" height=\"" << height << "\" fill=\"#FFFFFF\"/>\n";
-    svg << "<text class=\"title\" x=\"" << kMargin << "\" y=\"22\" font-size=\"16\" font-weight=\"bold\">" << escape(pic.title)
-        << " — region " << pic.region_size << " states, ρ=" << escape(pic.rho) << "</text>\n";
+    svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+        << "\" viewBox=\"0 0 " << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+    svg << "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" << width << "\" height=\"" << height
+        << "\" fill=\"#FFFFFF\"/>\n";
+    svg << "<text class=\"title\" x=\"" << kMargin << "\" y=\"22\" font-size=\"16\" font-weight=\"bold\">"
+        << escape(pic.title) << " — region " << pic.region_size << " states, ρ=" << escape(pic.rho) << "</text>\n";
     std::string held;
     for (std::size_t j = 0; j < space.factors.size(); ++j)
-        if (j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) && j != L.facet_cols.value_or(SIZE_MAX))
-            held += (held.empty() ? "" : ", ") + space.factors[j].name + "=" + value_text(space.factors[j], seed_pos[j]);
-    svg << "<text class=\"caption\" x=\"" << kMargin << "\" y=\"40\" fill=\"#444444\">" << escape(pic.mode) << " search, policy "
-        << escape(pic.policy) << "; columns " << escape(space.factors[L.grid_x].name) << ", rows "
-        << escape(space.factors[L.grid_y].name) << (held.empty() ? "" : "; held at the seed: " + escape(held)) << "</text>\n";
+        if (j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) &&
+            j != L.facet_cols.value_or(SIZE_MAX))
+            held +=
+                (held.empty() ? "" : ", ") + space.factors[j].name + "=" + value_text(space.factors[j], seed_pos[j]);
+    svg << "<text class=\"caption\" x=\"" << kMargin << "\" y=\"40\" fill=\"#444444\">" << escape(pic.mode)
+        << " search, policy " << escape(pic.policy) << "; columns " << escape(space.factors[L.grid_x].name) << ", rows "
+        << escape(space.factors[L.grid_y].name) << (held.empty() ? "" : "; held at the seed: " + escape(held))
+        << "</text>\n";
 
     for (int fr = 0; fr < facet_rows; ++fr)
         for (int fc = 0; fc < facet_cols; ++fc) {
             const int px = kMargin + fc * (panel_w + kGap);
             const int py = kTitle + fr * (panel_h + kGap + kPanelTitle) + kPanelTitle;
             std::string name;
-            if (L.facet_rows) name += space.factors[*L.facet_rows].name + "=" + value_text(space.factors[*L.facet_rows], fr);
+            if (L.facet_rows)
+                name += space.factors[*L.facet_rows].name + "=" + value_text(space.factors[*L.facet_rows], fr);
             if (L.facet_cols)
                 name += (name.empty() ? "" : ", ") + space.factors[*L.facet_cols].name + "=" +
                         value_text(space.factors[*L.facet_cols], fc);
-            svg << "<g class=\"panel\">\n<text class=\"panel-title\" x=\"" << px << "\" y=\"" << py - 5 << "\">" << escape(name)
-                << "</text>\n";
+            svg << "<g class=\"panel\">\n<text class=\"panel-title\" x=\"" << px << "\" y=\"" << py - 5 << "\">"
+                << escape(name) << "</text>\n";
             for (int dr = 0; dr < rows; ++dr)
                 for (int c = 0; c < columns; ++c) {
                     Positions pos = seed_pos;
                     pos[L.grid_x] = static_cast<std::uint64_t>(c);
-                    if (L.grid_y != L.grid_x) pos[L.grid_y] = static_cast<std::uint64_t>(L.origin_bottom ? rows - 1 - dr : dr);
+                    if (L.grid_y != L.grid_x)
+                        pos[L.grid_y] = static_cast<std::uint64_t>(L.origin_bottom ? rows - 1 - dr : dr);
                     if (L.facet_rows) pos[*L.facet_rows] = static_cast<std::uint64_t>(fr);
                     if (L.facet_cols) pos[*L.facet_cols] = static_cast<std::uint64_t>(fc);
                     const StateIndex s = state_index(space, pos);
                     const int x = px + c * kCell, y = py + dr * kCell;
                     auto rect = [&](const char* cls, int inset, const std::string& attrs) {
-                        svg << "<rect class=\"" << cls << "\" x=\"" << x + inset << "\" y=\"" << y + inset << "\" width=\""
-                            << kCell - 2 * inset << "\" height=\"" << kCell - 2 * inset << "\" " << attrs << "/>\n";
+                        svg << "<rect class=\"" << cls << "\" x=\"" << x + inset << "\" y=\"" << y + inset
+                            << "\" width=\"" << kCell - 2 * inset << "\" height=\"" << kCell - 2 * inset << "\" "
+                            << attrs << "/>\n";
                     };
                     rect("cell", 0, "fill=\"#FFFFFF\" stroke=\"#DDDDDD\"");
                     if (validity && !validity->valid(s)) {  // a state that cannot exist: grey, crossed
                         rect("invalid", 1, "fill=\"#BBBBBB\"");
-                        svg << "<path class=\"invalid-cross\" d=\"M" << x + 4 << " " << y + 4 << " L" << x + kCell - 4 << " "
-                            << y + kCell - 4 << " M" << x + kCell - 4 << " " << y + 4 << " L" << x + 4 << " " << y + kCell - 4
-                            << "\" stroke=\"#777777\" stroke-width=\"1.5\"/>\n";
+                        svg << "<path class=\"invalid-cross\" d=\"M" << x + 4 << " " << y + 4 << " L" << x + kCell - 4
+                            << " " << y + kCell - 4 << " M" << x + kCell - 4 << " " << y + 4 << " L" << x + 4 << " "
+                            << y + kCell - 4 << "\" stroke=\"#777777\" stroke-width=\"1.5\"/>\n";
                     }
                     if (!options.policy.empty() && options.policy[s] != kInvalidState)
-                        rect("policy", 1, std::string("fill=\"") + colour(options.policy[s]) + "\" fill-opacity=\"0.25\"");
+                        rect("policy", 1,
+                             std::string("fill=\"") + colour(options.policy[s]) + "\" fill-opacity=\"0.25\"");
                     if (show_region && pic.region.count(s))
-                        rect("region", 1, std::string("fill=\"") + colour(pic.seed_action) + "\" fill-opacity=\"0.85\"");
+                        rect("region", 1,
+                             std::string("fill=\"") + colour(pic.seed_action) + "\" fill-opacity=\"0.85\"");
                     if (show_region)
                         if (auto b = boundary.find(s); b != boundary.end())
-                            rect("cf-boundary", 3, std::string("fill=\"none\" stroke=\"") + colour(b->second->action) +
-                                                       "\" stroke-width=\"3\"");
+                            rect("cf-boundary", 3,
+                                 std::string("fill=\"none\" stroke=\"") + colour(b->second->action) +
+                                     "\" stroke-width=\"3\"");
                     if (show_cf)
                         if (auto m = minimal.find(s); m != minimal.end()) {
                             const std::string fill = colour(m->second->action);
@@ -268,9 +292,10 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
                                 rect("cf-min", 1, "fill=\"" + fill + "\"");
                         }
                     if (auto t = targets.find(s); t != targets.end())  // a diamond in the target action's colour
-                        svg << "<path class=\"target\" d=\"M" << x + kCell / 2 << " " << y + 3 << " L" << x + kCell - 3 << " "
-                            << y + kCell / 2 << " L" << x + kCell / 2 << " " << y + kCell - 3 << " L" << x + 3 << " " << y + kCell / 2
-                            << " Z\" fill=\"none\" stroke=\"" << colour(t->second->action) << "\" stroke-width=\"3\"/>\n";
+                        svg << "<path class=\"target\" d=\"M" << x + kCell / 2 << " " << y + 3 << " L" << x + kCell - 3
+                            << " " << y + kCell / 2 << " L" << x + kCell / 2 << " " << y + kCell - 3 << " L" << x + 3
+                            << " " << y + kCell / 2 << " Z\" fill=\"none\" stroke=\"" << colour(t->second->action)
+                            << "\" stroke-width=\"3\"/>\n";
                     if (s == pic.seed)  // a white disc ringed in the seed action's colour, an S on it
                         svg << "<g class=\"seed\"><circle cx=\"" << x + kCell / 2 << "\" cy=\"" << y + kCell / 2
                             << "\" r=\"9\" fill=\"#FFFFFF\" stroke=\"" << colour(pic.seed_action)
@@ -279,8 +304,9 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
                 }
             for (const Landmark& m : L.landmarks) {
                 const int row = L.origin_bottom ? rows - 1 - m.row : m.row;
-                svg << "<text class=\"landmark\" x=\"" << px + m.column * kCell + 3 << "\" y=\"" << py + row * kCell + 10
-                    << "\" font-size=\"9\" fill=\"#333333\">" << escape(m.label) << "</text>\n";
+                svg << "<text class=\"landmark\" x=\"" << px + m.column * kCell + 3 << "\" y=\""
+                    << py + row * kCell + 10 << "\" font-size=\"9\" fill=\"#333333\">" << escape(m.label)
+                    << "</text>\n";
             }
             for (const Wall& w : L.walls) {
                 auto ypix = [&](int edge) { return py + (L.origin_bottom ? rows - edge : edge) * kCell; };
@@ -288,25 +314,28 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
                     << px + w.x1 * kCell << "\" y2=\"" << ypix(w.y1) << "\" stroke=\"#000000\" stroke-width=\"4\"/>\n";
             }
             if (L.outline)
-                svg << "<rect class=\"frame\" x=\"" << px << "\" y=\"" << py << "\" width=\"" << panel_w << "\" height=\""
-                    << panel_h << "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n";
+                svg << "<rect class=\"frame\" x=\"" << px << "\" y=\"" << py << "\" width=\"" << panel_w
+                    << "\" height=\"" << panel_h << "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n";
             svg << "</g>\n";
         }
 
     int ly = kTitle + kLine;
-    svg << "<g class=\"legend\">\n<text x=\"" << legend_x << "\" y=\"" << ly << "\" font-weight=\"bold\">Actions</text>\n";
+    svg << "<g class=\"legend\">\n<text x=\"" << legend_x << "\" y=\"" << ly
+        << "\" font-weight=\"bold\">Actions</text>\n";
     for (const auto& [fill, text] : legend) {
         ly += kLine;
-        svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11 << "\" width=\"12\" height=\"12\" fill=\"" << fill
-            << "\"/>\n<text x=\"" << legend_x + 18 << "\" y=\"" << ly << "\">" << escape(text) << "</text>\n";
+        svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11
+            << "\" width=\"12\" height=\"12\" fill=\"" << fill << "\"/>\n<text x=\"" << legend_x + 18 << "\" y=\"" << ly
+            << "\">" << escape(text) << "</text>\n";
     }
     ly += kLine * 2;
-    svg << "<text x=\"" << legend_x << "\" y=\"" << ly << "\" font-weight=\"bold\">Minimal counterfactuals (ρ=" << escape(pic.rho)
-        << ")</text>\n";
+    svg << "<text x=\"" << legend_x << "\" y=\"" << ly
+        << "\" font-weight=\"bold\">Minimal counterfactuals (ρ=" << escape(pic.rho) << ")</text>\n";
     for (const auto& [fill, text] : changes) {
         ly += kLine;
-        svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11 << "\" width=\"12\" height=\"12\" fill=\"" << fill
-            << "\"/>\n<text class=\"change\" x=\"" << legend_x + 18 << "\" y=\"" << ly << "\">" << escape(text) << "</text>\n";
+        svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11
+            << "\" width=\"12\" height=\"12\" fill=\"" << fill << "\"/>\n<text class=\"change\" x=\"" << legend_x + 18
+            << "\" y=\"" << ly << "\">" << escape(text) << "</text>\n";
     }
     if (!target_legend.empty()) {
         ly += kLine * 2;
@@ -314,8 +343,8 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
         for (const auto& [fill, text] : target_legend) {
             ly += kLine;
             if (!fill.empty())
-                svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11 << "\" width=\"12\" height=\"12\" fill=\""
-                    << fill << "\"/>\n";
+                svg << "<rect class=\"swatch\" x=\"" << legend_x << "\" y=\"" << ly - 11
+                    << "\" width=\"12\" height=\"12\" fill=\"" << fill << "\"/>\n";
             svg << "<text class=\"target-line\" x=\"" << legend_x + (fill.empty() ? 0 : 18) << "\" y=\"" << ly << "\">"
                 << escape(text) << "</text>\n";
         }
@@ -333,10 +362,11 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
          << "</title>\n<style>\nbody { font-family: sans-serif; margin: 24px; color: #222222; }\n"
             "table { border-collapse: collapse; margin-top: 8px; }\n"
             "td, th { border: 1px solid #CCCCCC; padding: 3px 8px; text-align: left; }\n"
-            ".swatch { display: inline-block; width: 10px; height: 10px; margin-right: 6px; }\n</style>\n</head>\n<body>\n";
-    html << "<h1>" << escape(pic.title) << "</h1>\n<p>Mode " << escape(pic.mode) << "; robustness region " << pic.region_size
-         << " states; ρ = " << escape(pic.rho) << " (" << escape(pic.status) << "); " << pic.minimal.size()
-         << " minimal counterfactuals; policy " << escape(pic.policy) << ".</p>\n";
+            ".swatch { display: inline-block; width: 10px; height: 10px; margin-right: 6px; "
+            "}\n</style>\n</head>\n<body>\n";
+    html << "<h1>" << escape(pic.title) << "</h1>\n<p>Mode " << escape(pic.mode) << "; robustness region "
+         << pic.region_size << " states; ρ = " << escape(pic.rho) << " (" << escape(pic.status) << "); "
+         << pic.minimal.size() << " minimal counterfactuals; policy " << escape(pic.policy) << ".</p>\n";
     html << svg;
     html << "<h2>Minimal counterfactuals</h2>\n<table>\n<tr><th>state</th><th>changes</th><th>action</th></tr>\n";
     for (const Counterfactual& c : pic.minimal)
@@ -349,8 +379,8 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
         for (const std::string& line : pic.target_lines) html << "<li>" << escape(line) << "</li>\n";
         html << "</ul>\n<table>\n<tr><th>state</th><th>changes</th><th>action</th></tr>\n";
         for (const Counterfactual& c : pic.targets)
-            html << "<tr><td>" << escape(state_text(spec.space, c.state)) << "</td><td>" << escape(c.changes) << "</td><td>"
-                 << escape(spec.actions[static_cast<std::size_t>(c.action)]) << "</td></tr>\n";
+            html << "<tr><td>" << escape(state_text(spec.space, c.state)) << "</td><td>" << escape(c.changes)
+                 << "</td><td>" << escape(spec.actions[static_cast<std::size_t>(c.action)]) << "</td></tr>\n";
         html << "</table>\n";
     }
     html << "</body>\n</html>\n";

@@ -31,8 +31,11 @@ public:
     }
     void value(std::string& out, std::size_t j, std::uint64_t p) const {
         const Factor& f = spec_.space.factors[j];
-        if (!labels_[j].empty()) out += labels_[j][p];
-        else number(out, f.kind == FactorKind::numeric ? f.lo + static_cast<std::int64_t>(p) : static_cast<std::int64_t>(p));
+        if (!labels_[j].empty())
+            out += labels_[j][p];
+        else
+            number(out,
+                   f.kind == FactorKind::numeric ? f.lo + static_cast<std::int64_t>(p) : static_cast<std::int64_t>(p));
     }
     void state(std::string& out, StateIndex s) const {
         out += '[';
@@ -89,7 +92,8 @@ Json value_json(const Factor& f, std::uint64_t p) {
 
 Json state_json(const Space& space, StateIndex s) {
     Json a = Json::array();
-    for (std::size_t j = 0; j < space.factors.size(); ++j) a.push_back(value_json(space.factors[j], position(space, s, j)));
+    for (std::size_t j = 0; j < space.factors.size(); ++j)
+        a.push_back(value_json(space.factors[j], position(space, s, j)));
     return a;
 }
 
@@ -101,9 +105,12 @@ Json spec_json(const Spec& spec) {
         Json j;
         j["name"] = f.name;
         j["kind"] = to_string(f.kind);
-        if (f.kind == FactorKind::numeric) j["range"] = {f.lo, f.lo + static_cast<std::int64_t>(f.size - 1)};
-        else if (!f.labels.empty()) j["values"] = f.labels;
-        else j["size"] = f.size;
+        if (f.kind == FactorKind::numeric)
+            j["range"] = {f.lo, f.lo + static_cast<std::int64_t>(f.size - 1)};
+        else if (!f.labels.empty())
+            j["values"] = f.labels;
+        else
+            j["size"] = f.size;
         j["weight"] = f.weight;
         j["frozen"] = f.frozen;
         factors.push_back(j);
@@ -123,7 +130,8 @@ Json spec_json(const Spec& spec) {
         Json list = Json::array();
         for (const ForbiddenAssignment& f : spec.validity.forbid) {
             Json one = Json::object();
-            for (const auto& [k, p] : f.positions) one[spec.space.factors[k].name] = value_json(spec.space.factors[k], p);
+            for (const auto& [k, p] : f.positions)
+                one[spec.space.factors[k].name] = value_json(spec.space.factors[k], p);
             list.push_back(one);
         }
         j["forbid"] = list;
@@ -134,7 +142,8 @@ Json spec_json(const Spec& spec) {
 std::string compact(const Json& j) {
     if (j.is_object()) {
         std::string s = "{";
-        for (const auto& [key, value] : j.items()) s += (s.size() > 1 ? ", " : "") + Json(key).dump() + ": " + compact(value);
+        for (const auto& [key, value] : j.items())
+            s += (s.size() > 1 ? ", " : "") + Json(key).dump() + ": " + compact(value);
         return s + "}";
     }
     if (j.is_array()) {
@@ -151,7 +160,10 @@ void emit(std::string& out, const Json& j, int indent) {
     const std::string pad(static_cast<std::size_t>(indent) * 2, ' ');
     const std::string inner(static_cast<std::size_t>(indent + 1) * 2, ' ');
     if (j.is_object()) {
-        if (j.empty()) { out += "{}"; return; }
+        if (j.empty()) {
+            out += "{}";
+            return;
+        }
         out += "{\n";
         bool first = true;
         for (const auto& [key, value] : j.items()) {
@@ -164,7 +176,10 @@ void emit(std::string& out, const Json& j, int indent) {
     } else if (j.is_array()) {
         bool scalars = true;
         for (const Json& v : j) scalars = scalars && v.is_primitive();
-        if (j.empty() || scalars) { out += j.dump(); return; }
+        if (j.empty() || scalars) {
+            out += j.dump();
+            return;
+        }
         out += "[\n";
         for (std::size_t i = 0; i < j.size(); ++i) out += inner + compact(j[i]) + (i + 1 < j.size() ? ",\n" : "\n");
         out += pad + "]";
@@ -177,8 +192,10 @@ void emit(std::string& out, const Json& j, int indent) {
 template <class Each>
 void emit_list(std::string& out, const char* key, bool listed, std::size_t count, Each&& each, bool last) {
     out += std::string("    \"") + key + "\": ";
-    if (!listed) out += "null";
-    else if (count == 0) out += "[]";
+    if (!listed)
+        out += "null";
+    else if (count == 0)
+        out += "[]";
     else {
         out += "[\n";
         std::size_t i = 0;
@@ -212,8 +229,8 @@ Listing listing(const ReportInput& in) {
     }
     l.boundary = l.boundary && ex.boundary_listed;
     if (!l.region && in.region_output == RegionOutput::automatic)
-        l.notes.push_back("region of " + std::to_string(n) + " states not listed (more than " + std::to_string(kListLimit) +
-                          "; --region-output list or mask gives them)");
+        l.notes.push_back("region of " + std::to_string(n) + " states not listed (more than " +
+                          std::to_string(kListLimit) + "; --region-output list or mask gives them)");
     if (!l.boundary && in.region_output != RegionOutput::summary && in.region_output != RegionOutput::mask)
         l.notes.push_back(std::to_string(ex.boundary_size) + " boundary counterfactuals not listed (more than " +
                           std::to_string(kListLimit) + ")");
@@ -239,29 +256,34 @@ std::string json_report(const ReportInput& in) {
     field(out, "spec", spec_json(spec));
     field(out, "policy", {{"path", in.policy.path}, {"format", in.policy.format}, {"sha256", in.policy.sha256}});
     field(out, "mode", to_string(ex.mode));
-    field(out, "limits", {{"max_distance", optional_json(in.options.max_distance)},
-                          {"max_expanded", optional_json(in.options.max_expanded)},
-                          {"max_policy_queries", optional_json(in.options.max_policy_queries)},
-                          {"max_depth", optional_json(in.options.max_depth)}});
-    field(out, "complete", {{"region", ex.complete.region},
-                            {"boundary", ex.complete.boundary},
-                            {"radius", ex.complete.radius},
-                            {"tied_minima", ex.complete.tied_minima}});
+    field(out, "limits",
+          {{"max_distance", optional_json(in.options.max_distance)},
+           {"max_expanded", optional_json(in.options.max_expanded)},
+           {"max_policy_queries", optional_json(in.options.max_policy_queries)},
+           {"max_depth", optional_json(in.options.max_depth)}});
+    field(out, "complete",
+          {{"region", ex.complete.region},
+           {"boundary", ex.complete.boundary},
+           {"radius", ex.complete.radius},
+           {"tied_minima", ex.complete.tied_minima}});
     field(out, "stopped", ex.stopped ? Json(to_string(*ex.stopped)) : Json(nullptr));
-    field(out, "seed", {{"state", state_json(spec.space, ex.seed)},
-                        {"index", ex.seed},
-                        {"action", ex.seed_action},
-                        {"action_label", label(spec, ex.seed_action)}});
+    field(out, "seed",
+          {{"state", state_json(spec.space, ex.seed)},
+           {"index", ex.seed},
+           {"action", ex.seed_action},
+           {"action_label", label(spec, ex.seed_action)}});
 
     out += "  \"region\": {\n    \"size\": " + std::to_string(ex.region.size()) + ",\n";
-    emit_list(out, "states", l.region, ex.region.size(), [&](auto&& item) {
-        ex.region.for_each([&](StateIndex s) { item([&](std::string& o) { w.state(o, s); }); });
-    }, true);
+    emit_list(
+        out, "states", l.region, ex.region.size(),
+        [&](auto&& item) { ex.region.for_each([&](StateIndex s) { item([&](std::string& o) { w.state(o, s); }); }); },
+        true);
     out += "  },\n";
 
     auto number_or_null = [](const std::optional<Distance>& d) { return d ? std::to_string(*d) : std::string("null"); };
-    out += "  \"counterfactuals\": {\n    \"search\": \"" + std::string(to_string(ex.cf_search)) + "\",\n    \"status\": \"" +
-           std::string(to_string(ex.status)) + "\",\n    \"rho\": " + number_or_null(ex.rho) +
+    out += "  \"counterfactuals\": {\n    \"search\": \"" + std::string(to_string(ex.cf_search)) +
+           "\",\n    \"status\": \"" + std::string(to_string(ex.status)) +
+           "\",\n    \"rho\": " + number_or_null(ex.rho) +
            ",\n    \"metric_minimal\": " + (ex.metric_minimal ? "true" : "false") +
            ",\n    \"nearest_invalid\": " + number_or_null(ex.nearest_invalid) + ",\n";
     auto cf_list = [&](const std::vector<Counterfactual>& list) {
@@ -276,10 +298,11 @@ std::string json_report(const ReportInput& in) {
     for (std::size_t i = 0; i < ex.targets.size(); ++i) {
         const TargetResult& t = ex.targets[i];
         out += i ? ",\n    {\n" : "\n    {\n";
-        out += "      \"action\": " + std::to_string(t.action) + ",\n      \"action_label\": " + Json(label(spec, t.action)).dump() +
-               ",\n      \"status\": \"" + to_string(t.status) + "\",\n      \"distance\": " + number_or_null(t.distance) +
-               ",\n      \"states\": ";
-        if (t.states.empty()) out += "[]";
+        out += "      \"action\": " + std::to_string(t.action) +
+               ",\n      \"action_label\": " + Json(label(spec, t.action)).dump() + ",\n      \"status\": \"" +
+               to_string(t.status) + "\",\n      \"distance\": " + number_or_null(t.distance) + ",\n      \"states\": ";
+        if (t.states.empty())
+            out += "[]";
         else {
             out += "[\n";
             for (std::size_t k = 0; k < t.states.size(); ++k) {
@@ -294,18 +317,19 @@ std::string json_report(const ReportInput& in) {
     out += ex.targets.empty() ? "],\n" : "\n  ],\n";
     field(out, "notes", l.notes);
     out += "  \"stats\": ";
-    emit(out, {{"visited", ex.stats.visited},
-               {"opened", ex.stats.opened},
-               {"policy_queries", ex.stats.policy_queries},
-               {"elapsed_s", ex.stats.elapsed_s},
-               {"load_s", ex.stats.load_s},
-               {"materialize_s", ex.stats.materialize_s},
-               {"walk", ex.walk ? Json{{"opened", ex.walk->opened},
-                                       {"policy_queries", ex.walk->policy_queries},
-                                       {"invalid", ex.walk->invalid},
-                                       {"stopped", ex.walk->stopped ? Json(to_string(*ex.walk->stopped)) : Json(nullptr)},
-                                       {"elapsed_s", ex.walk->elapsed_s}}
-                                : Json(nullptr)}},
+    emit(out,
+         {{"visited", ex.stats.visited},
+          {"opened", ex.stats.opened},
+          {"policy_queries", ex.stats.policy_queries},
+          {"elapsed_s", ex.stats.elapsed_s},
+          {"load_s", ex.stats.load_s},
+          {"materialize_s", ex.stats.materialize_s},
+          {"walk", ex.walk ? Json{{"opened", ex.walk->opened},
+                                  {"policy_queries", ex.walk->policy_queries},
+                                  {"invalid", ex.walk->invalid},
+                                  {"stopped", ex.walk->stopped ? Json(to_string(*ex.walk->stopped)) : Json(nullptr)},
+                                  {"elapsed_s", ex.walk->elapsed_s}}
+                           : Json(nullptr)}},
          1);
     out += "\n}\n";
     return out;
@@ -322,11 +346,13 @@ std::string csv_report(const ReportInput& in) {
     out << "\n";
     auto row = [&](const char* role, StateIndex s, Distance d, ActionId a) {
         out << role << "," << s << "," << d << "," << a << "," << label(spec, a);
-        for (std::size_t j = 0; j < space.factors.size(); ++j) out << "," << value_text(space.factors[j], position(space, s, j));
+        for (std::size_t j = 0; j < space.factors.size(); ++j)
+            out << "," << value_text(space.factors[j], position(space, s, j));
         out << "\n";
     };
     row("seed", ex.seed, 0, ex.seed_action);
-    if (l.region) ex.region.for_each([&](StateIndex s) { row("region", s, distance(space, ex.seed, s), ex.seed_action); });
+    if (l.region)
+        ex.region.for_each([&](StateIndex s) { row("region", s, distance(space, ex.seed, s), ex.seed_action); });
     for (const Counterfactual& c : ex.minimal) row("minimal", c.state, c.distance, c.action);
     if (l.boundary)
         for (const Counterfactual& c : ex.boundary) row("boundary", c.state, c.distance, c.action);
@@ -341,7 +367,8 @@ std::string change_text(const Space& space, StateIndex seed, StateIndex state) {
         const std::uint64_t from = position(space, seed, j), to = position(space, state, j);
         if (from == to) continue;
         if (!out.empty()) out += ", ";
-        out += space.factors[j].name + " " + value_text(space.factors[j], from) + "→" + value_text(space.factors[j], to);
+        out +=
+            space.factors[j].name + " " + value_text(space.factors[j], from) + "→" + value_text(space.factors[j], to);
     }
     return out;
 }
@@ -350,17 +377,14 @@ std::string text_report(const ReportInput& in) {
     const Spec& spec = in.spec;
     const Explanation& ex = in.explanation;
     std::ostringstream out;
-    out << label(spec, ex.seed_action) << " at " << state_text(spec.space, ex.seed) << "; region "
-        << ex.region.size() << (ex.region.size() == 1 ? " state" : " states")
-        << (ex.complete.region ? "" : " (partial)") << "; ";
+    out << label(spec, ex.seed_action) << " at " << state_text(spec.space, ex.seed) << "; region " << ex.region.size()
+        << (ex.region.size() == 1 ? " state" : " states") << (ex.complete.region ? "" : " (partial)") << "; ";
     switch (ex.status) {
         case CounterfactualStatus::found:
             out << "ρ=" << *ex.rho << "; " << ex.minimal.size() << " minimal counterfactual"
                 << (ex.minimal.size() == 1 ? "" : "s") << ":\n";
             break;
-        case CounterfactualStatus::proven_absent:
-            out << "no counterfactual: every state has this action\n";
-            break;
+        case CounterfactualStatus::proven_absent: out << "no counterfactual: every state has this action\n"; break;
         case CounterfactualStatus::unknown:
             out << "ρ " << (ex.rho ? "=" + std::to_string(*ex.rho) : std::string("unknown"));
             if (ex.stopped) out << " (stopped by " << to_string(*ex.stopped) << ")";
@@ -371,18 +395,22 @@ std::string text_report(const ReportInput& in) {
     }
     for (const Counterfactual& c : ex.minimal)
         out << "  " << change_text(spec.space, ex.seed, c.state) << " ⇒ " << label(spec, c.action) << "\n";
-    if (ex.cf_search == CfSearch::ball) out << "counterfactuals by metric walk (--cf-search ball)\n";
+    if (ex.cf_search == CfSearch::ball)
+        out << "counterfactuals by metric walk (--cf-search ball)\n";
     else if (ex.nearest_invalid && ex.status == CounterfactualStatus::found)
         out << (ex.metric_minimal ? "metric-minimal: no invalid state nearer than ρ\n"
-                                  : "not proven metric-minimal: an invalid state at distance " + std::to_string(*ex.nearest_invalid) +
-                                        " (try --cf-search ball)\n");
+                                  : "not proven metric-minimal: an invalid state at distance " +
+                                        std::to_string(*ex.nearest_invalid) + " (try --cf-search ball)\n");
     for (const TargetResult& t : ex.targets) {
         out << "why not " << label(spec, t.action) << "? ";
         switch (t.status) {
             case TargetStatus::found: out << "nearest at distance " << *t.distance << ":\n"; break;
             case TargetStatus::proven_absent: out << "no valid state chooses it\n"; break;
             case TargetStatus::not_found: out << "not found within the bounds and budgets\n"; break;
-            case TargetStatus::unknown: out << "met, but not certified (stopped by " << (ex.walk->stopped ? to_string(*ex.walk->stopped) : "?") << "):\n"; break;
+            case TargetStatus::unknown:
+                out << "met, but not certified (stopped by " << (ex.walk->stopped ? to_string(*ex.walk->stopped) : "?")
+                    << "):\n";
+                break;
         }
         for (const Counterfactual& c : t.states) out << "  " << change_text(spec.space, ex.seed, c.state) << "\n";
     }

@@ -26,7 +26,8 @@ namespace {
 // The number a factor contributes: numeric value, else the position.
 double factor_number(const Space& space, std::size_t j, std::uint64_t p) {
     const Factor& f = space.factors[j];
-    return f.kind == FactorKind::numeric ? static_cast<double>(f.lo + static_cast<std::int64_t>(p)) : static_cast<double>(p);
+    return f.kind == FactorKind::numeric ? static_cast<double>(f.lo + static_cast<std::int64_t>(p))
+                                         : static_cast<double>(p);
 }
 }  // namespace
 
@@ -48,8 +49,9 @@ Observation resolve(const ObservationConfig& c, const Space& space) {
         o.slots = *c.slots;
         for (const auto& [factor, slot] : o.slots)
             if (slot >= o.base.size())
-                throw std::invalid_argument("slot " + std::to_string(slot) + " of factor '" + space.factors[factor].name +
-                                            "' is outside the template of size " + std::to_string(o.base.size()));
+                throw std::invalid_argument("slot " + std::to_string(slot) + " of factor '" +
+                                            space.factors[factor].name + "' is outside the template of size " +
+                                            std::to_string(o.base.size()));
     } else if (c.base || c.slots) {
         throw std::invalid_argument("'base', 'size' and 'slots' belong to the template encoding");
     }
@@ -97,7 +99,8 @@ void encode(const Observation& o, const Space& space, StateIndex s, float* row) 
         case Encoding::template_slots:
             for (std::size_t i = 0; i < o.base.size(); ++i) row[i] = static_cast<float>(o.base[i]);
             for (const auto& [j, slot] : o.slots)
-                row[slot] = static_cast<float>(factor_number(space, j, position(space, s, j)) * o.scale[j] + o.offset[j]);
+                row[slot] =
+                    static_cast<float>(factor_number(space, j, position(space, s, j)) * o.scale[j] + o.offset[j]);
             return;
     }
 }

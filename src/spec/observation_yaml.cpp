@@ -12,8 +12,7 @@ double number(const yaml::Reader& r, const YAML::Node& node, const std::string& 
             std::size_t used = 0;
             const double v = std::stod(node.Scalar(), &used);
             if (used == node.Scalar().size() && std::isfinite(v)) return v;
-        } catch (const std::exception&) {
-        }
+        } catch (const std::exception&) {}
     }
     r.fail(node, what + " must be a finite number");
 }
@@ -44,7 +43,8 @@ std::vector<double> per_factor(const yaml::Reader& r, const YAML::Node& node, co
 ObservationConfig read_observation(const yaml::Reader& r, const YAML::Node& node, const Space& space,
                                    const std::string& where) {
     r.require_map(node, where);
-    r.only_keys(node, {"input", "output", "encoding", "dtype", "scale", "offset", "base", "size", "slots", "action_from"},
+    r.only_keys(node,
+                {"input", "output", "encoding", "dtype", "scale", "offset", "base", "size", "slots", "action_from"},
                 where);
     ObservationConfig c;
     if (node["input"]) c.input = r.string(node["input"], where + " input");

@@ -25,7 +25,8 @@ RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Sp
         for (std::size_t j = 0; j < space.factors.size(); ++j)
             if (space.factors[j].name == name) {
                 for (const auto& [k, at] : used)
-                    if (k == j) r.fail(n, "factor '" + name + "' is used twice in render", "each factor in one place only");
+                    if (k == j)
+                        r.fail(n, "factor '" + name + "' is used twice in render", "each factor in one place only");
                 used.emplace_back(j, n);
                 return j;
             }
@@ -56,7 +57,8 @@ RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Sp
     if (const YAML::Node o = node["overlay"]) {
         r.require_map(o, "render overlay");
         r.only_keys(o, {"walls", "landmarks", "outline"}, "render overlay");
-        const int cols = static_cast<int>(space.factors[l.grid_x].size), rows = static_cast<int>(space.factors[l.grid_y].size);
+        const int cols = static_cast<int>(space.factors[l.grid_x].size),
+                  rows = static_cast<int>(space.factors[l.grid_y].size);
         if (const YAML::Node walls = o["walls"]) {
             r.require_sequence(walls, "render overlay walls");
             for (const YAML::Node& w : walls) {
@@ -75,9 +77,11 @@ RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Sp
             for (const YAML::Node& m : marks) {
                 r.require_map(m, "a landmark");
                 r.only_keys(m, {"at", "label"}, "a landmark");
-                if (!m["at"] || !m["at"].IsSequence() || m["at"].size() != 2) r.fail(m, "a landmark needs at: [column, row]");
+                if (!m["at"] || !m["at"].IsSequence() || m["at"].size() != 2)
+                    r.fail(m, "a landmark needs at: [column, row]");
                 Landmark mark{static_cast<int>(r.integer(m["at"][0], "landmark column")),
-                              static_cast<int>(r.integer(m["at"][1], "landmark row")), r.string(m["label"], "landmark label")};
+                              static_cast<int>(r.integer(m["at"][1], "landmark row")),
+                              r.string(m["label"], "landmark label")};
                 if (mark.column < 0 || mark.column >= cols || mark.row < 0 || mark.row >= rows)
                     r.fail(m, "landmark outside the grid");
                 l.landmarks.push_back(mark);

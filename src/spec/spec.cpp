@@ -3,17 +3,16 @@
 #include <set>
 #include <stdexcept>
 
-#include "util/files.hpp"
+#include "rrcf/state.hpp"
 #include "spec/identifier.hpp"
 #include "spec/observation_yaml.hpp"
 #include "spec/render_layout_yaml.hpp"
-#include "rrcf/state.hpp"
 #include "spec/yaml_util.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
 namespace {
-
 
 std::vector<std::string> read_labels(const yaml::Reader& r, const YAML::Node& node, const std::string& what) {
     r.require_sequence(node, what);
@@ -75,8 +74,10 @@ Factor read_factor(const yaml::Reader& r, const YAML::Node& node, std::size_t in
     const std::string what = "factor '" + f.name + "'";
     if (!node["kind"]) r.fail(node, what + " has no 'kind'", name_choices<FactorKind>());
     f.kind = r.named<FactorKind>(node["kind"], what + " kind", " for " + what);
-    if (f.kind == FactorKind::numeric) read_range(r, node, what, f);
-    else read_values(r, node, what, f);
+    if (f.kind == FactorKind::numeric)
+        read_range(r, node, what, f);
+    else
+        read_values(r, node, what, f);
     if (node["weight"]) {
         f.weight = r.positive(node["weight"], what + " weight");
         if (f.weight > (1u << 20)) r.fail(node["weight"], what + " weight is too large", "at most 1048576");
@@ -92,7 +93,8 @@ Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Spac
         r.require_sequence(list, "constraints");
         for (const YAML::Node& c : list) {
             if (!c.Tag().empty() && c.Tag() != "?" && c.Tag() != "!")
-                r.fail(c, "a constraint starting with '!' reads as a YAML tag (" + c.Tag() + ")", "quote it: - \"!(x == 1)\"");
+                r.fail(c, "a constraint starting with '!' reads as a YAML tag (" + c.Tag() + ")",
+                       "quote it: - \"!(x == 1)\"");
             v.constraints.push_back({r.string(c, "each constraint"), yaml::line_of(c)});
         }
         check_constraints(space, v, r.source);
@@ -127,8 +129,10 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     const YAML::Node root = yaml::parse(text, source);
     if (!root || root.IsNull()) throw Error(source, "the spec is empty", "see README: Spec format");
     r.require_map(root, "the spec");
-    r.only_keys(root, {"name", "description", "factors", "actions", "distance", "constraints", "forbid", "observation", "render"},
-                "the spec");
+    r.only_keys(
+        root,
+        {"name", "description", "factors", "actions", "distance", "constraints", "forbid", "observation", "render"},
+        "the spec");
 
     Spec spec;
     spec.path = source;

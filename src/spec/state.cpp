@@ -55,13 +55,13 @@ std::uint64_t parse_value(const Factor& f, std::string_view token, const std::st
         throw Error(source, line, "value " + std::string(token) + " is out of domain for factor '" + f.name + "'",
                     domain_hint(f));
     }
-    throw Error(source, line, "'" + std::string(token) + "' is not a value of factor '" + f.name + "'",
-                domain_hint(f));
+    throw Error(source, line, "'" + std::string(token) + "' is not a value of factor '" + f.name + "'", domain_hint(f));
 }
 
 StateIndex parse_state(const Space& space, std::string_view text, const std::string& source, int line) {
     text = trim(text);
-    if (text.size() >= 2 && ((text.front() == '(' && text.back() == ')') || (text.front() == '[' && text.back() == ']')))
+    if (text.size() >= 2 &&
+        ((text.front() == '(' && text.back() == ')') || (text.front() == '[' && text.back() == ']')))
         text = trim(text.substr(1, text.size() - 2));
     const std::size_t k = space.factors.size();
     std::string names;
@@ -74,8 +74,8 @@ StateIndex parse_state(const Space& space, std::string_view text, const std::str
     if (!named) {
         if (tokens.size() != k)
             throw Error(source, line,
-                        "state has " + std::to_string(tokens.size()) + " values, the spec has " +
-                            std::to_string(k) + " factors",
+                        "state has " + std::to_string(tokens.size()) + " values, the spec has " + std::to_string(k) +
+                            " factors",
                         "give values for " + names);
         for (std::size_t j = 0; j < k; ++j) pos[j] = parse_value(space.factors[j], tokens[j], source, line);
         return state_index(space, pos);

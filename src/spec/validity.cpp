@@ -9,8 +9,8 @@
 #include <map>
 #include <stdexcept>
 
-#include "spec/identifier.hpp"
 #include "rrcf/error.hpp"
+#include "spec/identifier.hpp"
 
 namespace rrcf {
 
@@ -53,7 +53,8 @@ void define_names(mu::Parser& p, const Space& space, const Labels& labels, std::
     for (std::size_t j = 0; j < space.factors.size(); ++j) try {
             p.DefineVar(space.factors[j].name, &values[j]);
         } catch (const mu::Parser::exception_type& err) {
-            throw std::invalid_argument("factor name '" + space.factors[j].name + "' cannot be used in constraints: " + err.GetMsg());
+            throw std::invalid_argument("factor name '" + space.factors[j].name +
+                                        "' cannot be used in constraints: " + err.GetMsg());
         }
     for (const auto& [label, position] : labels)
         if (position) p.DefineConst(label, static_cast<double>(*position));
@@ -131,7 +132,8 @@ void check_constraints(const Space& space, const Validity& validity, const std::
         try {
             define_names(p, space, labels, values);
         } catch (const std::invalid_argument& err) {
-            throw Error(source, c.line, err.what(), "rename the factor (short, not a muParser function or constant name)");
+            throw Error(source, c.line, err.what(),
+                        "rename the factor (short, not a muParser function or constant name)");
         }
         try {
             p.SetExpr(e);
@@ -140,8 +142,10 @@ void check_constraints(const Space& space, const Validity& validity, const std::
             std::string token = err.GetToken();
             while (!token.empty() && token.back() == ' ') token.pop_back();
             if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && labels.count(token))
-                throw Error(source, c.line, "constraint '" + e + "': label '" + token + "' has different positions in different factors",
-                            "compare with the position number instead");
+                throw Error(
+                    source, c.line,
+                    "constraint '" + e + "': label '" + token + "' has different positions in different factors",
+                    "compare with the position number instead");
             if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && is_identifier(token))
                 throw Error(source, c.line, "constraint '" + e + "': unknown name '" + token + "'",
                             "use factor names and their labels");

@@ -21,8 +21,7 @@ struct Reader {
 
     [[noreturn]] void fail(const YAML::Node& at, const std::string& what, const std::string& hint = {}) const;
     // Every key of the map must be one of `allowed`; `where` names the map in errors.
-    void only_keys(const YAML::Node& map, std::initializer_list<const char*> allowed,
-                   const std::string& where) const;
+    void only_keys(const YAML::Node& map, std::initializer_list<const char*> allowed, const std::string& where) const;
     const YAML::Node& require_map(const YAML::Node& node, const std::string& what) const;
     const YAML::Node& require_sequence(const YAML::Node& node, const std::string& what) const;
     std::string string(const YAML::Node& node, const std::string& what) const;

@@ -11,9 +11,13 @@ std::vector<std::string> split(const std::string& line, const std::string& path,
     for (std::size_t i = 0; i < line.size(); ++i) {
         const char c = line[i];
         if (quoted) {
-            if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') { cell += '"'; ++i; }
-            else if (c == '"') quoted = false;
-            else cell += c;
+            if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+                cell += '"';
+                ++i;
+            } else if (c == '"')
+                quoted = false;
+            else
+                cell += c;
         } else if (c == '"' && cell.find_first_not_of(" \t") == std::string::npos) {
             quoted = true;
             cell.clear();

@@ -3,8 +3,7 @@
 namespace rrcf {
 
 namespace {
-std::string compose(const std::string& file, int line, const std::string& what,
-                    const std::string& hint) {
+std::string compose(const std::string& file, int line, const std::string& what, const std::string& hint) {
     std::string s;
     s.append(file.empty() ? "rrcf" : file);
     if (line > 0) s.append(":").append(std::to_string(line));
@@ -18,8 +17,8 @@ std::string compose(const std::string& file, int line, const std::string& what,
 }  // namespace
 
 Error::Error(std::string file, int line, std::string what, std::string hint)
-    : std::runtime_error(compose(file, line, what, hint)),
-      file_(std::move(file)), line_(line), message_(std::move(what)), hint_(std::move(hint)) {}
+    : std::runtime_error(compose(file, line, what, hint)), file_(std::move(file)), line_(line),
+      message_(std::move(what)), hint_(std::move(hint)) {}
 
 std::string Error::one_line() const { return std::runtime_error::what(); }
 

@@ -9,12 +9,13 @@
 #include <cstring>
 #include <filesystem>
 
-#include "util/files.hpp"
 #include "rrcf/error.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
-void write_output_streamed(const std::string& path, bool overwrite, const std::function<void(const ByteSink&)>& produce) {
+void write_output_streamed(const std::string& path, bool overwrite,
+                           const std::function<void(const ByteSink&)>& produce) {
     struct stat st {};
     if (::stat(path.c_str(), &st) == 0) {
         if (S_ISDIR(st.st_mode)) throw Error(path, "is a directory", "give a file name for the output");
@@ -24,13 +25,17 @@ void write_output_streamed(const std::string& path, bool overwrite, const std::f
     const std::string dir = target.has_parent_path() ? target.parent_path().string() : ".";
     std::string tmp = dir + "/." + target.filename().string() + ".tmp.XXXXXX";
     const int fd = ::mkstemp(tmp.data());
-    if (fd < 0) throw Error(path, std::string("cannot write here: ") + std::strerror(errno), "check the directory exists and is writable");
+    if (fd < 0)
+        throw Error(path, std::string("cannot write here: ") + std::strerror(errno),
+                    "check the directory exists and is writable");
     int failure = 0;
     const ByteSink sink = [&](const char* data, std::size_t size) {
         for (std::size_t done = 0; done < size && !failure;) {
             const ssize_t n = ::write(fd, data + done, size - done);
-            if (n <= 0) failure = errno ? errno : EIO;
-            else done += static_cast<std::size_t>(n);
+            if (n <= 0)
+                failure = errno ? errno : EIO;
+            else
+                done += static_cast<std::size_t>(n);
         }
     };
     try {
@@ -46,7 +51,8 @@ void write_output_streamed(const std::string& path, bool overwrite, const std::f
     if (!failure && ::rename(tmp.c_str(), path.c_str()) != 0) failure = errno;
     if (failure) {
         ::unlink(tmp.c_str());
-        throw Error(path, std::string("cannot write: ") + std::strerror(failure), "check free disk space and permissions");
+        throw Error(path, std::string("cannot write: ") + std::strerror(failure),
+                    "check free disk space and permissions");
     }
 }
 

@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <yaml-cpp/yaml.h>
+#include <catch2/catch.hpp>
 
 #include <set>
 
@@ -50,7 +50,8 @@ TEST_CASE("regions, counts and counterfactuals equal the reference implementatio
 
             // The reference's depth of a minimal counterfactual is its hybrid distance.
             Distance min_depth = ~Distance{0};
-            for (const YAML::Node& c : ref["counterfactuals_found"]) min_depth = std::min(min_depth, c["depth"].as<Distance>());
+            for (const YAML::Node& c : ref["counterfactuals_found"])
+                min_depth = std::min(min_depth, c["depth"].as<Distance>());
             CHECK(ex.rho == min_depth);
         }
     }

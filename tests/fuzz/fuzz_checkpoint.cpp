@@ -27,7 +27,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         options.max_memory = std::uint64_t{1} << 28;
         rrcf::resume(spec.space, policy, c, options);
     } catch (const rrcf::Error&) {
-    } catch (const std::invalid_argument&) {
-    }
+    } catch (const std::invalid_argument&) {}
     return 0;
 }

@@ -43,7 +43,6 @@ inline int fuzz_policy(const std::uint8_t* data, std::size_t size, const char* e
         policy->act(states, actions);
         for (rrcf::ActionId a : actions)
             if (a < 0 || a >= 3) __builtin_trap();
-    } catch (const rrcf::Error&) {
-    }
+    } catch (const rrcf::Error&) {}
     return 0;
 }

@@ -1,4 +1,6 @@
 // libFuzzer target: the .yaml policy loader, and asking it for every state.
 #include "fuzz_common.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) { return fuzz_policy(data, size, ".yaml"); }
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    return fuzz_policy(data, size, ".yaml");
+}

@@ -9,9 +9,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     try {
-        for (const rrcf::Seed& s : rrcf::parse_seeds(fuzz_spec().space, std::string(reinterpret_cast<const char*>(data), size), "seeds"))
+        for (const rrcf::Seed& s :
+             rrcf::parse_seeds(fuzz_spec().space, std::string(reinterpret_cast<const char*>(data), size), "seeds"))
             if (s.state && *s.state >= fuzz_spec().space.size) __builtin_trap();
-    } catch (const rrcf::Error&) {
-    }
+    } catch (const rrcf::Error&) {}
     return 0;
 }

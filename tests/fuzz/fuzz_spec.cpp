@@ -15,7 +15,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (const auto filter = rrcf::make_state_filter(spec.space, spec.validity))
                 for (rrcf::StateIndex s = 0; s < spec.space.size; ++s)
                     if (filter->valid(s) != !rrcf::invalid_reason(spec.space, spec.validity, s)) __builtin_trap();
-    } catch (const rrcf::Error&) {
-    }
+    } catch (const rrcf::Error&) {}
     return 0;
 }

@@ -17,7 +17,7 @@ struct Oracle {
     const Space& space;
     std::vector<ActionId> actions;  // pi(s) for every state index
     StateIndex seed;
-    std::vector<bool> valid = {};   // empty: every state is valid
+    std::vector<bool> valid = {};  // empty: every state is valid
 
     bool ok(StateIndex s) const { return valid.empty() || valid[s]; }
 
@@ -33,9 +33,12 @@ struct Oracle {
             const std::int64_t diff = std::llabs(static_cast<std::int64_t>(a[j]) - static_cast<std::int64_t>(b[j]));
             const std::int64_t n = static_cast<std::int64_t>(space.factors[j].size);
             std::int64_t term = 0;
-            if (kind(j) == FactorKind::numeric) term = diff;
-            else if (kind(j) == FactorKind::categorical) term = diff != 0;
-            else term = std::min(diff, n - diff);
+            if (kind(j) == FactorKind::numeric)
+                term = diff;
+            else if (kind(j) == FactorKind::categorical)
+                term = diff != 0;
+            else
+                term = std::min(diff, n - diff);
             d += static_cast<Distance>(term) * space.factors[j].weight;
         }
         return d;
@@ -53,9 +56,12 @@ struct Oracle {
                 if (v == p[j]) continue;
                 const std::uint64_t diff = v > p[j] ? v - p[j] : p[j] - v;
                 bool unit = false;
-                if (kind(j) == FactorKind::numeric) unit = diff == 1;
-                else if (kind(j) == FactorKind::categorical) unit = true;
-                else unit = diff == 1 || diff == n - 1;
+                if (kind(j) == FactorKind::numeric)
+                    unit = diff == 1;
+                else if (kind(j) == FactorKind::categorical)
+                    unit = true;
+                else
+                    unit = diff == 1 || diff == n - 1;
                 if (!unit) continue;
                 Positions q = p;
                 q[j] = v;
@@ -85,7 +91,8 @@ struct Oracle {
     }
 
     // Non-seed-action neighbours of the region (inside the ball).
-    std::set<StateIndex> boundary(const std::set<StateIndex>& r, Distance ball = std::numeric_limits<Distance>::max()) const {
+    std::set<StateIndex> boundary(const std::set<StateIndex>& r,
+                                  Distance ball = std::numeric_limits<Distance>::max()) const {
         std::set<StateIndex> c;
         for (StateIndex s : r)
             for (StateIndex t : neighbours(s))
@@ -122,7 +129,8 @@ struct Oracle {
     std::optional<Distance> rho() const {
         std::optional<Distance> best;
         for (StateIndex s = 0; s < space.size; ++s)
-            if (in_slice(s) && ok(s) && actions[s] != actions[seed]) best = best ? std::min(*best, dist(seed, s)) : dist(seed, s);
+            if (in_slice(s) && ok(s) && actions[s] != actions[seed])
+                best = best ? std::min(*best, dist(seed, s)) : dist(seed, s);
         return best;
     }
 

@@ -39,7 +39,9 @@ RandomValidity random_validity(const Space& sp, std::mt19937_64& rng) {
         switch (pick(0, 3)) {
             case 0:
                 r.validity.constraints.push_back({fa + " != " + fb + " || " + fb + " == " + std::to_string(c), 0});
-                rules.push_back([&sp, a, b, c](StateIndex s) { return value(sp, s, a) != value(sp, s, b) || value(sp, s, b) == c; });
+                rules.push_back([&sp, a, b, c](StateIndex s) {
+                    return value(sp, s, a) != value(sp, s, b) || value(sp, s, b) == c;
+                });
                 break;
             case 1:
                 r.validity.constraints.push_back({fa + " + " + fb + " <= " + std::to_string(c + 3), 0});
@@ -47,14 +49,17 @@ RandomValidity random_validity(const Space& sp, std::mt19937_64& rng) {
                 break;
             case 2:
                 r.validity.constraints.push_back({"!(" + fa + " == " + std::to_string(c) + " && " + fb + " == 1)", 0});
-                rules.push_back([&sp, a, b, c](StateIndex s) { return !(value(sp, s, a) == c && value(sp, s, b) == 1); });
+                rules.push_back(
+                    [&sp, a, b, c](StateIndex s) { return !(value(sp, s, a) == c && value(sp, s, b) == 1); });
                 break;
             default: {
                 ForbiddenAssignment f;
                 f.text = "{random}";
                 const std::uint64_t pa = static_cast<std::uint64_t>(pick(0, static_cast<int>(sp.factors[a].size) - 1));
                 f.positions.emplace_back(a, pa);
-                if (b != a) f.positions.emplace_back(b, static_cast<std::uint64_t>(pick(0, static_cast<int>(sp.factors[b].size) - 1)));
+                if (b != a)
+                    f.positions.emplace_back(
+                        b, static_cast<std::uint64_t>(pick(0, static_cast<int>(sp.factors[b].size) - 1)));
                 const auto positions = f.positions;
                 r.validity.forbid.push_back(f);
                 rules.push_back([&sp, positions](StateIndex s) {
@@ -149,62 +154,66 @@ TEST_CASE("the filter agrees with the rule computed directly", "[constraints]") 
 
 TEST_CASE("region search under constraints equals the definitions", "[constraints][crosscheck]") {
     int not_minimal = 0, minimal = 0;
-    for_constrained_cases(2026, 600, [&](std::mt19937_64&, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
-        INFO("iteration " << iteration << " size " << c.space.size << " seed " << c.seed);
-        const Run r = run(c, v, {});
-        const Explanation& ex = r.ex;
-        REQUIRE(r.invalid_asked == 0);
-        const auto R = o.region();
-        const auto C = o.boundary(R);
-        REQUIRE(states_of(ex.region) == R);
-        REQUIRE(states_of(ex.boundary) == C);
-        REQUIRE(ex.stats.visited == R.size() + C.size());  // invalid states are not counted
-        // rho and the minimal counterfactuals: the nearest of the boundary.
-        std::optional<Distance> region_rho;
-        for (StateIndex s : C) region_rho = region_rho ? std::min(*region_rho, o.dist(c.seed, s)) : o.dist(c.seed, s);
-        REQUIRE(ex.rho == region_rho);
-        // Provably metric-minimal exactly when no invalid state lies nearer than rho.
-        const auto invalid = o.nearest_invalid();
-        const bool expected = region_rho ? (!invalid || *invalid >= *region_rho) : !invalid;
-        REQUIRE(ex.metric_minimal == expected);
-        if (ex.metric_minimal) {
-            REQUIRE(ex.rho == o.rho());
-            REQUIRE(states_of(ex.minimal) == o.minimal());
-            ++minimal;
-        } else {
-            ++not_minimal;
-        }
-    });
+    for_constrained_cases(
+        2026, 600, [&](std::mt19937_64&, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
+            INFO("iteration " << iteration << " size " << c.space.size << " seed " << c.seed);
+            const Run r = run(c, v, {});
+            const Explanation& ex = r.ex;
+            REQUIRE(r.invalid_asked == 0);
+            const auto R = o.region();
+            const auto C = o.boundary(R);
+            REQUIRE(states_of(ex.region) == R);
+            REQUIRE(states_of(ex.boundary) == C);
+            REQUIRE(ex.stats.visited == R.size() + C.size());  // invalid states are not counted
+            // rho and the minimal counterfactuals: the nearest of the boundary.
+            std::optional<Distance> region_rho;
+            for (StateIndex s : C)
+                region_rho = region_rho ? std::min(*region_rho, o.dist(c.seed, s)) : o.dist(c.seed, s);
+            REQUIRE(ex.rho == region_rho);
+            // Provably metric-minimal exactly when no invalid state lies nearer than rho.
+            const auto invalid = o.nearest_invalid();
+            const bool expected = region_rho ? (!invalid || *invalid >= *region_rho) : !invalid;
+            REQUIRE(ex.metric_minimal == expected);
+            if (ex.metric_minimal) {
+                REQUIRE(ex.rho == o.rho());
+                REQUIRE(states_of(ex.minimal) == o.minimal());
+                ++minimal;
+            } else {
+                ++not_minimal;
+            }
+        });
     CHECK(minimal > 50);
     CHECK(not_minimal > 50);
 }
 
 TEST_CASE("cut-short searches under constraints keep their flags honest", "[constraints][crosscheck]") {
-    for_constrained_cases(77, 1000, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
-        const auto R = o.region();
-        const auto C = o.boundary(R);
-        SearchOptions opt;
-        opt.mode = iteration % 2 ? Mode::cutoff : Mode::exact;
-        if (iteration % 3) opt.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, R.size() + C.size() + 1)(rng);
-        INFO("iteration " << iteration);
-        const Run r = run(c, v, opt);
-        const Explanation& ex = r.ex;
-        REQUIRE(r.invalid_asked == 0);
-        std::optional<Distance> region_rho;
-        std::set<StateIndex> region_minimal;
-        for (StateIndex s : C) {
-            const Distance d = o.dist(c.seed, s);
-            if (!region_rho || d < *region_rho) region_minimal.clear(), region_rho = d;
-            if (d == *region_rho) region_minimal.insert(s);
-        }
-        for (StateIndex s : states_of(ex.region)) REQUIRE(R.count(s));
-        if (ex.complete.radius) REQUIRE(ex.rho == region_rho);
-        if (ex.status == CounterfactualStatus::found) REQUIRE(states_of(ex.minimal) == region_minimal);
-        if (ex.metric_minimal && ex.rho) {
-            REQUIRE(ex.rho == o.rho());
-            REQUIRE(states_of(ex.minimal) == o.minimal());
-        }
-    });
+    for_constrained_cases(
+        77, 1000, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
+            const auto R = o.region();
+            const auto C = o.boundary(R);
+            SearchOptions opt;
+            opt.mode = iteration % 2 ? Mode::cutoff : Mode::exact;
+            if (iteration % 3)
+                opt.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, R.size() + C.size() + 1)(rng);
+            INFO("iteration " << iteration);
+            const Run r = run(c, v, opt);
+            const Explanation& ex = r.ex;
+            REQUIRE(r.invalid_asked == 0);
+            std::optional<Distance> region_rho;
+            std::set<StateIndex> region_minimal;
+            for (StateIndex s : C) {
+                const Distance d = o.dist(c.seed, s);
+                if (!region_rho || d < *region_rho) region_minimal.clear(), region_rho = d;
+                if (d == *region_rho) region_minimal.insert(s);
+            }
+            for (StateIndex s : states_of(ex.region)) REQUIRE(R.count(s));
+            if (ex.complete.radius) REQUIRE(ex.rho == region_rho);
+            if (ex.status == CounterfactualStatus::found) REQUIRE(states_of(ex.minimal) == region_minimal);
+            if (ex.metric_minimal && ex.rho) {
+                REQUIRE(ex.rho == o.rho());
+                REQUIRE(states_of(ex.minimal) == o.minimal());
+            }
+        });
 }
 
 TEST_CASE("ball counterfactual search finds the metric minimum over valid states", "[constraints][crosscheck]") {
@@ -263,34 +272,35 @@ TEST_CASE("ball counterfactual search finds the metric minimum over valid states
 
 TEST_CASE("targets: the walk finds the nearest valid states choosing each action", "[constraints][crosscheck]") {
     int absent = 0, found = 0;
-    for_constrained_cases(6, 800, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
-        SearchOptions opt;
-        opt.targets = {0, 1, 2, 3, 4};  // 4: an action no random policy takes
-        if (iteration % 3 == 0) opt.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
-        INFO("iteration " << iteration);
-        const Run r = run(c, v, opt);
-        REQUIRE(r.invalid_asked == 0);
-        REQUIRE(r.ex.targets.size() == 5);
-        for (const TargetResult& t : r.ex.targets) {
-            std::optional<Distance> d;
-            const auto states = o.nearest([&](ActionId a) { return a == t.action; }, d);
-            if (opt.max_distance && (!d || *d > *opt.max_distance)) {
-                REQUIRE(t.status != TargetStatus::found);
-                REQUIRE(t.states.empty());
-                continue;
+    for_constrained_cases(
+        6, 800, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle& o) {
+            SearchOptions opt;
+            opt.targets = {0, 1, 2, 3, 4};  // 4: an action no random policy takes
+            if (iteration % 3 == 0) opt.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
+            INFO("iteration " << iteration);
+            const Run r = run(c, v, opt);
+            REQUIRE(r.invalid_asked == 0);
+            REQUIRE(r.ex.targets.size() == 5);
+            for (const TargetResult& t : r.ex.targets) {
+                std::optional<Distance> d;
+                const auto states = o.nearest([&](ActionId a) { return a == t.action; }, d);
+                if (opt.max_distance && (!d || *d > *opt.max_distance)) {
+                    REQUIRE(t.status != TargetStatus::found);
+                    REQUIRE(t.states.empty());
+                    continue;
+                }
+                if (!d) {
+                    // Without a bound, an action never taken is proven absent, not an error.
+                    REQUIRE(t.status == (opt.max_distance ? TargetStatus::not_found : TargetStatus::proven_absent));
+                    ++absent;
+                    continue;
+                }
+                REQUIRE(t.status == TargetStatus::found);
+                REQUIRE(t.distance == d);
+                REQUIRE(states_of(t.states) == states);
+                ++found;
             }
-            if (!d) {
-                // Without a bound, an action never taken is proven absent, not an error.
-                REQUIRE(t.status == (opt.max_distance ? TargetStatus::not_found : TargetStatus::proven_absent));
-                ++absent;
-                continue;
-            }
-            REQUIRE(t.status == TargetStatus::found);
-            REQUIRE(t.distance == d);
-            REQUIRE(states_of(t.states) == states);
-            ++found;
-        }
-    });
+        });
     CHECK(found > 500);
     CHECK(absent > 300);
 }
@@ -337,54 +347,60 @@ TEST_CASE("constraint errors name the line and the problem", "[constraints]") {
     auto spec_with = [](const std::string& extra) {
         return "name: t\nfactors:\n  - {name: x, kind: numeric, range: [0, 3]}\n"
                "  - {name: P, kind: categorical, values: [R, G]}\n  - {name: D, kind: categorical, values: [G, R]}\n"
-               "actions: [A, B]\n" + extra;
+               "actions: [A, B]\n" +
+               extra;
     };
     REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - x +\n"), "s.yaml"), Catch::Contains("s.yaml:8"));
-    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - y == 1\n"), "s.yaml"), Catch::Contains("unknown name 'y'"));
-    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - x = 1\n"), "s.yaml"), Catch::Contains("compare with =="));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - y == 1\n"), "s.yaml"),
+                        Catch::Contains("unknown name 'y'"));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - x = 1\n"), "s.yaml"),
+                        Catch::Contains("compare with =="));
     REQUIRE_THROWS_WITH(parse_spec(spec_with("constraints:\n  - P == R\n"), "s.yaml"),
                         Catch::Contains("different positions"));  // R is 0 in P, 1 in D
-    REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {z: 1}\n"), "s.yaml"), Catch::Contains("unknown factor 'z'"));
+    REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {z: 1}\n"), "s.yaml"),
+                        Catch::Contains("unknown factor 'z'"));
     REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {x: 9}\n"), "s.yaml"), Catch::Contains("s.yaml:8"));
     REQUIRE_THROWS_WITH(parse_spec(spec_with("forbid:\n  - {}\n"), "s.yaml"), Catch::Contains("every state"));
-    const Spec ok = parse_spec(spec_with("constraints:\n  - x < 3 && !(x == 0 && P == 1)\nforbid:\n  - {x: 1, D: R}\n"), "s.yaml");
+    const Spec ok =
+        parse_spec(spec_with("constraints:\n  - x < 3 && !(x == 0 && P == 1)\nforbid:\n  - {x: 1, D: R}\n"), "s.yaml");
     REQUIRE(ok.validity.constraints.size() == 1);
     REQUIRE(ok.validity.forbid.size() == 1);
-    REQUIRE(invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{3, 0, 0}))->find("violates") !=
-            std::string::npos);
-    REQUIRE(invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 1}))->find("forbidden") !=
-            std::string::npos);
+    REQUIRE(invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{3, 0, 0}))
+                ->find("violates") != std::string::npos);
+    REQUIRE(invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 1}))
+                ->find("forbidden") != std::string::npos);
     REQUIRE(!invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 0})));
 }
 
 TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrupted one", "[constraints][checkpoint]") {
     int resumed = 0;
-    for_constrained_cases(11, 400, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle&) {
-        SearchOptions opt;
-        opt.mode = static_cast<Mode>(iteration % 2);
-        opt.cf_search = iteration % 3 ? CfSearch::region : CfSearch::ball;
-        const Run whole = run(c, v, opt);
-        SearchOptions first = opt;
-        first.keep_continuation = true;
-        first.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, whole.ex.stats.opened)(rng);
-        const Run stopped = run(c, v, first);
-        if (!stopped.ex.continuation) return;
-        INFO("iteration " << iteration);
-        const auto filter = make_state_filter(c.space, v.validity);
-        SearchOptions rest = opt;
-        rest.validity = filter.get();
-        FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
-        const Explanation ex = resume(c.space, policy, *stopped.ex.continuation, rest);
-        REQUIRE(states_of(ex.region) == states_of(whole.ex.region));
-        REQUIRE(states_of(ex.boundary) == states_of(whole.ex.boundary));
-        REQUIRE(states_of(ex.minimal) == states_of(whole.ex.minimal));
-        REQUIRE(ex.rho == whole.ex.rho);
-        REQUIRE(ex.status == whole.ex.status);
-        REQUIRE(ex.metric_minimal == whole.ex.metric_minimal);
-        REQUIRE(ex.nearest_invalid == whole.ex.nearest_invalid);
-        REQUIRE(ex.stats.visited == whole.ex.stats.visited);
-        REQUIRE(ex.stats.opened == whole.ex.stats.opened);
-        ++resumed;
-    });
+    for_constrained_cases(
+        11, 400, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle&) {
+            SearchOptions opt;
+            opt.mode = static_cast<Mode>(iteration % 2);
+            opt.cf_search = iteration % 3 ? CfSearch::region : CfSearch::ball;
+            const Run whole = run(c, v, opt);
+            SearchOptions first = opt;
+            first.keep_continuation = true;
+            first.max_expanded = std::uniform_int_distribution<std::uint64_t>(1, whole.ex.stats.opened)(rng);
+            const Run stopped = run(c, v, first);
+            if (!stopped.ex.continuation) return;
+            INFO("iteration " << iteration);
+            const auto filter = make_state_filter(c.space, v.validity);
+            SearchOptions rest = opt;
+            rest.validity = filter.get();
+            FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
+            const Explanation ex = resume(c.space, policy, *stopped.ex.continuation, rest);
+            REQUIRE(states_of(ex.region) == states_of(whole.ex.region));
+            REQUIRE(states_of(ex.boundary) == states_of(whole.ex.boundary));
+            REQUIRE(states_of(ex.minimal) == states_of(whole.ex.minimal));
+            REQUIRE(ex.rho == whole.ex.rho);
+            REQUIRE(ex.status == whole.ex.status);
+            REQUIRE(ex.metric_minimal == whole.ex.metric_minimal);
+            REQUIRE(ex.nearest_invalid == whole.ex.nearest_invalid);
+            REQUIRE(ex.stats.visited == whole.ex.stats.visited);
+            REQUIRE(ex.stats.opened == whole.ex.stats.opened);
+            ++resumed;
+        });
     CHECK(resumed > 100);
 }

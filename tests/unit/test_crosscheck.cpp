@@ -149,7 +149,10 @@ TEST_CASE("budget stops keep every completeness flag honest", "[crosscheck]") {
             case 0: opt.max_expanded = budget(); break;
             case 1: opt.max_policy_queries = budget(); break;
             case 2: opt.max_depth = budget() - 1; break;
-            default: opt.max_expanded = budget(); opt.max_depth = budget(); opt.batch_size = 3;
+            default:
+                opt.max_expanded = budget();
+                opt.max_depth = budget();
+                opt.batch_size = 3;
         }
         INFO("iteration " << iteration);
         std::set<StateIndex> asked;
@@ -293,7 +296,8 @@ TEST_CASE("a resumed search ends with exactly the uninterrupted result", "[cross
             ++chained;
         }
         REQUIRE(asked == ex.stats.policy_queries);  // no state asked twice over all the runs
-        if (!ex.stopped || *ex.stopped == StopReason::max_distance || *ex.stopped == StopReason::max_depth) require_same(ex, whole);
+        if (!ex.stopped || *ex.stopped == StopReason::max_distance || *ex.stopped == StopReason::max_depth)
+            require_same(ex, whole);
     }
     CHECK(chained > 500);
 }
@@ -314,7 +318,7 @@ TEST_CASE("time, memory and interrupt stops resume to the uninterrupted result",
         std::atomic<bool> interrupt{false};
         const std::uint64_t after = std::uniform_int_distribution<std::uint64_t>(1, whole.stats.opened)(rng);
         switch (iteration % 3) {
-            case 0: opt.max_memory = 1; break;   // stops at the first check
+            case 0: opt.max_memory = 1; break;  // stops at the first check
             case 1: opt.time_limit_s = 0; break;
             default: opt.interrupt = &interrupt;
         }

@@ -77,21 +77,25 @@ TEST_CASE("the side-car overrides the spec and flags override both", "[onnx]") {
     std::filesystem::copy_file(kFixtures + "factors.onnx", dir + "/m.onnx");
     // The spec says one_hot_index (48 inputs); the network takes the factors (3).
     const Spec spec = load_spec(kFixtures + "one_hot_index.yaml");
-    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx"), Catch::Contains("takes 3 values per state, the one_hot_index encoding gives 48"));
+    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx"),
+                      Catch::Contains("takes 3 values per state, the one_hot_index encoding gives 48"));
     std::ofstream(dir + "/m.onnx.yaml") << "encoding: factors\nscale: {a: 0.5, h: 2.0}\noffset: {a: 1.0, h: -1.0}\n";
-    CHECK(table(spec, dir + "/m.onnx") == table(load_spec(kFixtures + "factors.yaml"), kFixtures + "factors.expected.csv"));
+    CHECK(table(spec, dir + "/m.onnx") ==
+          table(load_spec(kFixtures + "factors.yaml"), kFixtures + "factors.expected.csv"));
     PolicyOptions flags;
     flags.observation.encoding = Encoding::one_hot_factors;
     CHECK_THROWS_WITH(table(spec, dir + "/m.onnx", flags), Catch::Contains("one_hot_factors encoding gives 11"));
     flags = {};
     flags.observation.input = "nope";
-    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx", flags), Catch::Contains("no input named 'nope'") && Catch::Contains("inputs: obs"));
+    CHECK_THROWS_WITH(table(spec, dir + "/m.onnx", flags),
+                      Catch::Contains("no input named 'nope'") && Catch::Contains("inputs: obs"));
     std::ofstream(dir + "/m.onnx.yaml") << "encoding: pictures\n";
     CHECK_THROWS_WITH(table(spec, dir + "/m.onnx"), Catch::Contains("m.onnx.yaml:1: unknown encoding 'pictures'"));
 }
 
 TEST_CASE("network errors are clear", "[onnx]") {
-    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "nan.onnx"), Catch::Contains("is NaN") && Catch::Contains("state (a=-1,c=r,h=0)"));
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "nan.onnx"),
+               Catch::Contains("is NaN") && Catch::Contains("state (a=-1,c=r,h=0)"));
     CHECK_THAT(onnx_error("failing.yaml", kFixtures + "wide.onnx"), Catch::Contains("outside the 4 declared actions"));
     CHECK_THAT(onnx_error("failing.yaml", kFixtures + "unsupported.onnx"),
                Catch::Contains("does not support operator com.example.FrobnicateOp (node onnx_node!frob)"));
@@ -101,12 +105,15 @@ TEST_CASE("network errors are clear", "[onnx]") {
     CHECK_THAT(onnx_error("factors.yaml", write_temp("e.onnx", "")), Catch::Contains("the ONNX file is empty"));
     std::ifstream in(kFixtures + "factors.onnx", std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    CHECK_THAT(onnx_error("factors.yaml", write_temp("t.onnx", bytes.substr(0, bytes.size() / 2))), Catch::Contains("not an ONNX model"));
-    CHECK_THAT(onnx_error("factors.yaml", write_temp("x.onnx", "name: not a network\n")), Catch::Contains("not an ONNX model"));
+    CHECK_THAT(onnx_error("factors.yaml", write_temp("t.onnx", bytes.substr(0, bytes.size() / 2))),
+               Catch::Contains("not an ONNX model"));
+    CHECK_THAT(onnx_error("factors.yaml", write_temp("x.onnx", "name: not a network\n")),
+               Catch::Contains("not an ONNX model"));
     CHECK_THAT(onnx_error("factors.yaml", "/nonexistent/m.onnx"), Catch::Contains("no such file"));
     PolicyOptions value;
     value.observation.action_from = ActionFrom::value;
-    CHECK_THAT(onnx_error("factors.yaml", kFixtures + "factors.onnx", value), Catch::Contains("action_from: value needs an output of shape [N] or [N,1]"));
+    CHECK_THAT(onnx_error("factors.yaml", kFixtures + "factors.onnx", value),
+               Catch::Contains("action_from: value needs an output of shape [N] or [N,1]"));
     const Spec failing = load_spec(kFixtures + "failing.yaml");
     CHECK_THROWS_WITH(check_policy(failing, identify_policy_file(kFixtures + "wide.onnx"), {}),
                       Catch::Contains("has 6 values per state, the spec declares 4 actions"));
@@ -134,7 +141,8 @@ TEST_CASE("the cache asks the network once per state", "[onnx]") {
     const Spec taxi = taxi_spec();
     PolicyOptions never;
     never.materialize = Materialize::never;
-    const auto policy = load_policy(taxi, identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/mlp-50.onnx"), never);
+    const auto policy =
+        load_policy(taxi, identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/mlp-50.onnx"), never);
     const Explanation ex = explain(taxi.space, *policy, parse_state(taxi.space, "1,1,1,2", "s"), {});
     CHECK(dynamic_cast<CachedPolicy&>(*policy).inner_queries() == ex.stats.opened);
     CHECK(ex.stats.policy_queries == ex.stats.opened);

@@ -39,14 +39,16 @@ std::string raw(const std::vector<T>& values, bool big_endian = false) {
     std::memcpy(out.data(), values.data(), out.size());
     if (big_endian)
         for (std::size_t i = 0; i < values.size(); ++i)
-            std::reverse(out.begin() + static_cast<long>(i * sizeof(T)), out.begin() + static_cast<long>((i + 1) * sizeof(T)));
+            std::reverse(out.begin() + static_cast<long>(i * sizeof(T)),
+                         out.begin() + static_cast<long>((i + 1) * sizeof(T)));
     return out;
 }
 
 Spec small_spec() {
-    return parse_spec("name: small\nfactors:\n  - {name: a, kind: numeric, range: [0, 2]}\n"
-                      "  - {name: c, kind: categorical, values: [u, v]}\nactions: [L, R, S]\n",
-                      "small.yaml");
+    return parse_spec(
+        "name: small\nfactors:\n  - {name: a, kind: numeric, range: [0, 2]}\n"
+        "  - {name: c, kind: categorical, values: [u, v]}\nactions: [L, R, S]\n",
+        "small.yaml");
 }
 
 std::vector<ActionId> all_actions(const Spec& spec, const std::string& path, const std::string& format = {}) {
@@ -73,8 +75,10 @@ const std::vector<ActionId> kExpected{0, 1, 2, 0, 1, 2};
 
 TEST_CASE("CSV tables: labels or integers, any column order", "[policy]") {
     const Spec spec = small_spec();
-    CHECK(all_actions(spec, write_temp("p.csv", "a,c,action\n0,u,L\n0,v,R\n1,u,S\n1,v,0\n2,0,1\n2,1,S\n")) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.csv", "action, c ,a\r\nL,u,0\r\nR,v,0\r\nS,u,1\r\nL,v,1\r\nR,u,2\r\n\"S\",v,2\r\n")) ==
+    CHECK(all_actions(spec, write_temp("p.csv", "a,c,action\n0,u,L\n0,v,R\n1,u,S\n1,v,0\n2,0,1\n2,1,S\n")) ==
+          kExpected);
+    CHECK(all_actions(spec, write_temp("p.csv",
+                                       "action, c ,a\r\nL,u,0\r\nR,v,0\r\nS,u,1\r\nL,v,1\r\nR,u,2\r\n\"S\",v,2\r\n")) ==
           kExpected);
 }
 
@@ -82,28 +86,34 @@ TEST_CASE("CSV table errors", "[policy]") {
     const Spec spec = small_spec();
     CHECK(load_error(spec, write_temp("p.csv", "a,action\n0,L\n")).find(":1: missing column 'c'") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.csv", "a,c,b,action\n")).find(":1: unknown column 'b'") != std::string::npos);
-    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,L\n0,u,R\n")).find(":3: state (a=0,c=u) appears twice") !=
+    CHECK(
+        load_error(spec, write_temp("p.csv", "a,c,action\n0,u,L\n0,u,R\n")).find(":3: state (a=0,c=u) appears twice") !=
+        std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,JUMP\n")).find(":2: unknown action 'JUMP'") !=
           std::string::npos);
-    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,JUMP\n")).find(":2: unknown action 'JUMP'") != std::string::npos);
-    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,1.5\n")).find("unknown action '1.5'") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,1.5\n")).find("unknown action '1.5'") !=
+          std::string::npos);
     CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,3\n")).find("unknown action '3'") != std::string::npos);
-    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n7,u,1\n")).find(":2: value 7 is out of domain") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n7,u,1\n")).find(":2: value 7 is out of domain") !=
+          std::string::npos);
     CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u\n")).find(":2: row has 2 cells") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.csv", "")).find("empty") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n")).find("no rows") != std::string::npos);
     // A state the table lacks is an error when asked for, naming the state.
-    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,L\n")).find("state (a=0,c=v) (index 1) is not in the table") !=
-          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.csv", "a,c,action\n0,u,L\n"))
+              .find("state (a=0,c=v) (index 1) is not in the table") != std::string::npos);
 }
 
 TEST_CASE("YAML and JSON index maps", "[policy]") {
     const Spec spec = small_spec();
     CHECK(all_actions(spec, write_temp("p.yaml", "0: 0\n1: 1\n2: 2\n3: 0\n4: 1\n5: 2\n")) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.json", R"({"0": 0, "1": 1, "2": 2, "3": "L", "4": 1, "5": 2})")) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.json", R"({"0": 0, "1": 1, "2": 2, "3": "L", "4": 1, "5": 2})")) ==
+          kExpected);
     CHECK(all_actions(spec, write_temp("p.txt", "{0: 0, 1: 1, 2: 2, 3: 0, 4: 1, 5: 2}"), "yaml") == kExpected);
     CHECK(load_error(spec, write_temp("p.yaml", "0: 0\nx: 1\n")).find(":2: a state index key must be an integer") !=
           std::string::npos);
-    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n6: 1\n")).find("state index 6 is outside the space") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n6: 1\n")).find("state index 6 is outside the space") !=
+          std::string::npos);
     CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n0: 1\n")).find("appears twice") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.yaml", "0: 9\n")).find("unknown action '9'") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.yaml", "[1, 2]\n")).find("expected a mapping") != std::string::npos);
@@ -117,24 +127,35 @@ TEST_CASE("NPY tables: every integer dtype, versions, k-D shape, big endian", "[
     CHECK(all_actions(spec, write_temp("p.npy", npy("<i8", "(6,)", raw(v64)))) == kExpected);
     CHECK(all_actions(spec, write_temp("p.npy", npy("<i8", "(3, 2)", raw(v64), 2))) == kExpected);
     CHECK(all_actions(spec, write_temp("p.npy", npy(">i8", "(6,)", raw(v64, true), 3))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("|u1", "(6,)", raw(std::vector<std::uint8_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("|i1", "(6,)", raw(std::vector<std::int8_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("<i2", "(6,)", raw(std::vector<std::int16_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("<u2", "(6,)", raw(std::vector<std::uint16_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("<i4", "(6,)", raw(std::vector<std::int32_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("<u4", "(6,)", raw(std::vector<std::uint32_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
-    CHECK(all_actions(spec, write_temp("p.npy", npy("<u8", "(6,)", raw(std::vector<std::uint64_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("|u1", "(6,)",
+                                                    raw(std::vector<std::uint8_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("|i1", "(6,)", raw(std::vector<std::int8_t>{0, 1, 2, 0, 1, 2})))) ==
+          kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<i2", "(6,)",
+                                                    raw(std::vector<std::int16_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<u2", "(6,)",
+                                                    raw(std::vector<std::uint16_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<i4", "(6,)",
+                                                    raw(std::vector<std::int32_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<u4", "(6,)",
+                                                    raw(std::vector<std::uint32_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
+    CHECK(all_actions(spec, write_temp("p.npy", npy("<u8", "(6,)",
+                                                    raw(std::vector<std::uint64_t>{0, 1, 2, 0, 1, 2})))) == kExpected);
 }
 
 TEST_CASE("NPY errors", "[policy]") {
     const Spec spec = small_spec();
     const std::string data = raw(std::vector<std::int64_t>{0, 1, 2, 0, 1, 2});
-    CHECK(load_error(spec, write_temp("p.npy", npy("<f8", "(6,)", data))).find("'<f8' is not an integer type") != std::string::npos);
-    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(5,)", data))).find("shape (5,) does not match") != std::string::npos);
-    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(2, 3)", data))).find("expected (6,) or (3, 2)") != std::string::npos);
-    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data.substr(0, 40)))).find("truncated data: 40 bytes, expected 48") !=
+    CHECK(load_error(spec, write_temp("p.npy", npy("<f8", "(6,)", data))).find("'<f8' is not an integer type") !=
           std::string::npos);
-    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data, 1, "True"))).find("Fortran order") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(5,)", data))).find("shape (5,) does not match") !=
+          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(2, 3)", data))).find("expected (6,) or (3, 2)") !=
+          std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data.substr(0, 40))))
+              .find("truncated data: 40 bytes, expected 48") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data, 1, "True"))).find("Fortran order") !=
+          std::string::npos);
     CHECK(load_error(spec, write_temp("p.npy", "PK\x03\x04 not numpy")).find("bad magic") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data).substr(0, 30))).find("truncated .npy header") !=
           std::string::npos);

@@ -150,7 +150,8 @@ TEST_CASE("budgets: stopped, counts reached and honest flags", "[search]") {
 
 TEST_CASE("batch size does not change the answer", "[search]") {
     const Spec taxi = taxi_spec();
-    const auto policy = load_policy(taxi, identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/optimal.csv"));
+    const auto policy =
+        load_policy(taxi, identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/optimal.csv"));
     const StateIndex seed = parse_state(taxi.space, "0,1,2,1", "s");
     SearchOptions one;
     one.batch_size = 1;

@@ -36,13 +36,13 @@ TEST_CASE("the state index is row-major mixed radix (Gymnasium's Taxi index)", "
 }
 
 TEST_CASE("hybrid distance: Manhattan on numeric, Hamming on categorical, ring on cyclic, weighted", "[space]") {
-    const Space sp = make_space({numeric("a", -2, 5, 2), categorical("c", {"r", "g", "b"}, 3), cyclic("h", 6)},
-                                Metric::hybrid);
+    const Space sp =
+        make_space({numeric("a", -2, 5, 2), categorical("c", {"r", "g", "b"}, 3), cyclic("h", 6)}, Metric::hybrid);
     auto s = [&](std::uint64_t a, std::uint64_t c, std::uint64_t h) { return state_index(sp, Positions{a, c, h}); };
     CHECK(distance(sp, s(0, 0, 0), s(0, 0, 0)) == 0);
-    CHECK(distance(sp, s(0, 0, 0), s(3, 0, 0)) == 6);   // 2 * |3|
-    CHECK(distance(sp, s(0, 0, 0), s(0, 2, 0)) == 3);   // 3 * [r != b]
-    CHECK(distance(sp, s(0, 0, 0), s(0, 0, 5)) == 1);   // min(5, 6-5)
+    CHECK(distance(sp, s(0, 0, 0), s(3, 0, 0)) == 6);  // 2 * |3|
+    CHECK(distance(sp, s(0, 0, 0), s(0, 2, 0)) == 3);  // 3 * [r != b]
+    CHECK(distance(sp, s(0, 0, 0), s(0, 0, 5)) == 1);  // min(5, 6-5)
     CHECK(distance(sp, s(0, 0, 1), s(0, 0, 4)) == 3);
     CHECK(distance(sp, s(7, 1, 2), s(0, 2, 5)) == 14 + 3 + 3);
 }
@@ -55,7 +55,7 @@ TEST_CASE("manhattan and hamming override every factor's kind", "[space]") {
     const StateIndex t = state_index(man, Positions{3, 3, 5});
     CHECK(distance(man, o, t) == 3 + 3 + 5);
     CHECK(distance(ham, o, t) == 3);
-    CHECK(neighbours(man, o).size() == 3);      // a+1, c+1, h+1 (no wrap)
+    CHECK(neighbours(man, o).size() == 3);  // a+1, c+1, h+1 (no wrap)
     CHECK(neighbours(ham, o).size() == 4 + 3 + 5);
 }
 

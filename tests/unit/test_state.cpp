@@ -53,7 +53,10 @@ TEST_CASE("extreme integers neither overflow nor pass (found by fuzzing)", "[sta
     const Space sp = make_space({test::numeric("t", -1, 2)}, Metric::hybrid);
     CHECK_THROWS_WITH(parse_state(sp, "9223372036854775807", "s"), Catch::Contains("out of domain"));
     CHECK_THROWS_WITH(parse_state(sp, "-9223372036854775808", "s"), Catch::Contains("out of domain"));
-    CHECK_THROWS_WITH(parse_spec("name: t\nfactors:\n  - {name: x, kind: numeric, range: [-9223372036854775808, 9223372036854775807]}\n"
-                                 "actions: [a]\n", "s.yaml"),
-                      Catch::Contains("range is too large"));
+    CHECK_THROWS_WITH(
+        parse_spec(
+            "name: t\nfactors:\n  - {name: x, kind: numeric, range: [-9223372036854775808, 9223372036854775807]}\n"
+            "actions: [a]\n",
+            "s.yaml"),
+        Catch::Contains("range is too large"));
 }

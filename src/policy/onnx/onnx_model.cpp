@@ -69,9 +69,9 @@ OnnxTensorInfo value_info(std::string_view bytes) {
     OnnxTensorInfo t;
     for (Message m(bytes); m.next();) {
         if (m.field() == 1 && m.is_bytes()) t.name = m.bytes();
-        if (m.field() != 2 || !m.is_bytes()) continue;                // TypeProto
+        if (m.field() != 2 || !m.is_bytes()) continue;  // TypeProto
         for (Message type(m.bytes()); type.next();) {
-            if (type.field() != 1 || !type.is_bytes()) continue;       // tensor_type
+            if (type.field() != 1 || !type.is_bytes()) continue;  // tensor_type
             for (Message tensor(type.bytes()); tensor.next();) {
                 if (tensor.field() == 1 && tensor.is_varint()) t.elem_type = static_cast<int>(tensor.value());
                 if (tensor.field() != 2 || !tensor.is_bytes()) continue;  // shape
@@ -148,7 +148,8 @@ const char* onnx_type_name(int t) {
 
 std::string shape_text(const std::vector<std::int64_t>& shape) {
     std::string s = "[";
-    for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "," : "") + (shape[i] < 0 ? std::string("N") : std::to_string(shape[i]));
+    for (std::size_t i = 0; i < shape.size(); ++i)
+        s += (i ? "," : "") + (shape[i] < 0 ? std::string("N") : std::to_string(shape[i]));
     return s + "]";
 }
 

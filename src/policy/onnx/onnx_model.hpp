@@ -13,12 +13,12 @@ namespace rrcf {
 
 struct OnnxTensorInfo {
     std::string name;
-    int elem_type = 0;                 // ONNX TensorProto.DataType: 1 float, 6 int32, 7 int64, 11 double
-    std::vector<std::int64_t> shape;   // -1 for a symbolic or unknown dimension
+    int elem_type = 0;                // ONNX TensorProto.DataType: 1 float, 6 int32, 7 int64, 11 double
+    std::vector<std::int64_t> shape;  // -1 for a symbolic or unknown dimension
 };
 
 struct OnnxModelInfo {
-    std::vector<OnnxTensorInfo> inputs;   // graph inputs that are not initializers
+    std::vector<OnnxTensorInfo> inputs;  // graph inputs that are not initializers
     std::vector<OnnxTensorInfo> outputs;
     std::vector<std::pair<std::string, std::string>> nodes;  // (node name, op type)
 };

@@ -7,11 +7,11 @@
 #include <cmath>
 #include <filesystem>
 
-#include "util/files.hpp"
-#include "spec/observation_yaml.hpp"
 #include "policy/onnx/onnx_model.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/inference.hpp"
+#include "spec/observation_yaml.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
@@ -32,7 +32,8 @@ const OnnxTensorInfo& pick(const std::vector<OnnxTensorInfo>& list, const std::s
         if (t.name == name) return t;
         names += (names.empty() ? "" : ", ") + t.name;
     }
-    throw Error(path, std::string("the network has no ") + what + " named '" + name + "'", std::string(what) + "s: " + names);
+    throw Error(path, std::string("the network has no ") + what + " named '" + name + "'",
+                std::string(what) + "s: " + names);
 }
 
 Resolved resolve_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
@@ -58,7 +59,8 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
     r.width = observation_size(r.obs, spec.space);
 
     if (r.input.elem_type != 1)
-        throw Error(path, "input '" + r.input.name + "' is " + onnx_type_name(r.input.elem_type) + ", rrcf feeds float32",
+        throw Error(path,
+                    "input '" + r.input.name + "' is " + onnx_type_name(r.input.elem_type) + ", rrcf feeds float32",
                     "export the network with a float32 observation input");
     const auto& in = r.input.shape;
     if (!in.empty() && in.back() >= 0 && static_cast<std::size_t>(in.back()) != r.width)
@@ -71,7 +73,8 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
                     "fold other layouts into the exported graph");
     const auto& out = r.output.shape;
     if (out.size() > 2)
-        throw Error(path, "output '" + r.output.name + "' has shape " + shape_text(out) + "; rrcf needs [N] or [N, actions]",
+        throw Error(path,
+                    "output '" + r.output.name + "' has shape " + shape_text(out) + "; rrcf needs [N] or [N, actions]",
                     "flatten the output in the exported graph");
     return r;
 }
@@ -81,9 +84,9 @@ public:
     OnnxPolicy(const Spec& spec, std::string path, Resolved r, std::size_t batch)
         : space_(spec.space), actions_(spec.actions.size()), path_(std::move(path)), r_(std::move(r)),
           // Keep one batch of encoded rows under 64 MiB (one-hot rows of big spaces are long).
-          batch_(std::clamp<std::size_t>(batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))),
-          backend_(open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1)) {
-    }
+          batch_(std::clamp<std::size_t>(
+              batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))),
+          backend_(open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1)) {}
 
     // Sets the network up (OpenCV plans on the first run of each batch shape) at
     // load, not in the search: for `rows` at a time, and every smaller shape too
@@ -114,20 +117,23 @@ private:
         if (!shape_ok) {
             std::string got;
             for (int d : t.shape) got += (got.empty() ? "" : ",") + std::to_string(d);
-            throw Error(path_, "output '" + r_.output.name + "' came back with shape [" + got + "] for " + std::to_string(n) +
-                                   " states; rrcf needs [N] or [N, actions]",
+            throw Error(path_,
+                        "output '" + r_.output.name + "' came back with shape [" + got + "] for " + std::to_string(n) +
+                            " states; rrcf needs [N] or [N, actions]",
                         "flatten the output in the exported graph");
         }
         const std::size_t m = t.shape.size() == 2 ? static_cast<std::size_t>(t.shape[1]) : 1;
         if (r_.obs.action_from == ActionFrom::value && m != 1)
-            throw Error(path_, "action_from: value needs an output of shape [N] or [N,1], got width " + std::to_string(m),
+            throw Error(path_,
+                        "action_from: value needs an output of shape [N] or [N,1], got width " + std::to_string(m),
                         "use action_from: argmax for Q-values or logits");
         for (std::size_t i = 0; i < n; ++i) {
             const float* row = t.data.data() + i * m;
             for (std::size_t a = 0; a < m; ++a)
                 if (!std::isfinite(row[a]))
-                    throw Error(path_, "the network output for state " + state_text(space_, states[i]) + " is " +
-                                           (std::isnan(row[a]) ? "NaN" : "infinite"),
+                    throw Error(path_,
+                                "the network output for state " + state_text(space_, states[i]) + " is " +
+                                    (std::isnan(row[a]) ? "NaN" : "infinite"),
                                 "check the model and the observation encoding");
             std::int64_t action = 0;
             if (r_.obs.action_from == ActionFrom::argmax) {
@@ -136,14 +142,16 @@ private:
             } else {
                 action = static_cast<std::int64_t>(std::llround(row[0]));
                 if (static_cast<double>(action) != static_cast<double>(row[0]))
-                    throw Error(path_, "the network output for state " + state_text(space_, states[i]) + " is " +
-                                           std::to_string(row[0]) + ", not an action index",
+                    throw Error(path_,
+                                "the network output for state " + state_text(space_, states[i]) + " is " +
+                                    std::to_string(row[0]) + ", not an action index",
                                 "action_from: value expects integer outputs");
             }
             if (action < 0 || static_cast<std::size_t>(action) >= actions_)
-                throw Error(path_, "the network chose action " + std::to_string(action) + " for state " +
-                                       state_text(space_, states[i]) + ", outside the " + std::to_string(actions_) +
-                                       " declared actions",
+                throw Error(path_,
+                            "the network chose action " + std::to_string(action) + " for state " +
+                                state_text(space_, states[i]) + ", outside the " + std::to_string(actions_) +
+                                " declared actions",
                             "declare every action of the network in the spec");
             actions[i] = static_cast<ActionId>(action);
         }
@@ -163,8 +171,10 @@ private:
 std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     Resolved r = resolve_network(spec, path, options);
     auto policy = std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size);
-    if (materializes(spec.space.size, options)) policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
-    else policy->warm_up(options.batch_size, true);
+    if (materializes(spec.space.size, options))
+        policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
+    else
+        policy->warm_up(options.batch_size, true);
     return policy;
 }
 
