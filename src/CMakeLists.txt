@@ -48,11 +48,15 @@ add_library(rrcf_policy
 target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx)
 
 add_library(rrcf_report
-  report/report.cpp)
+  report/report.cpp
+  report/json_field.cpp
+  report/report_reader.cpp)
 target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(rrcf_render
-  render/render.cpp)
+  render/picture.cpp
+  render/render_svg.cpp
+  render/render_html.cpp)
 target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(rrcf_batch

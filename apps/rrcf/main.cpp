@@ -24,6 +24,7 @@
 #include "rrcf/policy_file.hpp"
 #include "rrcf/render.hpp"
 #include "rrcf/report.hpp"
+#include "rrcf/report_reader.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/seeds.hpp"
 #include "rrcf/spec.hpp"

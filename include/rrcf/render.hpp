@@ -23,9 +23,6 @@ struct RenderOptions {
     std::vector<ActionId> policy;  // when not empty: every state's action, drawn lightly underneath
 };
 
-// The spec a report was made with, rebuilt from the report itself (no render block).
-Spec spec_from_report(const std::string& report_json, const std::string& source);
-
 // Throws rrcf::Error naming `source` when the report does not list what is drawn.
 std::string render_svg(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                        const std::string& source);

@@ -25,6 +25,10 @@ enum class SeedFormat { csv, jsonl, lines };
 // becomes a Seed with an error, so the batch can go on.
 std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const std::string& source,
                               std::optional<SeedFormat> format = std::nullopt);
+// Seed ids name files (reports/<id>.json): letters, digits, '.', '_' and '-',
+// not starting with '.', at most 200 characters.
+bool is_safe_seed_id(const std::string& id);
+
 // Reads `path` ("-" for standard input); the format from the extension
 // (.csv, .jsonl/.ndjson/.json) or else from the content.
 std::vector<Seed> read_seeds(const Space& space, const std::string& path);

@@ -6,7 +6,6 @@
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
-#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdlib>
@@ -24,7 +23,6 @@
 namespace rrcf {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
 
 Shard parse_shard(const std::string& text) {
     const auto slash = text.find('/');
@@ -70,12 +68,6 @@ Shard shard_from_environment(std::optional<std::size_t> count) {
 
 namespace {
 
-// What one seed became: its summary row and the file that backs it.
-struct Done {
-    Json row;
-    bool ok = false;
-};
-
 class ProgressMeter {
 public:
     ProgressMeter(Progress mode, std::size_t total)
@@ -107,34 +99,20 @@ private:
     std::chrono::steady_clock::time_point start_;
 };
 
-Json manifest(const Spec& spec, const PolicyFile& file, const std::vector<Seed>& seeds, const BatchOptions& o) {
-    Json ids = Json::array();
-    for (const Seed& s : seeds) ids.push_back(s.id);
-    Json m;
-    m["schema"] = "rrcf.batch/1";
-    m["tool"] = {{"name", "rrcf"}, {"version", kVersion}};
-    m["spec"] = spec.path;
-    m["policy"] = {{"path", file.path}, {"sha256", file.sha256}};
-    m["mode"] = to_string(o.search.mode);
-    m["cf_search"] = to_string(o.search.cf_search);
-    m["targets"] = o.search.targets;
-    m["seeds"] = {{"source", o.seeds_source}, {"count", seeds.size()}, {"ids", ids}};
-    m["shard"] = {{"index", o.shard.index}, {"count", o.shard.count}};
-    m["done"] = false;
+batch_files::Manifest manifest(const Spec& spec, const PolicyFile& file, const std::vector<Seed>& seeds,
+                               const BatchOptions& o) {
+    batch_files::Manifest m;
+    m.tool_version = kVersion;
+    m.spec = spec.path;
+    m.policy_path = file.path;
+    m.policy_sha256 = file.sha256;
+    m.mode = o.search.mode;
+    m.cf_search = o.search.cf_search;
+    m.targets = o.search.targets;
+    m.seeds_source = o.seeds_source;
+    for (const Seed& s : seeds) m.ids.push_back(s.id);
+    m.shard = o.shard;
     return m;
-}
-
-// Checks a resumed directory holds this very batch.
-void check_same_batch(const Json& on_disk, const Json& ours, const std::string& path) {
-    for (const char* key : {"spec", "policy", "mode", "cf_search", "targets", "seeds", "shard"}) {
-        Json a = on_disk.value(key, Json()), b = ours[key];
-        if (a.is_object()) a.erase("source");
-        if (b.is_object()) b.erase("source");
-        if (a != b)
-            throw Error(path, std::string("holds a different batch (its ") + key + " differs)",
-                        "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or choose "
-                        "another --out");
-    }
 }
 
 void remove_stale_temporaries(const fs::path& dir) {
@@ -161,134 +139,177 @@ private:
     int fd_;
 };
 
+// One batch run, step by step: the directory, what is done, the seeds left
+// (in parallel, committed in seed order), the manifest marked done.
+class BatchRun {
+public:
+    BatchRun(const Spec& spec, const PolicyFile& file, Policy& policy, const std::vector<Seed>& seeds,
+             const BatchOptions& o)
+        : spec_(spec), file_(file), policy_(policy), o_(o), dir_(o.out_dir),
+          manifest_(manifest(spec, file, seeds, o)) {
+        for (const Seed& s : seeds)
+            if (s.position % o.shard.count == o.shard.index) mine_.push_back(&s);
+        done_.resize(mine_.size());
+        result_.seeds = mine_.size();
+    }
+
+    BatchResult run() {
+        prepare_directory();
+        if (o_.resume) find_done();
+        start_summary();
+        explain_pending();
+        return finish();
+    }
+
+private:
+    // Creates --out, or checks that it holds this very batch (--resume).
+    void prepare_directory() {
+        std::error_code ec;
+        const std::string manifest_path = (dir_ / "batch.json").string();
+        if (fs::exists(dir_)) {
+            if (!fs::is_directory(dir_)) throw Error(o_.out_dir, "exists and is not a directory", "choose another --out");
+            if (!o_.resume && !fs::is_empty(dir_, ec))
+                throw Error(o_.out_dir, "already exists", "pass --resume to continue that batch, or choose another --out");
+            if (o_.resume && !fs::is_empty(dir_, ec)) {
+                if (!fs::is_regular_file(manifest_path))
+                    throw Error(o_.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
+                if (const auto key = batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
+                    throw Error(manifest_path, "holds a different batch (its " + *key + " differs)",
+                                "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or "
+                                "choose another --out");
+            }
+        }
+        fs::create_directories(dir_ / "reports", ec);
+        fs::create_directories(dir_ / "errors", ec);
+        if (ec) throw Error(o_.out_dir, "cannot create the output directory: " + ec.message(), "check the path is writable");
+        for (const char* sub : {"", "reports", "errors"}) remove_stale_temporaries(dir_ / sub);
+        write_output(manifest_path, batch_files::manifest_text(manifest_), true);
+    }
+
+    void find_done() {
+        for (std::size_t i = 0; i < mine_.size(); ++i)
+            if (auto row = batch_files::existing_row(dir_, spec_, *mine_[i])) {
+                done_[i] = std::move(*row);
+                ++result_.resumed;
+            }
+    }
+
+    // The summary holds the committed prefix; rows are appended in seed order.
+    void start_summary() {
+        std::string csv = batch_files::summary_csv_header(), jsonl;
+        for (; cursor_ < mine_.size() && done_[cursor_]; ++cursor_) {
+            csv += batch_files::summary_csv_line(*done_[cursor_]) + "\n";
+            jsonl += batch_files::summary_json_line(*done_[cursor_]) + "\n";
+        }
+        write_output((dir_ / "summary.csv").string(), csv, true);
+        write_output((dir_ / "summary.jsonl").string(), jsonl, true);
+        summary_csv_.emplace((dir_ / "summary.csv").string());
+        summary_jsonl_.emplace((dir_ / "summary.jsonl").string());
+    }
+
+    bool interrupted() const { return o_.search.interrupt && o_.search.interrupt->load(); }
+
+    // The report (or the error record) of one seed, on disk; its summary row.
+    std::optional<batch_files::SummaryRow> explain_seed(const Seed& seed) {
+        std::error_code ec;
+        try {
+            if (!seed.state) throw Error(o_.seeds_source, seed.line, seed.error);
+            if (auto why = invalid_reason(spec_.space, spec_.validity, *seed.state))
+                throw Error(o_.seeds_source, seed.line, "the seed state " + *why, "give a valid state");
+            const Explanation ex = explain(spec_.space, policy_, *seed.state, o_.search);
+            if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted))
+                return std::nullopt;  // abandoned whole, recorded by no file
+            const std::string report = json_report({spec_, file_, o_.search, ex, o_.region_output, {}});
+            const std::string path = (dir_ / "reports" / (seed.id + ".json")).string();
+            write_output(path, report, true);
+            fs::remove(dir_ / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
+            if (o_.render) draw(seed, report);
+            return batch_files::row_from_report(read_report(report, spec_, path), spec_, seed);
+        } catch (const Error& e) {
+            const batch_files::SeedError err = batch_files::seed_error(spec_, seed, e.one_line());
+            write_output((dir_ / "errors" / (seed.id + ".json")).string(), batch_files::seed_error_text(err), true);
+            fs::remove(dir_ / "reports" / (seed.id + ".json"), ec);
+            return batch_files::row_from_error(err);
+        }
+    }
+
+    void draw(const Seed& seed, const std::string& report) {
+        try {
+            write_output((dir_ / "reports" / (seed.id + ".svg")).string(), render_svg(spec_, report, {}, seed.id), true);
+        } catch (const Error& e) {
+            spdlog::warn("seed {}: no picture: {}", seed.id, e.one_line());
+        }
+    }
+
+    // Records seed i's row and appends every row now complete in seed order.
+    void commit(std::size_t i, batch_files::SummaryRow row, ProgressMeter& meter) {
+        std::lock_guard<std::mutex> lock(commit_);
+        done_[i] = std::move(row);
+        ++finished_;
+        for (; cursor_ < mine_.size() && done_[cursor_]; ++cursor_) {
+            summary_csv_->line(batch_files::summary_csv_line(*done_[cursor_]));
+            summary_jsonl_->line(batch_files::summary_json_line(*done_[cursor_]));
+            if (o_.die_after && ++committed_now_ >= *o_.die_after) ::_exit(137);
+        }
+        meter.update(finished_);
+    }
+
+    void explain_pending() {
+        std::vector<std::size_t> pending;
+        for (std::size_t i = 0; i < mine_.size(); ++i)
+            if (!done_[i]) pending.push_back(i);
+        spdlog::info("batch of {} seeds{}: {} to explain, {} already done", mine_.size(),
+                     o_.shard.count > 1
+                         ? " (shard " + std::to_string(o_.shard.index) + "/" + std::to_string(o_.shard.count) + ")"
+                         : "",
+                     pending.size(), result_.resumed);
+        finished_ = result_.resumed;
+        ProgressMeter meter(o_.progress, mine_.size());
+        const unsigned jobs = o_.jobs ? o_.jobs : std::max(1u, std::thread::hardware_concurrency());
+        tbb::task_arena arena(static_cast<int>(jobs));
+        arena.execute([&] {
+            tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) {
+                if (interrupted()) return;  // not started: the next --resume does it
+                if (auto row = explain_seed(*mine_[pending[p]])) commit(pending[p], std::move(*row), meter);
+            });
+        });
+        meter.update(finished_);
+    }
+
+    BatchResult finish() {
+        for (const auto& d : done_)
+            if (d) (d->ok() ? result_.ok : result_.failed)++;
+        if (interrupted()) {
+            result_.interrupted = true;
+            return result_;  // batch.json stays "done": false
+        }
+        result_.policy_evaluations = policy_.counters().evaluations;
+        manifest_.done = true;
+        manifest_.summary =
+            batch_files::Manifest::Summary{result_.seeds, result_.ok, result_.failed, result_.policy_evaluations};
+        write_output((dir_ / "batch.json").string(), batch_files::manifest_text(manifest_), true);
+        return result_;
+    }
+
+    const Spec& spec_;
+    const PolicyFile& file_;
+    Policy& policy_;
+    const BatchOptions& o_;
+    const fs::path dir_;
+    batch_files::Manifest manifest_;
+    std::vector<const Seed*> mine_;                              // this shard's seeds
+    std::vector<std::optional<batch_files::SummaryRow>> done_;  // by place in mine_
+    BatchResult result_;
+    std::mutex commit_;
+    std::size_t cursor_ = 0, finished_ = 0, committed_now_ = 0;
+    std::optional<AppendFile> summary_csv_, summary_jsonl_;
+};
+
 }  // namespace
 
 BatchResult run_batch(const Spec& spec, const PolicyFile& file, Policy& policy, const std::vector<Seed>& seeds,
                       const BatchOptions& o) {
-    const fs::path dir(o.out_dir);
-    const std::string manifest_path = (dir / "batch.json").string();
-    Json m = manifest(spec, file, seeds, o);
-    std::error_code ec;
-    if (fs::exists(dir)) {
-        if (!fs::is_directory(dir)) throw Error(o.out_dir, "exists and is not a directory", "choose another --out");
-        if (!o.resume && !fs::is_empty(dir, ec))
-            throw Error(o.out_dir, "already exists", "pass --resume to continue that batch, or choose another --out");
-        if (o.resume && !fs::is_empty(dir, ec)) {
-            const auto on_disk = batch_files::read_json(manifest_path);
-            if (!on_disk)
-                throw Error(o.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
-            check_same_batch(*on_disk, m, manifest_path);
-        }
-    }
-    fs::create_directories(dir / "reports", ec);
-    fs::create_directories(dir / "errors", ec);
-    if (ec) throw Error(o.out_dir, "cannot create the output directory: " + ec.message(), "check the path is writable");
-    for (const char* sub : {"", "reports", "errors"}) remove_stale_temporaries(dir / sub);
-    write_output(manifest_path, m.dump(2) + "\n", true);
-
-    // This shard's seeds, and those already done on disk (resume).
-    std::vector<const Seed*> mine;
-    for (const Seed& s : seeds)
-        if (s.position % o.shard.count == o.shard.index) mine.push_back(&s);
-    std::vector<std::optional<Done>> done(mine.size());
-    BatchResult result;
-    result.seeds = mine.size();
-    for (std::size_t i = 0; i < mine.size() && o.resume; ++i) {
-        if (auto row = batch_files::existing_row(dir, *mine[i])) {
-            done[i] = Done{*row, batch_files::row_ok(*row)};
-            ++result.resumed;
-        }
-    }
-
-    // The summary holds the committed prefix; rows are appended in seed order.
-    std::size_t cursor = 0;
-    std::string csv = batch_files::summary_csv_header(), jsonl;
-    while (cursor < mine.size() && done[cursor]) {
-        csv += batch_files::summary_csv_line(done[cursor]->row) + "\n";
-        jsonl += done[cursor]->row.dump() + "\n";
-        ++cursor;
-    }
-    write_output((dir / "summary.csv").string(), csv, true);
-    write_output((dir / "summary.jsonl").string(), jsonl, true);
-    AppendFile summary_csv((dir / "summary.csv").string()), summary_jsonl((dir / "summary.jsonl").string());
-
-    std::vector<std::size_t> pending;
-    for (std::size_t i = 0; i < mine.size(); ++i)
-        if (!done[i]) pending.push_back(i);
-    spdlog::info(
-        "batch of {} seeds{}: {} to explain, {} already done", mine.size(),
-        o.shard.count > 1 ? " (shard " + std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count) + ")" : "",
-        pending.size(), result.resumed);
-
-    std::mutex commit;
-    std::size_t committed_now = 0, finished = result.resumed;
-    ProgressMeter meter(o.progress, mine.size());
-    auto interrupted = [&] { return o.search.interrupt && o.search.interrupt->load(); };
-    auto explain_one = [&](std::size_t i) {
-        if (interrupted()) return;  // not started: the next --resume does it
-        const Seed& seed = *mine[i];
-        std::error_code ec;
-        Done d;
-        try {
-            if (!seed.state) throw Error(o.seeds_source, seed.line, seed.error);
-            if (auto why = invalid_reason(spec.space, spec.validity, *seed.state))
-                throw Error(o.seeds_source, seed.line, "the seed state " + *why, "give a valid state");
-            const Explanation ex = explain(spec.space, policy, *seed.state, o.search);
-            if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted))
-                return;  // abandoned whole, recorded by no file
-            const std::string report = json_report({spec, file, o.search, ex, o.region_output, {}});
-            write_output((dir / "reports" / (seed.id + ".json")).string(), report, true);
-            fs::remove(dir / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
-            if (o.render) {
-                try {
-                    write_output((dir / "reports" / (seed.id + ".svg")).string(), render_svg(spec, report, {}, seed.id),
-                                 true);
-                } catch (const Error& e) {
-                    spdlog::warn("seed {}: no picture: {}", seed.id, e.one_line());
-                }
-            }
-            d.row = batch_files::row_from_report(Json::parse(report), seed);
-        } catch (const Error& e) {
-            const Json err = batch_files::error_record(spec, seed, e.one_line());
-            write_output((dir / "errors" / (seed.id + ".json")).string(), err.dump(2) + "\n", true);
-            fs::remove(dir / "reports" / (seed.id + ".json"), ec);
-            d.row = batch_files::row_from_error(err);
-        }
-        d.ok = batch_files::row_ok(d.row);
-        std::lock_guard<std::mutex> lock(commit);
-        done[i] = std::move(d);
-        ++finished;
-        while (cursor < mine.size() && done[cursor]) {
-            summary_csv.line(batch_files::summary_csv_line(done[cursor]->row));
-            summary_jsonl.line(done[cursor]->row.dump());
-            ++cursor;
-            ++committed_now;
-            if (o.die_after && committed_now >= *o.die_after) ::_exit(137);
-        }
-        meter.update(finished);
-    };
-    const unsigned jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
-    tbb::task_arena arena(static_cast<int>(jobs));
-    arena.execute(
-        [&] { tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) { explain_one(pending[p]); }); });
-    meter.update(finished);
-    if (interrupted()) {
-        result.interrupted = true;
-        for (const auto& d : done)
-            if (d) (d->ok ? result.ok : result.failed)++;
-        return result;  // batch.json stays "done": false
-    }
-
-    for (const auto& d : done) (d->ok ? result.ok : result.failed)++;
-    result.policy_evaluations = policy.counters().evaluations;
-    m["done"] = true;
-    m["summary"] = {
-        {"seeds", result.seeds},
-        {"ok", result.ok},
-        {"failed", result.failed},
-        {"policy_evaluations", result.policy_evaluations ? Json(*result.policy_evaluations) : Json(nullptr)}};
-    write_output(manifest_path, m.dump(2) + "\n", true);
-    return result;
+    return BatchRun(spec, file, policy, seeds, o).run();
 }
 
 }  // namespace rrcf

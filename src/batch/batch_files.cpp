@@ -1,89 +1,177 @@
 #include "batch/batch_files.hpp"
 
-#include <fstream>
-#include <sstream>
+#include <spdlog/spdlog.h>
 
-#include "rrcf/space.hpp"
+#include <set>
+
+#include "report/json_field.hpp"
+#include "rrcf/error.hpp"
+#include "rrcf/version.hpp"
 #include "util/csv.hpp"
+#include "util/files.hpp"
 
 namespace rrcf::batch_files {
 
+namespace fs = std::filesystem;
+
 namespace {
 
-const char* const kColumns[] = {"id",      "position", "state",   "action",         "region_size", "rho",
-                                "minimal", "complete", "visited", "policy_queries", "elapsed_s",   "status"};
+const char* const kBatchHint = "give a directory written by rrcf batch";
+const char* const kColumns[] = {"id",       "position", "state",   "action",         "region_size", "rho",
+                                "minimal",  "complete", "visited", "policy_queries", "elapsed_s",   "status"};
 
-std::string state_cells(const Json& state) {
-    std::string s;
-    for (const Json& v : state) s += (s.empty() ? "" : ",") + (v.is_string() ? v.get<std::string>() : v.dump());
-    return s;
+template <class T>
+Json optional_json(const std::optional<T>& v) {
+    return v ? Json(*v) : Json(nullptr);
+}
+
+template <NamedEnum E>
+E named(const Field& f) {
+    const std::string text = f.string();
+    if (const auto e = from_name<E>(text)) return *e;
+    f.fail(std::string("unknown ") + names_of(E{}).noun + " '" + text + "'");
+}
+
+std::string seed_id(const Field& f) {
+    const std::string id = f.string();
+    if (!is_safe_seed_id(id)) f.fail("'" + id + "' is not a safe seed id (letters, digits, '.', '_', '-')");
+    return id;
+}
+
+std::string state_cells(const Spec& spec, StateIndex s) {
+    std::string cells;
+    for (std::size_t j = 0; j < spec.space.factors.size(); ++j)
+        cells += (j ? "," : "") + value_text(spec.space.factors[j], position(spec.space, s, j));
+    return cells;
+}
+
+Json row_json(const SummaryRow& r) {
+    Json row;
+    row["id"] = r.id;
+    row["position"] = r.position;
+    row["state"] = r.state;
+    row["action"] = optional_json(r.action);
+    row["region_size"] = optional_json(r.region_size);
+    row["rho"] = optional_json(r.rho);
+    row["minimal"] = optional_json(r.minimal);
+    row["complete"] = optional_json(r.complete);
+    row["visited"] = optional_json(r.visited);
+    row["policy_queries"] = optional_json(r.policy_queries);
+    row["elapsed_s"] = optional_json(r.elapsed_s);
+    row["status"] = r.status;
+    return row;
+}
+
+Json manifest_json(const Manifest& m) {
+    Json j;
+    j["schema"] = "rrcf.batch/1";
+    j["tool"] = {{"name", "rrcf"}, {"version", m.tool_version}};
+    j["spec"] = m.spec;
+    j["policy"] = {{"path", m.policy_path}, {"sha256", m.policy_sha256}};
+    j["mode"] = to_string(m.mode);
+    if (m.cf_search) j["cf_search"] = to_string(*m.cf_search);
+    if (m.targets) j["targets"] = *m.targets;
+    j["seeds"] = {{"source", m.seeds_source}, {"count", m.ids.size()}, {"ids", m.ids}};
+    j["shard"] = {{"index", m.shard.index}, {"count", m.shard.count}};
+    j["done"] = m.done;
+    if (m.summary)
+        j["summary"] = {{"seeds", m.summary->seeds},
+                        {"ok", m.summary->ok},
+                        {"failed", m.summary->failed},
+                        {"policy_evaluations", optional_json(m.summary->policy_evaluations)}};
+    return j;
 }
 
 }  // namespace
 
-std::optional<Json> read_json(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return std::nullopt;
-    std::ostringstream text;
-    text << in.rdbuf();
-    try {
-        return Json::parse(text.str());
-    } catch (const Json::exception&) {
-        return std::nullopt;
+std::string manifest_text(const Manifest& m) { return manifest_json(m).dump(2) + "\n"; }
+
+Manifest read_manifest(const std::string& path) {
+    const JsonDocument doc{path, kBatchHint};
+    const Json root = Field::parse(files::read(path, kBatchHint), path, kBatchHint);
+    const Field r(root, "", doc);
+    r.expect_schema("rrcf.batch/1", "batch manifest");
+    Manifest m;
+    m.tool_version = r.at("tool").at("version").string();
+    m.spec = r.at("spec").string();
+    m.policy_path = r.at("policy").at("path").string();
+    m.policy_sha256 = r.at("policy").at("sha256").string();
+    m.mode = named<Mode>(r.at("mode"));
+    if (const auto cf = r.optional("cf_search")) m.cf_search = named<CfSearch>(*cf);
+    if (const auto targets = r.optional("targets")) {
+        m.targets.emplace();
+        for (const Field& t : targets->items()) m.targets->push_back(static_cast<ActionId>(std::min<std::uint64_t>(t.count(), INT32_MAX)));
     }
+    const Field seeds = r.at("seeds");
+    m.seeds_source = seeds.at("source").string();
+    std::set<std::string> unique;
+    for (const Field& id : seeds.at("ids").items()) {
+        m.ids.push_back(seed_id(id));
+        if (!unique.insert(m.ids.back()).second) id.fail("seed id '" + m.ids.back() + "' appears twice");
+    }
+    if (seeds.at("count").count() != m.ids.size()) seeds.at("count").fail("is not the number of ids");
+    const Field shard = r.at("shard");
+    m.shard = {shard.at("index").count(), shard.at("count").count()};
+    if (m.shard.count == 0 || m.shard.index >= m.shard.count) shard.fail("is not a shard K/N with K < N");
+    m.done = r.at("done").boolean();
+    if (const auto s = r.optional("summary")) {
+        m.summary = Manifest::Summary{s->at("seeds").count(), s->at("ok").count(), s->at("failed").count(),
+                                      s->at("policy_evaluations").count_or_null()};
+    }
+    return m;
 }
 
-Json row_from_report(const Json& r, const Seed& seed) {
-    const Json& c = r["complete"];
-    const bool complete =
-        c["region"].get<bool>() && c["boundary"].get<bool>() && c["radius"].get<bool>() && c["tied_minima"].get<bool>();
-    Json row;
-    row["id"] = seed.id;
-    row["position"] = seed.position;
-    row["state"] = state_cells(r["seed"]["state"]);
-    row["action"] = r["seed"]["action_label"];
-    row["region_size"] = r["region"]["size"];
-    row["rho"] = r["counterfactuals"]["rho"];
-    row["minimal"] = r["counterfactuals"]["minimal"].size();
-    row["complete"] = complete;
-    row["visited"] = r["stats"]["visited"];
-    row["policy_queries"] = r["stats"]["policy_queries"];
-    row["elapsed_s"] = r["stats"]["elapsed_s"];
-    row["status"] = r["stopped"].is_null() ? std::string("ok") : "stopped: " + r["stopped"].get<std::string>();
+std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b, bool any_shard) {
+    if (a.spec != b.spec) return "spec";
+    if (a.policy_path != b.policy_path || a.policy_sha256 != b.policy_sha256) return "policy";
+    if (a.mode != b.mode) return "mode";
+    if (a.cf_search != b.cf_search) return "cf_search";
+    if (a.targets != b.targets) return "targets";
+    if (a.ids != b.ids) return "seeds";
+    if (a.shard.count != b.shard.count || (!any_shard && a.shard.index != b.shard.index)) return "shard";
+    return std::nullopt;
+}
+
+SummaryRow row_from_report(const StoredReport& r, const Spec& spec, const Seed& seed) {
+    SummaryRow row;
+    row.id = seed.id;
+    row.position = seed.position;
+    row.state = state_cells(spec, r.seed);
+    row.action = spec.actions[static_cast<std::size_t>(r.seed_action)];
+    row.region_size = r.region_size;
+    row.rho = r.rho;
+    row.minimal = r.minimal.size();
+    row.complete = r.complete.region && r.complete.boundary && r.complete.radius && r.complete.tied_minima;
+    row.visited = r.stats.visited;
+    row.policy_queries = r.stats.policy_queries;
+    row.elapsed_s = r.stats.elapsed_s;
+    row.status = r.stopped ? std::string("stopped: ") + to_string(*r.stopped) : "ok";
     return row;
 }
 
-Json error_record(const Spec& spec, const Seed& seed, const std::string& message) {
-    Json e;
-    e["schema"] = "rrcf.seed-error/1";
-    e["id"] = seed.id;
-    e["position"] = seed.position;
-    e["line"] = seed.line;
-    if (seed.state) {
-        std::string cells;
-        for (std::size_t j = 0; j < spec.space.factors.size(); ++j)
-            cells += (j ? "," : "") + value_text(spec.space.factors[j], position(spec.space, *seed.state, j));
-        e["state"] = cells;
-    } else {
-        e["state"] = nullptr;
-    }
-    e["status"] = "error: " + message;
-    return e;
-}
+std::string summary_json_line(const SummaryRow& row) { return row_json(row).dump(); }
 
-Json row_from_error(const Json& e) {
-    Json row;
-    row["id"] = e["id"];
-    row["position"] = e["position"];
-    row["state"] = e["state"].is_null() ? Json("") : e["state"];
-    for (const char* k :
-         {"action", "region_size", "rho", "minimal", "complete", "visited", "policy_queries", "elapsed_s"})
-        row[k] = nullptr;
-    row["status"] = e["status"];
+SummaryRow read_summary_line(const std::string& text, const std::string& source, int line) {
+    const std::string where = source + ":" + std::to_string(line);
+    const JsonDocument doc{where, "was the shard finished? rerun it with rrcf batch --resume"};
+    const Json root = Field::parse(text, where, doc.hint);
+    const Field r(root, "", doc);
+    if (!root.is_object()) r.fail("not a summary row");
+    SummaryRow row;
+    row.id = seed_id(r.at("id"));
+    row.position = r.at("position").count();
+    row.state = r.at("state").string();
+    row.action = r.at("action").string_or_null();
+    row.region_size = r.at("region_size").count_or_null();
+    row.rho = r.at("rho").count_or_null();
+    row.minimal = r.at("minimal").count_or_null();
+    if (const Field c = r.at("complete"); !c.is_null()) row.complete = c.boolean();
+    row.visited = r.at("visited").count_or_null();
+    row.policy_queries = r.at("policy_queries").count_or_null();
+    if (const Field e = r.at("elapsed_s"); !e.is_null()) row.elapsed_s = e.number();
+    row.status = r.at("status").string();
     return row;
 }
-
-bool row_ok(const Json& row) { return row["status"] == "ok"; }
 
 std::string summary_csv_header() {
     std::string h;
@@ -91,7 +179,8 @@ std::string summary_csv_header() {
     return h + "\n";
 }
 
-std::string summary_csv_line(const Json& row) {
+std::string summary_csv_line(const SummaryRow& r) {
+    const Json row = row_json(r);
     std::string line;
     bool first = true;
     for (const char* c : kColumns) {
@@ -103,18 +192,70 @@ std::string summary_csv_line(const Json& row) {
     return line;
 }
 
-std::optional<Json> existing_row(const std::filesystem::path& dir, const Seed& seed) {
-    if (auto r = read_json((dir / "reports" / (seed.id + ".json")).string())) {
-        if (r->is_object() && r->value("schema", "") == "rrcf.report/1" && seed.state && r->contains("seed") &&
-            (*r)["seed"].value("index", ~StateIndex{0}) == *seed.state)
-            return row_from_report(*r, seed);
-    }
-    if (auto e = read_json((dir / "errors" / (seed.id + ".json")).string())) {
-        if (e->is_object() && e->value("schema", "") == "rrcf.seed-error/1" &&
-            e->value("position", ~std::size_t{0}) == seed.position)
-            return row_from_error(*e);
-    }
-    return std::nullopt;
+SeedError seed_error(const Spec& spec, const Seed& seed, const std::string& message) {
+    SeedError e;
+    e.id = seed.id;
+    e.position = seed.position;
+    e.line = seed.line;
+    if (seed.state) e.state = state_cells(spec, *seed.state);
+    e.status = "error: " + message;
+    return e;
+}
+
+std::string seed_error_text(const SeedError& e) {
+    Json j;
+    j["schema"] = "rrcf.seed-error/1";
+    j["id"] = e.id;
+    j["position"] = e.position;
+    j["line"] = e.line;
+    j["state"] = optional_json(e.state);
+    j["status"] = e.status;
+    return j.dump(2) + "\n";
+}
+
+SeedError read_seed_error(const std::string& text, const std::string& source) {
+    const JsonDocument doc{source, kBatchHint};
+    const Json root = Field::parse(text, source, kBatchHint);
+    const Field r(root, "", doc);
+    r.expect_schema("rrcf.seed-error/1", "seed error record");
+    SeedError e;
+    e.id = seed_id(r.at("id"));
+    e.position = r.at("position").count();
+    e.line = static_cast<int>(std::min<std::uint64_t>(r.at("line").count(), INT32_MAX));
+    e.state = r.at("state").string_or_null();
+    e.status = r.at("status").string();
+    return e;
+}
+
+SummaryRow row_from_error(const SeedError& e) {
+    SummaryRow row;
+    row.id = e.id;
+    row.position = e.position;
+    row.state = e.state.value_or("");
+    row.status = e.status;
+    return row;
+}
+
+std::optional<SummaryRow> existing_row(const fs::path& dir, const Spec& spec, const Seed& seed) {
+    auto read = [&](const fs::path& path, auto&& row_of) -> std::optional<SummaryRow> {
+        std::error_code ec;
+        if (!fs::exists(path, ec)) return std::nullopt;
+        try {
+            return row_of(files::read(path.string(), kBatchHint), path.string());
+        } catch (const Error& e) {
+            spdlog::warn("{}; the seed is explained again", e.one_line());
+            return std::nullopt;
+        }
+    };
+    if (auto row = read(dir / "reports" / (seed.id + ".json"), [&](const std::string& text, const std::string& path) {
+            const StoredReport r = read_report(text, spec, path);
+            return seed.state && r.seed == *seed.state ? std::optional(row_from_report(r, spec, seed)) : std::nullopt;
+        }))
+        return row;
+    return read(dir / "errors" / (seed.id + ".json"), [&](const std::string& text, const std::string& path) {
+        const SeedError e = read_seed_error(text, path);
+        return e.position == seed.position ? std::optional(row_from_error(e)) : std::nullopt;
+    });
 }
 
 }  // namespace rrcf::batch_files

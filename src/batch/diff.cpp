@@ -1,3 +1,5 @@
+// rrcf diff: two reports, or two batch directories seed by seed, compared by
+// what a person reads of them (states and action labels), never by stats.
 #include "rrcf/diff.hpp"
 
 #include <filesystem>
@@ -7,41 +9,51 @@
 
 #include "batch/batch_files.hpp"
 #include "rrcf/error.hpp"
+#include "rrcf/report_reader.hpp"
+#include "util/files.hpp"
 
 namespace rrcf {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
 
 namespace {
 
-Json load(const std::string& path, const char* schema) {
-    const auto j = batch_files::read_json(path);
-    if (!j || !j->is_object() || j->value("schema", "") != schema)
-        throw Error(path, std::string("is not a readable ") + schema + " file",
-                    "give rrcf reports or batch directories");
-    return *j;
+const char* const kDiffHint = "give rrcf reports or batch directories";
+
+// A report with the spec it was made with (its own spec section).
+struct Explained {
+    Spec spec;
+    StoredReport report;
+};
+
+Explained load_report(const std::string& path) {
+    const std::string text = files::read(path, kDiffHint);
+    Spec spec = spec_from_report(text, path);
+    StoredReport report = read_report(text, spec, path);
+    return {std::move(spec), std::move(report)};
 }
 
-std::string state_text(const Json& report, const Json& state) {
-    std::string s = "(";
-    const Json& factors = report["spec"]["factors"];
-    for (std::size_t j = 0; j < state.size(); ++j) {
-        const Json& v = state[j];
-        s += (j ? "," : "") + factors[j]["name"].get<std::string>() + "=" +
-             (v.is_string() ? v.get<std::string>() : v.dump());
-    }
-    return s + ")";
+const std::string& label(const Explained& e, ActionId a) { return e.spec.actions[static_cast<std::size_t>(a)]; }
+
+// A state's values as the report writes them, without the factor names.
+std::vector<std::string> values(const Explained& e, StateIndex s) {
+    std::vector<std::string> v;
+    for (std::size_t j = 0; j < e.spec.space.factors.size(); ++j)
+        v.push_back(value_text(e.spec.space.factors[j], position(e.spec.space, s, j)));
+    return v;
 }
 
-// A set of states, or of (state => action) pairs, by their text.
-std::set<std::string> items(const Json& report, const Json& list, bool with_action) {
+// A set of states, or of (state ⇒ action) pairs, by their text.
+std::set<std::string> items(const Explained& e, const std::vector<StateIndex>* states) {
     std::set<std::string> out;
-    if (list.is_null()) return out;  // not listed: compared by size below
-    for (const Json& e : list) {
-        const Json& state = with_action ? e["state"] : e;
-        out.insert(state_text(report, state) + (with_action ? " ⇒ " + e["action_label"].get<std::string>() : ""));
-    }
+    if (states)
+        for (StateIndex s : *states) out.insert(state_text(e.spec.space, s));
+    return out;  // not listed: compared by size
+}
+std::set<std::string> items(const Explained& e, const std::vector<StoredCounterfactual>* list) {
+    std::set<std::string> out;
+    if (list)
+        for (const StoredCounterfactual& c : *list) out.insert(state_text(e.spec.space, c.state) + " ⇒ " + label(e, c.labelled));
     return out;
 }
 
@@ -64,82 +76,112 @@ void compare_sets(const std::string& what, const std::set<std::string>& a, const
     out.push_back(line);
 }
 
-std::string scalar(const Json& v) { return v.is_null() ? "null" : v.is_string() ? v.get<std::string>() : v.dump(); }
-
-// What differs between two reports of one seed ("" entries when equal).
-std::vector<std::string> compare_reports(const Json& a, const Json& b) {
-    std::vector<std::string> out;
-    auto field = [&](const std::string& what, const Json& x, const Json& y) {
-        if (x != y) out.push_back(what + " " + scalar(x) + " → " + scalar(y));
-    };
-    if (a["seed"]["state"] != b["seed"]["state"]) {
-        out.push_back("seed state " + state_text(a, a["seed"]["state"]) + " → " + state_text(b, b["seed"]["state"]));
-        return out;
-    }
-    field("mode", a["mode"], b["mode"]);
-    field("action", a["seed"]["action_label"], b["seed"]["action_label"]);
-    field("rho", a["counterfactuals"]["rho"], b["counterfactuals"]["rho"]);
-    field("status", a["counterfactuals"]["status"], b["counterfactuals"]["status"]);
-    for (const char* flag : {"region", "boundary", "radius", "tied_minima"})
-        field(std::string("complete.") + flag, a["complete"][flag], b["complete"][flag]);
-    field("region size", a["region"]["size"], b["region"]["size"]);
-    field("boundary size", a["counterfactuals"]["boundary_size"], b["counterfactuals"]["boundary_size"]);
-    compare_sets("region", items(a, a["region"]["states"], false), items(b, b["region"]["states"], false), out);
-    compare_sets("minimal counterfactuals", items(a, a["counterfactuals"]["minimal"], true),
-                 items(b, b["counterfactuals"]["minimal"], true), out);
-    compare_sets("boundary counterfactuals", items(a, a["counterfactuals"]["boundary"], true),
-                 items(b, b["counterfactuals"]["boundary"], true), out);
-    // Added in later reports: absent keys read as null and compare equal.
-    field("cf search", a["counterfactuals"].value("search", Json()), b["counterfactuals"].value("search", Json()));
-    field("metric_minimal", a["counterfactuals"].value("metric_minimal", Json()),
-          b["counterfactuals"].value("metric_minimal", Json()));
-    const Json none = Json::array();
-    const Json& ta = a.contains("targets") ? a["targets"] : none;
-    const Json& tb = b.contains("targets") ? b["targets"] : none;
-    std::map<std::string, const Json*> by_action;
-    for (const Json& t : tb) by_action[t["action_label"].get<std::string>()] = &t;
-    for (const Json& t : ta) {
-        const std::string name = t["action_label"].get<std::string>();
-        const auto it = by_action.find(name);
-        if (it == by_action.end()) {
-            out.push_back("target " + name + " only in the first");
-            continue;
-        }
-        field("target " + name + " status", t["status"], (*it->second)["status"]);
-        field("target " + name + " distance", t["distance"], (*it->second)["distance"]);
-        compare_sets("target " + name + " states", items(a, t["states"], true), items(b, (*it->second)["states"], true),
-                     out);
-        by_action.erase(it);
-    }
-    for (const auto& [name, t] : by_action) out.push_back("target " + name + " only in the second");
-    return out;
+// Values as the report writes them: null, true/false, numbers, names.
+std::string text(const std::optional<std::uint64_t>& v) { return v ? std::to_string(*v) : "null"; }
+std::string text(const std::optional<bool>& v) { return v ? (*v ? "true" : "false") : "null"; }
+std::string text(bool v) { return v ? "true" : "false"; }
+std::string text(std::uint64_t v) { return std::to_string(v); }
+std::string text(const std::string& v) { return v; }
+template <NamedEnum E>
+std::string text(E v) {
+    return to_string(v);
+}
+template <NamedEnum E>
+std::string text(const std::optional<E>& v) {
+    return v ? to_string(*v) : "null";
 }
 
-// id -> path of the report or error record, for one batch directory.
-std::map<std::string, std::string> entries(const std::string& dir) {
-    load((fs::path(dir) / "batch.json").string(), "rrcf.batch/1");
-    std::map<std::string, std::string> m;
+class ReportComparison {
+public:
+    ReportComparison(const Explained& a, const Explained& b) : a_(a), b_(b) {}
+
+    std::vector<std::string> run() {
+        const StoredReport &ra = a_.report, &rb = b_.report;
+        if (values(a_, ra.seed) != values(b_, rb.seed)) {
+            out_.push_back("seed state " + state_text(a_.spec.space, ra.seed) + " → " + state_text(b_.spec.space, rb.seed));
+            return out_;
+        }
+        field("mode", ra.mode, rb.mode);
+        field("action", label(a_, ra.seed_labelled), label(b_, rb.seed_labelled));
+        field("rho", ra.rho, rb.rho);
+        field("status", ra.status, rb.status);
+        field("complete.region", ra.complete.region, rb.complete.region);
+        field("complete.boundary", ra.complete.boundary, rb.complete.boundary);
+        field("complete.radius", ra.complete.radius, rb.complete.radius);
+        field("complete.tied_minima", ra.complete.tied_minima, rb.complete.tied_minima);
+        field("region size", ra.region_size, rb.region_size);
+        field("boundary size", ra.boundary_size, rb.boundary_size);
+        compare_sets("region", items(a_, ra.region ? &*ra.region : nullptr), items(b_, rb.region ? &*rb.region : nullptr), out_);
+        compare_sets("minimal counterfactuals", items(a_, &ra.minimal), items(b_, &rb.minimal), out_);
+        compare_sets("boundary counterfactuals", items(a_, ra.boundary ? &*ra.boundary : nullptr),
+                     items(b_, rb.boundary ? &*rb.boundary : nullptr), out_);
+        // Added in later reports: absent keys read as null.
+        field("cf search", ra.cf_search, rb.cf_search);
+        field("metric_minimal", ra.metric_minimal, rb.metric_minimal);
+        targets();
+        return out_;
+    }
+
+private:
+    template <class T>
+    void field(const std::string& what, const T& x, const T& y) {
+        if (!(x == y)) out_.push_back(what + " " + text(x) + " → " + text(y));
+    }
+
+    void targets() {
+        std::map<std::string, const StoredTarget*> by_action;
+        for (const StoredTarget& t : b_.report.targets) by_action[label(b_, t.labelled)] = &t;
+        for (const StoredTarget& t : a_.report.targets) {
+            const std::string name = label(a_, t.labelled);
+            const auto it = by_action.find(name);
+            if (it == by_action.end()) {
+                out_.push_back("target " + name + " only in the first");
+                continue;
+            }
+            field("target " + name + " status", t.status, it->second->status);
+            field("target " + name + " distance", t.distance, it->second->distance);
+            compare_sets("target " + name + " states", items(a_, &t.states), items(b_, &it->second->states), out_);
+            by_action.erase(it);
+        }
+        for (const auto& [name, t] : by_action) out_.push_back("target " + name + " only in the second");
+    }
+
+    const Explained &a_, &b_;
+    std::vector<std::string> out_;
+};
+
+struct Entry {
+    std::string path;
+    bool report = true;  // else an error record
+};
+
+// id -> its report or error record, for one batch directory.
+std::map<std::string, Entry> entries(const std::string& dir) {
+    batch_files::read_manifest((fs::path(dir) / "batch.json").string());
+    std::map<std::string, Entry> m;
     for (const char* sub : {"reports", "errors"}) {
         std::error_code ec;
         for (const auto& e : fs::directory_iterator(fs::path(dir) / sub, ec)) {
             const std::string name = e.path().filename().string();
             if (name.size() > 5 && name[0] != '.' && name.ends_with(".json"))
-                m[name.substr(0, name.size() - 5)] = e.path().string();
+                m[name.substr(0, name.size() - 5)] = {e.path().string(), std::string(sub) == "reports"};
         }
     }
     return m;
 }
 
-std::vector<std::string> compare_entries(const std::string& pa, const std::string& pb) {
-    const bool ra = pa.find("/errors/") == std::string::npos, rb = pb.find("/errors/") == std::string::npos;
-    if (ra && rb) return compare_reports(load(pa, "rrcf.report/1"), load(pb, "rrcf.report/1"));
-    const Json a = ra ? load(pa, "rrcf.report/1") : load(pa, "rrcf.seed-error/1");
-    const Json b = rb ? load(pb, "rrcf.report/1") : load(pb, "rrcf.seed-error/1");
-    auto status = [](const Json& j, bool report) {
-        return report ? std::string("explained") : j["status"].get<std::string>();
-    };
-    if (status(a, ra) == status(b, rb)) return {};
-    return {"status " + status(a, ra) + " → " + status(b, rb)};
+std::string entry_status(const Entry& e) {
+    if (e.report) return "explained";
+    return batch_files::read_seed_error(files::read(e.path, kDiffHint), e.path).status;
+}
+
+std::vector<std::string> compare_entries(const Entry& a, const Entry& b) {
+    if (a.report && b.report) return ReportComparison(load_report(a.path), load_report(b.path)).run();
+    if (a.report) load_report(a.path);  // damaged files are refused, not compared
+    if (b.report) load_report(b.path);
+    const std::string sa = entry_status(a), sb = entry_status(b);
+    if (sa == sb) return {};
+    return {"status " + sa + " → " + sb};
 }
 
 }  // namespace
@@ -157,7 +199,7 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
         for (const std::string& l : lines) r.text += (seed.empty() ? "" : seed + ": ") + l + "\n";
     };
     if (!fs::is_directory(a)) {
-        note("", compare_reports(load(a, "rrcf.report/1"), load(b, "rrcf.report/1")));
+        note("", ReportComparison(load_report(a), load_report(b)).run());
     } else {
         const auto ea = entries(a), eb = entries(b);
         std::set<std::string> ids;
@@ -165,18 +207,14 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
         for (const auto& [id, path] : eb) ids.insert(id);
         for (const std::string& id : ids) {
             const auto ia = ea.find(id), ib = eb.find(id);
-            if (ia == ea.end())
-                note("seed " + id, {"missing in " + a});
-            else if (ib == eb.end())
-                note("seed " + id, {"missing in " + b});
-            else
-                note("seed " + id, compare_entries(ia->second, ib->second));
+            if (ia == ea.end()) note("seed " + id, {"missing in " + a});
+            else if (ib == eb.end()) note("seed " + id, {"missing in " + b});
+            else note("seed " + id, compare_entries(ia->second, ib->second));
         }
     }
     r.equal = r.differing == 0;
-    r.text += r.equal
-                  ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
-                  : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
+    r.text += r.equal ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
+                      : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
     return r;
 }
 

@@ -17,13 +17,6 @@ namespace rrcf {
 
 namespace {
 
-bool safe_id(const std::string& id) {
-    if (id.empty() || id.size() > 200 || id[0] == '.') return false;
-    for (char c : id)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
-    return true;
-}
-
 std::string trim(const std::string& s) {
     const auto b = s.find_first_not_of(" \t\r");
     const auto e = s.find_last_not_of(" \t\r");
@@ -46,6 +39,13 @@ std::string json_token(const nlohmann::json& v, const std::string& source, int l
 }
 
 }  // namespace
+
+bool is_safe_seed_id(const std::string& id) {
+    if (id.empty() || id.size() > 200 || id[0] == '.') return false;
+    for (char c : id)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+    return true;
+}
 
 std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const std::string& source,
                               std::optional<SeedFormat> format) {
@@ -165,7 +165,7 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
     if (seeds.empty()) throw Error(source, "the seed list has no seeds", "one seed per line after the header");
     std::set<std::string> ids;
     for (const Seed& s : seeds) {
-        if (!safe_id(s.id))
+        if (!is_safe_seed_id(s.id))
             throw Error(source, s.line, "seed id '" + s.id + "' is not a safe file name",
                         "use letters, digits, '.', '_' and '-'");
         if (!ids.insert(s.id).second)

@@ -1,0 +1,79 @@
+#include "render/picture.hpp"
+
+#include "rrcf/error.hpp"
+
+namespace rrcf::picture {
+
+std::string escape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+namespace {
+
+std::string change_text(const Space& space, const std::vector<FactorChange>& changes) {
+    std::string s;
+    for (const FactorChange& c : changes) {
+        const Factor& f = space.factors[c.factor];
+        s += (s.empty() ? "" : ", ") + f.name + " " + value_text(f, c.from) + "→" + value_text(f, c.to);
+    }
+    return s;
+}
+
+std::vector<Mark> marks(const Space& space, const std::vector<StoredCounterfactual>& list) {
+    std::vector<Mark> out;
+    for (const StoredCounterfactual& c : list) out.push_back({c.state, c.action, change_text(space, c.changes)});
+    return out;
+}
+
+}  // namespace
+
+Picture read(const Spec& spec, const std::string& report_json, const std::string& source, bool need_region) {
+    const StoredReport r = read_report(report_json, spec, source);
+    Picture p;
+    p.seed = r.seed;
+    p.seed_action = r.seed_action;
+    p.mode = to_string(r.mode);
+    p.policy = r.policy.path;
+    p.status = to_string(r.status);
+    p.rho = r.rho ? std::to_string(*r.rho) : "unknown";
+    p.region_size = r.region_size;
+    if (!r.region && need_region)
+        throw Error(source, "the report does not list its region", "explain again with --region-output list");
+    if (r.region) p.region.insert(r.region->begin(), r.region->end());
+    p.minimal = marks(spec.space, r.minimal);
+    if (r.boundary) p.boundary = marks(spec.space, *r.boundary);
+    for (const StoredTarget& t : r.targets) {
+        const std::string d = t.distance ? "d=" + std::to_string(*t.distance) : std::string(to_string(t.status));
+        p.target_lines.push_back("why not " + spec.actions[static_cast<std::size_t>(t.labelled)] + "? " + d);
+        for (Mark& m : marks(spec.space, t.states)) p.targets.push_back(std::move(m));
+    }
+    p.title = spec.actions[static_cast<std::size_t>(p.seed_action)] + " at " + state_text(spec.space, p.seed);
+    return p;
+}
+
+Frame frame_of(const Spec& spec) {
+    const Space& space = spec.space;
+    Frame f;
+    f.layout = spec.render ? *spec.render : default_layout(space);
+    const RenderLayout& L = f.layout;
+    f.columns = static_cast<int>(space.factors[L.grid_x].size);
+    f.rows = L.grid_y == L.grid_x ? 1 : static_cast<int>(space.factors[L.grid_y].size);
+    f.facet_rows = L.facet_rows ? static_cast<int>(space.factors[*L.facet_rows].size) : 1;
+    f.facet_cols = L.facet_cols ? static_cast<int>(space.factors[*L.facet_cols].size) : 1;
+    f.panel_w = f.columns * Frame::kCell;
+    f.panel_h = f.rows * Frame::kCell;
+    f.legend_x = Frame::kMargin + f.facet_cols * (f.panel_w + Frame::kGap);
+    return f;
+}
+
+}  // namespace rrcf::picture

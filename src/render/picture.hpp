@@ -1,0 +1,56 @@
+#pragma once
+// What a picture shows of a report (private to src/render/): the marks, their
+// legend texts, and the grid frame of the layout. Shared by SVG and HTML.
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "rrcf/render.hpp"
+#include "rrcf/report_reader.hpp"
+#include "rrcf/spec.hpp"
+
+namespace rrcf::picture {
+
+// Okabe & Ito's colour-blind-safe palette, one colour per action.
+inline const char* colour(ActionId a) {
+    static const char* const kPalette[] = {"#E69F00", "#56B4E9", "#009E73", "#F0E442",
+                                           "#0072B2", "#D55E00", "#CC79A7", "#000000"};
+    return kPalette[static_cast<std::size_t>(a) % 8];
+}
+
+std::string escape(const std::string& s);  // for SVG and HTML text and attributes
+
+struct Mark {
+    StateIndex state = 0;
+    ActionId action = 0;
+    std::string changes;  // "x 0→1, P R→G"
+};
+
+struct Picture {
+    StateIndex seed = 0;
+    ActionId seed_action = 0;
+    std::string title;  // "SOUTH at (x=0,y=1,P=Y,D=G)"
+    std::unordered_set<StateIndex> region;
+    std::vector<Mark> minimal, boundary, targets;  // targets: the nearest states of each --target
+    std::vector<std::string> target_lines;         // "why not NORTH? d=2" per target
+    std::string rho, status, mode, policy;
+    std::uint64_t region_size = 0;
+};
+
+// Throws rrcf::Error(source) when the report is not one of this spec, or does not
+// list its region and `need_region`.
+Picture read(const Spec& spec, const std::string& report_json, const std::string& source, bool need_region);
+
+// The panels of a layout, in cells and pixels.
+struct Frame {
+    static constexpr int kCell = 26, kGap = 22, kPanelTitle = 18, kMargin = 16, kTitle = 54, kLegend = 300, kLine = 18;
+    RenderLayout layout;
+    int columns = 0, rows = 0, facet_rows = 1, facet_cols = 1;
+    int panel_w = 0, panel_h = 0, legend_x = 0;
+    int panel_x(int fc) const { return kMargin + fc * (panel_w + kGap); }
+    int panel_y(int fr) const { return kTitle + fr * (panel_h + kGap + kPanelTitle) + kPanelTitle; }
+};
+Frame frame_of(const Spec& spec);
+
+}  // namespace rrcf::picture

@@ -1,0 +1,259 @@
+// The validating reader of rrcf.report/1: one function per section, each
+// checking what it reads against the spec.
+#include "rrcf/report_reader.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "report/json_field.hpp"
+#include "rrcf/error.hpp"
+
+namespace rrcf {
+
+namespace {
+
+const char* const kReportHint = "give a report written by rrcf explain or rrcf batch, with the spec it was made with";
+
+template <NamedEnum E>
+E named(const Field& f) {
+    const std::string text = f.string();
+    if (const auto e = from_name<E>(text)) return *e;
+    f.fail(std::string("unknown ") + names_of(E{}).noun + " '" + text + "' (one of " + name_choices<E>() + ")");
+}
+
+// The largest distance two states of the space can have: bigger distances are damage.
+Distance diameter(const Space& space) {
+    Distance d = 0;
+    for (std::size_t j = 0; j < space.factors.size(); ++j) {
+        const std::uint64_t n = space.factors[j].size;
+        d += factor_distance(space, j, 0, space.metric_kinds[j] == FactorKind::cyclic ? n / 2 : n - 1);
+    }
+    return d;
+}
+
+class SectionReader {
+public:
+    explicit SectionReader(const Spec& spec) : spec_(spec), space_(spec.space), diameter_(diameter(spec.space)) {}
+
+    std::uint64_t value(const Field& f, std::size_t j) const {
+        const Factor& factor = space_.factors[j];
+        if (!factor.labels.empty()) {
+            if (f.is_string()) {
+                const std::string label = f.string();
+                for (std::size_t p = 0; p < factor.labels.size(); ++p)
+                    if (factor.labels[p] == label) return p;
+            }
+            f.fail("'" + f.json().dump() + "' is not a value of factor '" + factor.name + "'");
+        }
+        if (!f.json().is_number_integer()) f.fail("a value of factor '" + factor.name + "' must be an integer");
+        const std::int64_t lo = factor.kind == FactorKind::numeric ? factor.lo : 0;
+        const std::int64_t v = f.integer();
+        const std::uint64_t p = static_cast<std::uint64_t>(v) - static_cast<std::uint64_t>(lo);
+        if (v < lo || p >= factor.size)
+            f.fail(std::to_string(v) + " is outside the domain of factor '" + factor.name + "'");
+        return p;
+    }
+
+    StateIndex state(const Field& f) const {
+        if (f.size() != space_.factors.size())
+            f.fail("a state of " + std::to_string(f.size()) + " values; the spec has " +
+                   std::to_string(space_.factors.size()) + " factors");
+        Positions p(space_.factors.size());
+        for (std::size_t j = 0; j < p.size(); ++j) p[j] = value(f[j], j);
+        return state_index(space_, p);
+    }
+
+    // A state with its `index`, which must agree.
+    StateIndex indexed_state(const Field& object) const {
+        const StateIndex s = state(object.at("state"));
+        const Field index = object.at("index");
+        if (index.count() != s)
+            index.fail("index " + std::to_string(index.count()) + " is not that of the state (" + std::to_string(s) +
+                       ")");
+        return s;
+    }
+
+    ActionId action(const Field& object) const {
+        const Field a = object.at("action");
+        const std::uint64_t id = a.count();
+        if (id >= spec_.actions.size())
+            a.fail(std::to_string(id) + " is not an action of the spec (0.." + std::to_string(spec_.actions.size() - 1) +
+                   ")");
+        return static_cast<ActionId>(id);
+    }
+    ActionId labelled(const Field& object) const {
+        const Field label = object.at("action_label");
+        const std::string text = label.string();
+        for (std::size_t a = 0; a < spec_.actions.size(); ++a)
+            if (spec_.actions[a] == text) return static_cast<ActionId>(a);
+        label.fail("'" + text + "' is not an action of the spec");
+    }
+
+    Distance distance(const Field& f) const {
+        const Distance d = f.count();
+        if (d > diameter_) f.fail(std::to_string(d) + " is beyond the largest distance of the space (" + std::to_string(diameter_) + ")");
+        return d;
+    }
+    std::optional<Distance> distance_or_null(const Field& f) const {
+        if (f.is_null()) return std::nullopt;
+        return distance(f);
+    }
+
+    std::size_t factor_named(const Field& f) const {
+        const std::string name = f.string();
+        for (std::size_t j = 0; j < space_.factors.size(); ++j)
+            if (space_.factors[j].name == name) return j;
+        f.fail("'" + name + "' is not a factor of the spec");
+    }
+
+    StoredCounterfactual counterfactual(const Field& f) const {
+        StoredCounterfactual c;
+        c.state = indexed_state(f);
+        c.action = action(f);
+        c.labelled = labelled(f);
+        c.distance = distance(f.at("distance"));
+        for (const Field& change : f.at("changes").items()) {
+            const std::size_t j = factor_named(change.at("factor"));
+            c.changes.push_back({j, value(change.at("from"), j), value(change.at("to"), j)});
+        }
+        return c;
+    }
+    std::vector<StoredCounterfactual> counterfactuals(const Field& list) const {
+        std::vector<StoredCounterfactual> out;
+        for (const Field& f : list.items()) out.push_back(counterfactual(f));
+        return out;
+    }
+
+    const Space& space() const { return space_; }
+
+private:
+    const Spec& spec_;
+    const Space& space_;
+    Distance diameter_;
+};
+
+void read_header(const Field& r, StoredReport& out) {
+    out.tool_version = r.at("tool").at("version").string();
+    const Field policy = r.at("policy");
+    out.policy = {policy.at("path").string(), policy.at("format").string(), policy.at("sha256").string()};
+    out.mode = named<Mode>(r.at("mode"));
+    const Field limits = r.at("limits");
+    out.max_distance = limits.at("max_distance").count_or_null();
+    out.max_expanded = limits.at("max_expanded").count_or_null();
+    out.max_policy_queries = limits.at("max_policy_queries").count_or_null();
+    out.max_depth = limits.at("max_depth").count_or_null();
+    const Field complete = r.at("complete");
+    out.complete = {complete.at("region").boolean(), complete.at("boundary").boolean(),
+                    complete.at("radius").boolean(), complete.at("tied_minima").boolean()};
+    if (const Field stopped = r.at("stopped"); !stopped.is_null()) out.stopped = named<StopReason>(stopped);
+}
+
+void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
+    const Field region = r.at("region");
+    out.region_size = region.at("size").count();
+    if (out.region_size > in.space().size)
+        region.at("size").fail(std::to_string(out.region_size) + " states; the space has " + std::to_string(in.space().size));
+    const Field states = region.at("states");
+    if (states.is_null()) return;
+    std::vector<StateIndex> list;
+    list.reserve(states.size());
+    for (const Field& s : states.items()) list.push_back(in.state(s));
+    out.region = std::move(list);
+}
+
+void read_counterfactuals(const SectionReader& in, const Field& r, StoredReport& out) {
+    const Field cf = r.at("counterfactuals");
+    if (const auto search = cf.optional("search")) out.cf_search = named<CfSearch>(*search);
+    out.status = named<CounterfactualStatus>(cf.at("status"));
+    out.rho = in.distance_or_null(cf.at("rho"));
+    if (const auto mm = cf.optional("metric_minimal")) out.metric_minimal = mm->boolean();
+    if (const auto ni = cf.optional("nearest_invalid")) out.nearest_invalid = in.distance_or_null(*ni);
+    out.minimal = in.counterfactuals(cf.at("minimal"));
+    out.boundary_size = cf.at("boundary_size").count();
+    if (const Field boundary = cf.at("boundary"); !boundary.is_null()) {
+        out.boundary = in.counterfactuals(boundary);
+    }
+}
+
+void read_targets(const SectionReader& in, const Field& r, StoredReport& out) {
+    const auto targets = r.optional("targets");
+    if (!targets) return;
+    for (const Field& t : targets->items()) {
+        StoredTarget target;
+        target.action = in.action(t);
+        target.labelled = in.labelled(t);
+        target.status = named<TargetStatus>(t.at("status"));
+        target.distance = in.distance_or_null(t.at("distance"));
+        target.states = in.counterfactuals(t.at("states"));
+        out.targets.push_back(std::move(target));
+    }
+}
+
+void read_stats(const Field& r, StoredReport& out) {
+    if (const auto notes = r.optional("notes")) out.notes = notes->strings();
+    const Field stats = r.at("stats");
+    out.stats.visited = stats.at("visited").count();
+    out.stats.opened = stats.at("opened").count();
+    out.stats.policy_queries = stats.at("policy_queries").count();
+    out.stats.elapsed_s = stats.at("elapsed_s").number();
+    if (const auto f = stats.optional("load_s")) out.stats.load_s = f->number();
+    if (const auto f = stats.optional("materialize_s")) out.stats.materialize_s = f->number();
+    if (const auto walk = stats.optional("walk"); walk && !walk->is_null()) {
+        WalkStats w;
+        w.opened = walk->at("opened").count();
+        w.policy_queries = walk->at("policy_queries").count();
+        w.invalid = walk->at("invalid").count();
+        w.elapsed_s = walk->at("elapsed_s").number();
+        if (const Field stopped = walk->at("stopped"); !stopped.is_null()) w.stopped = named<StopReason>(stopped);
+        out.walk = w;
+    }
+}
+
+std::string yaml_text(const Field& f) { return f.json().dump(); }  // JSON scalars and lists are YAML flow
+
+}  // namespace
+
+StoredReport read_report(const std::string& text, const Spec& spec, const std::string& source) {
+    const JsonDocument doc{source, kReportHint};
+    const Json root = Field::parse(text, source, kReportHint);
+    const Field r(root, "", doc);
+    r.expect_schema("rrcf.report/1", "report");
+    StoredReport out;
+    const SectionReader in(spec);
+    read_header(r, out);
+    const Field seed = r.at("seed");
+    out.seed = in.indexed_state(seed);
+    out.seed_action = in.action(seed);
+    out.seed_labelled = in.labelled(seed);
+    read_region(in, r, out);
+    read_counterfactuals(in, r, out);
+    read_targets(in, r, out);
+    read_stats(r, out);
+    return out;
+}
+
+Spec spec_from_report(const std::string& text, const std::string& source) {
+    const JsonDocument doc{source, kReportHint};
+    const Json root = Field::parse(text, source, kReportHint);
+    const Field r(root, "", doc);
+    r.expect_schema("rrcf.report/1", "report");
+    const Field s = r.at("spec");
+    std::ostringstream yaml;
+    yaml << "name: " << yaml_text(s.at("name")) << "\nfactors:\n";
+    for (const Field& f : s.at("factors").items()) {
+        yaml << "  - {name: " << yaml_text(f.at("name")) << ", kind: " << yaml_text(f.at("kind"));
+        for (const char* key : {"range", "values", "size", "weight", "frozen"})
+            if (const auto v = f.optional(key)) yaml << ", " << key << ": " << yaml_text(*v);
+        yaml << "}\n";
+    }
+    yaml << "actions: " << yaml_text(s.at("actions")) << "\ndistance: " << yaml_text(s.at("distance")) << "\n";
+    for (const char* key : {"constraints", "forbid"})
+        if (const auto v = s.optional(key)) yaml << key << ": " << yaml_text(*v) << "\n";
+    try {
+        return parse_spec(yaml.str(), source);
+    } catch (const Error& e) {  // its lines are those of the text built here, not of the report
+        throw Error(source, "spec section: " + e.message(), kReportHint);
+    }
+}
+
+}  // namespace rrcf
