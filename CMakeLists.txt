@@ -41,7 +41,17 @@ endif()
 
 add_subdirectory(src)
 
-add_executable(rrcf apps/rrcf/main.cpp)
+add_executable(rrcf
+  apps/rrcf/main.cpp
+  apps/rrcf/commands.cpp
+  apps/rrcf/flags.cpp
+  apps/rrcf/cmd_explain.cpp
+  apps/rrcf/cmd_batch.cpp
+  apps/rrcf/cmd_check.cpp
+  apps/rrcf/cmd_render.cpp
+  apps/rrcf/cmd_verify.cpp
+  apps/rrcf/cmd_diff.cpp
+  apps/rrcf/cmd_merge.cpp)
 target_link_libraries(rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog)
 
 if(RRCF_FUZZ)

@@ -1,7 +1,8 @@
 # One library per layer; each links only the layers below it and the packages
 # it needs, so the dependencies point one way:
 #
-#   util ── core ── spec ── policy (+ policy/onnx) ── report ── render ── batch, verify ── apps/rrcf
+#   core ── util ── spec ── policy (+ policy/onnx) ── report ── render ── batch
+#                                                          └── verify
 #
 # core (the search) links oneTBB and nothing else: an include of a file,
 # YAML or ONNX header there fails to link, and tests/layering.py fails.
@@ -16,7 +17,8 @@ add_library(rrcf_util
   util/error.cpp
   util/files.cpp
   util/output.cpp
-  util/csv.cpp)
+  util/csv.cpp
+  util/spelling.cpp)
 target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto)
 
 add_library(rrcf_spec
@@ -68,10 +70,14 @@ add_library(rrcf_batch
   batch/checkpoint.cpp)
 target_link_libraries(rrcf_batch PUBLIC rrcf_render PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog TBB::tbb)
 
-foreach(layer core util spec policy_onnx policy report render batch)
+add_library(rrcf_verify
+  verify/verify.cpp)
+target_link_libraries(rrcf_verify PUBLIC rrcf_report)
+
+foreach(layer core util spec policy_onnx policy report render batch verify)
   target_include_directories(rrcf_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 
 # Everything, for the binary, the tests and the fuzz targets.
 add_library(rrcf_lib INTERFACE)
-target_link_libraries(rrcf_lib INTERFACE rrcf_batch rrcf_render rrcf_report rrcf_policy rrcf_spec rrcf_core rrcf_util)
+target_link_libraries(rrcf_lib INTERFACE rrcf_verify rrcf_batch rrcf_render rrcf_report rrcf_policy rrcf_spec rrcf_core rrcf_util)

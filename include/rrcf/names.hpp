@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace rrcf {
 
@@ -54,6 +55,14 @@ std::string name_choices() {
         if (i) out += i + 1 == rows.size() ? " or " : ", ";
         out += rows[i].name;
     }
+    return out;
+}
+
+// Every name, aliases included, for suggestions.
+template <NamedEnum E>
+std::vector<std::string> all_names() {
+    std::vector<std::string> out;
+    for (const Named<E>& n : names_of(E{}).rows) out.emplace_back(n.name);
     return out;
 }
 

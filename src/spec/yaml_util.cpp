@@ -37,11 +37,13 @@ void Reader::only_keys(const YAML::Node& map, std::initializer_list<const char*>
         const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
         bool ok = false;
         std::string list;
+        std::vector<std::string> names;
         for (const char* a : allowed) {
             ok = ok || key == a;
             list += list.empty() ? a : std::string(", ") + a;
+            names.emplace_back(a);
         }
-        if (!ok) fail(kv.first, "unknown key '" + key + "' in " + where, "allowed: " + list);
+        if (!ok) fail(kv.first, "unknown key '" + key + "' in " + where, did_you_mean(key, names) + "allowed: " + list);
     }
 }
 

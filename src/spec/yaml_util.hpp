@@ -8,6 +8,7 @@
 
 #include "rrcf/error.hpp"
 #include "rrcf/names.hpp"
+#include "rrcf/spelling.hpp"
 
 namespace rrcf::yaml {
 
@@ -33,7 +34,8 @@ struct Reader {
     E named(const YAML::Node& node, const std::string& what, const std::string& context = {}) const {
         const std::string text = string(node, what);
         if (const auto e = from_name<E>(text)) return *e;
-        fail(node, std::string("unknown ") + names_of(E{}).noun + " '" + text + "'" + context, name_choices<E>());
+        fail(node, std::string("unknown ") + names_of(E{}).noun + " '" + text + "'" + context,
+             did_you_mean(text, all_names<E>()) + name_choices<E>());
     }
 };
 

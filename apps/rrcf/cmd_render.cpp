@@ -1,0 +1,45 @@
+// rrcf render: a report drawn as SVG or HTML panels of the grid.
+#include <iostream>
+
+#include "command.hpp"
+#include "flags.hpp"
+#include "rrcf/output.hpp"
+#include "rrcf/report_reader.hpp"
+
+namespace rrcf::cli {
+
+namespace {
+
+class Render final : public Command {
+public:
+    void add_flags(CLI::App& cmd) override {
+        require(cmd.add_option("report", report_, "a report written by rrcf explain or rrcf batch"));
+        cmd.add_option("--spec", spec_, "the spec, for its render: block (default: the report's own factors)");
+        cmd.add_option("--output,-o", output_, "out.svg or out.html (default: SVG on standard output)");
+        cmd.add_option("--show", show_, name_bars<RenderShow>() + " (default both)");
+        cmd.add_option("--policy", policy_, "draw this policy's action in every cell, lightly, underneath");
+        cmd.add_option("--policy-format", policy_format_, policy_format_names() + " (default: from the extension)");
+        cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
+    }
+
+    int run() override {
+        const std::string report = read_text_file(report_, "give a report written by rrcf explain");
+        const Spec spec = spec_.empty() ? spec_from_report(report, report_) : load_spec(spec_);
+        RenderOptions o;
+        o.show = parse_named<RenderShow>(show_, "--show");
+        if (!policy_.empty()) o.policy = all_actions(spec, identify_policy_file(policy_, policy_format_));
+        if (output_.empty() || output_ == "-") std::cout << render_svg(spec, report, o, report_) << std::flush;
+        else write_picture(output_, spec, report, o, report_, overwrite_);
+        return 0;
+    }
+
+private:
+    std::string report_, spec_, output_, show_ = "both", policy_, policy_format_;
+    bool overwrite_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_render() { return std::make_unique<Render>(); }
+
+}  // namespace rrcf::cli

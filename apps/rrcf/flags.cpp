@@ -1,0 +1,148 @@
+#include "flags.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "rrcf/output.hpp"
+
+namespace rrcf::cli {
+
+std::atomic<bool> g_interrupted{false};
+
+namespace {
+
+extern "C" void on_signal(int) { g_interrupted.store(true); }
+
+// "512M", "4G", "1024K" or bytes.
+std::uint64_t memory_size(const std::string& text) {
+    std::size_t used = 0;
+    double value = 0;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    const std::string unit = text.substr(used);
+    const double scale = unit.empty() || unit == "B"      ? 1
+                         : unit == "K" || unit == "KB"    ? 1024.0
+                         : unit == "M" || unit == "MB"    ? 1024.0 * 1024
+                         : unit == "G" || unit == "GB"    ? 1024.0 * 1024 * 1024
+                                                          : -1;
+    if (used == 0 || scale < 0 || value < 0)
+        throw Error("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
+    return static_cast<std::uint64_t>(value * scale);
+}
+
+std::uint64_t default_max_memory() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    return pages > 0 && page > 0
+               ? static_cast<std::uint64_t>(0.8 * static_cast<double>(pages) * static_cast<double>(page))
+               : std::uint64_t{1} << 34;
+}
+
+}  // namespace
+
+void catch_signals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, nullptr);
+    ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+const CLI::Validator kCount(
+    [](std::string& text) -> std::string {
+        const bool digits =
+            !text.empty() && text.size() <= 19 && text.find_first_not_of("0123456789") == std::string::npos;
+        return digits ? std::string() : "'" + text + "' is not a non-negative integer";
+    },
+    "N");
+
+void PolicyFlags::add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require) {
+    require(cmd.add_option("--spec", spec, "state-space spec (YAML)"));
+    require(cmd.add_option("--policy", policy, "policy file: " + policy_format_extensions()));
+    cmd.add_option("--policy-format", policy_format, policy_format_names() + " (default: from the extension)");
+    cmd.add_option("--onnx-input", onnx_input, "network input tensor (default: the first)");
+    cmd.add_option("--onnx-output", onnx_output, "network output tensor (default: the first)");
+    cmd.add_option("--encoding", encoding, name_bars<Encoding>());
+    cmd.add_option("--action-from", action_from, name_bars<ActionFrom>() + " (default argmax)");
+    cmd.add_option("--batch-size", batch_size, "states per network call (default 1024)")->check(kCount);
+    cmd.add_option("--materialize", materialize,
+                   name_bars<Materialize>() + " (default auto): compute the whole network table first");
+    cmd.add_option("--materialize-threshold", materialize_threshold,
+                   "auto materializes spaces up to N states (default 1000000)")
+        ->check(kCount);
+}
+
+PolicyOptions PolicyFlags::options() const {
+    PolicyOptions o;
+    if (!onnx_input.empty()) o.observation.input = onnx_input;
+    if (!onnx_output.empty()) o.observation.output = onnx_output;
+    if (!encoding.empty()) o.observation.encoding = parse_named<Encoding>(encoding, "--encoding");
+    if (!action_from.empty()) o.observation.action_from = parse_named<ActionFrom>(action_from, "--action-from");
+    if (batch_size == 0) throw Error("--batch-size", "must be at least 1");
+    o.batch_size = batch_size;
+    o.materialize = parse_named<Materialize>(materialize, "--materialize");
+    o.materialize_threshold = materialize_threshold;
+    return o;
+}
+
+void SearchFlags::add(CLI::App& cmd) {
+    cmd.add_option("--mode", mode, name_bars<Mode>() + " (default exact)");
+    cmd.add_option("--max-distance", max_distance, "never leave the ball d(s0,s) <= D (required by radius)")
+        ->check(kCount);
+    cmd.add_option("--max-expanded", max_expanded, "budget: states dequeued and expanded")->check(kCount);
+    cmd.add_option("--max-policy-queries", max_policy_queries, "budget: distinct states asked")->check(kCount);
+    cmd.add_option("--max-depth", max_depth, "budget: search hops from the seed")->check(kCount);
+    cmd.add_option("--time-limit", time_limit, "stop the search after SECONDS (reported as stopped: time)")
+        ->check(CLI::NonNegativeNumber);
+    cmd.add_option("--max-memory", max_memory,
+                   "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
+    cmd.add_option("--cf-search", cf_search,
+                   "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid "
+                   "states: the metric minimum)");
+    cmd.add_option("--target", targets,
+                   "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
+        ->take_all()
+        ->expected(1);
+    cmd.add_option("--region-output", region_output,
+                   "auto (default: list up to 100000 states, else summary) | list | summary | mask (explain only)");
+}
+
+RegionOutput SearchFlags::output() const { return parse_named<RegionOutput>(region_output, "--region-output"); }
+
+SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec) const {
+    SearchOptions o;
+    o.cf_search = parse_named<CfSearch>(cf_search, "--cf-search");
+    for (const std::string& t : targets) {
+        const ActionId id = action_id(spec, t, "--target");
+        if (std::find(o.targets.begin(), o.targets.end(), id) == o.targets.end()) o.targets.push_back(id);
+    }
+    o.mode = parse_named<Mode>(mode, "--mode");
+    o.max_distance = max_distance;
+    o.max_expanded = max_expanded;
+    o.max_policy_queries = max_policy_queries;
+    o.max_depth = max_depth;
+    o.batch_size = policy.batch_size;
+    o.jobs = jobs;
+    o.boundary_limit = boundary_limit(output());
+    o.time_limit_s = time_limit;
+    o.max_memory = max_memory.empty() ? default_max_memory() : memory_size(max_memory);
+    if (o.mode == Mode::radius && !o.max_distance)
+        throw Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
+    for (const auto& [name, value] :
+         {std::pair{"--max-expanded", max_expanded}, std::pair{"--max-policy-queries", max_policy_queries}})
+        if (value && *value == 0) throw Error(name, "must be at least 1", "the seed itself needs one");
+    return o;
+}
+
+void write_picture(const std::string& path, const Spec& spec, const std::string& report, const RenderOptions& o,
+                   const std::string& source, bool overwrite) {
+    const bool html = std::filesystem::path(path).extension() == ".html";
+    write_output(path, html ? render_html(spec, report, o, source) : render_svg(spec, report, o, source), overwrite);
+}
+
+}  // namespace rrcf::cli

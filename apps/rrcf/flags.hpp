@@ -1,0 +1,62 @@
+#pragma once
+// Flags several commands share, and turning their text into library options.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rrcf/error.hpp"
+#include "rrcf/names.hpp"
+#include "rrcf/policy_file.hpp"
+#include "rrcf/region_output.hpp"
+#include "rrcf/render.hpp"
+#include "rrcf/search.hpp"
+#include "rrcf/spec.hpp"
+#include "rrcf/spelling.hpp"
+
+namespace rrcf::cli {
+
+// Set by SIGINT/SIGTERM; searches stop at their next check.
+extern std::atomic<bool> g_interrupted;
+void catch_signals();
+
+// Budgets and distances: plain non-negative integers, said plainly when not.
+extern const CLI::Validator kCount;
+
+// A name of E's table, or rrcf::Error(flag, "unknown <noun> 'x'") with a suggestion and the choices.
+template <NamedEnum E>
+E parse_named(const std::string& text, const char* flag) {
+    if (const auto e = from_name<E>(text)) return *e;
+    throw Error(flag, std::string("unknown ") + names_of(E{}).noun + " '" + text + "'",
+                did_you_mean(text, all_names<E>()) + name_choices<E>());
+}
+
+// --spec, --policy and how a network policy is run: explain, batch, check, verify.
+struct PolicyFlags {
+    std::string spec, policy, policy_format;
+    std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto";
+    std::size_t batch_size = 1024;
+    std::uint64_t materialize_threshold = 1'000'000;
+    void add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require);
+    PolicyOptions options() const;
+};
+
+// The search: explain and batch.
+struct SearchFlags {
+    std::string mode = "exact", region_output = "auto", max_memory, cf_search = "region";
+    std::vector<std::string> targets;
+    std::optional<double> time_limit;
+    unsigned jobs = 1;
+    std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
+    void add(CLI::App& cmd);
+    RegionOutput output() const;
+    SearchOptions options(const PolicyOptions& policy, const Spec& spec) const;
+};
+
+// A picture file: HTML by its extension, else SVG; written atomically.
+void write_picture(const std::string& path, const Spec& spec, const std::string& report, const RenderOptions& o,
+                   const std::string& source, bool overwrite);
+
+}  // namespace rrcf::cli
