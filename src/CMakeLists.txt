@@ -51,6 +51,12 @@ target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx)
 
 add_library(rrcf_report
   report/report.cpp
+  report/listing.cpp
+  report/json_text.cpp
+  report/json_report.cpp
+  report/csv_report.cpp
+  report/text_report.cpp
+  report/region_mask.cpp
   report/json_field.cpp
   report/report_reader.cpp)
 target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nlohmann_json)

@@ -58,3 +58,8 @@ add_test(NAME cli_limits_interrupts
 set_tests_properties(cli_limits_interrupts PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME cli_constraints_targets
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_constraints.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_verify
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_verify.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+# The layers' includes point one way (docs/design.md).
+add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering.py ${PROJECT_SOURCE_DIR})

@@ -68,8 +68,10 @@ private:
         o.jobs = jobs_;
         o.resume = resume_;
         o.progress = quiet_ ? Progress::quiet : Progress::automatic;
-        if (shard_ == "auto") o.shard = shard_from_environment(shard_count_);
-        else if (!shard_.empty()) o.shard = parse_shard(shard_);
+        if (shard_ == "auto")
+            o.shard = shard_from_environment(shard_count_);
+        else if (!shard_.empty())
+            o.shard = parse_shard(shard_);
         if (const char* die = std::getenv("RRCF_TEST_DIE_AFTER")) o.die_after = std::stoul(die);
         return o;
     }

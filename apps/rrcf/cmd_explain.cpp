@@ -23,8 +23,9 @@ public:
         policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
         require(cmd.add_option("--state", state_, "seed state: 0,1,2,1 or x=0,y=1,P=Y,D=G"));
         search_.add(cmd);
-        cmd.add_option("--format", format_,
-                       name_bars<ReportFormat>() + " (default: text on a terminal, else json; or from --output's extension)");
+        cmd.add_option(
+            "--format", format_,
+            name_bars<ReportFormat>() + " (default: text on a terminal, else json; or from --output's extension)");
         cmd.add_option("--output,-o", output_, "write the report to FILE (atomically)");
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
         cmd.add_option("--jobs,-j", search_.jobs, "threads expanding the search (default 1)")->check(kCount);
@@ -41,8 +42,8 @@ public:
         prepare();
         Explanation ex = search();
         if (!checkpoint_.empty()) save_checkpoint(ex);
-        const bool interrupted = ex.stopped == StopReason::interrupted ||
-                                 (ex.walk && ex.walk->stopped == StopReason::interrupted);
+        const bool interrupted =
+            ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted);
         if (interrupted && !partial_on_interrupt_) {
             std::cerr << "rrcf: error: explain: interrupted; nothing written (--partial-on-interrupt writes what was "
                          "reached)\n";
@@ -130,8 +131,10 @@ private:
             write_picture(render_, spec_, format_kind_ == ReportFormat::json ? report : json_report(in), {}, "--render",
                           overwrite_);
         if (!mask_.empty()) write_region_mask(mask_, spec_.space, ex.region, overwrite_);
-        if (output_.empty() || output_ == "-") std::cout << report << std::flush;
-        else write_output(output_, report, overwrite_);
+        if (output_.empty() || output_ == "-")
+            std::cout << report << std::flush;
+        else
+            write_output(output_, report, overwrite_);
     }
 
     PolicyFlags policy_;

@@ -28,8 +28,10 @@ public:
         RenderOptions o;
         o.show = parse_named<RenderShow>(show_, "--show");
         if (!policy_.empty()) o.policy = all_actions(spec, identify_policy_file(policy_, policy_format_));
-        if (output_.empty() || output_ == "-") std::cout << render_svg(spec, report, o, report_) << std::flush;
-        else write_picture(output_, spec, report, o, report_, overwrite_);
+        if (output_.empty() || output_ == "-")
+            std::cout << render_svg(spec, report, o, report_) << std::flush;
+        else
+            write_picture(output_, spec, report, o, report_, overwrite_);
         return 0;
     }
 

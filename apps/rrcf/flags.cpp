@@ -26,11 +26,11 @@ std::uint64_t memory_size(const std::string& text) {
         used = 0;
     }
     const std::string unit = text.substr(used);
-    const double scale = unit.empty() || unit == "B"      ? 1
-                         : unit == "K" || unit == "KB"    ? 1024.0
-                         : unit == "M" || unit == "MB"    ? 1024.0 * 1024
-                         : unit == "G" || unit == "GB"    ? 1024.0 * 1024 * 1024
-                                                          : -1;
+    const double scale = unit.empty() || unit == "B"   ? 1
+                         : unit == "K" || unit == "KB" ? 1024.0
+                         : unit == "M" || unit == "MB" ? 1024.0 * 1024
+                         : unit == "G" || unit == "GB" ? 1024.0 * 1024 * 1024
+                                                       : -1;
     if (used == 0 || scale < 0 || value < 0)
         throw Error("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
     return static_cast<std::uint64_t>(value * scale);
@@ -99,8 +99,7 @@ void SearchFlags::add(CLI::App& cmd) {
     cmd.add_option("--max-depth", max_depth, "budget: search hops from the seed")->check(kCount);
     cmd.add_option("--time-limit", time_limit, "stop the search after SECONDS (reported as stopped: time)")
         ->check(CLI::NonNegativeNumber);
-    cmd.add_option("--max-memory", max_memory,
-                   "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
+    cmd.add_option("--max-memory", max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
     cmd.add_option("--cf-search", cf_search,
                    "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid "
                    "states: the metric minimum)");

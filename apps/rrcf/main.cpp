@@ -33,8 +33,10 @@ std::string help_hint(const std::string& command) {
 std::string command_word(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
-        if (arg == "--log-level") ++i;
-        else if (arg.empty() || arg[0] != '-') return arg;
+        if (arg == "--log-level")
+            ++i;
+        else if (arg.empty() || arg[0] != '-')
+            return arg;
     }
     return {};
 }

@@ -145,8 +145,7 @@ class BatchRun {
 public:
     BatchRun(const Spec& spec, const PolicyFile& file, Policy& policy, const std::vector<Seed>& seeds,
              const BatchOptions& o)
-        : spec_(spec), file_(file), policy_(policy), o_(o), dir_(o.out_dir),
-          manifest_(manifest(spec, file, seeds, o)) {
+        : spec_(spec), file_(file), policy_(policy), o_(o), dir_(o.out_dir), manifest_(manifest(spec, file, seeds, o)) {
         for (const Seed& s : seeds)
             if (s.position % o.shard.count == o.shard.index) mine_.push_back(&s);
         done_.resize(mine_.size());
@@ -167,13 +166,17 @@ private:
         std::error_code ec;
         const std::string manifest_path = (dir_ / "batch.json").string();
         if (fs::exists(dir_)) {
-            if (!fs::is_directory(dir_)) throw Error(o_.out_dir, "exists and is not a directory", "choose another --out");
+            if (!fs::is_directory(dir_))
+                throw Error(o_.out_dir, "exists and is not a directory", "choose another --out");
             if (!o_.resume && !fs::is_empty(dir_, ec))
-                throw Error(o_.out_dir, "already exists", "pass --resume to continue that batch, or choose another --out");
+                throw Error(o_.out_dir, "already exists",
+                            "pass --resume to continue that batch, or choose another --out");
             if (o_.resume && !fs::is_empty(dir_, ec)) {
                 if (!fs::is_regular_file(manifest_path))
-                    throw Error(o_.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
-                if (const auto key = batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
+                    throw Error(o_.out_dir, "is not a batch directory (no readable batch.json)",
+                                "choose another --out");
+                if (const auto key =
+                        batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
                     throw Error(manifest_path, "holds a different batch (its " + *key + " differs)",
                                 "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or "
                                 "choose another --out");
@@ -181,7 +184,9 @@ private:
         }
         fs::create_directories(dir_ / "reports", ec);
         fs::create_directories(dir_ / "errors", ec);
-        if (ec) throw Error(o_.out_dir, "cannot create the output directory: " + ec.message(), "check the path is writable");
+        if (ec)
+            throw Error(o_.out_dir, "cannot create the output directory: " + ec.message(),
+                        "check the path is writable");
         for (const char* sub : {"", "reports", "errors"}) remove_stale_temporaries(dir_ / sub);
         write_output(manifest_path, batch_files::manifest_text(manifest_), true);
     }
@@ -235,7 +240,8 @@ private:
 
     void draw(const Seed& seed, const std::string& report) {
         try {
-            write_output((dir_ / "reports" / (seed.id + ".svg")).string(), render_svg(spec_, report, {}, seed.id), true);
+            write_output((dir_ / "reports" / (seed.id + ".svg")).string(), render_svg(spec_, report, {}, seed.id),
+                         true);
         } catch (const Error& e) {
             spdlog::warn("seed {}: no picture: {}", seed.id, e.one_line());
         }
@@ -297,7 +303,7 @@ private:
     const BatchOptions& o_;
     const fs::path dir_;
     batch_files::Manifest manifest_;
-    std::vector<const Seed*> mine_;                              // this shard's seeds
+    std::vector<const Seed*> mine_;                             // this shard's seeds
     std::vector<std::optional<batch_files::SummaryRow>> done_;  // by place in mine_
     BatchResult result_;
     std::mutex commit_;

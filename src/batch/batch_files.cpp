@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kBatchHint = "give a directory written by rrcf batch";
-const char* const kColumns[] = {"id",       "position", "state",   "action",         "region_size", "rho",
-                                "minimal",  "complete", "visited", "policy_queries", "elapsed_s",   "status"};
+const char* const kColumns[] = {"id",      "position", "state",   "action",         "region_size", "rho",
+                                "minimal", "complete", "visited", "policy_queries", "elapsed_s",   "status"};
 
 template <class T>
 Json optional_json(const std::optional<T>& v) {
@@ -100,7 +100,8 @@ Manifest read_manifest(const std::string& path) {
     if (const auto cf = r.optional("cf_search")) m.cf_search = named<CfSearch>(*cf);
     if (const auto targets = r.optional("targets")) {
         m.targets.emplace();
-        for (const Field& t : targets->items()) m.targets->push_back(static_cast<ActionId>(std::min<std::uint64_t>(t.count(), INT32_MAX)));
+        for (const Field& t : targets->items())
+            m.targets->push_back(static_cast<ActionId>(std::min<std::uint64_t>(t.count(), INT32_MAX)));
     }
     const Field seeds = r.at("seeds");
     m.seeds_source = seeds.at("source").string();

@@ -63,7 +63,7 @@ SummaryRow row_from_report(const StoredReport& report, const Spec& spec, const S
 std::string summary_json_line(const SummaryRow& row);  // without the newline
 // One line of summary.jsonl; throws rrcf::Error(source, line) when it is not a row.
 SummaryRow read_summary_line(const std::string& text, const std::string& source, int line);
-std::string summary_csv_header();                      // with its newline
+std::string summary_csv_header();                     // with its newline
 std::string summary_csv_line(const SummaryRow& row);  // without
 
 struct SeedError {

@@ -193,6 +193,54 @@ void write_checkpoint(const std::string& path, const CheckpointKey& key, const C
     });
 }
 
+namespace {
+
+// The scalars of the header line (the key is checked before).
+void read_head(const Json& head, Continuation& c) {
+    c.seed_action = head.at("seed_action").get<ActionId>();
+    c.visited_dense = head.at("visited_dense").get<bool>();
+    c.current = head.at("current").get<Distance>();
+    c.unfinished_nearest = json_optional<Distance>(head.at("unfinished_nearest"));
+    c.boundary_listed = head.at("boundary_listed").get<bool>();
+    c.boundary_size = head.at("boundary_size").get<std::uint64_t>();
+    c.nearest = json_optional<Distance>(head.at("nearest"));
+    c.cut_below = head.at("cut_below").get<Distance>();
+    c.truncated = head.at("truncated").get<bool>();
+    if (const auto stop = json_optional<std::string>(head.at("cut_stop"))) {
+        c.cut_stop = from_name<StopReason>(*stop);
+        if (!c.cut_stop) throw std::invalid_argument("an unknown stop reason '" + *stop + "'");
+    }
+    c.nearest_invalid = json_optional<Distance>(head.at("nearest_invalid"));
+    const Json& stats = head.at("stats");
+    c.stats.visited = stats.at("visited").get<std::uint64_t>();
+    c.stats.opened = stats.at("opened").get<std::uint64_t>();
+    c.stats.policy_queries = stats.at("policy_queries").get<std::uint64_t>();
+    c.stats.elapsed_s = stats.at("elapsed_s").get<double>();
+}
+
+// The arrays of the body, in the order write_checkpoint wrote them.
+void read_body(std::string_view body, const Json& head, const std::string& path, Continuation& c) {
+    BodyReader in(body, path);
+    c.visited = in.words();
+    const std::uint64_t buckets = in.word();
+    if (buckets > body.size() / (2 * sizeof(std::uint64_t))) in.damaged("a queue runs past its end");
+    c.queue.resize(buckets);
+    for (Continuation::Bucket& b : c.queue) {
+        b.distance = in.word();
+        b.entries = in.words();
+    }
+    c.unfinished = in.words();
+    const bool region_dense = head.at("region_dense").get<bool>();
+    std::vector<std::uint64_t> region = in.words();
+    c.boundary = in.counterfactuals();
+    c.minimal = in.counterfactuals();
+    in.finish();
+    // Its universe is checked against the space on resuming.
+    c.region = StateSet::from_parts(head.at("space_size").get<StateIndex>(), region_dense, std::move(region));
+}
+
+}  // namespace
+
 Continuation read_checkpoint(const std::string& path, const CheckpointKey& expected) {
     const std::string text = files::read(path, kHint);
     const std::size_t line1 = text.find('\n');
@@ -201,7 +249,13 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
     const std::size_t line2 = text.find('\n', line1 + 1);
     if (line2 == std::string::npos) throw Error(path, "damaged checkpoint: no header", kHint);
     const std::string_view body(text.data() + line2 + 1, text.size() - line2 - 1);
+    const std::optional<Mode> mode = from_name<Mode>(expected.mode);
+    if (!mode) throw Error(path, "checkpoint for an unknown mode '" + expected.mode + "'", kHint);
     Continuation c;
+    c.mode = *mode;
+    c.seed = expected.seed;
+    c.max_distance = expected.max_distance;
+    c.max_depth = expected.max_depth;
     try {
         const Json head = Json::parse(text.substr(line1 + 1, line2 - line1 - 1));
         if (head.at("body_bytes").get<std::uint64_t>() != body.size() ||
@@ -211,52 +265,13 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
         if (auto differs = key_difference(head.at("key"), expected))
             throw Error(path, "checkpoint made for another question: " + *differs,
                         "resume with the spec, policy, --state, --mode and bounds it was written with");
-        c.seed = expected.seed;
-        c.max_distance = expected.max_distance;
-        c.max_depth = expected.max_depth;
-        c.seed_action = head.at("seed_action").get<ActionId>();
-        c.visited_dense = head.at("visited_dense").get<bool>();
-        c.current = head.at("current").get<Distance>();
-        c.unfinished_nearest = json_optional<Distance>(head.at("unfinished_nearest"));
-        c.boundary_listed = head.at("boundary_listed").get<bool>();
-        c.boundary_size = head.at("boundary_size").get<std::uint64_t>();
-        c.nearest = json_optional<Distance>(head.at("nearest"));
-        c.cut_below = head.at("cut_below").get<Distance>();
-        c.truncated = head.at("truncated").get<bool>();
-        if (const auto stop = json_optional<std::string>(head.at("cut_stop"))) {
-            c.cut_stop = from_name<StopReason>(*stop);
-            if (!c.cut_stop) throw std::invalid_argument("an unknown stop reason '" + *stop + "'");
-        }
-        c.nearest_invalid = json_optional<Distance>(head.at("nearest_invalid"));
-        const Json& stats = head.at("stats");
-        c.stats.visited = stats.at("visited").get<std::uint64_t>();
-        c.stats.opened = stats.at("opened").get<std::uint64_t>();
-        c.stats.policy_queries = stats.at("policy_queries").get<std::uint64_t>();
-        c.stats.elapsed_s = stats.at("elapsed_s").get<double>();
-
-        BodyReader in(body, path);
-        c.visited = in.words();
-        c.queue.resize(in.word());
-        for (Continuation::Bucket& b : c.queue) {
-            b.distance = in.word();
-            b.entries = in.words();
-        }
-        c.unfinished = in.words();
-        const bool region_dense = head.at("region_dense").get<bool>();
-        std::vector<std::uint64_t> region = in.words();
-        c.boundary = in.counterfactuals();
-        c.minimal = in.counterfactuals();
-        in.finish();
-        // Its universe is checked against the space on resuming.
-        c.region = StateSet::from_parts(head.at("space_size").get<StateIndex>(), region_dense, std::move(region));
+        read_head(head, c);
+        read_body(body, head, path, c);
     } catch (const std::invalid_argument& e) {
         throw Error(path, std::string("damaged checkpoint: ") + e.what(), kHint);
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("damaged checkpoint header: ") + e.what(), kHint);
     }
-    const std::optional<Mode> mode = from_name<Mode>(expected.mode);
-    if (!mode) throw Error(path, "checkpoint for an unknown mode '" + expected.mode + "'", kHint);
-    c.mode = *mode;
     return c;
 }
 

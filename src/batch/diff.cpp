@@ -53,7 +53,8 @@ std::set<std::string> items(const Explained& e, const std::vector<StateIndex>* s
 std::set<std::string> items(const Explained& e, const std::vector<StoredCounterfactual>* list) {
     std::set<std::string> out;
     if (list)
-        for (const StoredCounterfactual& c : *list) out.insert(state_text(e.spec.space, c.state) + " ⇒ " + label(e, c.labelled));
+        for (const StoredCounterfactual& c : *list)
+            out.insert(state_text(e.spec.space, c.state) + " ⇒ " + label(e, c.labelled));
     return out;
 }
 
@@ -98,7 +99,8 @@ public:
     std::vector<std::string> run() {
         const StoredReport &ra = a_.report, &rb = b_.report;
         if (values(a_, ra.seed) != values(b_, rb.seed)) {
-            out_.push_back("seed state " + state_text(a_.spec.space, ra.seed) + " → " + state_text(b_.spec.space, rb.seed));
+            out_.push_back("seed state " + state_text(a_.spec.space, ra.seed) + " → " +
+                           state_text(b_.spec.space, rb.seed));
             return out_;
         }
         field("mode", ra.mode, rb.mode);
@@ -111,7 +113,8 @@ public:
         field("complete.tied_minima", ra.complete.tied_minima, rb.complete.tied_minima);
         field("region size", ra.region_size, rb.region_size);
         field("boundary size", ra.boundary_size, rb.boundary_size);
-        compare_sets("region", items(a_, ra.region ? &*ra.region : nullptr), items(b_, rb.region ? &*rb.region : nullptr), out_);
+        compare_sets("region", items(a_, ra.region ? &*ra.region : nullptr),
+                     items(b_, rb.region ? &*rb.region : nullptr), out_);
         compare_sets("minimal counterfactuals", items(a_, &ra.minimal), items(b_, &rb.minimal), out_);
         compare_sets("boundary counterfactuals", items(a_, ra.boundary ? &*ra.boundary : nullptr),
                      items(b_, rb.boundary ? &*rb.boundary : nullptr), out_);
@@ -207,14 +210,18 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
         for (const auto& [id, path] : eb) ids.insert(id);
         for (const std::string& id : ids) {
             const auto ia = ea.find(id), ib = eb.find(id);
-            if (ia == ea.end()) note("seed " + id, {"missing in " + a});
-            else if (ib == eb.end()) note("seed " + id, {"missing in " + b});
-            else note("seed " + id, compare_entries(ia->second, ib->second));
+            if (ia == ea.end())
+                note("seed " + id, {"missing in " + a});
+            else if (ib == eb.end())
+                note("seed " + id, {"missing in " + b});
+            else
+                note("seed " + id, compare_entries(ia->second, ib->second));
         }
     }
     r.equal = r.differing == 0;
-    r.text += r.equal ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
-                      : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
+    r.text += r.equal
+                  ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
+                  : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
     return r;
 }
 

@@ -54,11 +54,14 @@ void read_rows(const ShardDir& shard, const Manifest& first, std::map<std::size_
         if (line.empty()) continue;
         SummaryRow row = batch_files::read_summary_line(line, path, lineno);
         if (row.position >= first.ids.size() || first.ids[row.position] != row.id)
-            throw Error(path, lineno, "seed '" + row.id + "' is not at position " + std::to_string(row.position) +
-                                          " of the batch's seed list", "was the shard written by rrcf batch?");
+            throw Error(path, lineno,
+                        "seed '" + row.id + "' is not at position " + std::to_string(row.position) +
+                            " of the batch's seed list",
+                        "was the shard written by rrcf batch?");
         if (row.position % first.shard.count != shard.manifest.shard.index)
-            throw Error(path, lineno, "seed '" + row.id + "' does not belong to shard " +
-                                          std::to_string(shard.manifest.shard.index), "merge each shard's own directory");
+            throw Error(path, lineno,
+                        "seed '" + row.id + "' does not belong to shard " + std::to_string(shard.manifest.shard.index),
+                        "merge each shard's own directory");
         if (auto it = rows.find(row.position); it != rows.end())
             throw Error(shard.dir, "seed '" + row.id + "' appears twice (also in " + it->second.dir + ")",
                         "merge each shard once");
@@ -86,7 +89,8 @@ public:
     explicit StagingDir(const std::string& out_dir) {
         const fs::path target = fs::absolute(out_dir).lexically_normal();
         std::string pattern = (target.parent_path() / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-        if (!::mkdtemp(pattern.data())) throw Error(out_dir, "cannot create the output directory", "check the path is writable");
+        if (!::mkdtemp(pattern.data()))
+            throw Error(out_dir, "cannot create the output directory", "check the path is writable");
         path_ = pattern;
     }
     ~StagingDir() {
@@ -98,7 +102,9 @@ public:
         std::error_code ec;
         fs::remove(out_dir, ec);  // an empty directory, checked before
         fs::rename(path_, out_dir, ec);
-        if (ec) throw Error(out_dir, "cannot move the merged batch into place: " + ec.message(), "check the path is writable");
+        if (ec)
+            throw Error(out_dir, "cannot move the merged batch into place: " + ec.message(),
+                        "check the path is writable");
         path_.clear();
     }
 
@@ -115,7 +121,8 @@ void merge_batches(const std::vector<std::string>& dirs, const std::string& out_
         throw Error(out_dir, "already exists", "merge into a new directory");
 
     std::vector<ShardDir> shards;
-    for (const std::string& dir : dirs) shards.push_back(read_shard(dir, shards.empty() ? nullptr : &shards[0].manifest));
+    for (const std::string& dir : dirs)
+        shards.push_back(read_shard(dir, shards.empty() ? nullptr : &shards[0].manifest));
     const Manifest& first = shards[0].manifest;
     std::map<std::size_t, Row> rows;  // by position
     for (const ShardDir& s : shards) read_rows(s, first, rows);

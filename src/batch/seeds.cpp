@@ -47,122 +47,108 @@ bool is_safe_seed_id(const std::string& id) {
     return true;
 }
 
-std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const std::string& source,
-                              std::optional<SeedFormat> format) {
-    std::vector<std::string> lines;
-    {
-        std::istringstream in(text);
+namespace {
+
+// The lines of a seed list, CRs dropped; comments and blank lines are not content.
+struct Lines {
+    std::vector<std::string> text;
+    explicit Lines(const std::string& all) {
+        std::istringstream in(all);
         for (std::string l; std::getline(in, l);)
-            lines.push_back(l.empty() || l.back() != '\r' ? l : l.substr(0, l.size() - 1));
+            text.push_back(l.empty() || l.back() != '\r' ? l : l.substr(0, l.size() - 1));
     }
-    auto content = [&](std::size_t i) {
-        const std::string t = trim(lines[i]);
+    bool content(std::size_t i) const {
+        const std::string t = trim(text[i]);
         return !t.empty() && t[0] != '#';
-    };
-    std::size_t first = 0;
-    while (first < lines.size() && !content(first)) ++first;
-    if (first == lines.size()) throw Error(source, "the seed list is empty", "one seed per line");
-
-    const std::string head = trim(lines[first]);
-    if (!format) {
-        if (head[0] == '{')
-            format = SeedFormat::jsonl;
-        else if (head[0] == '[' && nlohmann::json::accept(head))
-            format = SeedFormat::jsonl;
-        else {
-            // A header is a row of factor names (and maybe id).
-            bool header = true;
-            for (const std::string& cell : csv::split(head, source, static_cast<int>(first + 1))) {
-                bool known = cell == "id";
-                for (const Factor& f : space.factors) known = known || f.name == cell;
-                header = header && known;
-            }
-            format = header ? SeedFormat::csv : SeedFormat::lines;
-        }
     }
+};
 
-    std::vector<Seed> seeds;
-    std::vector<std::size_t> column_of;  // CSV: factor j -> column; id column last
-    std::size_t id_column = SIZE_MAX, columns = 0;
-    for (std::size_t i = first; i < lines.size(); ++i) {
-        if (!content(i)) continue;
-        const int lineno = static_cast<int>(i + 1);
-        const std::string line = trim(lines[i]);
-        Seed seed;
-        seed.line = lineno;
-        seed.position = seeds.size();
-        seed.id = std::to_string(lineno);
-        switch (*format) {
-            case SeedFormat::lines: resolve_state(space, seed, line, source); break;
-            case SeedFormat::csv: {
-                const std::vector<std::string> cells = csv::split(line, source, lineno);
-                if (column_of.empty()) {  // the header
-                    columns = cells.size();
-                    column_of.assign(space.factors.size(), SIZE_MAX);
-                    for (std::size_t c = 0; c < cells.size(); ++c) {
-                        if (cells[c] == "id") {
-                            id_column = c;
-                            continue;
-                        }
-                        std::size_t j = 0;
-                        while (j < space.factors.size() && space.factors[j].name != cells[c]) ++j;
-                        if (j == space.factors.size())
-                            throw Error(source, lineno, "unknown column '" + cells[c] + "'",
-                                        "columns are factor names and id");
-                        column_of[j] = c;
-                    }
-                    for (std::size_t j = 0; j < space.factors.size(); ++j)
-                        if (column_of[j] == SIZE_MAX)
-                            throw Error(source, lineno, "missing column '" + space.factors[j].name + "'",
-                                        "the header names every factor");
-                    continue;
-                }
-                if (cells.size() != columns)
-                    throw Error(
-                        source, lineno,
-                        "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(columns),
-                        "one cell per column");
-                if (id_column != SIZE_MAX) seed.id = cells[id_column];
-                std::string state;
-                for (std::size_t j = 0; j < space.factors.size(); ++j)
-                    state += (j ? "," : "") + space.factors[j].name + "=" + cells[column_of[j]];
-                resolve_state(space, seed, state, source);
-                break;
-            }
-            case SeedFormat::jsonl: {
-                nlohmann::json v;
-                try {
-                    v = nlohmann::json::parse(line);
-                } catch (const nlohmann::json::exception&) {  // parse errors, and numbers out of range
-                    throw Error(source, lineno, "not a JSON value", "one JSON object or array per line");
-                }
-                std::string state;
-                if (v.is_array()) {
-                    for (const auto& x : v) state += (state.empty() ? "" : ",") + json_token(x, source, lineno);
-                    if (v.empty()) state = "";
-                } else if (v.is_object()) {
-                    for (const auto& [key, value] : v.items()) {
-                        if (key == "id") {
-                            if (!value.is_string() && !value.is_number_integer())
-                                throw Error(source, lineno, "id must be a string or an integer");
-                            seed.id = value.is_string() ? value.get<std::string>() : value.dump();
-                            continue;
-                        }
-                        state += (state.empty() ? "" : ",") + key + "=" + json_token(value, source, lineno);
-                    }
-                } else {
-                    throw Error(source, lineno, "a seed must be a JSON object or array", "e.g. {\"x\": 0, \"y\": 1}");
-                }
-                if (state.empty())
-                    seed.error = "empty state";
-                else
-                    resolve_state(space, seed, state, source);
-                break;
-            }
-        }
-        seeds.push_back(std::move(seed));
+// JSON Lines when the first line is JSON; CSV when it is a row of factor names (and maybe id); else --state lines.
+SeedFormat detect_format(const Space& space, const std::string& head, const std::string& source, int line) {
+    if (head[0] == '{' || (head[0] == '[' && nlohmann::json::accept(head))) return SeedFormat::jsonl;
+    for (const std::string& cell : csv::split(head, source, line)) {
+        bool known = cell == "id";
+        for (const Factor& f : space.factors) known = known || f.name == cell;
+        if (!known) return SeedFormat::lines;
     }
-    if (seeds.empty()) throw Error(source, "the seed list has no seeds", "one seed per line after the header");
+    return SeedFormat::csv;
+}
+
+// A CSV seed list's columns, from its header: factor j's column, and the id column.
+struct CsvColumns {
+    std::vector<std::size_t> of_factor;
+    std::size_t id = SIZE_MAX, count = 0;
+};
+
+CsvColumns read_header(const Space& space, const std::vector<std::string>& cells, const std::string& source,
+                       int lineno) {
+    CsvColumns c;
+    c.count = cells.size();
+    c.of_factor.assign(space.factors.size(), SIZE_MAX);
+    for (std::size_t col = 0; col < cells.size(); ++col) {
+        if (cells[col] == "id") {
+            c.id = col;
+            continue;
+        }
+        std::size_t j = 0;
+        while (j < space.factors.size() && space.factors[j].name != cells[col]) ++j;
+        if (j == space.factors.size())
+            throw Error(source, lineno, "unknown column '" + cells[col] + "'", "columns are factor names and id");
+        c.of_factor[j] = col;
+    }
+    for (std::size_t j = 0; j < space.factors.size(); ++j)
+        if (c.of_factor[j] == SIZE_MAX)
+            throw Error(source, lineno, "missing column '" + space.factors[j].name + "'",
+                        "the header names every factor");
+    return c;
+}
+
+void read_csv_row(const Space& space, const CsvColumns& columns, const std::vector<std::string>& cells, Seed& seed,
+                  const std::string& source) {
+    if (cells.size() != columns.count)
+        throw Error(
+            source, seed.line,
+            "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(columns.count),
+            "one cell per column");
+    if (columns.id != SIZE_MAX) seed.id = cells[columns.id];
+    std::string state;
+    for (std::size_t j = 0; j < space.factors.size(); ++j)
+        state += (j ? "," : "") + space.factors[j].name + "=" + cells[columns.of_factor[j]];
+    resolve_state(space, seed, state, source);
+}
+
+// {"x": 0, ..., "id": "a"} or [0, 0, "R", "Y"].
+void read_json_row(const Space& space, const std::string& line, Seed& seed, const std::string& source) {
+    const int lineno = seed.line;
+    nlohmann::json v;
+    try {
+        v = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception&) {  // parse errors, and numbers out of range
+        throw Error(source, lineno, "not a JSON value", "one JSON object or array per line");
+    }
+    std::string state;
+    if (v.is_array()) {
+        for (const auto& x : v) state += (state.empty() ? "" : ",") + json_token(x, source, lineno);
+    } else if (v.is_object()) {
+        for (const auto& [key, value] : v.items()) {
+            if (key == "id") {
+                if (!value.is_string() && !value.is_number_integer())
+                    throw Error(source, lineno, "id must be a string or an integer");
+                seed.id = value.is_string() ? value.get<std::string>() : value.dump();
+                continue;
+            }
+            state += (state.empty() ? "" : ",") + key + "=" + json_token(value, source, lineno);
+        }
+    } else {
+        throw Error(source, lineno, "a seed must be a JSON object or array", "e.g. {\"x\": 0, \"y\": 1}");
+    }
+    if (state.empty())
+        seed.error = "empty state";
+    else
+        resolve_state(space, seed, state, source);
+}
+
+void check_ids(const std::vector<Seed>& seeds, const std::string& source) {
     std::set<std::string> ids;
     for (const Seed& s : seeds) {
         if (!is_safe_seed_id(s.id))
@@ -171,6 +157,44 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
         if (!ids.insert(s.id).second)
             throw Error(source, s.line, "seed id '" + s.id + "' is used twice", "ids must be unique");
     }
+}
+
+}  // namespace
+
+std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const std::string& source,
+                              std::optional<SeedFormat> format) {
+    const Lines lines(text);
+    std::size_t first = 0;
+    while (first < lines.text.size() && !lines.content(first)) ++first;
+    if (first == lines.text.size()) throw Error(source, "the seed list is empty", "one seed per line");
+    if (!format) format = detect_format(space, trim(lines.text[first]), source, static_cast<int>(first + 1));
+
+    std::vector<Seed> seeds;
+    std::optional<CsvColumns> columns;
+    for (std::size_t i = first; i < lines.text.size(); ++i) {
+        if (!lines.content(i)) continue;
+        const std::string line = trim(lines.text[i]);
+        Seed seed;
+        seed.line = static_cast<int>(i + 1);
+        seed.position = seeds.size();
+        seed.id = std::to_string(seed.line);
+        switch (*format) {
+            case SeedFormat::lines: resolve_state(space, seed, line, source); break;
+            case SeedFormat::jsonl: read_json_row(space, line, seed, source); break;
+            case SeedFormat::csv: {
+                const std::vector<std::string> cells = csv::split(line, source, seed.line);
+                if (!columns) {
+                    columns = read_header(space, cells, source, seed.line);
+                    continue;
+                }
+                read_csv_row(space, *columns, cells, seed, source);
+                break;
+            }
+        }
+        seeds.push_back(std::move(seed));
+    }
+    if (seeds.empty()) throw Error(source, "the seed list has no seeds", "one seed per line after the header");
+    check_ids(seeds, source);
     return seeds;
 }
 

@@ -72,7 +72,8 @@ public:
     Search(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
         : space_(space), policy_(policy), seed_(seed), opt_(opt),
           seed_pos_(positions_of(space, seed)), codec_{opt.max_depth.has_value()}, visited_(space.size),
-          queue_(std::max<Distance>(max_step(space), 1)) {}
+          queue_(std::max<Distance>(max_step(space), 1)), parallel_(opt.jobs > 1 && visited_.dense() && !opt.max_depth),
+          batch_(std::max<std::size_t>(opt.batch_size, 1)) {}
 
     // A fresh search from the seed, or one going on from `from`.
     Explanation run(const Continuation* from);
@@ -103,6 +104,15 @@ private:
         else
             return visited_.insert(t);
     }
+    // The steps of run(): the seed, each layer (in chunks or in parallel), a stop, the claims.
+    void open_seed();
+    bool open_next_layer();
+    std::size_t allowance(std::size_t size, std::optional<StopReason>& stop) const;
+    void open_in_parallel(std::span<const std::uint64_t> todo, std::optional<Distance> nearest);
+    std::size_t open_in_chunks(std::span<const std::uint64_t> todo, std::size_t layer_size,
+                               std::optional<Distance> nearest, std::optional<StopReason>& stop);
+    void stop(StopReason why, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest);
+    void certify();
     void merge(LayerOutput& out, Distance current);
     void restore(const Continuation& from, Distance& current);
     Continuation capture(Distance current, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest);
@@ -129,6 +139,14 @@ private:
     double earlier_s_ = 0;                   // on resuming: the time the search had already run
     std::vector<std::uint64_t> layer_bits_;  // scratch for sort_by_state, kept all zero
     std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+    Distance current_ = 0;                // the distance being opened
+    Distance settled_below_ = kInfinity;  // a stop or the cutoff: every state closer than this was opened
+    bool budget_stopped_ = false;
+    const bool parallel_;
+    const std::size_t batch_;
+    LayerOutput out_;  // single-threaded layers
+    std::optional<tbb::task_arena> arena_;
+    std::optional<tbb::enumerable_thread_specific<LayerOutput>> outputs_;
 };
 
 std::optional<StopReason> Search::limit_reached(std::size_t layer_entries) const {
@@ -339,127 +357,145 @@ Explanation Search::run(const Continuation* from) {
     ex_.cf_search = opt_.cf_search;
     ex_.seed = seed_;
     ex_.region = StateSet(space_.size);
-    SearchStats& stats = ex_.stats;
-    Distance current = 0;
-
-    if (from) {
-        restore(*from, current);
-    } else {
-        // The seed alone: its action is what the region keeps.
-        std::vector<StateIndex> one{seed_};
-        std::vector<ActionId> action(1);
-        policy_.act(one, action);
-        ex_.seed_action = action[0];
-        visited_.insert(seed_);
-        stats.visited = stats.opened = stats.policy_queries = 1;
-        LayerOutput first;
-        first.region.push_back(seed_);
-        expand<hashed>(seed_, 0, 0, std::nullopt, first);
-        merge(first, 0);
+    if (from)
+        restore(*from, current_);
+    else
+        open_seed();
+    if (parallel_) {  // threads only when asked: even an idle arena costs a single-threaded search its start-up
+        arena_.emplace(static_cast<int>(opt_.jobs));
+        outputs_.emplace();
     }
-    LayerOutput out;
+    while (open_next_layer()) {}
+    certify();
+    ex_.stats.elapsed_s =
+        earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    return std::move(ex_);
+}
 
-    const bool parallel = opt_.jobs > 1 && visited_.dense() && !opt_.max_depth;
-    // Threads only when asked: even an idle arena costs a single-threaded search its start-up.
-    std::optional<tbb::task_arena> arena;
-    std::optional<tbb::enumerable_thread_specific<LayerOutput>> outputs;
-    if (parallel) {
-        arena.emplace(static_cast<int>(opt_.jobs));
-        outputs.emplace();
-    }
-    const std::size_t batch = std::max<std::size_t>(opt_.batch_size, 1);
+// The seed alone: its action is what the region keeps.
+void Search::open_seed() {
+    std::vector<StateIndex> one{seed_};
+    std::vector<ActionId> action(1);
+    policy_.act(one, action);
+    ex_.seed_action = action[0];
+    visited_.insert(seed_);
+    ex_.stats.visited = ex_.stats.opened = ex_.stats.policy_queries = 1;
+    LayerOutput first;
+    first.region.push_back(seed_);
+    expand<hashed>(seed_, 0, 0, std::nullopt, first);
+    merge(first, 0);
+}
 
-    Distance settled_below = kInfinity;  // every state closer than this was opened
-    bool budget_stopped = false;
-    // A budget, time, memory or interrupt stop: nothing at `current` or beyond is settled.
-    auto stop = [&](StopReason why, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
-        ex_.stopped = why;
-        budget_stopped = true;
-        settled_below = current;
-        if (opt_.keep_continuation) ex_.continuation = capture(current, unfinished, nearest);
+// A budget, time, memory or interrupt stop: nothing at `current_` or beyond is settled.
+void Search::stop(StopReason why, std::span<const std::uint64_t> unfinished, std::optional<Distance> nearest) {
+    ex_.stopped = why;
+    budget_stopped_ = true;
+    settled_below_ = current_;
+    if (opt_.keep_continuation) ex_.continuation = capture(current_, unfinished, nearest);
+}
+
+// How much of a layer of `size` entries the count budgets allow; sets `stop` when they end it.
+std::size_t Search::allowance(std::size_t size, std::optional<StopReason>& stop) const {
+    std::size_t allowed = size;
+    auto limit = [&](const std::optional<std::uint64_t>& budget, std::uint64_t used, StopReason name) {
+        if (budget && *budget - used < allowed) {
+            allowed = static_cast<std::size_t>(*budget - used);
+            stop = name;
+        }
     };
-    while (true) {
-        // On resuming, the rest of a layer comes first, opened as its start was.
-        const bool resumed_layer = !unfinished_.empty();
-        if (!resumed_layer) {
-            if (!queue_.advance(current)) break;
-            if (opt_.mode == Mode::cutoff && nearest_ && current > *nearest_) {
-                truncated_ = true;  // the remaining entries all lie beyond rho
-                settled_below = current;
+    limit(opt_.max_expanded, ex_.stats.opened, StopReason::max_expanded);
+    limit(opt_.max_policy_queries, ex_.stats.policy_queries, StopReason::max_policy_queries);
+    return allowed;
+}
+
+// Opens the next bucket as one layer; false when the search is over.
+bool Search::open_next_layer() {
+    // On resuming, the rest of a layer comes first, opened as its start was.
+    const bool resumed_layer = !unfinished_.empty();
+    if (!resumed_layer) {
+        if (!queue_.advance(current_)) return false;
+        if (opt_.mode == Mode::cutoff && nearest_ && current_ > *nearest_) {
+            truncated_ = true;  // the remaining entries all lie beyond rho
+            settled_below_ = current_;
+            return false;
+        }
+    }
+    std::optional<StopReason> budget_stop = limit_reached(0);
+    if (budget_stop) {  // nothing of this layer opened yet
+        stop(*budget_stop, unfinished_, unfinished_nearest_);
+        return false;
+    }
+    std::vector<std::uint64_t> layer;
+    std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
+    if (resumed_layer) {
+        layer.swap(unfinished_);
+        nearest = unfinished_nearest_;
+    } else {
+        layer = queue_.take(current_);
+    }
+    std::size_t allowed = allowance(layer.size(), budget_stop);
+    // Sorted by state: where a budget ends the layer, a canonical part of it,
+    // whatever the order it was queued in; for large layers, memory locality
+    // (the policy table and the visited bits are then read in index order).
+    if (budget_stop || layer.size() >= kSortLayers) sort_by_state(layer);
+    const std::span<const std::uint64_t> todo(layer.data(), allowed);
+    if (parallel_ && todo.size() >= 2 * batch_)
+        open_in_parallel(todo, nearest);
+    else
+        allowed = open_in_chunks(todo, layer.size(), nearest, budget_stop);
+    ex_.stats.opened += allowed;
+    ex_.stats.policy_queries += allowed;
+    if (budget_stop) {
+        stop(*budget_stop, std::span<const std::uint64_t>(layer).subspan(allowed), nearest);
+        return false;
+    }
+    queue_.recycle(std::move(layer));
+    return true;
+}
+
+void Search::open_in_parallel(std::span<const std::uint64_t> todo, std::optional<Distance> nearest) {
+    arena_->execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch_), [&](const auto& r) {
+            LayerOutput& local = outputs_->local();
+            local.current = current_;
+            open<shared>(todo.subspan(r.begin(), r.size()), current_, nearest, local);
+        });
+    });
+    for (LayerOutput& o : *outputs_) {
+        merge(o, current_);
+        for (auto& slot : o.next) std::vector<std::uint64_t>().swap(slot);  // layers vary; keep no peak
+    }
+}
+
+// Opens `todo` a batch at a time, checking time and memory between batches;
+// returns how many entries were opened.
+std::size_t Search::open_in_chunks(std::span<const std::uint64_t> todo, std::size_t layer_size,
+                                   std::optional<Distance> nearest, std::optional<StopReason>& stop) {
+    out_.queue = &queue_;
+    out_.current = current_;
+    std::size_t done = 0;
+    for (; done < todo.size(); done += batch_) {
+        if (done > 0)
+            if (auto hit = limit_reached(layer_size)) {
+                stop = hit;
                 break;
             }
-        }
-        std::optional<StopReason> budget_stop = limit_reached(0);
-        if (budget_stop) {  // nothing of this layer opened yet
-            stop(*budget_stop, unfinished_, unfinished_nearest_);
-            break;
-        }
-        std::vector<std::uint64_t> layer;
-        std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
-        if (resumed_layer) {
-            layer.swap(unfinished_);
-            nearest = unfinished_nearest_;
-        } else {
-            layer = queue_.take(current);
-        }
-        std::size_t allowed = layer.size();
-        auto limit = [&](const std::optional<std::uint64_t>& budget, std::uint64_t used, StopReason name) {
-            if (budget && *budget - used < allowed) {
-                allowed = static_cast<std::size_t>(*budget - used);
-                budget_stop = name;
-            }
-        };
-        limit(opt_.max_expanded, stats.opened, StopReason::max_expanded);
-        limit(opt_.max_policy_queries, stats.policy_queries, StopReason::max_policy_queries);
-        // Sorted by state: where a budget ends the layer, a canonical part of it,
-        // whatever the order it was queued in; for large layers, memory locality
-        // (the policy table and the visited bits are then read in index order).
-        if (budget_stop || layer.size() >= kSortLayers) sort_by_state(layer);
-        const std::span<const std::uint64_t> todo(layer.data(), allowed);
-        if (parallel && todo.size() >= 2 * batch) {
-            arena->execute([&] {
-                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch), [&](const auto& r) {
-                    LayerOutput& local = outputs->local();
-                    local.current = current;
-                    open<shared>(todo.subspan(r.begin(), r.size()), current, nearest, local);
-                });
-            });
-            for (LayerOutput& o : *outputs) {
-                merge(o, current);
-                for (auto& slot : o.next) std::vector<std::uint64_t>().swap(slot);  // layers vary; keep no peak
-            }
-        } else {
-            out.queue = &queue_;
-            out.current = current;
-            std::size_t done = 0;
-            for (; done < todo.size(); done += batch) {
-                if (done > 0)
-                    if (auto hit = limit_reached(layer.size())) {
-                        budget_stop = hit;
-                        break;
-                    }
-                const auto chunk = todo.subspan(done, std::min(batch, todo.size() - done));
-                if (visited_.dense())
-                    open<dense>(chunk, current, nearest, out);
-                else
-                    open<hashed>(chunk, current, nearest, out);
-                merge(out, current);
-            }
-            out.queue = nullptr;
-            allowed = std::min(done, todo.size());
-        }
-        stats.opened += allowed;
-        stats.policy_queries += allowed;
-        if (budget_stop) {
-            stop(*budget_stop, std::span<const std::uint64_t>(layer).subspan(allowed), nearest);
-            break;
-        }
-        queue_.recycle(std::move(layer));
+        const auto chunk = todo.subspan(done, std::min(batch_, todo.size() - done));
+        if (visited_.dense())
+            open<dense>(chunk, current_, nearest, out_);
+        else
+            open<hashed>(chunk, current_, nearest, out_);
+        merge(out_, current_);
     }
-    settled_below = std::min(settled_below, cut_below_);
-    if (!ex_.stopped) ex_.stopped = cut_stop_;
-    const bool cut_short = truncated_ || budget_stopped;
+    out_.queue = nullptr;
+    return std::min(done, todo.size());
+}
 
+// What the search may claim, from what it opened and what cut it short.
+void Search::certify() {
+    const Distance settled_below = std::min(settled_below_, cut_below_);  // every state closer was opened
+    if (!ex_.stopped) ex_.stopped = cut_stop_;
+    const bool cut_short = truncated_ || budget_stopped_;
     ex_.region.finish();
     auto by_distance = [](const Counterfactual& a, const Counterfactual& b) {
         return a.distance != b.distance ? a.distance < b.distance : a.state < b.state;
@@ -484,8 +520,6 @@ Explanation Search::run(const Continuation* from) {
         ex_.complete.radius = ex_.complete.tied_minima = true;
         ex_.metric_minimal = nearest_invalid_ == kInfinity;
     }
-    stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-    return std::move(ex_);
 }
 
 void validate(const Space& space, const SearchOptions& opt) {

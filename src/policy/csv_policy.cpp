@@ -10,12 +10,9 @@
 
 namespace rrcf {
 
-std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&) {
-    check_action_count(spec, path);
-    const std::string text = files::read(path, "check the path given to --policy");
-    const Space& space = spec.space;
-    auto table = std::make_unique<TablePolicy>(spec, path);
+namespace {
 
+std::vector<std::string> split_lines(const std::string& text) {
     std::vector<std::string> lines;
     std::size_t start = 0;
     for (std::size_t i = 0; i <= text.size(); ++i)
@@ -25,32 +22,47 @@ std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& pat
             lines.push_back(std::move(l));
             start = i + 1;
         }
-    std::size_t first = 0;
-    while (first < lines.size() && lines[first].empty()) ++first;
-    if (first == lines.size()) throw Error(path, "the CSV table is empty", "write a header of factor names and action");
+    return lines;
+}
 
+// Factor j's column (j = k for the action), from the header; every column named once.
+std::vector<std::size_t> columns_of(const Space& space, const std::vector<std::string>& header, const std::string& path,
+                                    int lineno) {
     const std::size_t k = space.factors.size();
     std::string expected;
     for (const Factor& f : space.factors) expected += f.name + ",";
     expected += "action";
-    const std::vector<std::string> header = csv::split(lines[first], path, static_cast<int>(first + 1));
-    std::vector<std::size_t> column_of(k + 1, SIZE_MAX);  // factor j (k = action) -> column
+    std::vector<std::size_t> column_of(k + 1, SIZE_MAX);
     for (std::size_t c = 0; c < header.size(); ++c) {
         std::size_t j = 0;
         while (j < k && space.factors[j].name != header[c]) ++j;
         if (j == k && header[c] != "action")
-            throw Error(path, static_cast<int>(first + 1), "unknown column '" + header[c] + "'",
-                        "expected columns " + expected);
-        if (column_of[j] != SIZE_MAX)
-            throw Error(path, static_cast<int>(first + 1), "column '" + header[c] + "' appears twice");
+            throw Error(path, lineno, "unknown column '" + header[c] + "'", "expected columns " + expected);
+        if (column_of[j] != SIZE_MAX) throw Error(path, lineno, "column '" + header[c] + "' appears twice");
         column_of[j] = c;
     }
     for (std::size_t j = 0; j <= k; ++j)
         if (column_of[j] == SIZE_MAX)
-            throw Error(path, static_cast<int>(first + 1),
+            throw Error(path, lineno,
                         "missing column '" + (j < k ? space.factors[j].name : std::string("action")) + "'",
                         "expected columns " + expected);
+    return column_of;
+}
 
+}  // namespace
+
+std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&) {
+    check_action_count(spec, path);
+    const std::vector<std::string> lines = split_lines(files::read(path, "check the path given to --policy"));
+    const Space& space = spec.space;
+    std::size_t first = 0;
+    while (first < lines.size() && lines[first].empty()) ++first;
+    if (first == lines.size()) throw Error(path, "the CSV table is empty", "write a header of factor names and action");
+    const std::vector<std::string> header = csv::split(lines[first], path, static_cast<int>(first + 1));
+    const std::vector<std::size_t> column_of = columns_of(space, header, path, static_cast<int>(first + 1));
+
+    auto table = std::make_unique<TablePolicy>(spec, path);
+    const std::size_t k = space.factors.size();
     std::uint64_t rows = 0;
     Positions pos(k);
     for (std::size_t i = first + 1; i < lines.size(); ++i) {

@@ -16,7 +16,8 @@ using picture::Mark;
 void mark_table(std::ostringstream& html, const Spec& spec, const std::vector<Mark>& marks, bool swatches) {
     html << "<table>\n<tr><th>state</th><th>changes</th><th>action</th></tr>\n";
     for (const Mark& m : marks) {
-        html << "<tr><td>" << escape(state_text(spec.space, m.state)) << "</td><td>" << escape(m.changes) << "</td><td>";
+        html << "<tr><td>" << escape(state_text(spec.space, m.state)) << "</td><td>" << escape(m.changes)
+             << "</td><td>";
         if (swatches) html << "<span class=\"swatch\" style=\"background:" << colour(m.action) << "\"></span>";
         html << escape(spec.actions[static_cast<std::size_t>(m.action)]) << "</td></tr>\n";
     }

@@ -45,7 +45,8 @@ private:
         for (std::size_t a = 0; a < spec_.actions.size(); ++a)
             actions_.emplace_back(colour(static_cast<ActionId>(a)), spec_.actions[a]);
         for (std::size_t i = 0; i < pic_.minimal.size() && i < 24; ++i)
-            changes_.emplace_back(colour(pic_.minimal[i].action), pic_.minimal[i].changes + " ⇒ " + label(pic_.minimal[i].action));
+            changes_.emplace_back(colour(pic_.minimal[i].action),
+                                  pic_.minimal[i].changes + " ⇒ " + label(pic_.minimal[i].action));
         if (pic_.minimal.size() > 24)
             changes_.emplace_back("#FFFFFF", "… " + std::to_string(pic_.minimal.size() - 24) + " more");
         for (const std::string& line : pic_.target_lines) targets_legend_.emplace_back("", line);
@@ -57,13 +58,14 @@ private:
     const std::string& label(ActionId a) const { return spec_.actions[static_cast<std::size_t>(a)]; }
 
     void draw_header() {
-        const std::size_t lines = actions_.size() + changes_.size() + 4 +
-                                  (targets_legend_.empty() ? 0 : targets_legend_.size() + 2);
+        const std::size_t lines =
+            actions_.size() + changes_.size() + 4 + (targets_legend_.empty() ? 0 : targets_legend_.size() + 2);
         const int legend_h = static_cast<int>(lines) * Frame::kLine;
         const int width = frame_.legend_x + Frame::kLegend;
-        const int height = std::max(Frame::kTitle + frame_.facet_rows * (frame_.panel_h + Frame::kGap + Frame::kPanelTitle),
-                                    Frame::kTitle + legend_h) +
-                           Frame::kMargin;
+        const int height =
+            std::max(Frame::kTitle + frame_.facet_rows * (frame_.panel_h + Frame::kGap + Frame::kPanelTitle),
+                     Frame::kTitle + legend_h) +
+            Frame::kMargin;
         svg_ << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
              << "\" viewBox=\"0 0 " << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
         svg_ << "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" << width << "\" height=\"" << height
@@ -87,7 +89,8 @@ private:
     std::string panel_name(int fr, int fc) const {
         const RenderLayout& L = frame_.layout;
         std::string name;
-        if (L.facet_rows) name += space_.factors[*L.facet_rows].name + "=" + value_text(space_.factors[*L.facet_rows], fr);
+        if (L.facet_rows)
+            name += space_.factors[*L.facet_rows].name + "=" + value_text(space_.factors[*L.facet_rows], fr);
         if (L.facet_cols)
             name += (name.empty() ? "" : ", ") + space_.factors[*L.facet_cols].name + "=" +
                     value_text(space_.factors[*L.facet_cols], fc);
@@ -156,8 +159,8 @@ private:
                  << "\" stroke-width=\"3\"/>\n";
         if (s == pic_.seed)  // a white disc ringed in the seed action's colour, an S on it
             svg_ << "<g class=\"seed\"><circle cx=\"" << x + kCell / 2 << "\" cy=\"" << y + kCell / 2
-                 << "\" r=\"9\" fill=\"#FFFFFF\" stroke=\"" << colour(pic_.seed_action) << "\" stroke-width=\"3\"/><text x=\""
-                 << x + kCell / 2 << "\" y=\"" << y + kCell / 2 + 4
+                 << "\" r=\"9\" fill=\"#FFFFFF\" stroke=\"" << colour(pic_.seed_action)
+                 << "\" stroke-width=\"3\"/><text x=\"" << x + kCell / 2 << "\" y=\"" << y + kCell / 2 + 4
                  << "\" text-anchor=\"middle\" font-size=\"12\" font-weight=\"bold\">S</text></g>\n";
     }
 
@@ -196,13 +199,14 @@ private:
         svg_ << "<g class=\"legend\">\n<text x=\"" << x << "\" y=\"" << y << "\" font-weight=\"bold\">Actions</text>\n";
         for (const LegendLine& line : actions_) swatch_line(y += Frame::kLine, line, "");
         y += Frame::kLine * 2;
-        svg_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-weight=\"bold\">Minimal counterfactuals (ρ="
-             << escape(pic_.rho) << ")</text>\n";
+        svg_ << "<text x=\"" << x << "\" y=\"" << y
+             << "\" font-weight=\"bold\">Minimal counterfactuals (ρ=" << escape(pic_.rho) << ")</text>\n";
         for (const LegendLine& line : changes_) swatch_line(y += Frame::kLine, line, " class=\"change\"");
         if (!targets_legend_.empty()) {
             y += Frame::kLine * 2;
             svg_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-weight=\"bold\">Targets (diamonds)</text>\n";
-            for (const LegendLine& line : targets_legend_) swatch_line(y += Frame::kLine, line, " class=\"target-line\"");
+            for (const LegendLine& line : targets_legend_)
+                swatch_line(y += Frame::kLine, line, " class=\"target-line\"");
         }
         svg_ << "</g>\n";
     }

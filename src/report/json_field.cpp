@@ -59,7 +59,8 @@ Field Field::operator[](std::size_t i) const {
 std::vector<Field> Field::items() const {
     std::vector<Field> out;
     out.reserve(size());
-    for (std::size_t i = 0; i < value_.size(); ++i) out.emplace_back(value_[i], where_ + "[" + std::to_string(i) + "]", *doc_);
+    for (std::size_t i = 0; i < value_.size(); ++i)
+        out.emplace_back(value_[i], where_ + "[" + std::to_string(i) + "]", *doc_);
     return out;
 }
 

@@ -27,7 +27,7 @@ public:
     // Parses text as the document's root; throws rrcf::Error for anything but one JSON value.
     static Json parse(const std::string& text, const std::string& source, const std::string& hint);
 
-    Field at(const char* key) const;                    // a key the object must have
+    Field at(const char* key) const;                       // a key the object must have
     std::optional<Field> optional(const char* key) const;  // a key that may be absent (added in later writers)
     Field operator[](std::size_t i) const;
     std::vector<Field> items() const;  // the elements of an array

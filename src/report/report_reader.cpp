@@ -77,8 +77,8 @@ public:
         const Field a = object.at("action");
         const std::uint64_t id = a.count();
         if (id >= spec_.actions.size())
-            a.fail(std::to_string(id) + " is not an action of the spec (0.." + std::to_string(spec_.actions.size() - 1) +
-                   ")");
+            a.fail(std::to_string(id) + " is not an action of the spec (0.." +
+                   std::to_string(spec_.actions.size() - 1) + ")");
         return static_cast<ActionId>(id);
     }
     ActionId labelled(const Field& object) const {
@@ -91,7 +91,9 @@ public:
 
     Distance distance(const Field& f) const {
         const Distance d = f.count();
-        if (d > diameter_) f.fail(std::to_string(d) + " is beyond the largest distance of the space (" + std::to_string(diameter_) + ")");
+        if (d > diameter_)
+            f.fail(std::to_string(d) + " is beyond the largest distance of the space (" + std::to_string(diameter_) +
+                   ")");
         return d;
     }
     std::optional<Distance> distance_or_null(const Field& f) const {
@@ -143,8 +145,8 @@ void read_header(const Field& r, StoredReport& out) {
     out.max_policy_queries = limits.at("max_policy_queries").count_or_null();
     out.max_depth = limits.at("max_depth").count_or_null();
     const Field complete = r.at("complete");
-    out.complete = {complete.at("region").boolean(), complete.at("boundary").boolean(),
-                    complete.at("radius").boolean(), complete.at("tied_minima").boolean()};
+    out.complete = {complete.at("region").boolean(), complete.at("boundary").boolean(), complete.at("radius").boolean(),
+                    complete.at("tied_minima").boolean()};
     if (const Field stopped = r.at("stopped"); !stopped.is_null()) out.stopped = named<StopReason>(stopped);
 }
 
@@ -152,7 +154,8 @@ void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
     const Field region = r.at("region");
     out.region_size = region.at("size").count();
     if (out.region_size > in.space().size)
-        region.at("size").fail(std::to_string(out.region_size) + " states; the space has " + std::to_string(in.space().size));
+        region.at("size").fail(std::to_string(out.region_size) + " states; the space has " +
+                               std::to_string(in.space().size));
     const Field states = region.at("states");
     if (states.is_null()) return;
     std::vector<StateIndex> list;

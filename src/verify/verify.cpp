@@ -20,8 +20,8 @@ struct FalseClaim {
 class Verifier {
 public:
     Verifier(const Spec& spec, Policy& policy, const StoredReport& report)
-        : spec_(spec), space_(spec.space), policy_(policy), r_(report), validity_(make_state_filter(space_, spec.validity)),
-          seed_pos_(positions_of(space_, report.seed)) {}
+        : spec_(spec), space_(spec.space), policy_(policy), r_(report),
+          validity_(make_state_filter(space_, spec.validity)), seed_pos_(positions_of(space_, report.seed)) {}
 
     VerifyResult run() {
         try {
@@ -81,9 +81,11 @@ private:
     void check_counterfactual(const char* list, const StoredCounterfactual& c) const {
         const std::string where = std::string(list) + " " + state(c.state);
         if (c.labelled != c.action)
-            fail(where + ": action " + std::to_string(c.action) + " is labelled " + label(c.labelled) + ", not " + label(c.action));
+            fail(where + ": action " + std::to_string(c.action) + " is labelled " + label(c.labelled) + ", not " +
+                 label(c.action));
         const Distance d = distance(space_, r_.seed, c.state);
-        if (c.distance != d) fail(where + ": distance " + std::to_string(c.distance) + ", but d(seed, state) = " + std::to_string(d));
+        if (c.distance != d)
+            fail(where + ": distance " + std::to_string(c.distance) + ", but d(seed, state) = " + std::to_string(d));
         std::vector<FactorChange> changes;
         for (std::size_t j = 0; j < space_.factors.size(); ++j) {
             const std::uint64_t p = position(space_, c.state, j);
@@ -99,7 +101,8 @@ private:
         if (r_.region) {
             std::vector<StateIndex> sorted = *r_.region;
             std::sort(sorted.begin(), sorted.end());
-            if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) fail("region: a state is listed twice");
+            if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+                fail("region: a state is listed twice");
             if (sorted.size() != r_.region_size)
                 fail("region: " + std::to_string(sorted.size()) + " states listed, region.size says " +
                      std::to_string(r_.region_size));
@@ -114,17 +117,22 @@ private:
         for (const StoredCounterfactual& c : r_.minimal) {
             if (c.distance != r_.minimal.front().distance) fail("minimal: its states lie at different distances");
             if (r_.rho && c.distance != *r_.rho)
-                fail("minimal " + state(c.state) + ": at distance " + std::to_string(c.distance) + ", not rho = " + std::to_string(*r_.rho));
+                fail("minimal " + state(c.state) + ": at distance " + std::to_string(c.distance) +
+                     ", not rho = " + std::to_string(*r_.rho));
         }
         if (r_.status == CounterfactualStatus::found && !r_.rho) fail("counterfactuals: status found without a rho");
         for (const StoredTarget& t : r_.targets) {
-            if (t.labelled != t.action) fail("target " + std::to_string(t.action) + " is labelled " + label(t.labelled));
+            if (t.labelled != t.action)
+                fail("target " + std::to_string(t.action) + " is labelled " + label(t.labelled));
             for (const auto& c : t.states) {
                 check_counterfactual("target", c), ++n;
-                if (c.action != t.action) fail("target " + label(t.action) + ": " + state(c.state) + " is listed with " + label(c.action));
-                if (t.distance && c.distance != *t.distance) fail("target " + label(t.action) + ": " + state(c.state) + " is not at its distance");
+                if (c.action != t.action)
+                    fail("target " + label(t.action) + ": " + state(c.state) + " is listed with " + label(c.action));
+                if (t.distance && c.distance != *t.distance)
+                    fail("target " + label(t.action) + ": " + state(c.state) + " is not at its distance");
             }
-            if (t.status == TargetStatus::found && !t.distance) fail("target " + label(t.action) + ": found without a distance");
+            if (t.status == TargetStatus::found && !t.distance)
+                fail("target " + label(t.action) + ": found without a distance");
         }
         holds("labels, distances and changes agree with the states (" + std::to_string(n) + " listed)");
     }
@@ -132,7 +140,8 @@ private:
     void check_seed() {
         if (!valid(r_.seed)) fail("seed " + state(r_.seed) + ": not a valid state of the spec");
         const ActionId a = action(r_.seed);
-        if (a != r_.seed_action) fail("seed " + state(r_.seed) + ": takes " + label(a) + ", not " + label(r_.seed_action));
+        if (a != r_.seed_action)
+            fail("seed " + state(r_.seed) + ": takes " + label(a) + ", not " + label(r_.seed_action));
         holds("seed " + state(r_.seed) + " takes " + label(a));
     }
 
@@ -177,7 +186,8 @@ private:
         if (!r_.complete.region) return;
         for (const auto& [t, a] : neighbours_)
             if (a == r_.seed_action)
-                fail("complete.region: " + state(t) + " takes " + label(a) + " and neighbours the region, but is not in it");
+                fail("complete.region: " + state(t) + " takes " + label(a) +
+                     " and neighbours the region, but is not in it");
         holds("complete.region: none of the " + std::to_string(neighbours_.size()) +
               " valid neighbours outside the region takes " + label(r_.seed_action));
     }
@@ -203,13 +213,17 @@ private:
         for (const auto& c : *r_.boundary) listed.push_back(c.state);
         ask(listed);
         for (const auto& c : *r_.boundary) check_listed("boundary", c, true);
-        holds("boundary: " + std::to_string(r_.boundary->size()) + " valid states adjacent to the region, taking their listed, other actions");
+        holds("boundary: " + std::to_string(r_.boundary->size()) +
+              " valid states adjacent to the region, taking their listed, other actions");
         if (!r_.complete.boundary || !r_.region) return;
         const std::unordered_set<StateIndex> set(listed.begin(), listed.end());
         for (const auto& [t, a] : neighbours_)
-            if (!set.count(t)) fail("complete.boundary: " + state(t) + " neighbours the region, takes " + label(a) + ", and is not listed");
+            if (!set.count(t))
+                fail("complete.boundary: " + state(t) + " neighbours the region, takes " + label(a) +
+                     ", and is not listed");
         if (set.size() != listed.size()) fail("boundary: a state is listed twice");
-        holds("complete.boundary: the boundary is every valid neighbour outside the region (" + std::to_string(set.size()) + ")");
+        holds("complete.boundary: the boundary is every valid neighbour outside the region (" +
+              std::to_string(set.size()) + ")");
     }
 
     void check_minimal() {
@@ -273,7 +287,9 @@ private:
         if (metric_claim()) {
             const auto found = taking(rho, other);
             for (const auto& [s, d] : found)
-                if (d < rho) fail("complete.radius: " + state(s) + " takes " + label(action(s)) + " at distance " + std::to_string(d) + " < rho = " + std::to_string(rho));
+                if (d < rho)
+                    fail("complete.radius: " + state(s) + " takes " + label(action(s)) + " at distance " +
+                         std::to_string(d) + " < rho = " + std::to_string(rho));
             holds("complete.radius: no valid state nearer than rho = " + std::to_string(rho) + " takes another action");
             if (r_.complete.tied_minima) check_ties(found, "tied_minima", r_.minimal);
             return;
@@ -285,7 +301,9 @@ private:
         std::vector<std::pair<StateIndex, Distance>> at;
         for (const auto& [t, a] : neighbours_) {
             const Distance d = distance(space_, r_.seed, t);
-            if (d < rho) fail("complete.radius: boundary state " + state(t) + " at distance " + std::to_string(d) + " < rho = " + std::to_string(rho));
+            if (d < rho)
+                fail("complete.radius: boundary state " + state(t) + " at distance " + std::to_string(d) +
+                     " < rho = " + std::to_string(rho));
             at.emplace_back(t, d);
         }
         holds("complete.radius: no boundary state nearer than rho = " + std::to_string(rho));
@@ -301,21 +319,28 @@ private:
             if (ds == d) expected.insert(s);
         for (const auto& c : listed) given.insert(c.state);
         for (StateIndex s : expected)
-            if (!given.count(s)) fail(what + ": " + state(s) + " takes " + label(action(s)) + " at distance " + std::to_string(d) + " and is not listed");
+            if (!given.count(s))
+                fail(what + ": " + state(s) + " takes " + label(action(s)) + " at distance " + std::to_string(d) +
+                     " and is not listed");
         for (StateIndex s : given)
-            if (!expected.count(s)) fail(what + ": " + state(s) + " is listed but is not at distance " + std::to_string(d));
-        holds(what + ": the " + std::to_string(expected.size()) + " states at distance " + std::to_string(d) + " are all listed");
+            if (!expected.count(s))
+                fail(what + ": " + state(s) + " is listed but is not at distance " + std::to_string(d));
+        holds(what + ": the " + std::to_string(expected.size()) + " states at distance " + std::to_string(d) +
+              " are all listed");
     }
 
     // No valid state reachable (region semantics) or of the slice (metric) takes another action.
     void check_absent() {
         if (r_.region && r_.complete.region && !metric_claim()) {
-            if (!neighbours_.empty()) fail("proven_absent: " + state(neighbours_.begin()->first) + " neighbours the region and takes another action");
+            if (!neighbours_.empty())
+                fail("proven_absent: " + state(neighbours_.begin()->first) +
+                     " neighbours the region and takes another action");
             holds("proven_absent: the region has no valid neighbour outside it");
             return;
         }
         const auto found = taking(~Distance{0}, [&](ActionId a) { return a != r_.seed_action; });
-        if (!found.empty()) fail("proven_absent: " + state(found.front().first) + " takes " + label(action(found.front().first)));
+        if (!found.empty())
+            fail("proven_absent: " + state(found.front().first) + " takes " + label(action(found.front().first)));
         holds("proven_absent: every valid state of the seed's slice takes " + label(r_.seed_action));
     }
 
@@ -327,13 +352,16 @@ private:
             ask(listed);
             for (const auto& c : t.states) {
                 if (!valid(c.state)) fail(name + ": " + state(c.state) + " is not a valid state");
-                if (action(c.state) != t.action) fail(name + ": " + state(c.state) + " takes " + label(action(c.state)));
+                if (action(c.state) != t.action)
+                    fail(name + ": " + state(c.state) + " takes " + label(action(c.state)));
             }
             const auto takes = [&](ActionId a) { return a == t.action; };
             if (t.status == TargetStatus::found) {
                 const auto found = taking(*t.distance, takes);
                 for (const auto& [s, d] : found)
-                    if (d < *t.distance) fail(name + ": " + state(s) + " takes it at distance " + std::to_string(d) + " < " + std::to_string(*t.distance));
+                    if (d < *t.distance)
+                        fail(name + ": " + state(s) + " takes it at distance " + std::to_string(d) + " < " +
+                             std::to_string(*t.distance));
                 holds(name + ": no valid state nearer than " + std::to_string(*t.distance) + " takes it");
                 check_ties(found, name, t.states, t.distance);
             } else if (t.status == TargetStatus::proven_absent) {

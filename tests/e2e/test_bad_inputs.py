@@ -5,14 +5,19 @@ A case file: '#' description lines, then `args:` (with {dir} for the case's
 scratch directory), `exit:`, `stderr:` (a fragment of the one error line),
 optional `not-created:` (a path under {dir} that must not exist afterwards),
 then files, each after a line `--- NAME [directive]` where the directive is
-`text:CONTENT`, `copy:PATH [truncate:N]` or `npy:DESCR:SHAPE:FILL [truncate:N]`,
-and without one the lines below are the file.
+`text:CONTENT`, `copy:PATH [truncate:N]`, `npy:DESCR:SHAPE:FILL [truncate:N]`,
+`json:PATH EDIT...` (a JSON file with each EDIT applied: `/json/pointer=VALUE`,
+VALUE in JSON, or `/json/pointer=!delete`) or `tree:DIR` (a copy of a whole
+directory; later files replace files in it), and without one the lines below
+are the file. Paths in directives are relative to the source directory.
 Usage: test_bad_inputs.py RRCF_BINARY SOURCE_DIR"""
 import glob
+import json
 import os
 import shlex
 import subprocess
 import sys
+import shutil
 import tempfile
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
@@ -30,6 +35,19 @@ def npy_bytes(descr, shape, fill):
     return b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode() + item * count
 
 
+def edit_json(data, edit):
+    pointer, _, value = edit.partition("=")
+    keys = [k.replace("~1", "/").replace("~0", "~") for k in pointer.split("/")[1:]]
+    node = data
+    for k in keys[:-1]:
+        node = node[int(k)] if isinstance(node, list) else node[k]
+    last = int(keys[-1]) if isinstance(node, list) else keys[-1]
+    if value == "!delete":
+        del node[last]
+    else:
+        node[last] = json.loads(value)
+
+
 def materialize(directive, lines):
     words = directive.split()
     truncate = next((int(w.split(":")[1]) for w in words if w.startswith("truncate:")), None)
@@ -39,12 +57,21 @@ def materialize(directive, lines):
         data = directive[5:].encode()
     elif words[0].startswith("copy:"):
         data = open(os.path.join(SRC, words[0][5:]), "rb").read()
+    elif words[0].startswith("json:"):
+        data = json.load(open(os.path.join(SRC, words[0][5:])))
+        for edit in words[1:]:
+            if not edit.startswith("truncate:"):
+                edit_json(data, edit)
+        data = json.dumps(data, ensure_ascii=False).encode()
     elif words[0].startswith("npy:"):
         _, descr, shape, fill = words[0].split(":")
         data = npy_bytes(descr, shape.replace("_", " "), fill)
     else:
         raise ValueError(f"unknown directive {directive!r}")
     return data[:truncate] if truncate is not None else data
+
+
+KEYS = {"args", "exit", "stderr", "not-created"}
 
 
 def parse(path):
@@ -60,7 +87,11 @@ def parse(path):
             case.setdefault("what", line[1:].strip())
         elif ":" in line:
             key, _, value = line.partition(":")
+            if key.strip() not in KEYS:
+                raise ValueError(f"{os.path.basename(path)}: unknown key {key.strip()!r} (keys: {sorted(KEYS)})")
             case[key.strip()] = value.strip()
+        elif line.strip():
+            raise ValueError(f"{os.path.basename(path)}: a line outside the keys and files: {line!r}")
     return case, files
 
 
@@ -69,16 +100,26 @@ def run_case(path):
     with tempfile.TemporaryDirectory() as d:
         for name, directive, lines in files:
             target = os.path.join(d, name)
+            if directive.startswith("tree:"):
+                shutil.copytree(os.path.join(SRC, directive[5:]), target, dirs_exist_ok=True)
+                continue
             os.makedirs(os.path.dirname(target), exist_ok=True)
             open(target, "wb").write(materialize(directive, lines))
-        before = {n: open(os.path.join(d, n), "rb").read() for n, _, _ in files}
+        before = {}
+        for root, _, names in os.walk(d):
+            for n in names:
+                before[os.path.relpath(os.path.join(root, n), d)] = open(os.path.join(root, n), "rb").read()
         args = shlex.split(case["args"].replace("{dir}", d))
         r = subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=120)
         code = int(case["exit"])
         problems = []
         if r.returncode != code:
             problems.append(f"exit {r.returncode}, expected {code}")
+        if r.returncode < 0:
+            problems.append(f"killed by signal {-r.returncode}")
         lines = r.stderr.splitlines()
+        if code != 2 and case.get("stderr") and case["stderr"] not in r.stderr:
+            problems.append(f"{case['stderr']!r} not in stderr {r.stderr!r}")
         if code == 2:
             if len(lines) != 1 or not lines[0].startswith("rrcf: error: "):
                 problems.append(f"stderr is not one rrcf error line: {lines!r}")
@@ -89,7 +130,7 @@ def run_case(path):
         if case.get("not-created") and os.path.exists(os.path.join(d, case["not-created"])):
             problems.append(f"{case['not-created']} was created")
         for n, content in before.items():  # inputs are never touched
-            if open(os.path.join(d, n), "rb").read() != content:
+            if not os.path.exists(os.path.join(d, n)) or open(os.path.join(d, n), "rb").read() != content:
                 problems.append(f"{n} was modified")
         for root, _, names in os.walk(d):
             problems += [f"temporary file left: {n}" for n in names if n.startswith(".") and ".tmp." in n]
@@ -100,7 +141,10 @@ def main():
     paths = sorted(glob.glob(os.path.join(SRC, "tests", "bad-inputs", "*.case")))
     passed = failed = 0
     for p in paths:
-        what, problems = run_case(p)
+        try:
+            what, problems = run_case(p)
+        except (ValueError, KeyError, OSError) as e:  # a malformed case file fails, it is never skipped
+            what, problems = "", [f"bad case file: {e}"]
         name = os.path.basename(p)
         if problems:
             failed += 1

@@ -1,0 +1,18 @@
+#pragma once
+// What a report lists of the region and the boundary, and the notes saying
+// what it leaves out (private to src/report/); the JSON and CSV writers share it.
+#include <string>
+#include <vector>
+
+#include "rrcf/report.hpp"
+
+namespace rrcf {
+
+struct Listing {
+    bool region = true, boundary = true;
+    std::vector<std::string> notes;
+};
+
+Listing listing(const ReportInput& in);
+
+}  // namespace rrcf

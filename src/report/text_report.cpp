@@ -1,0 +1,70 @@
+// The text report: a short summary for a person at a terminal.
+#include <sstream>
+
+#include "rrcf/report.hpp"
+
+namespace rrcf {
+
+namespace {
+std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
+}  // namespace
+
+std::string change_text(const Space& space, StateIndex seed, StateIndex state) {
+    std::string out;
+    for (std::size_t j = 0; j < space.factors.size(); ++j) {
+        const std::uint64_t from = position(space, seed, j), to = position(space, state, j);
+        if (from == to) continue;
+        if (!out.empty()) out += ", ";
+        out +=
+            space.factors[j].name + " " + value_text(space.factors[j], from) + "→" + value_text(space.factors[j], to);
+    }
+    return out;
+}
+
+std::string text_report(const ReportInput& in) {
+    const Spec& spec = in.spec;
+    const Explanation& ex = in.explanation;
+    std::ostringstream out;
+    out << label(spec, ex.seed_action) << " at " << state_text(spec.space, ex.seed) << "; region " << ex.region.size()
+        << (ex.region.size() == 1 ? " state" : " states") << (ex.complete.region ? "" : " (partial)") << "; ";
+    switch (ex.status) {
+        case CounterfactualStatus::found:
+            out << "ρ=" << *ex.rho << "; " << ex.minimal.size() << " minimal counterfactual"
+                << (ex.minimal.size() == 1 ? "" : "s") << ":\n";
+            break;
+        case CounterfactualStatus::proven_absent: out << "no counterfactual: every state has this action\n"; break;
+        case CounterfactualStatus::unknown:
+            out << "ρ " << (ex.rho ? "=" + std::to_string(*ex.rho) : std::string("unknown"));
+            if (ex.stopped) out << " (stopped by " << to_string(*ex.stopped) << ")";
+            if (!ex.minimal.empty())
+                out << "; nearest met so far at distance " << ex.minimal.front().distance << ", not certified:";
+            out << "\n";
+            break;
+    }
+    for (const Counterfactual& c : ex.minimal)
+        out << "  " << change_text(spec.space, ex.seed, c.state) << " ⇒ " << label(spec, c.action) << "\n";
+    if (ex.cf_search == CfSearch::ball)
+        out << "counterfactuals by metric walk (--cf-search ball)\n";
+    else if (ex.nearest_invalid && ex.status == CounterfactualStatus::found)
+        out << (ex.metric_minimal ? "metric-minimal: no invalid state nearer than ρ\n"
+                                  : "not proven metric-minimal: an invalid state at distance " +
+                                        std::to_string(*ex.nearest_invalid) + " (try --cf-search ball)\n");
+    for (const TargetResult& t : ex.targets) {
+        out << "why not " << label(spec, t.action) << "? ";
+        switch (t.status) {
+            case TargetStatus::found: out << "nearest at distance " << *t.distance << ":\n"; break;
+            case TargetStatus::proven_absent: out << "no valid state chooses it\n"; break;
+            case TargetStatus::not_found: out << "not found within the bounds and budgets\n"; break;
+            case TargetStatus::unknown:
+                out << "met, but not certified (stopped by " << (ex.walk->stopped ? to_string(*ex.walk->stopped) : "?")
+                    << "):\n";
+                break;
+        }
+        for (const Counterfactual& c : t.states) out << "  " << change_text(spec.space, ex.seed, c.state) << "\n";
+    }
+    out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size << " boundary counterfactuals; visited "
+        << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries << "\n";
+    return out.str();
+}
+
+}  // namespace rrcf

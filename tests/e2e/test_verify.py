@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""End-to-end tests of rrcf verify: it accepts the reports rrcf writes (the
+golden files, the CI example's, and a sweep of modes, searches, budgets,
+targets and constraints over the shipped specs and policies), and rejects,
+naming the claim, reports edited to lie and a policy that is not the report's.
+Usage: test_verify.py RRCF_BINARY SOURCE_DIR"""
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, main, test  # noqa: E402
+
+RRCF, SRC = sys.argv[1], sys.argv[2]
+TAXI, OPTIMAL = "configs/taxi-v3.yaml", "policies/taxi-v3/optimal.csv"
+TMP = tempfile.mkdtemp(prefix="rrcf-verify-")
+
+
+def rrcf(*args):
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=300)
+
+
+def verify(report, spec=TAXI, policy=OPTIMAL):
+    return rrcf("verify", report, "--spec", spec, "--policy", policy)
+
+
+def holds(report, spec=TAXI, policy=OPTIMAL):
+    r = verify(report, spec, policy)
+    check(r.returncode == 0 and "every claim checked holds" in r.stdout, f"{report}: {r.returncode} {r.stdout}{r.stderr}")
+    return r.stdout
+
+
+@test
+def golden_reports_hold():
+    for path in sorted(glob.glob(os.path.join(SRC, "tests/golden/*.json"))):
+        out = holds(path)
+        check("complete.region: none of the" in out and "tied_minima" in out, out)
+    for path in sorted(glob.glob(os.path.join(SRC, "examples/ci-regression/golden/reports/*.json"))):
+        holds(path, policy="policies/taxi-v3/mlp-100.onnx")
+
+
+SWEEP = [
+    (TAXI, OPTIMAL, ["0,1,2,1", "0,0,0,2", "1,1,1,2", "4,4,4,3"]),
+    ("configs/taxi-v3-valid.yaml", OPTIMAL, ["0,1,2,1", "1,1,1,2", "0,0,4,0"]),
+    (TAXI, "policies/taxi-v3/mlp-50.onnx", ["0,1,2,1", "2,2,1,3"]),
+    ("configs/minigrid-empty-6x6.yaml", "policies/minigrid-empty-6x6/shortest-path.csv", ["1,1,right,4,4", "2,3,up,4,4"]),
+    ("tests/fixtures/constraints/wall.yaml", None, ["0,1", "2,3"]),
+]
+OPTIONS = [
+    [], ["--mode", "cutoff"], ["--mode", "radius", "--max-distance", "2"], ["--cf-search", "ball"],
+    ["--max-expanded", "7"], ["--max-policy-queries", "11"], ["--max-depth", "2"], ["--max-distance", "1"],
+    ["--target", "0", "--target", "1", "--target", "2"], ["--region-output", "summary"],
+]
+
+
+def wall_policy():
+    path = os.path.join(TMP, "wall.csv")
+    rows = ["x,y,action"] + [f"{x},{y},{'GO' if x < 3 else 'STOP' if x < 6 else 'LEFT'}"
+                             for x in range(7) for y in range(4) if x != 3 or y == 3]
+    open(path, "w").write("\n".join(rows) + "\n")
+    return path
+
+
+@test
+def every_report_of_a_sweep_holds():
+    count = 0
+    for spec, policy, seeds in SWEEP:
+        policy = policy or wall_policy()
+        for seed in seeds:
+            for options in OPTIONS:
+                out = os.path.join(TMP, f"sweep-{count}.json")
+                r = rrcf("explain", "--spec", spec, "--policy", policy, "--state", seed, "--output", out, *options)
+                check(r.returncode == 0, f"{spec} {seed} {options}: {r.stderr}")
+                holds(out, spec, policy)
+                count += 1
+    check(count == 130, count)
+
+
+def lie(name, edit, claim, report="tests/golden/taxi-optimal-0_0_0_2.json"):
+    rep = json.load(open(os.path.join(SRC, report)))
+    edit(rep)
+    path = os.path.join(TMP, f"lie-{name}.json")
+    json.dump(rep, open(path, "w"))
+    r = verify(path)
+    check(r.returncode == 1, f"{name}: exit {r.returncode}: {r.stdout}{r.stderr}")
+    false = [line for line in r.stdout.splitlines() if line.startswith("FALSE")]
+    check(len(false) == 1 and claim in false[0], f"{name}: {claim!r} not in {false}")
+
+
+def drop_region_state(rep):
+    rep["region"]["states"].remove([0, 0, "R", "G"])
+    rep["region"]["size"] -= 1
+
+
+def add_region_state(rep):
+    rep["region"]["states"].append(rep["counterfactuals"]["boundary"][0]["state"])
+    rep["region"]["size"] += 1
+
+
+def change_boundary_action(rep):
+    b = rep["counterfactuals"]["boundary"][0]
+    b["action"], b["action_label"] = (1, "NORTH") if b["action"] != 1 else (0, "SOUTH")
+
+
+def lower_rho(rep):
+    rep["counterfactuals"]["rho"] -= 1
+    for m in rep["counterfactuals"]["minimal"]:
+        m["distance"] -= 1
+
+
+@test
+def lies_are_named():
+    lie("region-state-removed", drop_region_state, "complete.region: (x=0,y=0,P=R,D=G) takes PICKUP")
+    lie("region-state-added", add_region_state, "region: ")
+    lie("boundary-action-changed", change_boundary_action, "boundary (")
+    lie("rho-lowered", lower_rho, "distance")
+    lie("tie-dropped", lambda rep: rep["counterfactuals"]["minimal"].pop(), "tied_minima: ")
+    lie("seed-action", lambda rep: rep["seed"].update(action=0, action_label="SOUTH"), "seed (x=0,y=0,P=R,D=Y): takes PICKUP")
+
+
+@test
+def a_retrained_policy_fails_the_claims_of_the_old_report():
+    r = verify("tests/golden/taxi-optimal-0_1_2_1.json", policy="policies/taxi-v3/mlp-50.onnx")
+    check(r.returncode == 1 and "FALSE" in r.stdout, r.stdout + r.stderr)
+
+
+@test
+def unlisted_regions_are_said_not_checked():
+    out = os.path.join(TMP, "summary.json")
+    r = rrcf("explain", "--spec", TAXI, "--policy", OPTIMAL, "--state", "0,1,2,1", "--region-output", "summary",
+             "--output", out)
+    check(r.returncode == 0, r.stderr)
+    text = holds(out)
+    check("not checked  the region and its completeness" in text, text)
+    check("complete.radius: no valid state nearer than rho = 1" in text, text)
+
+
+if __name__ == "__main__":
+    main(TMP)
