@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
-.PHONY: all deps build run test test-sanitize fuzz bench clean
+.PHONY: all deps build run test test-sanitize fuzz bench update-golden clean
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint
 
@@ -21,6 +21,11 @@ run: build
 
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# Rewrites tests/golden from the current binary and says which files changed
+# (tests only compare against them).
+update-golden: build
+	@/usr/bin/python3 tests/e2e/golden.py $(BUILD)/rrcf $(CURDIR)
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer.
 test-sanitize: deps

@@ -9,12 +9,18 @@ packages=(
   catch2 libssl-dev libopencv-dnn-dev libtbb-dev libmuparser-dev
 )
 
-# --with-bench: what `make bench` needs besides (the per-state baseline, the generators).
-# --with-browser: Debian's chromium, for the headless screenshot test of rendered HTML.
-[ "${1:-}" = "--with-bench" ] && packages+=(python3-torch python3-onnx python3-numpy time)
-[ "${1:-}" = "--with-browser" ] && packages+=(chromium)
-# --with-fuzz: clang and its libFuzzer runtime.
-[ "${1:-}" = "--with-fuzz" ] && packages+=(clang libclang-rt-14-dev)
+# Options, any number of them:
+#   --with-bench    what `make bench` needs besides (the per-state baseline, the generators)
+#   --with-browser  Debian's chromium, for the headless screenshot test of rendered HTML
+#   --with-fuzz     clang and its libFuzzer runtime
+for option in "$@"; do
+  case "$option" in
+    --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
+    --with-browser) packages+=(chromium) ;;
+    --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
+    *) echo "install-deps: unknown option $option (--with-bench, --with-browser, --with-fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

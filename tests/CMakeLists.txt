@@ -26,14 +26,28 @@ add_executable(rrcf_tests
 )
 target_link_libraries(rrcf_tests PRIVATE rrcf_lib Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_definitions(rrcf_tests PRIVATE
-  RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  RRCF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(rrcf_tests PRIVATE RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(rrcf_tests)
 
 # End-to-end tests of the real binary.
 add_test(NAME cli_end_to_end
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+# Checks that need what a machine may lack (../shared, Chromium): each its own
+# entry, reported as skipped (exit 77) when it cannot run; in CI (CI=true) a
+# missing prerequisite fails instead.
+foreach(check
+    "cli_reference_map:test_cli.py:reference_map_through_the_cli"
+    "cli_reference_networks:test_cli.py:reference_networks_match_their_maps"
+    "cli_chromium_screenshot:test_render.py:chromium_screenshot_is_not_blank")
+  string(REPLACE ":" ";" parts "${check}")
+  list(GET parts 0 name)
+  list(GET parts 1 script)
+  list(GET parts 2 function)
+  add_test(NAME ${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/${script}
+    $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR} --only=${function})
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
 
 add_executable(rrcf_conformance conformance/main.cpp conformance/test_reference_regions.cpp
   conformance/test_reference_networks.cpp)

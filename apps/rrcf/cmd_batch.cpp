@@ -39,7 +39,7 @@ public:
         const auto validity = make_state_filter(spec.space, spec.validity);
         const BatchOptions o = options(spec, popt, validity.get());
         const std::vector<Seed> seeds = read_seeds(spec.space, seeds_);
-        const auto policy = load_policy(spec, file, popt);
+        const auto policy = with_test_signal(load_policy(spec, file, popt));
         const BatchResult r = run_batch(spec, file, *policy, seeds, o);
         if (r.interrupted) {
             std::cerr << "rrcf: error: " << out_ << ": interrupted after " << r.ok + r.failed << " of " << r.seeds

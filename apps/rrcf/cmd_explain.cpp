@@ -94,7 +94,7 @@ private:
 
     Explanation search() {
         const auto load_started = std::chrono::steady_clock::now();
-        policy_object_ = load_policy(spec_, file_, popt_);
+        policy_object_ = with_test_signal(load_policy(spec_, file_, popt_));
         const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_started).count();
         Explanation ex;
         if (from_) {

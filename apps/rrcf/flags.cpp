@@ -43,7 +43,34 @@ std::uint64_t default_max_memory() {
                : std::uint64_t{1} << 34;
 }
 
+class SignalAfter final : public Policy {
+public:
+    SignalAfter(std::unique_ptr<Policy> inner, std::uint64_t after, int signal)
+        : inner_(std::move(inner)), after_(after), signal_(signal) {}
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        inner_->act(states, actions);
+        if (answered_.fetch_add(states.size()) + states.size() >= after_ && !sent_.exchange(true))
+            ::kill(::getpid(), signal_);
+    }
+    PolicyCounters counters() const override { return inner_->counters(); }
+
+private:
+    std::unique_ptr<Policy> inner_;
+    const std::uint64_t after_;
+    const int signal_;
+    std::atomic<std::uint64_t> answered_{0};
+    std::atomic<bool> sent_{false};
+};
+
 }  // namespace
+
+std::unique_ptr<Policy> with_test_signal(std::unique_ptr<Policy> policy) {
+    const char* hook = std::getenv("RRCF_TEST_SIGNAL_AFTER");
+    if (!hook) return policy;
+    const std::string text = hook;
+    const int signal = text.ends_with(":TERM") ? SIGTERM : SIGINT;
+    return std::make_unique<SignalAfter>(std::move(policy), std::stoull(text), signal);
+}
 
 void catch_signals() {
     struct sigaction sa {};

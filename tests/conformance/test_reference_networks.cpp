@@ -19,7 +19,10 @@ TEST_CASE("through OpenCV DNN the reference DQNs give exactly their state-action
     for (const std::string model : {"dqn-0", "dqn-100"}) {
         INFO(model);
         const auto mapped = all(test::reference_dir() + "/" + model + ".state_action_mapping.yaml");
-        CHECK(mapped[0] == (model == "dqn-0" ? 2 : mapped[0]));
+        // The maps themselves, by their first entries (../shared/reference/taxi-v3/*.state_action_mapping.yaml).
+        const std::vector<ActionId> first = model == "dqn-0" ? std::vector<ActionId>{2, 2, 1, 0, 0}
+                                                              : std::vector<ActionId>{3, 4, 4, 4, 0};
+        CHECK(std::vector<ActionId>(mapped.begin(), mapped.begin() + 5) == first);
         CHECK(all(test::reference_dir() + "/" + model + ".onnx") == mapped);
     }
 }

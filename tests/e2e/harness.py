@@ -1,9 +1,31 @@
 """The small test harness the end-to-end scripts share: register tests, check,
-run them all, print `N passed, N failed` (which ctest and CI read)."""
+run them all, print `N passed, N failed` (which ctest and CI read).
+
+Honest skips: a test that may have to skip (it needs ../shared, Chromium, ...)
+is registered with @conditional and runs only as its own ctest entry
+(`SCRIPT RRCF SRC --only NAME`); a skip there exits 77, which ctest reports as
+skipped. A skip anywhere else is a failure, so no passing test skipped.
+
+Clean environment: importing the harness removes every environment variable
+but a few (PATH, HOME, TMPDIR, the sanitizer options, CI, RRCF_SHARED), so no
+subprocess of a test inherits SLURM_*, JOB_COMPLETION_INDEX, POLICY, UPDATE, ...
+"""
+import os
 import shutil
 import sys
 
-TESTS = []
+KEEP = ("PATH", "HOME", "TMPDIR", "ASAN_OPTIONS", "UBSAN_OPTIONS", "LSAN_OPTIONS", "CI", "RRCF_SHARED")
+for _name in list(os.environ):
+    if _name not in KEEP:
+        del os.environ[_name]
+os.environ["LC_ALL"] = "C.UTF-8"
+
+SKIPPED = 77
+TESTS, CONDITIONAL = [], []
+
+
+class Skip(Exception):
+    pass
 
 
 def test(fn):
@@ -11,24 +33,75 @@ def test(fn):
     return fn
 
 
+def conditional(fn):
+    CONDITIONAL.append(fn)
+    return fn
+
+
+def skip(reason):
+    raise Skip(reason)
+
+
 def check(cond, what):
     if not cond:
         raise AssertionError(what)
 
 
-def main(scratch=None):
-    passed = failed = 0
+def in_ci():
+    return os.environ.get("CI") == "true"
+
+
+def shared_dir(src):
+    """../shared beside the project (or $RRCF_SHARED); skips when absent, fails in CI."""
+    path = os.environ.get("RRCF_SHARED") or os.path.join(src, "..", "shared")
+    if not os.path.isdir(os.path.join(path, "reference")):
+        if in_ci():
+            raise AssertionError(f"{path}/reference is absent, and CI must run the conformance checks")
+        skip(f"reference data {path}/reference is absent (set RRCF_SHARED)")
+    return path
+
+
+def require_program(name, install_hint):
+    """The path of a program; skips when absent, fails in CI."""
+    path = shutil.which(name)
+    if not path:
+        if in_ci():
+            raise AssertionError(f"{name} is not installed, and CI must run this check ({install_hint})")
+        skip(f"{name} is not installed ({install_hint})")
+    return path
+
+
+def run_one(fn):
     try:
+        fn()
+        print(f"ok   {fn.__name__}")
+        return 0
+    except Skip as s:
+        print(f"skip {fn.__name__}: {s}")
+        return SKIPPED
+    except Exception as e:  # noqa: BLE001 - report every failure and go on
+        print(f"FAIL {fn.__name__}: {e}")
+        return 1
+
+
+def main(scratch=None):
+    only = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--only=")), None)
+    try:
+        if only:
+            chosen = [fn for fn in TESTS + CONDITIONAL if fn.__name__ == only]
+            if not chosen:
+                print(f"FAIL no test named {only}")
+                sys.exit(1)
+            sys.exit(run_one(chosen[0]))
+        passed = failed = 0
         for fn in TESTS:
-            try:
-                fn()
+            code = run_one(fn)
+            if code == 0:
                 passed += 1
-                print(f"ok   {fn.__name__}")
-            except Exception as e:  # noqa: BLE001 - report every failure and go on
+            else:  # a skip outside its own entry would hide a check
                 failed += 1
-                print(f"FAIL {fn.__name__}: {e}")
     finally:
         if scratch:
             shutil.rmtree(scratch, ignore_errors=True)
     print(f"{passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
+    sys.exit(1 if failed or not passed else 0)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """End-to-end tests of the real rrcf binary: reports, golden files, exit codes,
-one-line errors, atomic output. Usage: test_cli.py RRCF_BINARY SOURCE_DIR
-Set RRCF_UPDATE_GOLDEN=1 to rewrite the golden files."""
+one-line errors, atomic output. Usage: test_cli.py RRCF_BINARY SOURCE_DIR [--only=NAME]
+The golden files change only through `make update-golden` (tests/e2e/golden.py)."""
 import json
 import os
 import re
@@ -10,13 +10,12 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, main, test  # noqa: E402
+import golden  # noqa: E402
+from harness import check, conditional, main, shared_dir, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 SPEC = os.path.join(SRC, "configs/taxi-v3.yaml")
 OPTIMAL = os.path.join(SRC, "policies/taxi-v3/optimal.csv")
-GOLDEN = os.path.join(SRC, "tests/golden")
-SHARED = os.path.join(SRC, "..", "shared", "reference", "taxi-v3")
 
 
 def rrcf(*args, cwd=SRC, stdin=None):
@@ -25,11 +24,6 @@ def rrcf(*args, cwd=SRC, stdin=None):
 
 def explain(*extra):
     return rrcf("explain", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv", *extra)
-
-
-def normalized(report):
-    """The report with its one varying field fixed."""
-    return re.sub(r'"(elapsed_s|load_s|materialize_s)": [0-9.e+-]+', r'"\1": 0', report)
 
 
 def check_error(result, fragment, code=2):
@@ -41,22 +35,11 @@ def check_error(result, fragment, code=2):
     check(result.stdout == "", f"stdout not empty on error: {result.stdout[:200]!r}")
 
 
-def compare_golden(name, content):
-    path = os.path.join(GOLDEN, name)
-    if os.environ.get("RRCF_UPDATE_GOLDEN"):
-        with open(path, "w") as f:
-            f.write(content)
-    with open(path) as f:
-        check(f.read() == content, f"{name} differs from the golden file (RRCF_UPDATE_GOLDEN=1 rewrites it)")
-
-
 @test
 def golden_json_csv_text():
-    for state, name in (("0,1,2,1", "0_1_2_1"), ("0,0,0,2", "0_0_0_2")):
-        for fmt, ext in (("json", "json"), ("csv", "csv"), ("text", "txt")):
-            r = explain("--state", state, "--format", fmt)
-            check(r.returncode == 0, r.stderr)
-            compare_golden(f"taxi-optimal-{name}.{ext}", normalized(r.stdout) if fmt == "json" else r.stdout)
+    for name, content in golden.produce(RRCF, SRC, only=golden.REPORTS):
+        with open(os.path.join(SRC, golden.DIR, name)) as f:
+            check(f.read() == content, f"{name} differs from the golden file (make update-golden rewrites it)")
 
 
 @test
@@ -81,7 +64,7 @@ def json_report_fields():
 def byte_identical_reruns():
     a = explain("--state", "1,1,1,2", "--format", "json").stdout
     b = explain("--state", "1,1,1,2", "--format", "json").stdout
-    check(normalized(a) == normalized(b), "two runs differ")
+    check(golden.normalized(a) == golden.normalized(b), "two runs differ")
 
 
 @test
@@ -94,7 +77,12 @@ def default_format_is_json_when_piped():
 def modes_and_budgets():
     rep = json.loads(explain("--state", "1,1,1,2", "--mode", "cutoff").stdout)
     check(rep["mode"] == "cutoff" and rep["counterfactuals"]["rho"] == 1, "cutoff")
-    check(all(s[0] <= 2 for s in rep["region"]["states"]), "cutoff region within rho")
+    seed = rep["seed"]["state"]
+
+    def taxi_distance(s):  # x, y numeric; P, D categorical
+        return abs(s[0] - seed[0]) + abs(s[1] - seed[1]) + (s[2] != seed[2]) + (s[3] != seed[3])
+    check(all(taxi_distance(s) <= 1 for s in rep["region"]["states"]), "cutoff region within rho")
+    check(rep["region"]["size"] < 180, "cutoff opens less than the exact region")
     rep = json.loads(explain("--state", "1,1,1,2", "--mode", "radius", "--max-distance", "2").stdout)
     check(rep["mode"] == "radius" and rep["limits"]["max_distance"] == 2, "radius")
     rep = json.loads(explain("--state", "1,1,1,2", "--max-expanded", "5").stdout)
@@ -182,12 +170,9 @@ def bad_inputs_one_line_exit_2():
             check_error(result, fragment)
 
 
-@test
+@conditional
 def reference_map_through_the_cli():
-    path = os.path.join(SHARED, "dqn-100.state_action_mapping.yaml")
-    if not os.path.exists(path):
-        print("  skipped: ../shared reference data absent")
-        return
+    path = os.path.join(shared_dir(SRC), "reference/taxi-v3/dqn-100.state_action_mapping.yaml")
     r = rrcf("explain", "--spec", SPEC, "--policy", path, "--state", "0,0,0,2", "--format", "json")
     rep = json.loads(r.stdout)
     check(rep["seed"]["action_label"] == "PICKUP" and rep["region"]["size"] == 3, rep["seed"])
@@ -211,13 +196,15 @@ def onnx_policies_match_tables():
                  "--format", "json", *extra)
         check(r.returncode == 0, r.stderr)
         check(content(r.stdout) == base, f"mlp-100 {extra} differs from optimal.csv")
-    if not os.path.isdir(SHARED):
-        print("  skipped: ../shared reference networks absent")
-        return
+
+
+@conditional
+def reference_networks_match_their_maps():
+    shared = os.path.join(shared_dir(SRC), "reference/taxi-v3")
     for model in ("dqn-0", "dqn-100"):
         for seed in ("0,0,0,2", "0,1,2,1", "1,1,1,2"):
-            a = rrcf("explain", "--spec", SPEC, "--policy", f"{SHARED}/{model}.onnx", "--state", seed, "--format", "json")
-            b = rrcf("explain", "--spec", SPEC, "--policy", f"{SHARED}/{model}.state_action_mapping.yaml", "--state", seed,
+            a = rrcf("explain", "--spec", SPEC, "--policy", f"{shared}/{model}.onnx", "--state", seed, "--format", "json")
+            b = rrcf("explain", "--spec", SPEC, "--policy", f"{shared}/{model}.state_action_mapping.yaml", "--state", seed,
                      "--format", "json")
             check(a.returncode == 0, a.stderr)
             check(content(a.stdout) == content(b.stdout), f"{model} {seed}: ONNX and map reports differ")

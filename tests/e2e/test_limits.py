@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
 """Limits and interruption through the real binary: --max-memory, --time-limit,
-SIGTERM during explain and batch, and determinism across runs with --jobs 2.
+SIGINT/SIGTERM during explain and batch, and determinism across runs with --jobs 2.
+Signals come from the test hook RRCF_TEST_SIGNAL_AFTER=N[:TERM] (the process
+signals itself once the policy has answered N states), never after a sleep: a
+run that ends without being interrupted fails the test.
 Usage: test_limits.py RRCF_BINARY SOURCE_DIR"""
 import json
 import os
 import re
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from harness import check, main, test  # noqa: E402
@@ -19,8 +20,9 @@ RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-limits-")
 
 
-def rrcf(*args):
-    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=300)
+def rrcf(*args, signal_after=None):
+    env = dict(os.environ, RRCF_TEST_SIGNAL_AFTER=signal_after) if signal_after else None
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=300, env=env)
 
 
 def space(k, constant=True):
@@ -66,46 +68,41 @@ def memory_and_time_limits_stop_cleanly():
 
 @test
 def sigterm_during_explain_writes_nothing_or_a_marked_partial():
-    spec, table = space(8)
-    seed = ",".join("0" * 8)
+    spec, table = space(6)
+    seed = ",".join("0" * 6)
     out = os.path.join(TMP, "big.json")
-    for partial in (False, True):
-        args = [RRCF, "explain", "--spec", spec, "--policy", table, "--state", seed, "--region-output", "summary",
+    for partial, signal in ((False, "TERM"), (True, "TERM"), (False, "INT")):
+        args = ["explain", "--spec", spec, "--policy", table, "--state", seed, "--region-output", "summary",
                 "--output", out, "--overwrite"] + (["--partial-on-interrupt"] if partial else [])
-        p = subprocess.Popen(args, cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(1.0)
-        p.send_signal(signal.SIGTERM)
-        stdout, stderr = p.communicate(timeout=120)
+        if os.path.exists(out):
+            os.remove(out)
+        r = rrcf(*args, signal_after=f"50000:{signal}")
         if partial:
-            check(p.returncode == 0, f"exit {p.returncode}: {stderr}")
+            check(r.returncode == 0, f"exit {r.returncode}: {r.stderr}")
             rep = json.load(open(out))
             check(rep["stopped"] == "interrupted" and not rep["complete"]["region"], rep["stopped"])
+            check(50000 <= rep["stats"]["policy_queries"] < 10 ** 6, rep["stats"])
         else:
-            check(p.returncode == 130 and "interrupted; nothing written" in stderr, f"exit {p.returncode}: {stderr}")
+            check(r.returncode == 130 and "interrupted; nothing written" in r.stderr, f"exit {r.returncode}: {r.stderr}")
             check(not os.path.exists(out), "a report was written")
         check(not [n for n in os.listdir(TMP) if ".tmp." in n], "temporary files left")
 
 
 @test
 def sigterm_during_batch_then_resume():
-    spec, table = space(7, constant=False)
+    spec, table = space(5, constant=False)
     seeds = os.path.join(TMP, "seeds.txt")
     with open(seeds, "w") as f:
         for i in range(8):
-            f.write(",".join([str(i)] + ["0"] * 6) + "\n")
+            f.write(",".join([str(i)] + ["0"] * 4) + "\n")
     full, cut = os.path.join(TMP, "full"), os.path.join(TMP, "cut")
     base = ["batch", "--spec", spec, "--policy", table, "--seeds", seeds, "--jobs", "2", "--quiet", "--region-output", "summary"]
     check(rrcf(*base, "--out", full).returncode == 0, "uninterrupted batch")
-    p = subprocess.Popen([RRCF, *base, "--out", cut], cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.8)
-    p.send_signal(signal.SIGTERM)
-    _, stderr = p.communicate(timeout=120)
-    if p.returncode == 0:
-        print("  note: the batch finished before the signal; resume is still checked")
-    else:
-        check(p.returncode == 130 and "rerun with --resume" in stderr, f"exit {p.returncode}: {stderr}")
-        check(json.load(open(os.path.join(cut, "batch.json")))["done"] is False, "an interrupted batch is not done")
+    r = rrcf(*base, "--out", cut, signal_after="250000:TERM")  # 8 seeds of 10^5 states: 2.5 of them
+    check(r.returncode == 130 and "rerun with --resume" in r.stderr, f"exit {r.returncode}: {r.stderr}")
+    check(json.load(open(os.path.join(cut, "batch.json")))["done"] is False, "an interrupted batch is not done")
     rows = [json.loads(l) for l in open(os.path.join(cut, "summary.jsonl"))]
+    check(0 < len(rows) < 8, f"{len(rows)} seeds committed before the signal")
     for row in rows:  # the summary never runs ahead of the reports
         check(os.path.exists(os.path.join(cut, "reports", row["id"] + ".json")), row["id"])
     for name in os.listdir(os.path.join(cut, "reports")):
@@ -173,19 +170,12 @@ def checkpoint_and_resume_end_with_the_uninterrupted_report():
 
 @test
 def sigterm_with_a_checkpoint_resumes_to_the_same_report():
-    spec, table = space(7, constant=False)
-    seed = ",".join("0" * 7)
+    spec, table = space(6, constant=False)
+    seed = ",".join("0" * 6)
     base = ["explain", "--spec", spec, "--policy", table, "--state", seed, "--format", "json", "--region-output", "summary"]
     ck = os.path.join(TMP, "term.ckpt")
-    p = subprocess.Popen([RRCF, *base, "--checkpoint", ck], cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True)
-    time.sleep(0.5)
-    p.send_signal(signal.SIGTERM)
-    _, stderr = p.communicate(timeout=120)
-    if p.returncode == 0:
-        print("  note: the search finished before the signal")
-        return
-    check(p.returncode == 130 and os.path.exists(ck), f"exit {p.returncode}: {stderr}")
+    r = rrcf(*base, "--checkpoint", ck, signal_after="100000:TERM")
+    check(r.returncode == 130 and os.path.exists(ck), f"exit {r.returncode}: {r.stderr}")
     r = rrcf(*base, "--resume-from", ck)
     check(r.returncode == 0, r.stderr)
     check(without_limits(r.stdout) == without_limits(rrcf(*base).stdout), "resumed after SIGTERM differs")

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """End-to-end tests of rrcf render, explain --render and batch --render.
-Usage: test_render.py RRCF_BINARY SOURCE_DIR   (RRCF_UPDATE_GOLDEN=1 rewrites the golden SVG)"""
+Usage: test_render.py RRCF_BINARY SOURCE_DIR [--only=NAME]   (make update-golden rewrites the golden SVG)"""
 import json
 import os
 import shutil
@@ -10,7 +10,8 @@ import tempfile
 import xml.etree.ElementTree as ET
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, main, test  # noqa: E402
+import golden  # noqa: E402
+from harness import check, conditional, main, require_program, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 SPEC = "configs/taxi-v3.yaml"
@@ -62,10 +63,10 @@ def golden_svg_is_byte_stable():
     path, _ = report("0,1,2,1")
     svg = rrcf("render", path, "--spec", SPEC).stdout
     check(svg == rrcf("render", path, "--spec", SPEC).stdout, "two renders differ")
-    golden = os.path.join(SRC, "tests/golden/taxi-optimal-0_1_2_1.svg")
-    if os.environ.get("RRCF_UPDATE_GOLDEN"):
-        open(golden, "w").write(svg)
-    check(open(golden).read() == svg, "the SVG differs from tests/golden/taxi-optimal-0_1_2_1.svg")
+    ((name, expected),) = golden.produce(RRCF, SRC, only=golden.PICTURES)
+    check(expected == svg, "explain -o then render differ")
+    check(open(os.path.join(SRC, golden.DIR, name)).read() == svg,
+          "the SVG differs from tests/golden/taxi-optimal-0_1_2_1.svg (make update-golden rewrites it)")
 
 
 @test
@@ -130,12 +131,9 @@ def batch_render_writes_one_picture_per_seed():
         ET.parse(os.path.join(out, "reports", p))
 
 
-@test
+@conditional
 def chromium_screenshot_is_not_blank():
-    browser = shutil.which("chromium")
-    if not browser:
-        print("  skipped: chromium is not installed (scripts/install-deps.sh --with-browser)")
-        return
+    browser = require_program("chromium", "scripts/install-deps.sh --with-browser")
     html = os.path.join(TMP, "shot.html")
     rrcf("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1", "--render", html)
     png = os.path.join(TMP, "shot.png")

@@ -26,7 +26,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         rrcf::SearchOptions options;
         options.max_memory = std::uint64_t{1} << 28;
         rrcf::resume(spec.space, policy, c, options);
-    } catch (const rrcf::Error&) {
-    } catch (const std::invalid_argument&) {}
+    } catch (const rrcf::Error& e) {
+        fuzz_last_error() = e.one_line();
+    } catch (const std::invalid_argument& e) {
+        fuzz_last_error() = e.what();
+    }
     return 0;
 }

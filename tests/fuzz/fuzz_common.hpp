@@ -17,9 +17,16 @@ inline const rrcf::Spec& fuzz_spec() {
     return spec;
 }
 
-// The loaders read files: the input goes to one, named with the format's extension.
+// The last error a target caught: the replay checks each target reached its own loader.
+inline std::string& fuzz_last_error() {
+    static std::string error;
+    return error;
+}
+
+// The loaders read files: the input goes to one, named with the format's extension
+// (one file per extension: the loader is chosen by it).
 inline std::string fuzz_file(const std::uint8_t* data, std::size_t size, const char* extension) {
-    static const std::string path = "/tmp/rrcf-fuzz-" + std::to_string(::getpid()) + extension;
+    const std::string path = "/tmp/rrcf-fuzz-" + std::to_string(::getpid()) + extension;
     std::FILE* f = std::fopen(path.c_str(), "wb");
     std::fwrite(data, 1, size, f);
     std::fclose(f);
@@ -43,6 +50,8 @@ inline int fuzz_policy(const std::uint8_t* data, std::size_t size, const char* e
         policy->act(states, actions);
         for (rrcf::ActionId a : actions)
             if (a < 0 || a >= 3) __builtin_trap();
-    } catch (const rrcf::Error&) {}
+    } catch (const rrcf::Error& e) {
+        fuzz_last_error() = e.one_line();
+    }
     return 0;
 }

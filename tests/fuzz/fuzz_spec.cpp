@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "fuzz_common.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/spec.hpp"
 #include "rrcf/validity.hpp"
@@ -15,6 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (const auto filter = rrcf::make_state_filter(spec.space, spec.validity))
                 for (rrcf::StateIndex s = 0; s < spec.space.size; ++s)
                     if (filter->valid(s) != !rrcf::invalid_reason(spec.space, spec.validity, s)) __builtin_trap();
-    } catch (const rrcf::Error&) {}
+    } catch (const rrcf::Error& e) {
+        fuzz_last_error() = e.one_line();
+    }
     return 0;
 }

@@ -12,6 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const rrcf::StateIndex s =
             rrcf::parse_state(fuzz_spec().space, std::string(reinterpret_cast<const char*>(data), size), "--state");
         if (s >= fuzz_spec().space.size) __builtin_trap();
-    } catch (const rrcf::Error&) {}
+    } catch (const rrcf::Error& e) {
+        fuzz_last_error() = e.one_line();
+    }
     return 0;
 }

@@ -172,6 +172,8 @@ TEST_CASE("policy formats come from the extension or the override", "[policy]") 
     CHECK(identify_policy_file(write_temp("p.YML", "")).format == "yaml");
     CHECK_THROWS_WITH(identify_policy_file(write_temp("p.pkl", "")), Catch::Contains("unknown policy format 'pkl'"));
     CHECK_THROWS_WITH(identify_policy_file("/nonexistent.csv"), Catch::Contains("no such file"));
-    // sha256 of "a,c,action\n"
-    CHECK(identify_policy_file(csv).sha256.size() == 64);
+    // sha256 of "a,c,action\n" (sha256sum), and of a file larger than the 1 MiB read buffer
+    CHECK(identify_policy_file(csv).sha256 == "bec038b0abd86515148972f2eb461170a18d486fde7706c313f47922cbc8f882");
+    CHECK(identify_policy_file(write_temp("big.csv", std::string(3 << 20, 'a'))).sha256 ==
+          "6f850bc94ae6f7de14297c01616c36d712d22864497b28a63b81d776b035e656");
 }
