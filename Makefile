@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
-.PHONY: all deps build run test test-sanitize fuzz bench update-golden clean
+.PHONY: all deps build run test test-sanitize fuzz bench update-golden mutate clean
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint
 
@@ -47,6 +47,11 @@ fuzz: deps
 	    -print_final_stats=1 2>&1 | grep -E "stat::number_of_executed_units|ERROR|SUMMARY" || true; \
 	  ls build-fuzz/crash-$$t-* >/dev/null 2>&1 && { echo "crash in $$t"; exit 1; } || true; \
 	done
+
+# The mutation score (tools/mutate.py): a list of one-line bugs, each built in a
+# scratch copy (build-mutate/) and run against the suite. Slow; not part of make test.
+mutate: deps
+	@/usr/bin/python3 tools/mutate.py $(CURDIR)
 
 # Benchmarks (bench/run.py): writes bench/results.md and bench/results.json.
 bench: build

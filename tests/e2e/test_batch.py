@@ -57,6 +57,18 @@ with open(ALL, "w") as f:
             for p in range(5):
                 for d in range(4):
                     f.write(f"{x},{y},{p},{d}\n")
+# Every 7th state: the shard, crash and resume checks need seeds, not all of them.
+SOME = os.path.join(TMP, "some.txt")
+with open(SOME, "w") as f:
+    f.write("".join(line for i, line in enumerate(open(ALL)) if i % 7 == 0))
+
+
+def some_reference():
+    """The unsharded, uninterrupted batch of SOME (made once)."""
+    out = os.path.join(TMP, "some")
+    if not os.path.exists(out):
+        check(batch(out, "--jobs", "1", seeds=SOME).returncode == 0, "the batch of SOME")
+    return out
 
 
 @test
@@ -100,18 +112,18 @@ def jobs_do_not_change_outputs():
 @test
 def crash_then_resume_equals_uninterrupted():
     out = os.path.join(TMP, "crash")
-    r = batch(out, "--jobs", "2", env={"RRCF_TEST_DIE_AFTER": "123"})
+    r = batch(out, "--jobs", "2", seeds=SOME, env={"RRCF_TEST_DIE_AFTER": "23"})
     check(r.returncode == 137, f"the hook did not stop the batch: {r.returncode} {r.stderr}")
     rows = [json.loads(l) for l in open(os.path.join(out, "summary.jsonl"))]
-    check(len(rows) == 123, f"{len(rows)} rows after the crash")
+    check(len(rows) == 23, f"{len(rows)} rows after the crash")
     for row in rows:  # no summary row without its report
         check(os.path.exists(os.path.join(out, "reports", row["id"] + ".json")), row["id"])
-    r = batch(out, "--jobs", "2", "--resume")
+    r = batch(out, "--jobs", "2", "--resume", seeds=SOME)
     check(r.returncode == 0, r.stderr)
-    check(outputs(out) == outputs(os.path.join(TMP, "j1")), "resumed output differs from an uninterrupted run")
+    check(outputs(out) == outputs(some_reference()), "resumed output differs from an uninterrupted run")
     # Rerunning a finished batch does no policy work.
-    r = rrcf("batch", "--spec", SPEC, "--policy", NET, "--seeds", ALL, "--out", out, "--resume", "--materialize", "never")
-    check(r.returncode == 0 and "0 to explain, 500 already done" in r.stderr, r.stderr)
+    r = rrcf("batch", "--spec", SPEC, "--policy", NET, "--seeds", SOME, "--out", out, "--resume", "--materialize", "never")
+    check(r.returncode == 0 and "0 to explain, 72 already done" in r.stderr, r.stderr)
     check(json.load(open(os.path.join(out, "batch.json")))["summary"]["policy_evaluations"] == 0, "policy work on rerun")
 
 
@@ -120,12 +132,12 @@ def shards_merge_to_the_unsharded_run():
     dirs = []
     for k in range(3):
         d = os.path.join(TMP, f"shard{k}")
-        check(batch(d, "--shard", f"{k}/3").returncode == 0, f"shard {k}")
+        check(batch(d, "--shard", f"{k}/3", seeds=SOME).returncode == 0, f"shard {k}")
         dirs.append(d)
     merged = os.path.join(TMP, "merged")
     r = rrcf("merge", *dirs, "--out", merged)
     check(r.returncode == 0, r.stderr)
-    check(outputs(merged) == outputs(os.path.join(TMP, "j1")), "merged shards differ from the unsharded run")
+    check(outputs(merged) == outputs(some_reference()), "merged shards differ from the unsharded run")
     r = rrcf("merge", dirs[0], dirs[2], "--out", os.path.join(TMP, "m2"))
     check(r.returncode == 2 and "seed '2' is missing from every shard" in r.stderr, r.stderr)
     r = rrcf("merge", dirs[0], dirs[0], dirs[1], dirs[2], "--out", os.path.join(TMP, "m3"))
@@ -133,10 +145,11 @@ def shards_merge_to_the_unsharded_run():
     # --shard auto: Slurm job arrays and Kubernetes Indexed Jobs.
     slurm = os.path.join(TMP, "slurm")
     env = {"SLURM_ARRAY_TASK_ID": "2", "SLURM_ARRAY_TASK_MIN": "1", "SLURM_ARRAY_TASK_COUNT": "3"}
-    check(batch(slurm, "--shard", "auto", env=env).returncode == 0, "slurm")
+    check(batch(slurm, "--shard", "auto", seeds=SOME, env=env).returncode == 0, "slurm")
     check(outputs(slurm) == outputs(dirs[1]), "SLURM task 2 of 1..3 is not shard 1/3")
     k8s = os.path.join(TMP, "k8s")
-    check(batch(k8s, "--shard", "auto", "--shard-count", "3", env={"JOB_COMPLETION_INDEX": "2"}).returncode == 0, "k8s")
+    check(batch(k8s, "--shard", "auto", "--shard-count", "3", seeds=SOME, env={"JOB_COMPLETION_INDEX": "2"}).returncode == 0,
+          "k8s")
     check(outputs(k8s) == outputs(dirs[2]), "JOB_COMPLETION_INDEX 2 is not shard 2/3")
     r = batch(os.path.join(TMP, "noenv"), "--shard", "auto")
     check(r.returncode == 2 and "auto found neither" in r.stderr, r.stderr)
@@ -166,7 +179,13 @@ def seed_formats_and_failing_seeds():
     check([row["status"] == "ok" for row in rows] == [True, False, False, True], rows)
     check("value 9 is out of domain for factor 'x'" in rows[1]["status"], rows[1])
     err = json.load(open(f"{out}/errors/2.json"))
-    check(err["schema"] == "rrcf.seed-error/1" and err["line"] == 2, err)
+    check(err == {"schema": "rrcf.seed-error/1", "id": "2", "position": 1, "line": 2, "state": None,
+                  "status": rows[1]["status"]}, err)
+    check("'Q' is not a value of factor 'P'" in json.load(open(f"{out}/errors/3.json"))["status"], "seed 3")
+    check(sorted(os.listdir(f"{out}/reports")) == ["1.json", "4.json"], "failed seeds have no report")
+    check(all(rows[1][k] is None for k in ("action", "region_size", "rho", "visited")), rows[1])
+    csv_rows = open(f"{out}/summary.csv").read().splitlines()
+    check(len(csv_rows) == 5 and csv_rows[2].startswith("2,1,,,,,,,,,,") and "out of domain" in csv_rows[2], csv_rows)
     r = batch(f"{d}/out-budget", "--max-expanded", "3", seeds=f"{d}/s.csv")
     check(r.returncode == 3, "a budget stop is not ok in a batch")
     check(json.loads(open(f"{d}/out-budget/summary.jsonl").readline())["status"] == "stopped: max_expanded", "status")

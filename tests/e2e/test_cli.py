@@ -255,6 +255,30 @@ def onnx_errors_one_line_exit_2():
 
 
 @test
+def region_mask_bytes_are_the_region():
+    with tempfile.TemporaryDirectory() as d:
+        r = explain("--state", "0,1,2,1", "--region-output", "mask", "--output", f"{d}/r.json")
+        check(r.returncode == 0, r.stderr)
+        rep = json.load(open(f"{d}/r.json"))
+        check(rep["region"]["states"] is None and f"region mask in {d}/r.region.npy" in rep["notes"], rep["notes"])
+        data = open(f"{d}/r.region.npy", "rb").read()
+        check(data[:8] == b"\x93NUMPY\x01\x00", "magic and version 1.0")
+        header_len = int.from_bytes(data[8:10], "little")
+        header = data[10:10 + header_len].decode()
+        check((10 + header_len) % 64 == 0 and header.endswith("\n"), "header padded to 64 bytes")
+        check("'descr': '|u1'" in header and "'fortran_order': False" in header and "'shape': (500,)" in header, header)
+        mask = data[10 + header_len:]
+        check(len(mask) == 500 and set(mask) <= {0, 1}, f"{len(mask)} bytes")
+        listed = json.loads(explain("--state", "0,1,2,1", "--format", "json").stdout)
+        index = {tuple(c["state"]): c["index"] for c in listed["counterfactuals"]["boundary"]}
+        check(sum(mask) == listed["region"]["size"] == 180, f"{sum(mask)} ones")
+        check(all(mask[i] == 0 for i in index.values()), "a boundary state is marked")
+        check(mask[listed["seed"]["index"]] == 1, "the seed is not marked")
+        r = explain("--state", "0,1,2,1", "--region-output", "mask", "--output", f"{d}/r.json")
+        check(r.returncode == 2 and "already exists" in r.stderr, r.stderr)
+
+
+@test
 def version_and_help():
     check(rrcf("--version").stdout.startswith("rrcf "), "version")
     r = rrcf("explain", "--help")

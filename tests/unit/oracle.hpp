@@ -3,6 +3,7 @@
 // counterfactuals over an explicitly enumerated space, written from the
 // definitions on factor positions (not the search's index arithmetic), to
 // cross-check the search.
+#include <algorithm>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -132,6 +133,31 @@ struct Oracle {
             if (in_slice(s) && ok(s) && actions[s] != actions[seed])
                 best = best ? std::min(*best, dist(seed, s)) : dist(seed, s);
         return best;
+    }
+
+    // What a set of opened states proves about the nearest counterfactual: the
+    // nearest one among them, `found`, is the global one when no state of
+    // `reachable` left unopened lies nearer (radius), and every tie is among them
+    // when none lies as near (tied). Flags are exactly these, whatever the order.
+    struct Proof {
+        std::optional<Distance> found;
+        bool radius = false, tied = false;
+    };
+    Proof proof(const std::set<StateIndex>& opened, const std::set<StateIndex>& reachable) const {
+        Proof p;
+        std::optional<Distance> unopened;
+        for (StateIndex s : reachable) {
+            const Distance d = dist(seed, s);
+            if (!opened.count(s)) unopened = unopened ? std::min(*unopened, d) : d;
+            else if (ok(s) && actions[s] != actions[seed]) p.found = p.found ? std::min(*p.found, d) : d;
+        }
+        if (p.found) {
+            p.radius = !unopened || *p.found <= *unopened;
+            p.tied = !unopened || *p.found < *unopened;
+        } else {
+            p.radius = p.tied = !unopened;  // everything opened: proven absent
+        }
+        return p;
     }
 
     std::set<StateIndex> minimal() const {

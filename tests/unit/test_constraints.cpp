@@ -57,6 +57,48 @@ Run run(const Case& c, const RandomValidity& v, SearchOptions o) {
     return r;
 }
 
+// The walk opens the slice's states, valid or not, in order of (distance, index):
+// after `opened` of them, what they prove (Oracle::proof) is what it must claim.
+void require_walk_outcome(const Oracle& o, const SearchOptions& opt, const Explanation& ex) {
+    std::vector<StateIndex> order;
+    for (StateIndex s = 0; s < o.space.size; ++s)
+        if (o.in_slice(s)) order.push_back(s);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](StateIndex a, StateIndex b) { return o.dist(o.seed, a) < o.dist(o.seed, b); });
+    const std::set<StateIndex> opened(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(ex.walk->opened));
+    const std::set<StateIndex> reachable(order.begin(), order.end());
+    if (ex.walk->stopped == StopReason::max_expanded) REQUIRE(ex.walk->opened == *opt.max_expanded);
+    const Oracle::Proof p = o.proof(opened, reachable);
+    REQUIRE(ex.complete.radius == p.radius);
+    REQUIRE(ex.complete.tied_minima == p.tied);
+    REQUIRE(ex.rho == (p.radius && p.tied ? p.found : std::nullopt));
+    std::set<StateIndex> at_found;
+    for (StateIndex s : opened)
+        if (p.found && o.ok(s) && o.actions[s] != o.actions[o.seed] && o.dist(o.seed, s) == *p.found) at_found.insert(s);
+    REQUIRE(states_of(ex.minimal) == at_found);
+    const auto status = p.radius && p.tied ? (p.found ? CounterfactualStatus::found : CounterfactualStatus::proven_absent)
+                                           : CounterfactualStatus::unknown;
+    REQUIRE(ex.status == status);
+    REQUIRE(ex.metric_minimal == (status != CounterfactualStatus::unknown));
+}
+
+// Without budgets an exact search under constraints certifies everything: the
+// region's own rho and ties, and metric minimality exactly when no invalid
+// neighbour of the region lies nearer than rho.
+void require_constrained_outcome(const Oracle& o, const std::set<StateIndex>& R, const std::set<StateIndex>& C,
+                                 const Explanation& ex) {
+    REQUIRE((ex.complete.region && ex.complete.boundary && ex.complete.radius && ex.complete.tied_minima));
+    std::optional<Distance> rho, invalid;
+    for (StateIndex s : C) rho = rho ? std::min(*rho, o.dist(o.seed, s)) : o.dist(o.seed, s);
+    for (StateIndex r : R)
+        for (StateIndex t : o.neighbours(r))
+            if (!o.ok(t)) invalid = invalid ? std::min(*invalid, o.dist(o.seed, t)) : o.dist(o.seed, t);
+    REQUIRE(ex.rho == rho);
+    REQUIRE(ex.status == (rho ? CounterfactualStatus::found : CounterfactualStatus::proven_absent));
+    REQUIRE(ex.nearest_invalid == invalid);
+    REQUIRE(ex.metric_minimal == (!invalid || (rho && *invalid >= *rho)));
+}
+
 }  // namespace
 
 TEST_CASE("the filter agrees with the rule computed directly", "[constraints]") {
@@ -133,6 +175,7 @@ TEST_CASE("cut-short searches under constraints keep their flags honest", "[cons
                 REQUIRE(ex.rho == o.rho());
                 REQUIRE(states_of(ex.minimal) == o.minimal());
             }
+            if (opt.mode == Mode::exact && !opt.max_expanded) require_constrained_outcome(o, R, C, ex);
         });
 }
 
@@ -185,6 +228,7 @@ TEST_CASE("ball counterfactual search finds the metric minimum over valid states
             }
             if (ex.complete.radius && rho) REQUIRE(ex.minimal.front().distance == *rho);
             if (ex.status == CounterfactualStatus::proven_absent) REQUIRE(!rho);
+            require_walk_outcome(o, opt, ex);
         }
     }
     CHECK(budgeted > 100);

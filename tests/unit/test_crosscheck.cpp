@@ -45,6 +45,33 @@ void check_distances(const Oracle& o, const Explanation& ex) {
     }
 }
 
+// With one count budget (and no invalid states), the flags are exactly what the
+// states the search opened prove (Oracle::proof): true where provable, false
+// elsewhere; a count stop spends the whole budget.
+void require_budget_outcome(const Oracle& o, const std::set<StateIndex>& R, const std::set<StateIndex>& C,
+                            const SearchOptions& opt, const Explanation& ex) {
+    std::set<StateIndex> opened = as_set(ex.region), reachable = R;
+    for (const Counterfactual& c : ex.boundary) opened.insert(c.state);
+    reachable.insert(C.begin(), C.end());
+    if (opt.mode == Mode::cutoff && o.rho())  // cutoff settles nothing beyond rho, by design
+        std::erase_if(reachable, [&](StateIndex s) { return o.dist(o.seed, s) > *o.rho(); });
+    REQUIRE(ex.stats.opened == opened.size());
+    if (ex.stopped == StopReason::max_expanded) REQUIRE(ex.stats.opened == *opt.max_expanded);
+    if (ex.stopped == StopReason::max_policy_queries) REQUIRE(ex.stats.policy_queries == *opt.max_policy_queries);
+    const Oracle::Proof p = o.proof(opened, reachable);
+    REQUIRE(ex.complete.radius == p.radius);
+    REQUIRE(ex.complete.tied_minima == p.tied);
+    if (opt.mode == Mode::exact) {
+        REQUIRE(ex.complete.region == !ex.stopped);
+        REQUIRE(ex.complete.boundary == !ex.stopped);
+    }
+    REQUIRE(ex.rho == (p.radius ? p.found : std::nullopt));
+    const auto status = p.radius && p.tied ? (p.found ? CounterfactualStatus::found : CounterfactualStatus::proven_absent)
+                                           : CounterfactualStatus::unknown;
+    REQUIRE(ex.status == status);
+    REQUIRE(ex.metric_minimal == (status != CounterfactualStatus::unknown));
+}
+
 }  // namespace
 
 TEST_CASE("exact mode equals the definitions on random spaces", "[crosscheck]") {
@@ -184,6 +211,7 @@ TEST_CASE("budget stops keep every completeness flag honest", "[crosscheck]") {
         if (ex.status == CounterfactualStatus::found) REQUIRE(as_set(ex.minimal) == o.minimal());
         // A budget at least the full work changes nothing.
         if (opt.max_expanded && *opt.max_expanded >= full && !opt.max_depth) REQUIRE(!ex.stopped);
+        if (iteration % 4 < 2) require_budget_outcome(o, R, C, opt, ex);  // the other side: true where provable
     }
     // The random budgets exercise both sides.
     CHECK(certified > 300);

@@ -177,3 +177,25 @@ TEST_CASE("policy formats come from the extension or the override", "[policy]") 
     CHECK(identify_policy_file(write_temp("big.csv", std::string(3 << 20, 'a'))).sha256 ==
           "6f850bc94ae6f7de14297c01616c36d712d22864497b28a63b81d776b035e656");
 }
+
+TEST_CASE("tables of spaces over 2^26 states are hashed and still find duplicates and missing states", "[policy]") {
+    const Spec big = parse_spec(
+        "name: big\nfactors:\n  - {name: x, kind: numeric, range: [0, 134217727]}\n"
+        "  - {name: c, kind: categorical, values: [u, v]}\nactions: [L, R, S]\n",
+        "big.yaml");
+    REQUIRE(big.space.size == (StateIndex{1} << 28));  // above the dense limit of 2^26
+    auto ask = [&](const std::string& path, std::vector<StateIndex> states) {
+        const auto policy = load_policy(big, identify_policy_file(path));
+        std::vector<ActionId> actions(states.size());
+        policy->act(states, actions);
+        return actions;
+    };
+    const std::string csv = write_temp("big.csv", "x,c,action\n5,u,R\n5,v,S\n134217727,v,L\n");
+    CHECK(ask(csv, {10, 11, (StateIndex{1} << 28) - 1}) == std::vector<ActionId>{1, 2, 0});
+    CHECK_THROWS_WITH(ask(csv, {12}), Catch::Contains("state (x=6,c=u) (index 12) is not in the table"));
+    CHECK(load_error(big, write_temp("dup.csv", "x,c,action\n5,u,R\n6,u,R\n5,u,S\n"))
+              .find("dup.csv:4: state (x=5,c=u) appears twice (first at line 2") != std::string::npos);
+    const std::string map = write_temp("big.yaml", "10: 1\n268435455: 2\n");
+    CHECK(ask(map, {268435455, 10}) == std::vector<ActionId>{2, 1});
+    CHECK(load_error(big, write_temp("dup.yaml", "10: 1\n11: 0\n10: 2\n")).find("appears twice") != std::string::npos);
+}

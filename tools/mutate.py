@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""make mutate: how many plausible one-line bugs the test suite catches.
+
+Each mutant below replaces one snippet of the source (which must occur exactly
+once) in a scratch copy of the tree (build-mutate/tree), rebuilds it
+incrementally and runs ctest; the mutant is killed when a test fails (or the
+build breaks at a test), and survives when every test passes. Prints
+killed/total, the survivors, and writes build-mutate/result.md.
+Not part of `make test`: it rebuilds once per mutant (about a minute each here).
+Usage: mutate.py [SOURCE_DIR] [--only SUBSTRING]"""
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+# (file, original, mutant, what the mistake would be)
+MUTANTS = [
+    # the search
+    ("src/core/search.cpp", "if (cut_short && nearest_invalid_ < *nearest_) ex_.complete",
+     "if (nearest_invalid_ < *nearest_) ex_.complete", "constraints: a found rho certified as unknown"),
+    ("src/core/search.cpp", "ex_.complete.tied_minima = *nearest_ < settled_below;",
+     "ex_.complete.tied_minima = *nearest_ <= settled_below;", "ties claimed complete one layer early"),
+    ("src/core/search.cpp", "ex_.complete.radius = *nearest_ <= settled_below;",
+     "ex_.complete.radius = *nearest_ < settled_below;", "rho not claimed when it is proven"),
+    ("src/core/search.cpp", "if (!nearest_ || c.distance < *nearest_) {",
+     "if (!nearest_ || c.distance <= *nearest_) {", "ties dropped from the minimal set"),
+    ("src/core/search.cpp", "if (budget && *budget - used < allowed) {",
+     "if (budget && *budget - used <= allowed) {", "a budget that suffices reported as a stop"),
+    ("src/core/search.cpp", "opt_.max_depth && hops + 1 > *opt_.max_depth;",
+     "opt_.max_depth && hops > *opt_.max_depth;", "max_depth off by one"),
+    ("src/core/search.cpp", "if (opt_.validity && !opt_.validity->valid(t)) {",
+     "if (false && opt_.validity && !opt_.validity->valid(t)) {", "invalid states asked"),
+    ("src/core/search.cpp", "if (opt_.mode == Mode::cutoff && nearest_ && current_ > *nearest_) {",
+     "if (opt_.mode == Mode::cutoff && nearest_ && current_ > *nearest_ + 1) {", "cutoff stops one layer late"),
+    ("src/core/search.cpp", "ex_.metric_minimal = ex_.status == CounterfactualStatus::found && nearest_invalid_ >= *nearest_;",
+     "ex_.metric_minimal = ex_.status == CounterfactualStatus::found;", "metric minimality claimed past an invalid state"),
+    # the metric walk
+    ("src/core/metric_walk.cpp", "ex.complete.radius = g.nearest ? *g.nearest <= settled_below_",
+     "ex.complete.radius = g.nearest ? *g.nearest < settled_below_", "ball: rho not claimed when proven"),
+    ("src/core/metric_walk.cpp", ": !g.nearest && whole_space ? CounterfactualStatus::proven_absent",
+     ": !g.nearest ? CounterfactualStatus::proven_absent", "ball: absence claimed without the whole space"),
+    ("src/core/metric_walk.cpp", "if (valid && ask_.size() >= ask_left) break;",
+     "if (valid && ask_.size() > ask_left) break;", "the walk passes its query budget"),
+    ("src/core/metric_walk.cpp", "if (opt_.max_distance && dt > *opt_.max_distance) {",
+     "if (opt_.max_distance && dt >= *opt_.max_distance) {", "the walk's ball one short"),
+    # the space
+    ("include/rrcf/space.hpp", "return w * (delta < n - delta ? delta : n - delta);",
+     "return w * delta;", "cyclic distance without the wrap"),
+    ("include/rrcf/space.hpp", "case FactorKind::categorical: return w;",
+     "case FactorKind::categorical: return w * delta;", "categorical distance by position"),
+    ("include/rrcf/space.hpp", "if (f.frozen || f.size < 2) continue;",
+     "if (f.size < 2) continue;", "frozen factors perturbed"),
+    ("include/rrcf/space.hpp", "const std::uint64_t down = p == 0 ? f.size - 1 : p - 1;",
+     "const std::uint64_t down = p == 0 ? 0 : p - 1;", "cyclic neighbours without the wrap"),
+    ("src/core/space.cpp", "d += factor_distance(space, j, position(space, a, j), position(space, b, j));",
+     "d = std::max(d, factor_distance(space, j, position(space, a, j), position(space, b, j)));",
+     "distance as a maximum, not a sum"),
+    # validity and states
+    ("src/spec/validity.cpp", "if (position(space, s, j) != p) {", "if (position(space, s, j) == p) {",
+     "forbid matches the wrong states"),
+    ("src/spec/validity.cpp", "evaluators_.local().violated(space_, s) < 0;", "evaluators_.local().violated(space_, s) <= 0;",
+     "the first constraint ignored"),
+    ("src/spec/state.cpp", "if (v >= f.lo && p < f.size) return p;", "if (v >= f.lo && p <= f.size) return p;",
+     "a value one past the range accepted"),
+    ("src/spec/spec.cpp", "if (hi < lo)\n", "if (hi < lo - 1)\n", "an empty range accepted"),
+    # tables
+    ("src/policy/table.cpp", "if (hashed_.count(s)) return lines_[s];", "if (hashed_.count(s)) return 0;",
+     "hashed tables accept duplicate rows"),
+    ("src/policy/npy_policy.cpp", "if (a < 0 || a >= actions_ ||", "if (a < 0 || a > actions_ ||",
+     "an NPY action one past the last accepted"),
+    ("src/policy/npy_policy.cpp", "if (h_.big_endian && sizeof(T) > 1) {", "if (false && h_.big_endian && sizeof(T) > 1) {",
+     "big-endian NPY read as little-endian"),
+    ("src/policy/csv_policy.cpp", "if (cells.size() != header.size())", "if (cells.size() > header.size())",
+     "short CSV rows accepted"),
+    ("src/policy/cached_policy.cpp", "misses_.erase(std::unique(misses_.begin(), misses_.end()), misses_.end());",
+     "", "the cache asks a repeated state twice"),
+    # reports
+    ("src/report/json_report.cpp", '{"tied_minima", ex_.complete.tied_minima}', '{"tied_minima", ex_.complete.radius}',
+     "tied_minima written from the wrong field"),
+    ("src/report/json_report.cpp", '{"index", ex_.seed},', '{"index", ex_.seed + 1},', "the seed index off by one"),
+    ("src/report/region_mask.cpp", "for (; next < space.size; ++next) put(0);",
+     "for (; next + 1 < space.size; ++next) put(0);", "the region mask one byte short"),
+    ("src/report/report_reader.cpp", "if (index.count() != s)", "if (false)", "a report's index not checked"),
+    # batch, merge, checkpoint, verify
+    ("src/batch/batch_files.cpp", 'if (a.targets != b.targets) return "targets";', "",
+     "resume and merge ignore --target"),
+    ("src/batch/merge.cpp", "if (row.position % first.shard.count != shard.manifest.shard.index)", "if (false)",
+     "merge takes seeds of another shard"),
+    ("src/batch/checkpoint.cpp", 'head.at("body_bytes").get<std::uint64_t>() != body.size() ||', "false &&",
+     "checkpoint body not checksummed"),
+    ("src/batch/checkpoint.cpp", '{"seed", "it is for another seed state", true},', "",
+     "a checkpoint of another seed accepted"),
+    ("src/verify/verify.cpp", "        if (a == r_.seed_action) fail(where + \": takes the seed action \" + label(a));\n", "",
+     "verify accepts a counterfactual with the seed action"),
+]
+
+
+def run(cmd, cwd, timeout, env=None):
+    try:
+        return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env).returncode
+    except subprocess.TimeoutExpired:
+        return -1
+
+
+def main():
+    src = os.path.abspath(next((a for a in sys.argv[1:] if not a.startswith("--")), "."))
+    only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
+    work = os.path.join(src, "build-mutate")
+    tree, build = os.path.join(work, "tree"), os.path.join(work, "build")
+    files = subprocess.run(["git", "ls-files"], cwd=src, capture_output=True, text=True, check=True).stdout.split()
+    for f in files:  # the scratch copy: tracked files only, refreshed each run
+        target = os.path.join(tree, f)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        if not os.path.exists(target) or open(target, "rb").read() != open(os.path.join(src, f), "rb").read():
+            shutil.copy2(os.path.join(src, f), target)
+    env = dict(os.environ, RRCF_SHARED=os.path.abspath(os.path.join(src, "..", "shared")))
+    jobs = str(os.cpu_count() or 2)
+    if run(["cmake", "-S", tree, "-B", build, "-DCMAKE_BUILD_TYPE=Release"], tree, 600) != 0 or \
+            run(["cmake", "--build", build, "-j", jobs], tree, 3600) != 0:
+        sys.exit("mutate: the unmutated tree does not build")
+    if run(["ctest", "--test-dir", build, "-j", jobs], tree, 1800, env) != 0:
+        sys.exit("mutate: the unmutated tree fails its tests")
+    killed, survivors, lines = 0, [], []
+    chosen = [m for m in MUTANTS if not only or only in m[0] or only in m[3]]
+    for i, (path, original, mutant, what) in enumerate(chosen, 1):
+        full = os.path.join(tree, path)
+        text = open(full).read()
+        if text.count(original) != 1:
+            sys.exit(f"mutate: {path}: the snippet for '{what}' occurs {text.count(original)} times")
+        started = time.time()
+        open(full, "w").write(text.replace(original, mutant))
+        try:
+            built = run(["cmake", "--build", build, "-j", jobs], tree, 1800) == 0
+            passed = built and run(["ctest", "--test-dir", build, "-j", jobs, "--stop-on-failure"], tree, 1800, env) == 0
+        finally:
+            open(full, "w").write(text)
+        status = "survived" if passed else "killed" if built else "killed (does not build)"
+        killed += not passed
+        if passed:
+            survivors.append(f"{path}: {what}")
+        line = f"{i:2}/{len(chosen)} {status:8} {path}: {what} ({time.time() - started:.0f} s)"
+        lines.append(line)
+        print(line, flush=True)
+    run(["cmake", "--build", build, "-j", jobs], tree, 1800)  # leave the scratch build unmutated
+    summary = f"{killed}/{len(chosen)} mutants killed ({100 * killed / max(len(chosen), 1):.0f}%)"
+    print(summary)
+    for s in survivors:
+        print("survivor:", s)
+    with open(os.path.join(work, "result.md"), "w") as f:
+        f.write("# make mutate\n\n" + summary + "\n\n" + "\n".join(f"- {l}" for l in lines) + "\n")
+    sys.exit(0 if killed == len(chosen) or killed >= 0.9 * len(chosen) else 1)
+
+
+if __name__ == "__main__":
+    main()
