@@ -20,7 +20,7 @@ ACTIONS = ["SOUTH", "NORTH", "EAST", "WEST", "PICKUP", "DROPOFF"]
 P = ["R", "G", "Y", "B", "InTaxi"]
 D = ["R", "G", "Y", "B"]
 STEPS = 200
-SIDECAR = "# How a Taxi-v3 state feeds this network (see README: ONNX policies).\n" \
+SIDECAR = "# How a Taxi-v3 state feeds this network (see docs/policies.md).\n" \
           "input: obs\noutput: logits\nencoding: one_hot_index\n"
 
 

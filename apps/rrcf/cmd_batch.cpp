@@ -32,6 +32,8 @@ public:
 
     bool quiet() const override { return quiet_; }
 
+    bool interruptible() const override { return true; }
+
     int run() override {
         const Spec spec = load_spec(policy_.spec);
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);

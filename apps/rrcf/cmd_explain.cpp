@@ -38,6 +38,8 @@ public:
                      "on SIGINT/SIGTERM write the report reached so far (stopped: interrupted)");
     }
 
+    bool interruptible() const override { return true; }
+
     int run() override {
         prepare();
         Explanation ex = search();

@@ -21,6 +21,8 @@ public:
     virtual int run() = 0;
     // Warnings only (batch --quiet).
     virtual bool quiet() const { return false; }
+    // Stops cleanly on SIGINT/SIGTERM (g_interrupted); other commands just end.
+    virtual bool interruptible() const { return false; }
 
     // The required options not given, for one error that names them all.
     std::vector<std::string> missing() const;

@@ -159,6 +159,10 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
     o.max_memory = max_memory.empty() ? default_max_memory() : memory_size(max_memory);
     if (o.mode == Mode::radius && !o.max_distance)
         throw Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
+    if (o.max_depth && spec.space.size > (StateIndex{1} << 40))
+        throw Error("--max-depth",
+                    "works on spaces of at most 2^40 states; this one has " + std::to_string(spec.space.size),
+                    "bound the search with --max-distance or --max-expanded instead");
     for (const auto& [name, value] :
          {std::pair{"--max-expanded", max_expanded}, std::pair{"--max-policy-queries", max_policy_queries}})
         if (value && *value == 0) throw Error(name, "must be at least 1", "the seed itself needs one");

@@ -70,6 +70,21 @@ void check_flags(const CLI::App& app, const CLI::App& cmd, int argc, char** argv
     }
 }
 
+// `rrcf help`: every command of the table, with its summary.
+std::string commands_help() {
+    std::string out =
+        "rrcf: robustness regions and minimal counterfactuals of one policy decision\n\n"
+        "Usage: rrcf [--log-level LEVEL] [-v] COMMAND [FLAGS]\n\nCommands:\n";
+    for (const CommandInfo& c : commands()) {
+        std::string name = c.name;
+        name.resize(10, ' ');
+        out += "  " + name + c.summary + "\n";
+    }
+    return out +
+           "  help      this list, or one command's flags: rrcf help explain\n\n"
+           "rrcf COMMAND --help shows a command's flags; docs/usage.md has them all.\n";
+}
+
 void setup_logging(const std::string& level, bool verbose, bool quiet) {
     auto logger = spdlog::stderr_logger_mt("rrcf");
     logger->set_pattern("rrcf: %v");
@@ -126,8 +141,8 @@ int run(int argc, char** argv) {
         if (word.empty()) throw UsageError{"a command is needed", command_list()};
         check_command_word(help_topic);
         for (const auto& [sub, command] : table)
-            if (sub->get_name() == help_topic) return std::cout << sub->help() << std::flush, 0;
-        std::cout << app.help() << std::flush;
+            if (sub->get_name() == help_topic) return std::cout << sub->help("rrcf") << std::flush, 0;
+        std::cout << commands_help() << std::flush;
         return 0;
     }
     for (auto& [sub, command] : table) {
@@ -139,7 +154,7 @@ int run(int argc, char** argv) {
             throw UsageError{word + " needs " + list, help_hint(word)};
         }
         setup_logging(log_level, verbose, command->quiet());
-        catch_signals();
+        if (command->interruptible()) catch_signals();  // else SIGINT ends the process at once
         return command->run();
     }
     return 0;

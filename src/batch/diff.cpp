@@ -46,15 +46,13 @@ std::vector<std::string> values(const Explained& e, StateIndex s) {
 // A set of states, or of (state ⇒ action) pairs, by their text.
 std::set<std::string> items(const Explained& e, const std::vector<StateIndex>* states) {
     std::set<std::string> out;
-    if (states)
-        for (StateIndex s : *states) out.insert(state_text(e.spec.space, s));
-    return out;  // not listed: compared by size
+    for (StateIndex s : *states) out.insert(state_text(e.spec.space, s));
+    return out;
 }
 std::set<std::string> items(const Explained& e, const std::vector<StoredCounterfactual>* list) {
     std::set<std::string> out;
-    if (list)
-        for (const StoredCounterfactual& c : *list)
-            out.insert(state_text(e.spec.space, c.state) + " ⇒ " + label(e, c.labelled));
+    for (const StoredCounterfactual& c : *list)
+        out.insert(state_text(e.spec.space, c.state) + " ⇒ " + label(e, c.labelled));
     return out;
 }
 
@@ -113,11 +111,11 @@ public:
         field("complete.tied_minima", ra.complete.tied_minima, rb.complete.tied_minima);
         field("region size", ra.region_size, rb.region_size);
         field("boundary size", ra.boundary_size, rb.boundary_size);
-        compare_sets("region", items(a_, ra.region ? &*ra.region : nullptr),
-                     items(b_, rb.region ? &*rb.region : nullptr), out_);
+        // A list one report leaves out (--region-output summary) is compared by its size alone.
+        if (ra.region && rb.region) compare_sets("region", items(a_, &*ra.region), items(b_, &*rb.region), out_);
         compare_sets("minimal counterfactuals", items(a_, &ra.minimal), items(b_, &rb.minimal), out_);
-        compare_sets("boundary counterfactuals", items(a_, ra.boundary ? &*ra.boundary : nullptr),
-                     items(b_, rb.boundary ? &*rb.boundary : nullptr), out_);
+        if (ra.boundary && rb.boundary)
+            compare_sets("boundary counterfactuals", items(a_, &*ra.boundary), items(b_, &*rb.boundary), out_);
         // Added in later reports: absent keys read as null.
         field("cf search", ra.cf_search, rb.cf_search);
         field("metric_minimal", ra.metric_minimal, rb.metric_minimal);

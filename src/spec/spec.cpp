@@ -70,7 +70,7 @@ Factor read_factor(const yaml::Reader& r, const YAML::Node& node, std::size_t in
     f.name = r.string(node["name"], where + " name");
     if (!is_identifier(f.name))
         r.fail(node["name"], "factor name '" + f.name + "' is not an identifier",
-               "use letters, digits and _, starting with a letter");
+               "use letters, digits and _, not starting with a digit");
     const std::string what = "factor '" + f.name + "'";
     if (!node["kind"]) r.fail(node, what + " has no 'kind'", name_choices<FactorKind>());
     f.kind = r.named<FactorKind>(node["kind"], what + " kind", " for " + what);
@@ -127,7 +127,7 @@ Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Spac
 Spec parse_spec(const std::string& text, const std::string& source) {
     const yaml::Reader r{source};
     const YAML::Node root = yaml::parse(text, source);
-    if (!root || root.IsNull()) throw Error(source, "the spec is empty", "see README: Spec format");
+    if (!root || root.IsNull()) throw Error(source, "the spec is empty", "see docs/spec-format.md");
     r.require_map(root, "the spec");
     r.only_keys(
         root,

@@ -237,6 +237,13 @@ def diff_reports_and_directories():
     check(r.returncode == 0, r.stdout)
     r = rrcf("diff", f"{a}/reports/7.json", f"{b}/reports/7.json")
     check(r.returncode == 1 and "region differs: " in r.stdout, r.stdout)
+    # The same explanation listed and summarized: equal (unlisted sets are compared by size).
+    listed, summary = os.path.join(TMP, "listed.json"), os.path.join(TMP, "summary.json")
+    for out, mode in ((listed, "list"), (summary, "summary")):
+        check(rrcf("explain", "--spec", SPEC, "--policy", NET, "--state", "0,1,2,1", "--region-output", mode,
+                   "--output", out).returncode == 0, mode)
+    r = rrcf("diff", listed, summary)
+    check(r.returncode == 0 and "equal: 1 explanation" in r.stdout, r.stdout)
     r = rrcf("diff", a, f"{TMP}/nothing")
     check(r.returncode == 2 and "no such file or directory" in r.stderr, r.stderr)
     r = rrcf("diff", a, f"{a}/reports/1.json")

@@ -283,6 +283,23 @@ def version_and_help():
     check(rrcf("--version").stdout.startswith("rrcf "), "version")
     r = rrcf("explain", "--help")
     check(r.returncode == 0 and "--max-policy-queries" in r.stdout, "help")
+    r = rrcf("help")
+    for command in ("explain", "batch", "check", "render", "verify", "diff", "merge", "help"):
+        check(f"\n  {command} " in r.stdout, f"rrcf help does not list {command}: {r.stdout}")
+    r = rrcf("help", "verify")
+    check(r.returncode == 0 and "Usage: rrcf verify" in r.stdout and "--policy" in r.stdout, r.stdout)
+    check_error(rrcf("help", "explian"), "unknown command 'explian' (did you mean 'explain'?")
+
+
+@test
+def command_line_mistakes_are_named():
+    check_error(rrcf("explian"), "command line: unknown command 'explian' (did you mean 'explain'?")
+    check_error(explain("--state", "0,0,0,0", "--polcy", "x"),
+                "command line: unknown option '--polcy' for explain (did you mean '--policy'? see rrcf explain --help)")
+    check_error(rrcf("explain", "--spec", SPEC), "command line: explain needs --policy and --state (see rrcf explain --help)")
+    check_error(rrcf("verify"), "command line: verify needs report, --spec and --policy")
+    check_error(rrcf(), "command line: a command is needed (commands: explain, batch,")
+    check_error(explain("--state", "0,0,0,0", "--mode", "exct"), "--mode: unknown mode 'exct' (did you mean 'exact'?")
 
 
 if __name__ == "__main__":
