@@ -7,7 +7,7 @@ incrementally and runs ctest; the mutant is killed when a test fails (or the
 build breaks at a test), and survives when every test passes. Prints
 killed/total, the survivors, and writes build-mutate/result.md.
 Not part of `make test`: it rebuilds once per mutant (about a minute each here).
-Usage: mutate.py [SOURCE_DIR] [--only SUBSTRING]"""
+Usage: mutate.py [SOURCE_DIR] [--only 'SUBSTRING|SUBSTRING...'] (mutants whose file or description contains one)"""
 import os
 import shutil
 import subprocess
@@ -122,7 +122,8 @@ def main():
     if run(["ctest", "--test-dir", build, "-j", jobs], tree, 1800, env) != 0:
         sys.exit("mutate: the unmutated tree fails its tests")
     killed, survivors, lines = 0, [], []
-    chosen = [m for m in MUTANTS if not only or only in m[0] or only in m[3]]
+    wanted = only.split("|") if only else []
+    chosen = [m for m in MUTANTS if not wanted or any(w in m[0] or w in m[3] for w in wanted)]
     for i, (path, original, mutant, what) in enumerate(chosen, 1):
         full = os.path.join(tree, path)
         text = open(full).read()

@@ -122,6 +122,20 @@ def lies_are_named():
 
 
 @test
+def a_seed_action_state_listed_as_a_counterfactual_is_named():
+    ball = os.path.join(TMP, "ball.json")
+    r = rrcf("explain", "--spec", TAXI, "--policy", OPTIMAL, "--state", "0,0,0,2", "--cf-search", "ball", "--output", ball)
+    check(r.returncode == 0, r.stderr)
+    rep = json.load(open(ball))
+    rep["counterfactuals"]["minimal"].append({"state": [0, 0, "R", "G"], "index": 1, "action": 4, "action_label": "PICKUP",
+                                              "distance": 1, "changes": [{"factor": "D", "from": "Y", "to": "G"}]})
+    json.dump(rep, open(ball, "w"))
+    r = verify(ball)
+    check(r.returncode == 1 and "FALSE        minimal (x=0,y=0,P=R,D=G): takes the seed action PICKUP" in r.stdout,
+          r.stdout + r.stderr)
+
+
+@test
 def a_retrained_policy_fails_the_claims_of_the_old_report():
     r = verify("tests/golden/taxi-optimal-0_1_2_1.json", policy="policies/taxi-v3/mlp-50.onnx")
     check(r.returncode == 1 and "FALSE" in r.stdout, r.stdout + r.stderr)

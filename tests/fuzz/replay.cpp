@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
         replayed += counts[0] + counts[1];
         failed += ok ? 0 : 1;
     }
+    for (const char* ext : {".csv", ".yaml", ".json", ".npy", ".ckpt"})  // the targets' input files
+        std::filesystem::remove("/tmp/rrcf-fuzz-" + std::to_string(::getpid()) + ext);
     std::printf("%zu inputs replayed; %zu passed, %zu failed\n", replayed, targets().size() - failed, failed);
     return failed ? 1 : 0;
 }

@@ -6,6 +6,7 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
@@ -26,11 +27,24 @@ private:
     std::function<ActionId(StateIndex)> f_;
 };
 
+// Every directory temp_dir() made, removed when the test process ends.
+struct TempDirs {
+    std::vector<std::filesystem::path> made;
+    ~TempDirs() {
+        for (const auto& d : made) {
+            std::error_code ec;
+            std::filesystem::remove_all(d, ec);
+        }
+    }
+};
+
 inline std::string temp_dir() {
+    static TempDirs dirs;
     static int counter = 0;
     auto dir = std::filesystem::temp_directory_path() /
                ("rrcf-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
     std::filesystem::create_directories(dir);
+    dirs.made.push_back(dir);
     return dir.string();
 }
 
