@@ -20,8 +20,8 @@ TEST_CASE("through OpenCV DNN the reference DQNs give exactly their state-action
         INFO(model);
         const auto mapped = all(test::reference_dir() + "/" + model + ".state_action_mapping.yaml");
         // The maps themselves, by their first entries (../shared/reference/taxi-v3/*.state_action_mapping.yaml).
-        const std::vector<ActionId> first = model == "dqn-0" ? std::vector<ActionId>{2, 2, 1, 0, 0}
-                                                              : std::vector<ActionId>{3, 4, 4, 4, 0};
+        const std::vector<ActionId> first =
+            model == "dqn-0" ? std::vector<ActionId>{2, 2, 1, 0, 0} : std::vector<ActionId>{3, 4, 4, 4, 0};
         CHECK(std::vector<ActionId>(mapped.begin(), mapped.begin() + 5) == first);
         CHECK(all(test::reference_dir() + "/" + model + ".onnx") == mapped);
     }

@@ -5,12 +5,14 @@
 #include <fstream>
 #include <functional>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
 #include "rrcf/spec.hpp"
+#include "rrcf/state_set.hpp"
 
 namespace rrcf::test {
 
@@ -81,6 +83,20 @@ inline Factor cyclic(const std::string& name, std::uint64_t n, std::uint64_t wei
     f.size = n;
     f.weight = weight;
     return f;
+}
+
+// The states of a set, a list, or a list of counterfactuals (anything with .state), as a set.
+inline std::set<StateIndex> states_of(const StateSet& set) {
+    const auto v = set.to_vector();
+    return {v.begin(), v.end()};
+}
+inline std::set<StateIndex> states_of(const std::vector<StateIndex>& v) { return {v.begin(), v.end()}; }
+template <class C>
+requires requires(const C& c) { c.state; }
+std::set<StateIndex> states_of(const std::vector<C>& list) {
+    std::set<StateIndex> s;
+    for (const C& c : list) s.insert(c.state);
+    return s;
 }
 
 inline Spec taxi_spec() { return load_spec(std::string(RRCF_SOURCE_DIR) + "/configs/taxi-v3.yaml"); }

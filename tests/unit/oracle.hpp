@@ -148,8 +148,10 @@ struct Oracle {
         std::optional<Distance> unopened;
         for (StateIndex s : reachable) {
             const Distance d = dist(seed, s);
-            if (!opened.count(s)) unopened = unopened ? std::min(*unopened, d) : d;
-            else if (ok(s) && actions[s] != actions[seed]) p.found = p.found ? std::min(*p.found, d) : d;
+            if (!opened.count(s))
+                unopened = unopened ? std::min(*unopened, d) : d;
+            else if (ok(s) && actions[s] != actions[seed])
+                p.found = p.found ? std::min(*p.found, d) : d;
         }
         if (p.found) {
             p.radius = !unopened || *p.found <= *unopened;

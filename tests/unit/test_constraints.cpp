@@ -29,17 +29,6 @@ void for_constrained_cases(std::uint64_t seed, int n, F&& f) {
     }
 }
 
-std::set<StateIndex> states_of(const StateSet& set) {
-    const auto v = set.to_vector();
-    return {v.begin(), v.end()};
-}
-
-std::set<StateIndex> states_of(const std::vector<Counterfactual>& v) {
-    std::set<StateIndex> s;
-    for (const Counterfactual& c : v) s.insert(c.state);
-    return s;
-}
-
 struct Run {
     Explanation ex;
     std::uint64_t invalid_asked = 0;
@@ -74,10 +63,12 @@ void require_walk_outcome(const Oracle& o, const SearchOptions& opt, const Expla
     REQUIRE(ex.rho == (p.radius && p.tied ? p.found : std::nullopt));
     std::set<StateIndex> at_found;
     for (StateIndex s : opened)
-        if (p.found && o.ok(s) && o.actions[s] != o.actions[o.seed] && o.dist(o.seed, s) == *p.found) at_found.insert(s);
+        if (p.found && o.ok(s) && o.actions[s] != o.actions[o.seed] && o.dist(o.seed, s) == *p.found)
+            at_found.insert(s);
     REQUIRE(states_of(ex.minimal) == at_found);
-    const auto status = p.radius && p.tied ? (p.found ? CounterfactualStatus::found : CounterfactualStatus::proven_absent)
-                                           : CounterfactualStatus::unknown;
+    const auto status = p.radius && p.tied
+                            ? (p.found ? CounterfactualStatus::found : CounterfactualStatus::proven_absent)
+                            : CounterfactualStatus::unknown;
     REQUIRE(ex.status == status);
     REQUIRE(ex.metric_minimal == (status != CounterfactualStatus::unknown));
 }

@@ -14,14 +14,6 @@ using namespace rrcf::test;
 
 namespace {
 
-std::set<StateIndex> as_set(const std::vector<StateIndex>& v) { return {v.begin(), v.end()}; }
-std::set<StateIndex> as_set(const StateSet& s) { return as_set(s.to_vector()); }
-std::set<StateIndex> as_set(const std::vector<Counterfactual>& v) {
-    std::set<StateIndex> s;
-    for (const Counterfactual& c : v) s.insert(c.state);
-    return s;
-}
-
 Explanation run(const Case& c, const SearchOptions& o, std::set<StateIndex>* asked = nullptr) {
     std::vector<int> times(c.space.size, 0);
     FunctionPolicy policy([&](StateIndex s) {
@@ -50,7 +42,7 @@ void check_distances(const Oracle& o, const Explanation& ex) {
 // elsewhere; a count stop spends the whole budget.
 void require_budget_outcome(const Oracle& o, const std::set<StateIndex>& R, const std::set<StateIndex>& C,
                             const SearchOptions& opt, const Explanation& ex) {
-    std::set<StateIndex> opened = as_set(ex.region), reachable = R;
+    std::set<StateIndex> opened = states_of(ex.region), reachable = R;
     for (const Counterfactual& c : ex.boundary) opened.insert(c.state);
     reachable.insert(C.begin(), C.end());
     if (opt.mode == Mode::cutoff && o.rho())  // cutoff settles nothing beyond rho, by design
@@ -66,8 +58,9 @@ void require_budget_outcome(const Oracle& o, const std::set<StateIndex>& R, cons
         REQUIRE(ex.complete.boundary == !ex.stopped);
     }
     REQUIRE(ex.rho == (p.radius ? p.found : std::nullopt));
-    const auto status = p.radius && p.tied ? (p.found ? CounterfactualStatus::found : CounterfactualStatus::proven_absent)
-                                           : CounterfactualStatus::unknown;
+    const auto status = p.radius && p.tied
+                            ? (p.found ? CounterfactualStatus::found : CounterfactualStatus::proven_absent)
+                            : CounterfactualStatus::unknown;
     REQUIRE(ex.status == status);
     REQUIRE(ex.metric_minimal == (status != CounterfactualStatus::unknown));
 }
@@ -84,9 +77,9 @@ TEST_CASE("exact mode equals the definitions on random spaces", "[crosscheck]") 
         const auto R = o.region();
         const auto C = o.boundary(R);
         REQUIRE(ex.seed_action == c.actions[c.seed]);
-        REQUIRE(as_set(ex.region) == R);
-        REQUIRE(as_set(ex.boundary) == C);
-        REQUIRE(as_set(ex.minimal) == o.minimal());
+        REQUIRE(states_of(ex.region) == R);
+        REQUIRE(states_of(ex.boundary) == C);
+        REQUIRE(states_of(ex.minimal) == o.minimal());
         REQUIRE(ex.rho == o.rho());
         REQUIRE(ex.status == (o.rho() ? CounterfactualStatus::found : CounterfactualStatus::proven_absent));
         REQUIRE((ex.complete.region && ex.complete.boundary && ex.complete.radius && ex.complete.tied_minima));
@@ -111,9 +104,9 @@ TEST_CASE("cutoff mode: the region within rho and exactly the minimal counterfac
         std::set<StateIndex> partial;
         for (StateIndex s : R)
             if (!rho || o.dist(c.seed, s) <= *rho) partial.insert(s);
-        REQUIRE(as_set(ex.region) == partial);
-        REQUIRE(as_set(ex.minimal) == o.minimal());
-        REQUIRE(as_set(ex.boundary) == o.minimal());
+        REQUIRE(states_of(ex.region) == partial);
+        REQUIRE(states_of(ex.minimal) == o.minimal());
+        REQUIRE(states_of(ex.boundary) == o.minimal());
         REQUIRE(ex.rho == rho);
         REQUIRE(ex.complete.radius);
         REQUIRE(ex.complete.tied_minima);
@@ -136,17 +129,17 @@ TEST_CASE("radius mode: the component inside the ball and the counterfactuals me
         const Explanation ex = run(c, opt);
         const auto Rb = o.region(*opt.max_distance);
         const auto Cb = o.boundary(Rb, *opt.max_distance);
-        REQUIRE(as_set(ex.region) == Rb);
-        REQUIRE(as_set(ex.boundary) == Cb);
+        REQUIRE(states_of(ex.region) == Rb);
+        REQUIRE(states_of(ex.boundary) == Cb);
         const auto rho = o.rho();
         if (rho && *rho <= *opt.max_distance) {
             REQUIRE(ex.status == CounterfactualStatus::found);
             REQUIRE(ex.rho == rho);
-            REQUIRE(as_set(ex.minimal) == o.minimal());
+            REQUIRE(states_of(ex.minimal) == o.minimal());
         } else {
             REQUIRE(!ex.rho);
-            REQUIRE(ex.status == (!rho && as_set(ex.region) == o.region() ? CounterfactualStatus::proven_absent
-                                                                          : CounterfactualStatus::unknown));
+            REQUIRE(ex.status == (!rho && states_of(ex.region) == o.region() ? CounterfactualStatus::proven_absent
+                                                                             : CounterfactualStatus::unknown));
         }
         REQUIRE(ex.complete.region == (Rb == o.region() && Cb == o.boundary(o.region()) &&
                                        [&] {  // nothing beyond the ball touches the component
@@ -186,8 +179,8 @@ TEST_CASE("budget stops keep every completeness flag honest", "[crosscheck]") {
         const Explanation ex = run(c, opt, &asked);
         if (opt.max_expanded) REQUIRE(ex.stats.opened <= *opt.max_expanded);
         if (opt.max_policy_queries) REQUIRE(ex.stats.policy_queries <= *opt.max_policy_queries);
-        const auto region = as_set(ex.region);
-        const auto boundary = as_set(ex.boundary);
+        const auto region = states_of(ex.region);
+        const auto boundary = states_of(ex.boundary);
         for (StateIndex s : region) REQUIRE(R.count(s));
         for (StateIndex s : boundary) REQUIRE(C.count(s));
         check_distances(o, ex);
@@ -207,8 +200,8 @@ TEST_CASE("budget stops keep every completeness flag honest", "[crosscheck]") {
             REQUIRE(!ex.rho);
             REQUIRE(ex.status == CounterfactualStatus::unknown);
         }
-        if (ex.complete.tied_minima) REQUIRE(as_set(ex.minimal) == o.minimal());
-        if (ex.status == CounterfactualStatus::found) REQUIRE(as_set(ex.minimal) == o.minimal());
+        if (ex.complete.tied_minima) REQUIRE(states_of(ex.minimal) == o.minimal());
+        if (ex.status == CounterfactualStatus::found) REQUIRE(states_of(ex.minimal) == o.minimal());
         // A budget at least the full work changes nothing.
         if (opt.max_expanded && *opt.max_expanded >= full && !opt.max_depth) REQUIRE(!ex.stopped);
         if (iteration % 4 < 2) require_budget_outcome(o, R, C, opt, ex);  // the other side: true where provable
@@ -235,8 +228,8 @@ TEST_CASE("threads and batch sizes never change a result, budgets included", "[c
         const Explanation a = explain(c.space, p1, c.seed, one);
         const Explanation b = explain(c.space, p2, c.seed, many);
         REQUIRE(a.region.to_vector() == b.region.to_vector());
-        REQUIRE(as_set(a.boundary) == as_set(b.boundary));
-        REQUIRE(as_set(a.minimal) == as_set(b.minimal));
+        REQUIRE(states_of(a.boundary) == states_of(b.boundary));
+        REQUIRE(states_of(a.minimal) == states_of(b.minimal));
         REQUIRE(a.rho == b.rho);
         REQUIRE(a.status == b.status);
         REQUIRE(a.stopped == b.stopped);
@@ -256,7 +249,7 @@ void require_same(const Explanation& a, const Explanation& b) {
     for (std::size_t i = 0; i < a.boundary.size(); ++i)
         REQUIRE((a.boundary[i].state == b.boundary[i].state && a.boundary[i].distance == b.boundary[i].distance &&
                  a.boundary[i].action == b.boundary[i].action));
-    REQUIRE(as_set(a.minimal) == as_set(b.minimal));
+    REQUIRE(states_of(a.minimal) == states_of(b.minimal));
     REQUIRE(a.boundary_size == b.boundary_size);
     REQUIRE(a.rho == b.rho);
     REQUIRE(a.status == b.status);

@@ -37,17 +37,6 @@ SearchOptions random_options(std::mt19937_64& rng, const Space& space) {
     return o;
 }
 
-std::vector<StateIndex> states_of(const std::vector<StoredCounterfactual>& list) {
-    std::vector<StateIndex> v;
-    for (const auto& c : list) v.push_back(c.state);
-    return v;
-}
-std::vector<StateIndex> states_of(const std::vector<Counterfactual>& list) {
-    std::vector<StateIndex> v;
-    for (const auto& c : list) v.push_back(c.state);
-    return v;
-}
-
 struct Written {
     Case c;
     Spec spec;
