@@ -48,7 +48,9 @@ Written write_random(std::mt19937_64& rng, bool constrained) {
     Case c;
     RandomValidity v;
     if (!constrained || !constrained_case(rng, c, v)) c = random_case(rng), v = {};
-    Written w{c, spec_of(c, v.validity), {}, {}};
+    Written w;
+    w.c = c;
+    w.spec = spec_of(c, v.validity);
     const auto filter = make_state_filter(w.spec.space, w.spec.validity);
     SearchOptions o = random_options(rng, c.space);
     o.validity = filter.get();
