@@ -229,7 +229,7 @@ private:
             write_output(path, report, true);
             fs::remove(dir_ / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
             if (o_.render) draw(seed, report);
-            return batch_files::row_from_report(read_report(report, spec_, path), spec_, seed);
+            return batch_files::row_from_explanation(ex, spec_, seed);
         } catch (const Error& e) {
             const batch_files::SeedError err = batch_files::seed_error(spec_, seed, e.one_line());
             write_output((dir_ / "errors" / (seed.id + ".json")).string(), batch_files::seed_error_text(err), true);

@@ -133,13 +133,17 @@ std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b
     return std::nullopt;
 }
 
-SummaryRow row_from_report(const StoredReport& r, const Spec& spec, const Seed& seed) {
+namespace {
+
+// StoredReport and Explanation name these fields alike; only the region's size differs.
+template <class Answer>
+SummaryRow row_of(const Answer& r, std::uint64_t region_size, const Spec& spec, const Seed& seed) {
     SummaryRow row;
     row.id = seed.id;
     row.position = seed.position;
     row.state = state_cells(spec, r.seed);
     row.action = spec.actions[static_cast<std::size_t>(r.seed_action)];
-    row.region_size = r.region_size;
+    row.region_size = region_size;
     row.rho = r.rho;
     row.minimal = r.minimal.size();
     row.complete = r.complete.region && r.complete.boundary && r.complete.radius && r.complete.tied_minima;
@@ -148,6 +152,16 @@ SummaryRow row_from_report(const StoredReport& r, const Spec& spec, const Seed& 
     row.elapsed_s = r.stats.elapsed_s;
     row.status = r.stopped ? std::string("stopped: ") + to_string(*r.stopped) : "ok";
     return row;
+}
+
+}  // namespace
+
+SummaryRow row_from_report(const StoredReport& r, const Spec& spec, const Seed& seed) {
+    return row_of(r, r.region_size, spec, seed);
+}
+
+SummaryRow row_from_explanation(const Explanation& ex, const Spec& spec, const Seed& seed) {
+    return row_of(ex, ex.region.size(), spec, seed);
 }
 
 std::string summary_json_line(const SummaryRow& row) { return row_json(row).dump(); }

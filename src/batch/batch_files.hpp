@@ -59,7 +59,10 @@ struct SummaryRow {
     bool has_report() const { return action.has_value(); }
 };
 
+// The same row from a report read back (resume) or from the explanation itself
+// (a seed just explained: its report needs no second reading).
 SummaryRow row_from_report(const StoredReport& report, const Spec& spec, const Seed& seed);
+SummaryRow row_from_explanation(const Explanation& ex, const Spec& spec, const Seed& seed);
 std::string summary_json_line(const SummaryRow& row);  // without the newline
 // One line of summary.jsonl; throws rrcf::Error(source, line) when it is not a row.
 SummaryRow read_summary_line(const std::string& text, const std::string& source, int line);
