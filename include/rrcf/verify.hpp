@@ -33,7 +33,7 @@ struct VerifyResult {
     std::string false_claim;             // the first claim that does not hold, and why
     std::vector<std::string> checked;    // every claim found true, one line each
     std::vector<std::string> unchecked;  // claims the report lists too little to check, and why
-    std::uint64_t policy_answers = 0;    // distinct states asked
+    std::uint64_t policy_answers = 0;    // states asked (a state of a ball and a listed one may count twice)
 };
 
 // Throws rrcf::Error when the policy cannot answer; never throws for a false claim.

@@ -42,7 +42,7 @@ public:
             result_.holds = false;
             result_.false_claim = f.what;
         }
-        result_.policy_answers = answers_.size();
+        result_.policy_answers = answers_.size() + streamed_;
         return result_;
     }
 
@@ -237,12 +237,12 @@ private:
     }
 
     // Every state of the seed's slice (frozen factors held) with d(seed, s) <= radius.
-    std::vector<std::pair<StateIndex, Distance>> ball(Distance radius) const {
-        std::vector<std::pair<StateIndex, Distance>> out;
+    template <class Visit>
+    void for_each_in_ball(Distance radius, Visit&& visit) const {
         Positions pos = seed_pos_;
-        auto visit = [&](auto&& self, std::size_t j, Distance d) -> void {
+        auto step = [&](auto&& self, std::size_t j, Distance d) -> void {
             if (j == space_.factors.size()) {
-                out.emplace_back(state_index(space_, pos), d);
+                visit(state_index(space_, pos), d);
                 return;
             }
             const Factor& f = space_.factors[j];
@@ -255,21 +255,37 @@ private:
             }
             pos[j] = seed_pos_[j];
         };
-        visit(visit, 0, 0);
-        return out;
+        step(step, 0, 0);
     }
 
-    // The valid states of the ball d <= radius taking an action `wanted` accepts,
-    // nearest first; asks the policy about every valid state of the ball.
+    // The valid states of the ball d <= radius whose action `wanted` accepts. The
+    // ball is streamed to the policy in chunks and only the matches are kept, so a
+    // ball of any size (the whole slice, for proven_absent) needs bounded memory.
     template <class Wanted>
     std::vector<std::pair<StateIndex, Distance>> taking(Distance radius, Wanted&& wanted) {
-        std::vector<std::pair<StateIndex, Distance>> all = ball(radius), out;
+        constexpr std::size_t kChunk = 4096;
+        std::vector<std::pair<StateIndex, Distance>> out, chunk;
         std::vector<StateIndex> states;
-        for (const auto& [s, d] : all)
-            if (valid(s)) states.push_back(s);
-        ask(states);
-        for (const auto& [s, d] : all)
-            if (valid(s) && wanted(action(s))) out.emplace_back(s, d);
+        std::vector<ActionId> actions;
+        auto flush = [&] {
+            states.clear();
+            for (const auto& [s, d] : chunk) states.push_back(s);
+            actions.assign(states.size(), 0);
+            policy_.act(states, actions);
+            streamed_ += states.size();
+            for (std::size_t i = 0; i < chunk.size(); ++i)
+                if (wanted(actions[i])) {
+                    out.push_back(chunk[i]);
+                    answers_[chunk[i].first] = actions[i];
+                }
+            chunk.clear();
+        };
+        for_each_in_ball(radius, [&](StateIndex s, Distance d) {
+            if (!valid(s)) return;
+            chunk.emplace_back(s, d);
+            if (chunk.size() == kChunk) flush();
+        });
+        flush();
         return out;
     }
 
@@ -378,7 +394,8 @@ private:
     const StoredReport& r_;
     const std::unique_ptr<StateFilter> validity_;
     const Positions seed_pos_;
-    std::unordered_map<StateIndex, ActionId> answers_;
+    std::unordered_map<StateIndex, ActionId> answers_;  // the listed states and their neighbours
+    std::uint64_t streamed_ = 0;                        // answers for the balls, not kept
     std::unordered_set<StateIndex> region_;
     std::unordered_map<StateIndex, ActionId> neighbours_;  // valid, outside the region
     VerifyResult result_;
