@@ -20,18 +20,6 @@ const char* const kBatchHint = "give a directory written by rrcf batch";
 const char* const kColumns[] = {"id",      "position", "state",   "action",         "region_size", "rho",
                                 "minimal", "complete", "visited", "policy_queries", "elapsed_s",   "status"};
 
-template <class T>
-Json optional_json(const std::optional<T>& v) {
-    return v ? Json(*v) : Json(nullptr);
-}
-
-template <NamedEnum E>
-E named(const Field& f) {
-    const std::string text = f.string();
-    if (const auto e = from_name<E>(text)) return *e;
-    f.fail(std::string("unknown ") + names_of(E{}).noun + " '" + text + "'");
-}
-
 std::string seed_id(const Field& f) {
     const std::string id = f.string();
     if (!is_safe_seed_id(id)) f.fail("'" + id + "' is not a safe seed id (letters, digits, '.', '_', '-')");
@@ -96,8 +84,8 @@ Manifest read_manifest(const std::string& path) {
     m.spec = r.at("spec").string();
     m.policy_path = r.at("policy").at("path").string();
     m.policy_sha256 = r.at("policy").at("sha256").string();
-    m.mode = named<Mode>(r.at("mode"));
-    if (const auto cf = r.optional("cf_search")) m.cf_search = named<CfSearch>(*cf);
+    m.mode = r.at("mode").named<Mode>();
+    if (const auto cf = r.optional("cf_search")) m.cf_search = cf->named<CfSearch>();
     if (const auto targets = r.optional("targets")) {
         m.targets.emplace();
         for (const Field& t : targets->items())

@@ -3,6 +3,8 @@
 // its length in front. The JSON gives the body's size and SHA-256.
 #include "rrcf/checkpoint.hpp"
 
+#include "report/json_field.hpp"
+
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -15,7 +17,6 @@ namespace rrcf {
 
 namespace {
 
-using Json = nlohmann::ordered_json;
 constexpr const char* kMagic = "rrcf.checkpoint/1";
 const char* const kHint = "give a file written by rrcf explain --checkpoint";
 
@@ -82,10 +83,6 @@ private:
     const std::string& path_;
 };
 
-template <class T>
-Json optional_json(const std::optional<T>& v) {
-    return v ? Json(*v) : Json(nullptr);
-}
 template <class T>
 std::optional<T> json_optional(const Json& j) {
     return j.is_null() ? std::nullopt : std::optional<T>(j.get<T>());

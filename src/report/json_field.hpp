@@ -10,9 +10,17 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/names.hpp"
+
 namespace rrcf {
 
 using Json = nlohmann::ordered_json;
+
+// An optional value as JSON: the value, or null.
+template <class T>
+Json optional_json(const std::optional<T>& v) {
+    return v ? Json(*v) : Json(nullptr);
+}
 
 // The document a Field belongs to: `source` names the file in errors, `hint`
 // ends every error from it. It must outlive the Fields read from it.
@@ -46,6 +54,13 @@ public:
     std::optional<std::uint64_t> count_or_null() const;
     std::optional<std::string> string_or_null() const;
     std::vector<std::string> strings() const;
+    // A name of E's table; "unknown <noun> 'x' (one of ...)" otherwise.
+    template <NamedEnum E>
+    E named() const {
+        const std::string text = string();
+        if (const auto e = from_name<E>(text)) return *e;
+        fail(std::string("unknown ") + names_of(E{}).noun + " '" + text + "' (one of " + name_choices<E>() + ")");
+    }
     void expect_string(const char* expected) const;  // a fixed value
     // The root is an object whose "schema" is `id`; else "not an rrcf <what> (schema <id>)".
     void expect_schema(const char* id, const char* what) const;

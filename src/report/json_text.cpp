@@ -15,8 +15,6 @@ Json state_json(const Space& space, StateIndex s) {
     return a;
 }
 
-Json optional_json(const std::optional<std::uint64_t>& v) { return v ? Json(*v) : Json(nullptr); }
-
 Json spec_json(const Spec& spec) {
     Json factors = Json::array();
     for (const Factor& f : spec.space.factors) {

@@ -8,12 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "report/json_field.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/spec.hpp"
 
 namespace rrcf::report_json {
-
-using Json = nlohmann::ordered_json;
 
 inline std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
 
@@ -87,7 +86,6 @@ private:
 
 Json value_json(const Factor& f, std::uint64_t p);
 Json state_json(const Space& space, StateIndex s);
-Json optional_json(const std::optional<std::uint64_t>& v);
 Json spec_json(const Spec& spec);
 std::string compact(const Json& j);
 // Pretty-printing for diffs: arrays of scalars and objects inside arrays stay on

@@ -14,13 +14,6 @@ namespace {
 
 const char* const kReportHint = "give a report written by rrcf explain or rrcf batch, with the spec it was made with";
 
-template <NamedEnum E>
-E named(const Field& f) {
-    const std::string text = f.string();
-    if (const auto e = from_name<E>(text)) return *e;
-    f.fail(std::string("unknown ") + names_of(E{}).noun + " '" + text + "' (one of " + name_choices<E>() + ")");
-}
-
 // The largest distance two states of the space can have: bigger distances are damage.
 Distance diameter(const Space& space) {
     Distance d = 0;
@@ -138,7 +131,7 @@ void read_header(const Field& r, StoredReport& out) {
     out.tool_version = r.at("tool").at("version").string();
     const Field policy = r.at("policy");
     out.policy = {policy.at("path").string(), policy.at("format").string(), policy.at("sha256").string()};
-    out.mode = named<Mode>(r.at("mode"));
+    out.mode = r.at("mode").named<Mode>();
     const Field limits = r.at("limits");
     out.max_distance = limits.at("max_distance").count_or_null();
     out.max_expanded = limits.at("max_expanded").count_or_null();
@@ -147,7 +140,7 @@ void read_header(const Field& r, StoredReport& out) {
     const Field complete = r.at("complete");
     out.complete = {complete.at("region").boolean(), complete.at("boundary").boolean(), complete.at("radius").boolean(),
                     complete.at("tied_minima").boolean()};
-    if (const Field stopped = r.at("stopped"); !stopped.is_null()) out.stopped = named<StopReason>(stopped);
+    if (const Field stopped = r.at("stopped"); !stopped.is_null()) out.stopped = stopped.named<StopReason>();
 }
 
 void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
@@ -166,8 +159,8 @@ void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
 
 void read_counterfactuals(const SectionReader& in, const Field& r, StoredReport& out) {
     const Field cf = r.at("counterfactuals");
-    if (const auto search = cf.optional("search")) out.cf_search = named<CfSearch>(*search);
-    out.status = named<CounterfactualStatus>(cf.at("status"));
+    if (const auto search = cf.optional("search")) out.cf_search = search->named<CfSearch>();
+    out.status = cf.at("status").named<CounterfactualStatus>();
     out.rho = in.distance_or_null(cf.at("rho"));
     if (const auto mm = cf.optional("metric_minimal")) out.metric_minimal = mm->boolean();
     if (const auto ni = cf.optional("nearest_invalid")) out.nearest_invalid = in.distance_or_null(*ni);
@@ -185,7 +178,7 @@ void read_targets(const SectionReader& in, const Field& r, StoredReport& out) {
         StoredTarget target;
         target.action = in.action(t);
         target.labelled = in.labelled(t);
-        target.status = named<TargetStatus>(t.at("status"));
+        target.status = t.at("status").named<TargetStatus>();
         target.distance = in.distance_or_null(t.at("distance"));
         target.states = in.counterfactuals(t.at("states"));
         out.targets.push_back(std::move(target));
@@ -207,7 +200,7 @@ void read_stats(const Field& r, StoredReport& out) {
         w.policy_queries = walk->at("policy_queries").count();
         w.invalid = walk->at("invalid").count();
         w.elapsed_s = walk->at("elapsed_s").number();
-        if (const Field stopped = walk->at("stopped"); !stopped.is_null()) w.stopped = named<StopReason>(stopped);
+        if (const Field stopped = walk->at("stopped"); !stopped.is_null()) w.stopped = stopped.named<StopReason>();
         out.walk = w;
     }
 }
