@@ -1,7 +1,8 @@
 // NumPy .npy tables (format versions 1-3), memory-mapped: one integer action per
 // state index, C order, shape (|S|,) or the factor sizes.
 #include <cstring>
-#include <regex>
+#include <cctype>
+#include <string_view>
 
 #include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
@@ -21,6 +22,115 @@ struct NpyHeader {
     std::size_t data_offset = 0;
 };
 
+// numpy itself refuses headers over 10000 bytes by default; this leaves room.
+constexpr std::size_t kMaxHeaderBytes = 1 << 20;
+
+// The header's Python dict literal, read by hand: a regex over it would recurse
+// once per byte (a long header overflows the stack) and hide overflow.
+class HeaderReader {
+public:
+    HeaderReader(std::string_view text, const std::string& path) : text_(text), path_(path) {}
+
+    NpyHeader read() {
+        NpyHeader h;
+        bool descr = false, order = false, shape = false;
+        expect('{');
+        while (!take('}')) {
+            const std::string key = quoted();
+            expect(':');
+            if (key == "descr") {
+                dtype(quoted(), h);
+                descr = true;
+            } else if (key == "fortran_order") {
+                if (word() == "True")
+                    throw Error(path_, "the array is in Fortran order", "save it in C order (numpy.ascontiguousarray)");
+                order = true;
+            } else if (key == "shape") {
+                h.shape = dims();
+                shape = true;
+            } else {
+                fail("unknown key '" + key + "'");
+            }
+            if (!take(',')) {
+                expect('}');
+                break;
+            }
+        }
+        if (!descr || !order || !shape) fail(std::string("no '") + (!descr ? "descr" : !order ? "fortran_order" : "shape") + "'");
+        return h;
+    }
+
+private:
+    [[noreturn]] void fail(const std::string& what) const {
+        throw Error(path_, "the .npy header is not readable: " + what, kNpyHint);
+    }
+    void skip_space() {
+        while (at_ < text_.size() && (text_[at_] == ' ' || text_[at_] == '\n' || text_[at_] == '\t')) ++at_;
+    }
+    bool take(char c) {
+        skip_space();
+        if (at_ < text_.size() && text_[at_] == c) return ++at_, true;
+        return false;
+    }
+    void expect(char c) {
+        if (!take(c)) fail(std::string("expected '") + c + "'");
+    }
+    std::string quoted() {
+        skip_space();
+        if (at_ >= text_.size() || (text_[at_] != '\'' && text_[at_] != '"')) fail("expected a quoted name");
+        const char quote = text_[at_++];
+        const std::size_t end = text_.find(quote, at_);
+        if (end == std::string_view::npos || end - at_ > 64) fail("an unterminated or overlong name");
+        const std::string s(text_.substr(at_, end - at_));
+        at_ = end + 1;
+        return s;
+    }
+    std::string word() {
+        skip_space();
+        const std::size_t from = at_;
+        while (at_ < text_.size() && std::isalpha(static_cast<unsigned char>(text_[at_]))) ++at_;
+        const std::string w(text_.substr(from, at_ - from));
+        if (w != "True" && w != "False") fail("fortran_order is neither True nor False");
+        return w;
+    }
+    std::vector<std::uint64_t> dims() {
+        expect('(');
+        std::vector<std::uint64_t> shape;
+        while (!take(')')) {
+            skip_space();
+            std::uint64_t d = 0;
+            const std::size_t from = at_;
+            for (; at_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[at_])); ++at_)
+                if (__builtin_mul_overflow(d, 10, &d) || __builtin_add_overflow(d, text_[at_] - '0', &d) ||
+                    d > (std::uint64_t{1} << 63))
+                    throw Error(path_, "a dimension of the array shape is larger than 2^63",
+                                "this cannot be a table of the spec's states");
+            if (at_ == from) fail("a dimension is not a number");
+            if (shape.size() == 64) fail("more than 64 dimensions");
+            shape.push_back(d);
+            if (!take(',')) {
+                expect(')');
+                break;
+            }
+        }
+        return shape;
+    }
+    void dtype(const std::string& d, NpyHeader& h) const {
+        const bool sized = d.size() == 3 && (d[0] == '<' || d[0] == '>' || d[0] == '|' || d[0] == '=') &&
+                           (d[1] == 'i' || d[1] == 'u') && (d[2] == '1' || d[2] == '2' || d[2] == '4' || d[2] == '8');
+        if (!sized)
+            throw Error(path_, "dtype '" + d + "' is not an integer type",
+                        "actions must be stored as int8..int64 or uint8..uint64");
+        h.big_endian = d[0] == '>';
+        h.kind = d[1];
+        h.itemsize = d[2] - '0';
+    }
+
+    std::string_view text_;
+    const std::string& path_;
+    std::size_t at_ = 0;
+};
+
 NpyHeader parse_header(const files::MappedFile& file, const std::string& path) {
     const unsigned char* d = file.data();
     const std::size_t n = file.size();
@@ -37,30 +147,11 @@ NpyHeader parse_header(const files::MappedFile& file, const std::string& path) {
     } else {
         throw Error(path, "unsupported .npy format version " + std::to_string(major), kNpyHint);
     }
+    if (header_len > kMaxHeaderBytes)
+        throw Error(path, "the .npy header is " + std::to_string(header_len) + " bytes long, over 1 MiB", kNpyHint);
     if (start + header_len > n) throw Error(path, "truncated .npy header", kNpyHint);
-    const std::string header(reinterpret_cast<const char*>(d + start), header_len);
-
-    NpyHeader h;
+    NpyHeader h = HeaderReader(std::string_view(reinterpret_cast<const char*>(d + start), header_len), path).read();
     h.data_offset = start + header_len;
-    std::smatch m;
-    if (!std::regex_search(header, m, std::regex(R"('descr'\s*:\s*'([<>|=])([a-zA-Z])(\d+)')")))
-        throw Error(path, "the .npy header has no readable 'descr'", kNpyHint);
-    h.big_endian = m[1] == ">";
-    h.kind = m[2].str()[0];
-    h.itemsize = std::stoi(m[3]);
-    if ((h.kind != 'i' && h.kind != 'u') || (h.itemsize != 1 && h.itemsize != 2 && h.itemsize != 4 && h.itemsize != 8))
-        throw Error(path, "dtype '" + m[1].str() + m[2].str() + m[3].str() + "' is not an integer type",
-                    "actions must be stored as int8..int64 or uint8..uint64");
-    if (!std::regex_search(header, m, std::regex(R"('fortran_order'\s*:\s*(True|False))")))
-        throw Error(path, "the .npy header has no readable 'fortran_order'", kNpyHint);
-    if (m[1] == "True")
-        throw Error(path, "the array is in Fortran order", "save it in C order (numpy.ascontiguousarray)");
-    if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(([^)]*)\))")))
-        throw Error(path, "the .npy header has no readable 'shape'", kNpyHint);
-    const std::string dims = m[1];
-    const std::regex number(R"(\d+)");
-    for (auto it = std::sregex_iterator(dims.begin(), dims.end(), number); it != std::sregex_iterator(); ++it)
-        h.shape.push_back(std::stoull(it->str()));
     return h;
 }
 
@@ -86,11 +177,14 @@ public:
             throw Error(path, "array shape " + got + (h_.shape.size() == 1 ? ",)" : ")") + " does not match the spec",
                         "expected " + expected);
         }
-        const std::size_t need = h_.data_offset + space_.size * static_cast<std::size_t>(h_.itemsize);
-        if (file_.size() < need)
+        // The shape matched the spec, so the entry count is the space's size;
+        // its bytes may still pass 2^64, and are checked without wrapping.
+        std::uint64_t bytes = 0;
+        const std::uint64_t have = file_.size() - h_.data_offset;
+        if (__builtin_mul_overflow(space_.size, static_cast<std::uint64_t>(h_.itemsize), &bytes) || have < bytes)
             throw Error(path,
-                        "truncated data: " + std::to_string(file_.size() - h_.data_offset) + " bytes, expected " +
-                            std::to_string(need - h_.data_offset),
+                        "truncated data: " + std::to_string(have) + " bytes, expected " +
+                            std::to_string(space_.size) + " entries of " + std::to_string(h_.itemsize) + " bytes",
                         kNpyHint);
         data_ = file_.data() + h_.data_offset;
     }

@@ -9,10 +9,21 @@ std::string compose(const std::string& file, int line, const std::string& what, 
     if (line > 0) s.append(":").append(std::to_string(line));
     s.append(": ").append(what);
     if (!hint.empty()) s.append(" (").append(hint).append(")");
-    // Keep it one line whatever the inputs contained.
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    return s;
+    // One printable line whatever the inputs contained: a line break becomes a
+    // space, any other control byte (NUL included, which would cut the line) \xNN.
+    std::string printable;
+    for (const char c : s) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n' || c == '\r') {
+            printable += ' ';
+        } else if (u < 0x20 || u == 0x7f) {
+            const char* const hex = "0123456789abcdef";
+            printable += {'\\', 'x', hex[u >> 4], hex[u & 15]};
+        } else {
+            printable += c;
+        }
+    }
+    return printable;
 }
 }  // namespace
 

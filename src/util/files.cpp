@@ -6,10 +6,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <vector>
 
 #include "rrcf/error.hpp"
@@ -17,24 +19,64 @@
 namespace rrcf::files {
 
 namespace {
-void require_regular(const std::string& path, const std::string& hint) {
+// Inputs larger than this are refused rather than read into memory.
+constexpr std::uint64_t kMaxReadBytes = std::uint64_t{1} << 30;
+
+// A pipe (`<(cmd)`, /dev/stdin) may be read as a stream; a device such as
+// /dev/zero never ends, and a socket or directory is no input file.
+enum class Kind { regular, pipe };
+
+Kind require_input(const std::string& path, const std::string& hint, bool pipe_ok) {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) throw Error(path, "no such file", hint);
     if (S_ISDIR(st.st_mode)) throw Error(path, "is a directory, not a file", hint);
+    if (S_ISREG(st.st_mode)) return Kind::regular;
+    if (S_ISFIFO(st.st_mode) && pipe_ok) return Kind::pipe;
+    throw Error(path, pipe_ok ? "is not a regular file or a pipe" : "is not a regular file",
+                hint.empty() ? "give a file" : hint);
+}
+
+std::string too_large(std::uint64_t bytes) {
+    return "is larger than " + std::to_string(kMaxReadBytes >> 20) + " MiB (" + std::to_string(bytes) +
+           " bytes or more)";
 }
 }  // namespace
 
 std::string read(const std::string& path, const std::string& hint) {
-    require_regular(path, hint);
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path, "cannot read the file", hint);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
+    const Kind kind = require_input(path, hint, true);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw Error(path, std::string("cannot open the file: ") + std::strerror(errno), hint);
+    std::string text;
+    struct stat st {};
+    if (kind == Kind::regular && ::fstat(fd, &st) == 0) {
+        if (static_cast<std::uint64_t>(st.st_size) > kMaxReadBytes) {
+            ::close(fd);
+            throw Error(path, too_large(static_cast<std::uint64_t>(st.st_size)), hint);
+        }
+        text.reserve(static_cast<std::size_t>(st.st_size));
+    }
+    char buf[1 << 16];
+    for (;;) {
+        const ssize_t n = ::read(fd, buf, sizeof buf);
+        if (n == 0) break;
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            const int err = errno;
+            ::close(fd);
+            throw Error(path, std::string("cannot read the file: ") + std::strerror(err), hint);
+        }
+        if (text.size() + static_cast<std::size_t>(n) > kMaxReadBytes) {
+            ::close(fd);
+            throw Error(path, too_large(text.size() + static_cast<std::size_t>(n)), hint);
+        }
+        text.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(fd);
+    return text;
 }
 
 MappedFile::MappedFile(const std::string& path, const std::string& hint) {
-    require_regular(path, hint);
+    require_input(path, hint, false);
     const int fd = ::open(path.c_str(), O_RDONLY);
     if (fd < 0) throw Error(path, "cannot open the file", hint);
     struct stat st {};
@@ -80,7 +122,7 @@ private:
 }  // namespace
 
 std::string sha256(const std::string& path) {
-    require_regular(path, "");
+    require_input(path, "", false);
     std::ifstream in(path, std::ios::binary);
     Sha256 hash;
     std::vector<char> buf(1 << 20);

@@ -6,11 +6,13 @@
 
 namespace rrcf::files {
 
-// The whole file as bytes; rrcf::Error (file, "cannot read", hint) when it is
-// missing, a directory or unreadable.
+// The whole file as bytes. A regular file or a pipe (`<(cmd)`), at most 1 GiB;
+// rrcf::Error (file, what, hint) when it is missing, a directory, a device
+// (/dev/zero), larger than that or unreadable.
 std::string read(const std::string& path, const std::string& hint);
 
-// A read-only memory map of a whole file; unmapped on destruction.
+// A read-only memory map of a whole regular file (never a pipe or a device);
+// unmapped on destruction.
 class MappedFile {
 public:
     MappedFile(const std::string& path, const std::string& hint);
@@ -25,7 +27,7 @@ private:
     std::size_t size_ = 0;
 };
 
-// Lower-case hex SHA-256 of a file's bytes.
+// Lower-case hex SHA-256 of a regular file's bytes.
 std::string sha256(const std::string& path);
 // The same of bytes in memory.
 std::string sha256_of_bytes(std::string_view bytes);

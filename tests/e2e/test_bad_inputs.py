@@ -5,7 +5,10 @@ A case file: '#' description lines, then `args:` (with {dir} for the case's
 scratch directory), `exit:`, `stderr:` (a fragment of the one error line),
 optional `not-created:` (a path under {dir} that must not exist afterwards),
 then files, each after a line `--- NAME [directive]` where the directive is
-`text:CONTENT`, `copy:PATH [truncate:N]`, `npy:DESCR:SHAPE:FILL [truncate:N]`,
+`text:CONTENT`, `escaped:CONTENT` (Python escapes: \\x00, \\n),
+`copy:PATH [truncate:N]`, `npy:DESCR:SHAPE:FILL [truncate:N]`,
+`npy-header:VERSION:HEADER [pad:N] [data:N]` (a raw header, `~` for a space,
+padded with N spaces, then N zero bytes),
 `json:PATH EDIT...` (a JSON file with each EDIT applied: `/json/pointer=VALUE`,
 VALUE in JSON, or `/json/pointer=!delete`) or `tree:DIR` (a copy of a whole
 directory; later files replace files in it), and without one the lines below
@@ -63,6 +66,14 @@ def materialize(directive, lines):
             if not edit.startswith("truncate:"):
                 edit_json(data, edit)
         data = json.dumps(data, ensure_ascii=False).encode()
+    elif words[0].startswith("escaped:"):
+        data = directive[8:].encode("latin-1").decode("unicode_escape").encode("latin-1")
+    elif words[0].startswith("npy-header:"):
+        _, version, header = words[0].split(":", 2)
+        option = lambda key: next((int(w.split(":")[1]) for w in words if w.startswith(key + ":")), 0)
+        header = (header.replace("~", " ") + " " * option("pad") + "\n").encode()
+        size = len(header).to_bytes(2 if version == "1" else 4, "little")
+        data = b"\x93NUMPY" + bytes([int(version), 0]) + size + header + b"\0" * option("data")
     elif words[0].startswith("npy:"):
         _, descr, shape, fill = words[0].split(":")
         data = npy_bytes(descr, shape.replace("_", " "), fill)
@@ -110,7 +121,10 @@ def run_case(path):
             for n in names:
                 before[os.path.relpath(os.path.join(root, n), d)] = open(os.path.join(root, n), "rb").read()
         args = shlex.split(case["args"].replace("{dir}", d))
-        r = subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=120)
+        try:
+            r = subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=60)
+        except subprocess.TimeoutExpired:
+            return case.get("what", ""), ["hung: no exit within 60 s"]
         code = int(case["exit"])
         problems = []
         if r.returncode != code:
