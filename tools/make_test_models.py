@@ -6,7 +6,7 @@ over a 48-state space (numeric a in [-1, 2], categorical c in {r, g, b},
 cyclic h of 4), with the actions it must give, computed here by numpy from this
 script's own encoding, as a CSV table the C++ tests compare against. Plus models
 that must fail: NaN outputs, an action out of range, an unsupported operator, a
-3-D output. Usage: /usr/bin/python3 tools/make_test_models.py  (python3-onnx)
+3-D output, tensors that claim more values than they hold. Usage: /usr/bin/python3 tools/make_test_models.py  (python3-onnx)
 """
 import os
 
@@ -139,6 +139,16 @@ def main():
                                post=[helper.make_node("Reshape", ["pre", "shape"], ["q"], name="reshape")],
                                extra=[numpy_helper.from_array(np.array([-1, 2, 2], np.int64), "shape")])
     save(model, "threed.onnx")
+    # Damaged files whose tensors claim more values than they hold (OpenCV's
+    # importer trusts the dims and reads past the end): an initializer, a Constant.
+    model, _, _ = linear_model("lying", 3, 4, rng)
+    model.graph.initializer[0].dims[1] = 4000
+    save(model, "lying_initializer.onnx")
+    model, _, _ = linear_model("lying_constant", 3, 4, rng, post=[
+        helper.make_node("Constant", [], ["k"], name="const", value=numpy_helper.from_array(np.ones(4, np.float32))),
+        helper.make_node("Add", ["pre", "k"], ["q"], name="add_k")])
+    model.graph.node[2].attribute[0].t.dims[0] = 1 << 30
+    save(model, "lying_constant.onnx")
     write_spec("failing.yaml", "  encoding: factors")
     print("wrote", sorted(os.listdir(OUT)))
 

@@ -1,7 +1,7 @@
 // NumPy .npy tables (format versions 1-3), memory-mapped: one integer action per
 // state index, C order, shape (|S|,) or the factor sizes.
-#include <cstring>
 #include <cctype>
+#include <cstring>
 #include <string_view>
 
 #include "rrcf/error.hpp"
@@ -56,7 +56,8 @@ public:
                 break;
             }
         }
-        if (!descr || !order || !shape) fail(std::string("no '") + (!descr ? "descr" : !order ? "fortran_order" : "shape") + "'");
+        if (!descr || !order || !shape)
+            fail(std::string("no '") + (!descr ? "descr" : !order ? "fortran_order" : "shape") + "'");
         return h;
     }
 
@@ -183,8 +184,8 @@ public:
         const std::uint64_t have = file_.size() - h_.data_offset;
         if (__builtin_mul_overflow(space_.size, static_cast<std::uint64_t>(h_.itemsize), &bytes) || have < bytes)
             throw Error(path,
-                        "truncated data: " + std::to_string(have) + " bytes, expected " +
-                            std::to_string(space_.size) + " entries of " + std::to_string(h_.itemsize) + " bytes",
+                        "truncated data: " + std::to_string(have) + " bytes, expected " + std::to_string(space_.size) +
+                            " entries of " + std::to_string(h_.itemsize) + " bytes",
                         kNpyHint);
         data_ = file_.data() + h_.data_offset;
     }

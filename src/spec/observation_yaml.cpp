@@ -6,6 +6,10 @@ namespace rrcf {
 
 namespace {
 
+// Observation vectors are one row of floats per state; past 2^24 (64 MiB a row)
+// a value is a typo, not a network input.
+constexpr std::uint64_t kMaxWidth = std::uint64_t{1} << 24;
+
 double number(const yaml::Reader& r, const YAML::Node& node, const std::string& what) {
     if (node.IsScalar()) {
         try {
@@ -49,7 +53,12 @@ ObservationConfig read_observation(const yaml::Reader& r, const YAML::Node& node
     ObservationConfig c;
     if (node["input"]) c.input = r.string(node["input"], where + " input");
     if (node["output"]) c.output = r.string(node["output"], where + " output");
-    if (node["dtype"]) c.dtype = r.string(node["dtype"], where + " dtype");
+    if (node["dtype"]) {
+        c.dtype = r.string(node["dtype"], where + " dtype");
+        if (*c.dtype != "float32")
+            r.fail(node["dtype"], where + " dtype '" + *c.dtype + "' is not supported",
+                   "the OpenCV backend feeds float32; write dtype: float32 or leave it out");
+    }
     if (node["encoding"]) c.encoding = r.named<Encoding>(node["encoding"], where + " encoding");
     if (node["action_from"]) c.action_from = r.named<ActionFrom>(node["action_from"], where + " action_from");
     if (node["scale"]) c.scale = per_factor(r, node["scale"], space, 1.0, where + " scale");
@@ -62,13 +71,20 @@ ObservationConfig read_observation(const yaml::Reader& r, const YAML::Node& node
         if (base.empty()) r.fail(node["base"], where + " base is empty");
         c.base = base;
     }
-    if (node["size"]) c.base = std::vector<double>(r.positive(node["size"], where + " size"), 0.0);
+    if (node["size"]) {
+        const std::uint64_t size = r.positive(node["size"], where + " size");
+        if (size > kMaxWidth)
+            r.fail(node["size"], where + " size " + std::to_string(size) + " is larger than 2^24",
+                   "the size of one observation vector");
+        c.base = std::vector<double>(size, 0.0);
+    }
     if (node["slots"]) {
         r.require_map(node["slots"], where + " slots");
         std::vector<std::pair<std::size_t, std::size_t>> slots;
         for (const auto& kv : node["slots"]) {
             const std::int64_t at = r.integer(kv.second, where + " slot");
-            if (at < 0) r.fail(kv.second, where + " slot must be >= 0");
+            if (at < 0 || static_cast<std::uint64_t>(at) >= kMaxWidth)
+                r.fail(kv.second, where + " slot must be in [0, 2^24)");
             slots.emplace_back(factor_named(r, kv.first, space, where + " slots"), static_cast<std::size_t>(at));
         }
         c.slots = slots;

@@ -1,5 +1,6 @@
 #include "policy/onnx/onnx_model.hpp"
 
+#include <optional>
 #include <set>
 #include <string_view>
 
@@ -10,6 +11,19 @@ namespace rrcf {
 namespace {
 
 struct NotOnnx {};
+
+// Reads one base-128 varint off the front of `rest`.
+std::uint64_t take_varint(std::string_view& rest) {
+    std::uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+        if (rest.empty()) throw NotOnnx{};
+        const auto b = static_cast<unsigned char>(rest.front());
+        rest.remove_prefix(1);
+        v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+        if (!(b & 0x80)) return v;
+    }
+    throw NotOnnx{};
+}
 
 // A protobuf message: a sequence of (field number, wire type, value) records.
 class Message {
@@ -39,23 +53,14 @@ public:
         return true;
     }
     int field() const { return field_; }
+    int wire() const { return wire_; }
     bool is_bytes() const { return wire_ == 2; }
     bool is_varint() const { return wire_ == 0; }
     std::string_view bytes() const { return bytes_; }
     std::uint64_t value() const { return value_; }
 
 private:
-    std::uint64_t varint() {
-        std::uint64_t v = 0;
-        for (int shift = 0; shift < 64; shift += 7) {
-            if (rest_.empty()) throw NotOnnx{};
-            const auto b = static_cast<unsigned char>(rest_.front());
-            rest_.remove_prefix(1);
-            v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
-            if (!(b & 0x80)) return v;
-        }
-        throw NotOnnx{};
-    }
+    std::uint64_t varint() { return take_varint(rest_); }
     void skip(std::size_t n) {
         if (n > rest_.size()) throw NotOnnx{};
         rest_.remove_prefix(n);
@@ -88,6 +93,108 @@ OnnxTensorInfo value_info(std::string_view bytes) {
     return t;
 }
 
+// TensorProto.DataType -> bytes per element (0: not a fixed-size number).
+std::size_t element_bytes(std::uint64_t type) {
+    switch (type) {
+        case 2:
+        case 3:
+        case 9: return 1;  // uint8, int8, bool
+        case 4:
+        case 5:
+        case 10:
+        case 16: return 2;  // uint16, int16, float16, bfloat16
+        case 1:
+        case 6:
+        case 12: return 4;  // float, int32, uint32
+        case 7:
+        case 11:
+        case 13: return 8;  // int64, double, uint64
+        default: return 0;
+    }
+}
+
+// How many values one (packed or not) repeated numeric field record holds.
+std::uint64_t values_in(const Message& m, std::size_t fixed_width) {
+    if (!m.is_bytes()) return 1;
+    const std::string_view b = m.bytes();
+    if (fixed_width) {
+        if (b.size() % fixed_width) throw NotOnnx{};
+        return b.size() / fixed_width;
+    }
+    std::uint64_t n = 0;
+    for (const char c : b) n += !(static_cast<unsigned char>(c) & 0x80);
+    if (!b.empty() && (static_cast<unsigned char>(b.back()) & 0x80)) throw NotOnnx{};
+    return n;
+}
+
+// A TensorProto (an initializer or a constant) must hold exactly the values its
+// dims claim: OpenCV's importer trusts the dims and reads past the end.
+void check_tensor(std::string_view bytes, const std::string& path, const std::string& owner = "") {
+    std::string name;
+    std::vector<std::uint64_t> dims;
+    std::uint64_t type = 0, typed = 0;
+    std::optional<std::uint64_t> raw;
+    bool external = false;
+    for (Message t(bytes); t.next();) {
+        switch (t.field()) {
+            case 1:  // dims, packed or not
+                if (t.is_bytes()) {
+                    for (std::string_view rest = t.bytes(); !rest.empty();) dims.push_back(take_varint(rest));
+                } else if (t.is_varint()) {
+                    dims.push_back(t.value());
+                }
+                break;
+            case 2:
+                if (t.is_varint()) type = t.value();
+                break;
+            case 4: typed += values_in(t, 4); break;  // float_data
+            case 5:
+            case 7:
+            case 11: typed += values_in(t, 0); break;  // int32, int64, uint64 data
+            case 10: typed += values_in(t, 8); break;  // double_data
+            case 6: ++typed; break;                    // string_data
+            case 8:
+                if (t.is_bytes()) name = t.bytes();
+                break;
+            case 9:
+                if (t.is_bytes()) raw = t.bytes().size();
+                break;
+            case 13: external = true; break;
+            case 14: external = external || (t.is_varint() && t.value() == 1); break;
+            default: break;
+        }
+    }
+    const std::string what =
+        name.empty() && !owner.empty() ? "the tensor of node '" + owner + "'" : "tensor '" + name + "'";
+    const char* const hint = "the file is damaged or was not written by an ONNX exporter; export the network again";
+    if (external)
+        throw Error(path, what + " keeps its values in an external file, which rrcf does not read",
+                    "export the network as one file (torch.onnx.export without external data)");
+    if (type == 0 || type > 16) throw Error(path, what + " has no known element type", hint);
+    std::uint64_t count = 1;
+    for (std::uint64_t d : dims)
+        if (d > (std::uint64_t{1} << 40) || __builtin_mul_overflow(count, d, &count) ||
+            count > (std::uint64_t{1} << 40))
+            throw Error(path, what + " has impossible dimensions", hint);
+    const std::size_t width = element_bytes(type);
+    if (width == 0) return;  // strings and complex numbers: not what a policy network holds; OpenCV refuses them
+    const std::uint64_t held = raw ? *raw / width : typed;
+    if ((raw && *raw % width) || held != count)
+        throw Error(path,
+                    what + " claims " + std::to_string(count) + " values of " + onnx_type_name(static_cast<int>(type)) +
+                        " but holds " + std::to_string(held),
+                    hint);
+}
+
+// The tensors a node carries in its attributes (Constant's value, for one).
+void check_node_tensors(std::string_view node, const std::string& node_name, const std::string& path) {
+    for (Message n(node); n.next();) {
+        if (n.field() != 5 || !n.is_bytes()) continue;  // attribute
+        for (Message a(n.bytes()); a.next();)
+            if ((a.field() == 5 || a.field() == 10) && a.is_bytes()) check_tensor(a.bytes(), path, node_name);
+    }
+}
+
 }  // namespace
 
 OnnxModelInfo read_onnx_info(const std::string& bytes, const std::string& path) {
@@ -111,7 +218,9 @@ OnnxModelInfo read_onnx_info(const std::string& bytes, const std::string& path) 
                         if (node.field() == 4 && node.is_bytes()) op = node.bytes();
                     }
                     info.nodes.emplace_back(name, op);
+                    check_node_tensors(graph.bytes(), name, path);
                 } else if (graph.field() == 5) {  // initializer: TensorProto, name = 8
+                    check_tensor(graph.bytes(), path);
                     for (Message tensor(graph.bytes()); tensor.next();)
                         if (tensor.field() == 8 && tensor.is_bytes()) initializers.insert(std::string(tensor.bytes()));
                 } else if (graph.field() == 11) {
