@@ -30,7 +30,8 @@ if(RRCF_SANITIZE OR RRCF_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(RRCF_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # The libFuzzer convention: lets readers skip checksums the fuzzer cannot forge.
+  add_compile_options(-fsanitize=fuzzer-no-link -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)

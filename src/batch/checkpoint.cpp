@@ -1,6 +1,8 @@
-// A checkpoint file: a first line naming the format, one line of JSON with the
-// key and the scalars, then the arrays as little-endian 64-bit words, each with
-// its length in front. The JSON gives the body's size and SHA-256.
+// A checkpoint file: a first line naming the format, a line with the SHA-256 of
+// every byte after it, one line of JSON with the key and the scalars, then the
+// arrays as little-endian 64-bit words, each with its length in front. A bit
+// flipped anywhere after the magic (the header's seed action included) fails
+// the checksum.
 #include "rrcf/checkpoint.hpp"
 
 #include "report/json_field.hpp"
@@ -17,7 +19,8 @@ namespace rrcf {
 
 namespace {
 
-constexpr const char* kMagic = "rrcf.checkpoint/1";
+constexpr const char* kMagic = "rrcf.checkpoint/2";
+constexpr const char* kOldMagic = "rrcf.checkpoint/1";
 const char* const kHint = "give a file written by rrcf explain --checkpoint";
 
 class Body {
@@ -182,11 +185,11 @@ void write_checkpoint(const std::string& path, const CheckpointKey& key, const C
                      {"policy_queries", c.stats.policy_queries},
                      {"elapsed_s", c.stats.elapsed_s}};
     head["body_bytes"] = body.bytes().size();
-    head["body_sha256"] = files::sha256_of_bytes(body.bytes());
-    const std::string first = std::string(kMagic) + "\n" + head.dump() + "\n";
+    const std::string rest = head.dump() + "\n" + body.bytes();
+    const std::string first = std::string(kMagic) + "\nsha256:" + files::sha256_of_bytes(rest) + "\n";
     write_output_streamed(path, overwrite, [&](const ByteSink& sink) {
         sink(first.data(), first.size());
-        sink(body.bytes().data(), body.bytes().size());
+        sink(rest.data(), rest.size());
     });
 }
 
@@ -236,16 +239,33 @@ void read_body(std::string_view body, const Json& head, const std::string& path,
     c.region = StateSet::from_parts(head.at("space_size").get<StateIndex>(), region_dense, std::move(region));
 }
 
+// The header line and the body, once the checksum over both holds.
+std::pair<std::string_view, std::string_view> checked_parts(const std::string& text, const std::string& path) {
+    const std::size_t line1 = text.find('\n');
+    if (line1 != std::string::npos && text.compare(0, line1, kOldMagic) == 0)
+        throw Error(path, "a checkpoint of an older rrcf (format 1)", "explain again with --checkpoint");
+    if (line1 == std::string::npos || text.compare(0, line1, kMagic) != 0)
+        throw Error(path, "not an rrcf checkpoint", kHint);
+    const std::size_t line2 = text.find('\n', line1 + 1);
+    const std::string_view sum(text.data() + line1 + 1, line2 == std::string::npos ? 0 : line2 - line1 - 1);
+    if (line2 == std::string::npos || !sum.starts_with("sha256:"))
+        throw Error(path, "damaged checkpoint: no checksum line", kHint);
+    const std::string_view rest(text.data() + line2 + 1, text.size() - line2 - 1);
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION  // the fuzzer explores what lies behind the checksum
+    if (sum.substr(7) != files::sha256_of_bytes(rest))
+        throw Error(path, "damaged checkpoint: its bytes do not match its checksum",
+                    "write it again with rrcf explain --checkpoint");
+#endif
+    const std::size_t line3 = rest.find('\n');
+    if (line3 == std::string_view::npos) throw Error(path, "damaged checkpoint: no header", kHint);
+    return {rest.substr(0, line3), rest.substr(line3 + 1)};
+}
+
 }  // namespace
 
 Continuation read_checkpoint(const std::string& path, const CheckpointKey& expected) {
     const std::string text = files::read(path, kHint);
-    const std::size_t line1 = text.find('\n');
-    if (line1 == std::string::npos || text.compare(0, line1, kMagic) != 0)
-        throw Error(path, "not an rrcf checkpoint", kHint);
-    const std::size_t line2 = text.find('\n', line1 + 1);
-    if (line2 == std::string::npos) throw Error(path, "damaged checkpoint: no header", kHint);
-    const std::string_view body(text.data() + line2 + 1, text.size() - line2 - 1);
+    const auto [header, body] = checked_parts(text, path);
     const std::optional<Mode> mode = from_name<Mode>(expected.mode);
     if (!mode) throw Error(path, "checkpoint for an unknown mode '" + expected.mode + "'", kHint);
     Continuation c;
@@ -254,11 +274,9 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
     c.max_distance = expected.max_distance;
     c.max_depth = expected.max_depth;
     try {
-        const Json head = Json::parse(text.substr(line1 + 1, line2 - line1 - 1));
-        if (head.at("body_bytes").get<std::uint64_t>() != body.size() ||
-            head.at("body_sha256").get<std::string>() != files::sha256_of_bytes(body))
-            throw Error(path, "damaged checkpoint: its body does not match its checksum",
-                        "write it again with rrcf explain --checkpoint");
+        const Json head = Json::parse(header);
+        if (head.at("body_bytes").get<std::uint64_t>() != body.size())
+            throw Error(path, "damaged checkpoint: its body is not of the size its header gives", kHint);
         if (auto differs = key_difference(head.at("key"), expected))
             throw Error(path, "checkpoint made for another question: " + *differs,
                         "resume with the spec, policy, --state, --mode and bounds it was written with");

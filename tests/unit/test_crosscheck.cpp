@@ -388,11 +388,27 @@ TEST_CASE("a continuation for another search is refused", "[checkpoint]") {
     other = key;
     other.policy_sha256 = "ab";
     REQUIRE_THROWS_WITH(read_checkpoint(path, other), Catch::Contains("policy file differs"));
-    std::string bytes = read_text_file(path, "");
-    bytes[bytes.size() - 3] ^= 1;
+    // One flipped bit anywhere after the magic line is refused: the header's
+    // seed action as much as the body.
+    const std::string good = read_text_file(path, "");
+    const std::size_t after_magic = good.find('\n') + 1;
+    std::size_t refused = 0;
+    for (std::size_t i = after_magic; i < good.size(); ++i) {
+        std::string bytes = good;
+        bytes[i] = static_cast<char>(bytes[i] ^ (1 << (i % 8)));
+        std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+        try {
+            read_checkpoint(path, key);
+        } catch (const std::runtime_error&) {
+            ++refused;
+        }
+    }
+    CHECK(refused == good.size() - after_magic);
+    std::string bytes = good;
+    bytes[good.find("\"seed_action\":") + 14] ^= 1;
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
     REQUIRE_THROWS_WITH(read_checkpoint(path, key), Catch::Contains("checksum"));
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << "rrcf.checkpoint/1\n{}";
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << "rrcf.checkpoint/2\nsha256:0\n{}";
     REQUIRE_THROWS_WITH(read_checkpoint(path, key), Catch::Contains("damaged"));
     std::ofstream(path, std::ios::binary | std::ios::trunc) << "hello";
     REQUIRE_THROWS_WITH(read_checkpoint(path, key), Catch::Contains("not an rrcf checkpoint"));

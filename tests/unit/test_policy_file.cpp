@@ -153,7 +153,7 @@ TEST_CASE("NPY errors", "[policy]") {
     CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(2, 3)", data))).find("expected (6,) or (3, 2)") !=
           std::string::npos);
     CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data.substr(0, 40))))
-              .find("truncated data: 40 bytes, expected 48") != std::string::npos);
+              .find("truncated data: 40 bytes, expected 6 entries of 8 bytes") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.npy", npy("<i8", "(6,)", data, 1, "True"))).find("Fortran order") !=
           std::string::npos);
     CHECK(load_error(spec, write_temp("p.npy", "PK\x03\x04 not numpy")).find("bad magic") != std::string::npos);
