@@ -150,6 +150,14 @@ def main():
     model.graph.node[2].attribute[0].t.dims[0] = 1 << 30
     save(model, "lying_constant.onnx")
     write_spec("failing.yaml", "  encoding: factors")
+
+    # A two-factor linear model for big spaces (tests/e2e/test_limits.py: 2^33 states).
+    w = np.array([[1.0, -1.0], [-1.0, 1.0]], np.float32)
+    nodes = [helper.make_node("MatMul", ["obs", "W"], ["q"])]
+    graph = helper.make_graph(nodes, "diagonal", [helper.make_tensor_value_info("obs", TensorProto.FLOAT, ["N", 2])],
+                              [helper.make_tensor_value_info("q", TensorProto.FLOAT, ["N", 2])],
+                              [numpy_helper.from_array(w, "W")])
+    save(helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)]), "diagonal.onnx")
     print("wrote", sorted(os.listdir(OUT)))
 
 

@@ -4,6 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "rrcf/output.hpp"
@@ -16,24 +20,34 @@ namespace {
 
 extern "C" void on_signal(int) { g_interrupted.store(true); }
 
-// "512M", "4G", "1024K" or bytes.
+// "512M", "4G", "1.5G", "1024K" or bytes: digits, an optional fraction, a unit.
+// No sign, exponent, nan or inf; a size past 2^64 bytes is refused, not wrapped.
 std::uint64_t memory_size(const std::string& text) {
-    std::size_t used = 0;
-    double value = 0;
-    try {
-        value = std::stod(text, &used);
-    } catch (const std::exception&) {
-        used = 0;
+    const Error bad("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
+    std::size_t digits = 0;
+    while (digits < text.size() && (std::isdigit(static_cast<unsigned char>(text[digits])) || text[digits] == '.'))
+        ++digits;
+    const std::string number = text.substr(0, digits), unit = text.substr(digits);
+    if (number.empty() || number.front() == '.' || number.back() == '.' ||
+        std::count(number.begin(), number.end(), '.') > 1)
+        throw bad;
+    const int shift = unit.empty() || unit == "B"   ? 0
+                      : unit == "K" || unit == "KB" ? 10
+                      : unit == "M" || unit == "MB" ? 20
+                      : unit == "G" || unit == "GB" ? 30
+                      : unit == "T" || unit == "TB" ? 40
+                                                    : -1;
+    if (shift < 0) throw bad;
+    const Error too_large("--max-memory", "'" + text + "' is 2^64 bytes or more", "e.g. 512M or 4G");
+    if (number.find('.') != std::string::npos) {  // a fraction of a unit: exact enough in a double
+        const double bytes = std::strtod(number.c_str(), nullptr) * std::ldexp(1.0, shift);
+        if (!(bytes < 18446744073709551616.0)) throw too_large;
+        return static_cast<std::uint64_t>(bytes);
     }
-    const std::string unit = text.substr(used);
-    const double scale = unit.empty() || unit == "B"   ? 1
-                         : unit == "K" || unit == "KB" ? 1024.0
-                         : unit == "M" || unit == "MB" ? 1024.0 * 1024
-                         : unit == "G" || unit == "GB" ? 1024.0 * 1024 * 1024
-                                                       : -1;
-    if (used == 0 || scale < 0 || value < 0)
-        throw Error("--max-memory", "'" + text + "' is not a size", "e.g. 512M or 4G");
-    return static_cast<std::uint64_t>(value * scale);
+    std::uint64_t value = 0;
+    const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), value);
+    if (ec != std::errc() || end != number.data() + number.size() || (shift && value >> (64 - shift))) throw too_large;
+    return value << shift;
 }
 
 std::uint64_t default_max_memory() {
@@ -155,6 +169,8 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
     o.batch_size = policy.batch_size;
     o.jobs = jobs;
     o.boundary_limit = boundary_limit(output());
+    if (time_limit && !std::isfinite(*time_limit))
+        throw Error("--time-limit", "must be a finite number of seconds", "e.g. --time-limit 60");
     o.time_limit_s = time_limit;
     o.max_memory = max_memory.empty() ? default_max_memory() : memory_size(max_memory);
     if (o.mode == Mode::radius && !o.max_distance)

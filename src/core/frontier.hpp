@@ -16,12 +16,16 @@
 
 namespace rrcf {
 
-// A bitset over the state index when it fits comfortably, a hash set otherwise.
+// A bitset over the state index when it fits comfortably (at most half the
+// memory budget, so that a budget is honoured before the bitset is allocated),
+// a hash set, which grows with the states seen, otherwise.
 class VisitedSet {
 public:
-    explicit VisitedSet(StateIndex space_size) : dense_(space_size <= kDenseLimit) {
+    VisitedSet(StateIndex space_size, std::optional<std::uint64_t> budget)
+        : dense_(space_size <= kDenseLimit && bitset_bytes(space_size) <= budget.value_or(~std::uint64_t{0}) / 2) {
         if (dense_) bits_.assign(space_size / 64 + 1, 0);
     }
+    static std::uint64_t bitset_bytes(StateIndex space_size) { return 8 * (space_size / 64 + 1); }
     bool dense() const { return dense_; }
     bool contains(StateIndex s) const { return dense_ ? (bits_[s >> 6] >> (s & 63)) & 1 : hashed_.count(s) != 0; }
     // True when s was not in the set.
@@ -51,15 +55,21 @@ public:
         hashed_.clear();
         return states;
     }
+    // A continuation saved under another budget may hold the other representation:
+    // it is converted, since the search's threading follows this set's.
     void restore(bool dense, std::vector<std::uint64_t> data, StateIndex space_size) {
-        if (dense != dense_) throw std::invalid_argument("its visited set does not fit this space");
-        if (dense_) {
-            bits_ = StateSet::from_parts(space_size, true, std::move(data)).data();
+        if (dense) {
+            const StateSet saved = StateSet::from_parts(space_size, true, std::move(data));
+            if (dense_) {
+                bits_ = saved.data();
+            } else {
+                saved.for_each([&](StateIndex s) { hashed_.insert(s); });
+            }
             return;
         }
         for (StateIndex s : data) {
             if (s >= space_size) throw std::invalid_argument("a visited state outside the space");
-            hashed_.insert(s);
+            insert(s);
         }
     }
     bool contains_atomic(StateIndex s) {

@@ -71,7 +71,7 @@ class Search {
 public:
     Search(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
         : space_(space), policy_(policy), seed_(seed), opt_(opt),
-          seed_pos_(positions_of(space, seed)), codec_{opt.max_depth.has_value()}, visited_(space.size),
+          seed_pos_(positions_of(space, seed)), codec_{opt.max_depth.has_value()}, visited_(space.size, opt.max_memory),
           queue_(std::max<Distance>(max_step(space), 1)), parallel_(opt.jobs > 1 && visited_.dense() && !opt.max_depth),
           batch_(std::max<std::size_t>(opt.batch_size, 1)) {}
 
@@ -164,7 +164,9 @@ std::optional<StopReason> Search::limit_reached(std::size_t layer_entries) const
 // those of hashed spaces and those carrying hop counts, by comparison.
 void Search::sort_by_state(std::vector<std::uint64_t>& layer) {
     auto by_state = [&](std::uint64_t a, std::uint64_t b) { return codec_.state(a) < codec_.state(b); };
-    if (layer.size() < kSortLayers || codec_.hops || !visited_.dense()) {
+    const bool bits_fit = !layer_bits_.empty() || !opt_.max_memory ||
+                          visited_.memory_bytes() + VisitedSet::bitset_bytes(space_.size) <= *opt_.max_memory;
+    if (layer.size() < kSortLayers || codec_.hops || !visited_.dense() || !bits_fit) {
         std::sort(layer.begin(), layer.end(), by_state);
         return;
     }

@@ -67,6 +67,41 @@ def memory_and_time_limits_stop_cleanly():
 
 
 @test
+def max_memory_bounds_the_visited_set_before_it_is_allocated():
+    """A 2^33-state space: its visited bitset alone would be 1 GiB. Under
+    --max-memory 1M the search keeps a hashed set and stops on memory, and the
+    process stays far below the bitset's size (it reached 1 GB before)."""
+    spec = os.path.join(TMP, "big33.yaml")
+    with open(spec, "w") as f:
+        f.write("name: big\nfactors:\n  - {name: a, kind: numeric, range: [0, 65535]}\n"
+                "  - {name: b, kind: numeric, range: [0, 131071]}\nactions: [x, y]\nobservation: {encoding: factors}\n")
+    r = subprocess.run([sys.executable, "-c", "import resource, subprocess, sys; "
+                        "r = subprocess.run(sys.argv[1:], capture_output=True, text=True); "
+                        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, r.returncode); "
+                        "print(r.stdout); print(r.stderr, file=sys.stderr)",
+                        RRCF, "explain", "--spec", spec, "--policy", "tests/fixtures/onnx/diagonal.onnx",
+                        "--state", "100,50", "--max-memory", "1M", "--format", "json"],
+                       cwd=SRC, capture_output=True, text=True, timeout=300)
+    first, _, report = r.stdout.partition("\n")
+    max_rss_kb, code = map(int, first.split())
+    check(code == 0, r.stderr)
+    check(json.loads(report)["stopped"] == "memory", "the search did not stop on memory")
+    check(max_rss_kb < 256 * 1024, f"peak memory {max_rss_kb} KB under --max-memory 1M")
+
+
+@test
+def budgets_that_do_not_fit_are_refused():
+    spec, table = space(2)
+    for flag, value, message in (("--max-memory", "18446744073709551616", "2^64 bytes or more"),
+                                 ("--max-memory", "nan", "is not a size"), ("--max-memory", "1e3", "is not a size"),
+                                 ("--time-limit", "nan", "finite number")):
+        r = rrcf("explain", "--spec", spec, "--policy", table, "--state", "0,0", flag, value)
+        check(r.returncode == 2 and message in r.stderr and r.stderr.count("\n") == 1, f"{flag} {value}: {r.stderr}")
+    r = rrcf("explain", "--spec", spec, "--policy", table, "--state", "0,0", "--max-memory", "18446744073709551615")
+    check(r.returncode == 0, r.stderr)
+
+
+@test
 def sigterm_during_explain_writes_nothing_or_a_marked_partial():
     spec, table = space(6)
     seed = ",".join("0" * 6)

@@ -361,6 +361,35 @@ TEST_CASE("time, memory and interrupt stops resume to the uninterrupted result",
     }
 }
 
+TEST_CASE("a continuation resumes under a budget that changes the visited set's kind", "[checkpoint][crosscheck]") {
+    // 2^20 states: a 128 KiB visited bitset, which a 200 KiB budget refuses (more
+    // than half of it), so the search keeps a hash set; the small regions of a
+    // scattered policy keep everything else far below the budget.
+    const Space space = make_space({numeric("x", 0, 1023), numeric("y", 0, 1023)}, Metric::hybrid);
+    FunctionPolicy policy([](StateIndex s) { return static_cast<ActionId>((s * 0x9E3779B97F4A7C15ull) >> 63); });
+    const std::uint64_t small = 200 << 10;
+    int larger = 0;
+    for (StateIndex seed = 0; seed < 40000; seed += 997) {
+        INFO("seed " << seed);
+        const Explanation whole = explain(space, policy, seed, {});
+        REQUIRE(!whole.stopped);
+        larger += whole.stats.opened > 10;
+        for (const bool shrink : {true, false}) {  // dense then hashed, hashed then dense
+            SearchOptions first;
+            first.max_expanded = 2;
+            first.keep_continuation = true;
+            if (!shrink) first.max_memory = small;
+            const Explanation stopped = explain(space, policy, seed, first);
+            REQUIRE(stopped.continuation);
+            REQUIRE(stopped.continuation->visited_dense == shrink);
+            SearchOptions rest;
+            if (shrink) rest.max_memory = small;
+            require_same(resume(space, policy, *stopped.continuation, rest), whole);
+        }
+    }
+    CHECK(larger > 5);
+}
+
 TEST_CASE("a continuation for another search is refused", "[checkpoint]") {
     Space space = make_space({numeric("x", 0, 9), numeric("y", 0, 9)}, Metric::hybrid);
     FunctionPolicy policy([](StateIndex s) { return s == 99 ? 1 : 0; });
