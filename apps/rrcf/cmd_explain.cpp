@@ -10,12 +10,15 @@
 #include "flags.hpp"
 #include "rrcf/checkpoint.hpp"
 #include "rrcf/output.hpp"
+#include "rrcf/render.hpp"
 #include "rrcf/report.hpp"
 #include "rrcf/state.hpp"
 
 namespace rrcf::cli {
 
 namespace {
+
+struct Interrupted {};
 
 class Explain final : public Command {
 public:
@@ -51,7 +54,12 @@ public:
                          "reached)\n";
             return kExitInterrupted;
         }
-        write_outputs(ex);
+        try {
+            write_outputs(ex);
+        } catch (const Interrupted&) {
+            std::cerr << "rrcf: error: explain: interrupted while writing; nothing written\n";
+            return kExitInterrupted;
+        }
         return 0;
     }
 
@@ -74,13 +82,13 @@ private:
             if (output_.empty() || output_ == "-")
                 throw Error("--region-output", "mask needs --output FILE", "the mask is written next to the report");
             mask_ = std::filesystem::path(output_).replace_extension(".region.npy").string();
-            if (std::filesystem::exists(mask_) && !overwrite_)
-                throw Error(mask_, "already exists", "pass --overwrite to replace it");
         }
+        if (!render_.empty()) check_picture_size(spec_);
+        // Every output is checked before the search, not found taken after it.
+        for (const std::string& path : {output_ == "-" ? std::string() : output_, render_, mask_, checkpoint_})
+            if (!path.empty()) check_output_path(path, overwrite_);
         key_ = checkpoint_key(spec_, file_, popt_, seed_, options_);
         options_.keep_continuation = !checkpoint_.empty();
-        if (!checkpoint_.empty() && std::filesystem::exists(checkpoint_) && !overwrite_)
-            throw Error(checkpoint_, "already exists", "pass --overwrite to replace it");
         if (!resume_from_.empty()) from_ = read_checkpoint(resume_from_, key_);
     }
 
@@ -126,17 +134,22 @@ private:
         ex.continuation.reset();
     }
 
+    // The report, the picture and the mask are all staged, then all renamed:
+    // a failure or a signal on the way leaves none of them.
     void write_outputs(const Explanation& ex) const {
         const ReportInput in{spec_, file_, options_, ex, region_output_, mask_};
         const std::string report = write_report(format_kind_, in);
+        std::vector<PendingOutput> staged;
         if (!render_.empty())
-            write_picture(render_, spec_, format_kind_ == ReportFormat::json ? report : json_report(in), {}, "--render",
-                          overwrite_);
-        if (!mask_.empty()) write_region_mask(mask_, spec_.space, ex.region, overwrite_);
-        if (output_.empty() || output_ == "-")
-            std::cout << report << std::flush;
-        else
-            write_output(output_, report, overwrite_);
+            staged.push_back(picture_output(render_, spec_,
+                                            format_kind_ == ReportFormat::json ? report : json_report(in), {},
+                                            "--render", overwrite_));
+        if (!mask_.empty()) staged.push_back(region_mask_output(mask_, spec_.space, ex.region, overwrite_));
+        const bool to_stdout = output_.empty() || output_ == "-";
+        if (!to_stdout) staged.emplace_back(output_, overwrite_, report);
+        if (g_interrupted.load() && !partial_on_interrupt_) throw Interrupted{};
+        for (PendingOutput& p : staged) p.commit();
+        if (to_stdout) std::cout << report << std::flush;
     }
 
     PolicyFlags policy_;

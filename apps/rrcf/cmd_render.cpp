@@ -23,6 +23,7 @@ public:
     }
 
     int run() override {
+        if (!output_.empty() && output_ != "-") check_output_path(output_, overwrite_);
         const std::string report = read_text_file(report_, "give a report written by rrcf explain");
         const Spec spec = spec_.empty() ? spec_from_report(report, report_) : load_spec(spec_);
         RenderOptions o;
@@ -31,7 +32,7 @@ public:
         if (output_.empty() || output_ == "-")
             std::cout << render_svg(spec, report, o, report_) << std::flush;
         else
-            write_picture(output_, spec, report, o, report_, overwrite_);
+            picture_output(output_, spec, report, o, report_, overwrite_).commit();
         return 0;
     }
 

@@ -185,10 +185,11 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
     return o;
 }
 
-void write_picture(const std::string& path, const Spec& spec, const std::string& report, const RenderOptions& o,
-                   const std::string& source, bool overwrite) {
+PendingOutput picture_output(const std::string& path, const Spec& spec, const std::string& report,
+                             const RenderOptions& o, const std::string& source, bool overwrite) {
     const bool html = std::filesystem::path(path).extension() == ".html";
-    write_output(path, html ? render_html(spec, report, o, source) : render_svg(spec, report, o, source), overwrite);
+    return PendingOutput(path, overwrite,
+                         html ? render_html(spec, report, o, source) : render_svg(spec, report, o, source));
 }
 
 }  // namespace rrcf::cli

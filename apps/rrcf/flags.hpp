@@ -9,6 +9,7 @@
 
 #include "rrcf/error.hpp"
 #include "rrcf/names.hpp"
+#include "rrcf/output.hpp"
 #include "rrcf/policy_file.hpp"
 #include "rrcf/region_output.hpp"
 #include "rrcf/render.hpp"
@@ -60,8 +61,8 @@ struct SearchFlags {
     SearchOptions options(const PolicyOptions& policy, const Spec& spec) const;
 };
 
-// A picture file: HTML by its extension, else SVG; written atomically.
-void write_picture(const std::string& path, const Spec& spec, const std::string& report, const RenderOptions& o,
-                   const std::string& source, bool overwrite);
+// A picture file, HTML by its extension, else SVG, staged; commit() puts it in place.
+PendingOutput picture_output(const std::string& path, const Spec& spec, const std::string& report,
+                             const RenderOptions& o, const std::string& source, bool overwrite);
 
 }  // namespace rrcf::cli

@@ -27,4 +27,12 @@ private:
     std::string hint_;
 };
 
+// An Error raised by writing an output rather than by an input: a full disk, a
+// missing directory, a permission. A batch tells it from a seed's own failure
+// (the seed is retried by --resume, never recorded as failed).
+class OutputError : public Error {
+public:
+    using Error::Error;
+};
+
 }  // namespace rrcf

@@ -23,7 +23,12 @@ struct RenderOptions {
     std::vector<ActionId> policy;  // when not empty: every state's action, drawn lightly underneath
 };
 
-// Throws rrcf::Error naming `source` when the report does not list what is drawn.
+// Throws rrcf::Error naming the spec when its picture would pass a million
+// cells (grid times facets), before any work is done for it.
+void check_picture_size(const Spec& spec);
+
+// Throws rrcf::Error naming `source` when the report does not list what is drawn,
+// or as check_picture_size.
 std::string render_svg(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                        const std::string& source);
 std::string render_html(const Spec& spec, const std::string& report_json, const RenderOptions& options,

@@ -2,6 +2,8 @@
 // Reports: an explanation written as JSON (stable, diffable), CSV or text.
 #include <string>
 
+#include "rrcf/output.hpp"
+
 #include "rrcf/policy_file.hpp"
 #include "rrcf/region_output.hpp"
 #include "rrcf/search.hpp"
@@ -36,7 +38,8 @@ std::string write_report(ReportFormat format, const ReportInput& in);
 // "x 0→1, P R→G" for the factors in which `state` differs from `seed`.
 std::string change_text(const Space& space, StateIndex seed, StateIndex state);
 
-// A NumPy uint8 array over the state index, 1 for region states, written atomically.
-void write_region_mask(const std::string& path, const Space& space, const StateSet& region, bool overwrite);
+// A NumPy uint8 array over the state index, 1 for region states, written to its
+// temporary file; commit() puts it in place.
+PendingOutput region_mask_output(const std::string& path, const Space& space, const StateSet& region, bool overwrite);
 
 }  // namespace rrcf

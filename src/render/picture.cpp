@@ -4,6 +4,11 @@
 
 namespace rrcf::picture {
 
+namespace {
+// A million cells make an SVG of some 100 MB, past what a browser shows.
+constexpr std::uint64_t kMaxCells = 1'000'000;
+}  // namespace
+
 std::string escape(const std::string& s) {
     std::string out;
     for (char c : s) {
@@ -66,6 +71,16 @@ Frame frame_of(const Spec& spec) {
     Frame f;
     f.layout = spec.render ? *spec.render : default_layout(space);
     const RenderLayout& L = f.layout;
+    // The cell count as a product of domain sizes, each far below 2^63: checked
+    // step by step so that it cannot wrap.
+    std::uint64_t cells = 1;
+    for (const std::optional<std::size_t> j :
+         {std::optional(L.grid_x), L.grid_y == L.grid_x ? std::nullopt : std::optional(L.grid_y), L.facet_rows,
+          L.facet_cols})
+        if (j && (__builtin_mul_overflow(cells, space.factors[*j].size, &cells) || cells > kMaxCells))
+            throw Error(spec.path.empty() ? "render" : spec.path,
+                        "the picture would have more than " + std::to_string(kMaxCells) + " cells",
+                        "draw fewer: choose grid and facet factors with fewer values in render:");
     f.columns = static_cast<int>(space.factors[L.grid_x].size);
     f.rows = L.grid_y == L.grid_x ? 1 : static_cast<int>(space.factors[L.grid_y].size);
     f.facet_rows = L.facet_rows ? static_cast<int>(space.factors[*L.facet_rows].size) : 1;
@@ -77,3 +92,7 @@ Frame frame_of(const Spec& spec) {
 }
 
 }  // namespace rrcf::picture
+
+namespace rrcf {
+void check_picture_size(const Spec& spec) { picture::frame_of(spec); }
+}  // namespace rrcf

@@ -4,11 +4,11 @@
 
 namespace rrcf {
 
-void write_region_mask(const std::string& path, const Space& space, const StateSet& region, bool overwrite) {
+PendingOutput region_mask_output(const std::string& path, const Space& space, const StateSet& region, bool overwrite) {
     std::string header = "{'descr': '|u1', 'fortran_order': False, 'shape': (" + std::to_string(space.size) + ",), }";
     while ((10 + header.size() + 1) % 64) header += ' ';
     header += '\n';
-    write_output_streamed(path, overwrite, [&](const ByteSink& sink) {
+    return PendingOutput(path, overwrite, [&](const ByteSink& sink) {
         std::string head = "\x93NUMPY";
         head += '\x01';
         head += '\x00';

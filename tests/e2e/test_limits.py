@@ -124,6 +124,26 @@ def sigterm_during_explain_writes_nothing_or_a_marked_partial():
 
 
 @test
+def a_signal_after_the_search_leaves_no_output():
+    """SIGTERM on the search's last policy answer: the search may end, but the
+    report, the picture and the mask are renamed into place only when no signal
+    came (this seed asks 375 states)."""
+    base = ["explain", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv", "--state",
+            "0,1,2,1", "--output", os.path.join(TMP, "late.json")]
+    for extra, outs in ((["--render", os.path.join(TMP, "late.svg")], ["late.json", "late.svg"]),
+                        (["--region-output", "mask"], ["late.json", "late.region.npy"])):
+        paths = [os.path.join(TMP, o) for o in outs]
+        r = rrcf(*base, *extra, signal_after="375:TERM")
+        check(r.returncode == 130 and "nothing written" in r.stderr, f"exit {r.returncode}: {r.stderr}")
+        check(not [p for p in paths if os.path.exists(p)], f"{extra}: an output was written")
+        check(not [n for n in os.listdir(TMP) if ".tmp." in n], "temporary files left")
+        r = rrcf(*base, *extra)
+        check(r.returncode == 0 and all(os.path.exists(p) for p in paths), r.stderr)
+        for p in paths:
+            os.remove(p)
+
+
+@test
 def sigterm_during_batch_then_resume():
     spec, table = space(5, constant=False)
     seeds = os.path.join(TMP, "seeds.txt")
