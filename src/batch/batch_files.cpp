@@ -189,7 +189,7 @@ std::string summary_csv_line(const SummaryRow& r) {
     for (const char* c : kColumns) {
         const Json& v = row[c];
         const std::string cell = v.is_null() ? "" : v.is_string() ? v.get<std::string>() : v.dump();
-        line += (first ? "" : ",") + csv::quote(cell);
+        line += (first ? "" : ",") + csv::cell(cell);
         first = false;
     }
     return line;

@@ -23,10 +23,11 @@ std::string trim(const std::string& s) {
     return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
 }
 
-// The state of one seed, or its error, from already split text.
-void resolve_state(const Space& space, Seed& seed, const std::string& text, const std::string& source) {
+// The state of one seed, or its error (a seed's error fails that seed only).
+template <class Parse>
+void resolve_state(Seed& seed, Parse&& parse) {
     try {
-        seed.state = parse_state(space, text, source, seed.line);
+        seed.state = parse();
     } catch (const Error& e) {
         seed.error = e.message();
     }
@@ -111,10 +112,9 @@ void read_csv_row(const Space& space, const CsvColumns& columns, const std::vect
             "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(columns.count),
             "one cell per column");
     if (columns.id != SIZE_MAX) seed.id = cells[columns.id];
-    std::string state;
-    for (std::size_t j = 0; j < space.factors.size(); ++j)
-        state += (j ? "," : "") + space.factors[j].name + "=" + cells[columns.of_factor[j]];
-    resolve_state(space, seed, state, source);
+    std::vector<std::string_view> values;
+    for (std::size_t j = 0; j < space.factors.size(); ++j) values.push_back(cells[columns.of_factor[j]]);
+    resolve_state(seed, [&] { return state_from_values(space, values, source, seed.line); });
 }
 
 // {"x": 0, ..., "id": "a"} or [0, 0, "R", "Y"].
@@ -126,9 +126,9 @@ void read_json_row(const Space& space, const std::string& line, Seed& seed, cons
     } catch (const nlohmann::json::exception&) {  // parse errors, and numbers out of range
         throw Error(source, lineno, "not a JSON value", "one JSON object or array per line");
     }
-    std::string state;
+    std::vector<std::string> tokens, names;
     if (v.is_array()) {
-        for (const auto& x : v) state += (state.empty() ? "" : ",") + json_token(x, source, lineno);
+        for (const auto& x : v) tokens.push_back(json_token(x, source, lineno));
     } else if (v.is_object()) {
         for (const auto& [key, value] : v.items()) {
             if (key == "id") {
@@ -137,15 +137,24 @@ void read_json_row(const Space& space, const std::string& line, Seed& seed, cons
                 seed.id = value.is_string() ? value.get<std::string>() : value.dump();
                 continue;
             }
-            state += (state.empty() ? "" : ",") + key + "=" + json_token(value, source, lineno);
+            names.push_back(key);
+            tokens.push_back(json_token(value, source, lineno));
         }
     } else {
         throw Error(source, lineno, "a seed must be a JSON object or array", "e.g. {\"x\": 0, \"y\": 1}");
     }
-    if (state.empty())
+    if (tokens.empty()) {
         seed.error = "empty state";
-    else
-        resolve_state(space, seed, state, source);
+        return;
+    }
+    resolve_state(seed, [&] {
+        if (v.is_array())
+            return state_from_values(space, std::vector<std::string_view>(tokens.begin(), tokens.end()), source,
+                                     lineno);
+        std::vector<std::pair<std::string_view, std::string_view>> named;
+        for (std::size_t i = 0; i < tokens.size(); ++i) named.emplace_back(names[i], tokens[i]);
+        return state_from_named(space, named, source, lineno);
+    });
 }
 
 void check_ids(const std::vector<Seed>& seeds, const std::string& source) {
@@ -163,7 +172,7 @@ void check_ids(const std::vector<Seed>& seeds, const std::string& source) {
 
 std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const std::string& source,
                               std::optional<SeedFormat> format) {
-    const Lines lines(text);
+    const Lines lines(csv::without_bom(text));
     std::size_t first = 0;
     while (first < lines.text.size() && !lines.content(first)) ++first;
     if (first == lines.text.size()) throw Error(source, "the seed list is empty", "one seed per line");
@@ -179,7 +188,9 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
         seed.position = seeds.size();
         seed.id = std::to_string(seed.line);
         switch (*format) {
-            case SeedFormat::lines: resolve_state(space, seed, line, source); break;
+            case SeedFormat::lines:
+                resolve_state(seed, [&] { return parse_state(space, line, source, seed.line); });
+                break;
             case SeedFormat::jsonl: read_json_row(space, line, seed, source); break;
             case SeedFormat::csv: {
                 const std::vector<std::string> cells = csv::split(line, source, seed.line);

@@ -53,7 +53,7 @@ std::vector<std::size_t> columns_of(const Space& space, const std::vector<std::s
 
 std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&) {
     check_action_count(spec, path);
-    const std::vector<std::string> lines = split_lines(files::read(path, "check the path given to --policy"));
+    const std::vector<std::string> lines = split_lines(csv::without_bom(files::read(path, "check the path given to --policy")));
     const Space& space = spec.space;
     std::size_t first = 0;
     while (first < lines.size() && lines[first].empty()) ++first;

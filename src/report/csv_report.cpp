@@ -2,6 +2,7 @@
 #include <sstream>
 
 #include "report/listing.hpp"
+#include "util/csv.hpp"
 #include "rrcf/report.hpp"
 
 namespace rrcf {
@@ -17,12 +18,12 @@ std::string csv_report(const ReportInput& in) {
     const Listing l = listing(in);
     std::ostringstream out;
     out << "role,index,distance,action,action_label";
-    for (const Factor& f : space.factors) out << "," << f.name;
+    for (const Factor& f : space.factors) out << "," << csv::cell(f.name);
     out << "\n";
     auto row = [&](const char* role, StateIndex s, Distance d, ActionId a) {
-        out << role << "," << s << "," << d << "," << a << "," << label(spec, a);
+        out << role << "," << s << "," << d << "," << a << "," << csv::cell(label(spec, a));
         for (std::size_t j = 0; j < space.factors.size(); ++j)
-            out << "," << value_text(space.factors[j], position(space, s, j));
+            out << "," << csv::cell(value_text(space.factors[j], position(space, s, j)));
         out << "\n";
     };
     row("seed", ex.seed, 0, ex.seed_action);

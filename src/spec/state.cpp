@@ -58,39 +58,59 @@ std::uint64_t parse_value(const Factor& f, std::string_view token, const std::st
     throw Error(source, line, "'" + std::string(token) + "' is not a value of factor '" + f.name + "'", domain_hint(f));
 }
 
+namespace {
+std::string factor_names(const Space& space) {
+    std::string names;
+    for (const Factor& f : space.factors) names += (names.empty() ? "" : ",") + f.name;
+    return names;
+}
+}  // namespace
+
 StateIndex parse_state(const Space& space, std::string_view text, const std::string& source, int line) {
     text = trim(text);
     if (text.size() >= 2 &&
         ((text.front() == '(' && text.back() == ')') || (text.front() == '[' && text.back() == ']')))
         text = trim(text.substr(1, text.size() - 2));
-    const std::size_t k = space.factors.size();
-    std::string names;
-    for (const Factor& f : space.factors) names += (names.empty() ? "" : ",") + f.name;
-    if (text.empty()) throw Error(source, line, "empty state", "give " + std::to_string(k) + " values: " + names);
+    if (text.empty())
+        throw Error(source, line, "empty state",
+                    "give " + std::to_string(space.factors.size()) + " values: " + factor_names(space));
 
     const std::vector<std::string_view> tokens = split(text, ',');
-    const bool named = text.find('=') != std::string_view::npos;
-    Positions pos(k);
-    if (!named) {
-        if (tokens.size() != k)
-            throw Error(source, line,
-                        "state has " + std::to_string(tokens.size()) + " values, the spec has " + std::to_string(k) +
-                            " factors",
-                        "give values for " + names);
-        for (std::size_t j = 0; j < k; ++j) pos[j] = parse_value(space.factors[j], tokens[j], source, line);
-        return state_index(space, pos);
-    }
-    std::vector<bool> given(k, false);
+    if (text.find('=') == std::string_view::npos) return state_from_values(space, tokens, source, line);
+    std::vector<std::pair<std::string_view, std::string_view>> named;
     for (std::string_view token : tokens) {
         const std::size_t eq = token.find('=');
         if (eq == std::string_view::npos)
             throw Error(source, line, "'" + std::string(token) + "' is not of the form name=value",
                         "write every factor as name=value, or none");
-        const std::string_view name = trim(token.substr(0, eq));
-        const std::string_view value = trim(token.substr(eq + 1));
+        named.emplace_back(trim(token.substr(0, eq)), trim(token.substr(eq + 1)));
+    }
+    return state_from_named(space, named, source, line);
+}
+
+StateIndex state_from_values(const Space& space, std::span<const std::string_view> values, const std::string& source,
+                             int line) {
+    const std::size_t k = space.factors.size();
+    if (values.size() != k)
+        throw Error(
+            source, line,
+            "state has " + std::to_string(values.size()) + " values, the spec has " + std::to_string(k) + " factors",
+            "give values for " + factor_names(space));
+    Positions pos(k);
+    for (std::size_t j = 0; j < k; ++j) pos[j] = parse_value(space.factors[j], values[j], source, line);
+    return state_index(space, pos);
+}
+
+StateIndex state_from_named(const Space& space, std::span<const std::pair<std::string_view, std::string_view>> named,
+                            const std::string& source, int line) {
+    const std::size_t k = space.factors.size();
+    Positions pos(k);
+    std::vector<bool> given(k, false);
+    for (const auto& [name, value] : named) {
         std::size_t j = 0;
         while (j < k && space.factors[j].name != name) ++j;
-        if (j == k) throw Error(source, line, "unknown factor '" + std::string(name) + "'", "factors: " + names);
+        if (j == k)
+            throw Error(source, line, "unknown factor '" + std::string(name) + "'", "factors: " + factor_names(space));
         if (given[j]) throw Error(source, line, "factor '" + std::string(name) + "' is given twice");
         given[j] = true;
         pos[j] = parse_value(space.factors[j], value, source, line);
@@ -98,7 +118,7 @@ StateIndex parse_state(const Space& space, std::string_view text, const std::str
     for (std::size_t j = 0; j < k; ++j)
         if (!given[j])
             throw Error(source, line, "factor '" + space.factors[j].name + "' is missing from the state",
-                        "give every factor: " + names);
+                        "give every factor: " + factor_names(space));
     return state_index(space, pos);
 }
 

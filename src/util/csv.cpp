@@ -1,5 +1,8 @@
 #include "util/csv.hpp"
 
+#include <cctype>
+#include <string_view>
+
 #include "rrcf/error.hpp"
 
 namespace rrcf::csv {
@@ -38,11 +41,34 @@ std::vector<std::string> split(const std::string& line, const std::string& path,
     return cells;
 }
 
-std::string quote(const std::string& cell) {
-    if (cell.find_first_of(",\"\n\r") == std::string::npos) return cell;
+namespace {
+bool plain_number(const std::string& s) {
+    std::size_t i = s[0] == '-' || s[0] == '+' ? 1 : 0, digits = 0, dots = 0;
+    for (; i < s.size(); ++i) {
+        if (std::isdigit(static_cast<unsigned char>(s[i])))
+            ++digits;
+        else if (s[i] == '.' && ++dots == 1)
+            continue;
+        else
+            return false;
+    }
+    return digits > 0;
+}
+}  // namespace
+
+std::string cell(const std::string& text) {
+    const bool formula =
+        !text.empty() && std::string_view("=+-@\t\r").find(text[0]) != std::string_view::npos && !plain_number(text);
+    const std::string safe = formula ? "'" + text : text;
+    if (safe.find_first_of(",\"\n\r") == std::string::npos) return safe;
     std::string q = "\"";
-    for (char c : cell) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    for (char c : safe) q += c == '"' ? std::string("\"\"") : std::string(1, c);
     return q + "\"";
+}
+
+std::string without_bom(std::string text) {
+    if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
+    return text;
 }
 
 }  // namespace rrcf::csv

@@ -302,5 +302,67 @@ def command_line_mistakes_are_named():
     check_error(explain("--state", "0,0,0,0", "--mode", "exct"), "--mode: unknown mode 'exct' (did you mean 'exact'?")
 
 
+LABEL_SPEC = """name: labels
+factors:
+  - {name: x, kind: numeric, range: [-2, 2]}
+  - {name: c, kind: categorical, values: ["a,b", "=HYPERLINK(1)", "say \\"hi\\"", "two\\nlines"]}
+actions: ["go,left", "@SUM(1)"]
+"""
+
+
+def label_space(d):
+    spec = os.path.join(d, "labels.yaml")
+    open(spec, "w").write(LABEL_SPEC)
+    table = os.path.join(d, "labels.json")  # action 1 where x >= 1
+    json.dump({str(i): int(i // 4 >= 3) for i in range(20)}, open(table, "w"))
+    return spec, table
+
+
+@test
+def csv_reports_are_quoted_and_neutralised():
+    """Labels holding commas, quotes and line breaks keep every row at the
+    header's width (RFC 4180); labels a spreadsheet would run as formulas get a
+    leading ', negative numbers do not."""
+    import csv
+    import io
+    with tempfile.TemporaryDirectory() as d:
+        spec, table = label_space(d)
+        r = rrcf("explain", "--spec", spec, "--policy", table, "--state=-2,3", "--format", "csv")
+        check(r.returncode == 0, r.stderr)
+        rows = list(csv.reader(io.StringIO(r.stdout)))
+        check({len(row) for row in rows} == {7}, f"row widths {sorted({len(row) for row in rows})}")
+        cells = {c for row in rows for c in row}
+        check({"go,left", "a,b", 'say "hi"', "two\nlines", "'@SUM(1)", "'=HYPERLINK(1)", "-2"} <= cells, cells)
+        check(not [c for c in cells if c[:1] in "=+@" or (c[:1] == "-" and not re.fullmatch(r"-\d+", c))],
+              "a formula-like cell was written as is")
+        seeds = os.path.join(d, "seeds.txt")
+        # labels holding ',' and '=' name their values in a seed list too
+        open(seeds, "w").write('{"id": "s", "x": -2, "c": "=HYPERLINK(1)"}\n[-1, "a,b"]\n')
+        out = os.path.join(d, "out")
+        r = rrcf("batch", "--spec", spec, "--policy", table, "--seeds", seeds, "--out", out)
+        check(r.returncode == 0, r.stderr)
+        rows = list(csv.reader(open(os.path.join(out, "summary.csv"), newline="")))
+        check(len(rows) == 3 and len({len(row) for row in rows}) == 1, f"summary rows {rows}")
+        row = dict(zip(rows[0], rows[1]))
+        check(row["action"] == "go,left" and row["state"] == "'-2,=HYPERLINK(1)" and row["status"] == "ok", row)
+        row = dict(zip(rows[0], rows[2]))
+        check(row["state"] == "'-1,a,b" and row["status"] == "ok", row)
+
+
+@test
+def a_byte_order_mark_starts_a_csv_table_or_seed_list():
+    bom = b"\xef\xbb\xbf"
+    with tempfile.TemporaryDirectory() as d:
+        table = os.path.join(d, "t.csv")
+        open(table, "wb").write(bom + open(OPTIMAL, "rb").read())
+        r = rrcf("explain", "--spec", SPEC, "--policy", table, "--state", "0,1,2,1", "--format", "json")
+        check(r.returncode == 0, r.stderr)
+        seeds = os.path.join(d, "s.csv")
+        open(seeds, "wb").write(bom + b"id,x,y,P,D\nfirst,0,1,Y,G\n")
+        r = rrcf("batch", "--spec", SPEC, "--policy", OPTIMAL, "--seeds", seeds, "--out", os.path.join(d, "out"))
+        check(r.returncode == 0, r.stderr)
+        check(os.path.exists(os.path.join(d, "out", "reports", "first.json")), os.listdir(os.path.join(d, "out")))
+
+
 if __name__ == "__main__":
     main()
