@@ -82,7 +82,7 @@ std::unique_ptr<Policy> with_test_signal(std::unique_ptr<Policy> policy) {
     const char* hook = std::getenv("RRCF_TEST_SIGNAL_AFTER");
     if (!hook) return policy;
     const std::string text = hook;
-    const int signal = text.ends_with(":TERM") ? SIGTERM : SIGINT;
+    const int signal = text.ends_with(":TERM") ? SIGTERM : text.ends_with(":STOP") ? SIGSTOP : SIGINT;
     return std::make_unique<SignalAfter>(std::move(policy), std::stoull(text), signal);
 }
 

@@ -23,9 +23,10 @@ namespace rrcf::cli {
 extern std::atomic<bool> g_interrupted;
 void catch_signals();
 
-// Test hook: with RRCF_TEST_SIGNAL_AFTER=N (or N:TERM) in the environment, the
-// returned policy sends this process SIGINT (SIGTERM) once it has answered N
-// states, so interruption tests need no sleeps; otherwise `policy` itself.
+// Test hook: with RRCF_TEST_SIGNAL_AFTER=N (or N:TERM, N:STOP) in the
+// environment, the returned policy sends this process SIGINT (SIGTERM, SIGSTOP)
+// once it has answered N states, so interruption and lock tests need no sleeps;
+// otherwise `policy` itself.
 std::unique_ptr<Policy> with_test_signal(std::unique_ptr<Policy> policy);
 
 // Budgets and distances: plain non-negative integers, said plainly when not.

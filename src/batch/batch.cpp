@@ -1,14 +1,18 @@
 #include "rrcf/batch.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -125,18 +129,66 @@ void remove_stale_temporaries(const fs::path& dir) {
 
 class AppendFile {
 public:
-    explicit AppendFile(const std::string& path) : fd_(::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC)) {
-        if (fd_ < 0) throw Error(path, "cannot append to the summary", "check the directory is writable");
+    explicit AppendFile(const std::string& path)
+        : fd_(::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC)), path_(path) {
+        if (fd_ < 0) throw OutputError(path, "cannot append to the summary", "check the directory is writable");
     }
     ~AppendFile() { ::close(fd_); }
-    void line(const std::string& text) {  // one write per row, so a crash never tears one
+    // One write per row, so that a crash never tears one; a full disk may (the
+    // next --resume writes the summary afresh from the reports).
+    void line(const std::string& text) {
         const std::string l = text + "\n";
         if (::write(fd_, l.data(), l.size()) != static_cast<ssize_t>(l.size()))
-            throw Error("summary", "write failed", "check free disk space");
+            throw OutputError(path_, std::string("cannot write: ") + std::strerror(errno ? errno : ENOSPC),
+                              "check free disk space");
+    }
+
+    // The rows on disk before batch.json says "done".
+    void sync() {
+        if (::fsync(fd_) != 0)
+            throw OutputError(path_, std::string("cannot write: ") + std::strerror(errno), "check free disk space");
     }
 
 private:
     int fd_;
+    std::string path_;
+};
+
+// An advisory lock on DIR/.lock for the whole run, so that two batches (two
+// tasks of a job array given one --out) never write one directory. The file
+// names its holder; the kernel drops the lock when the process ends, however.
+class DirectoryLock {
+public:
+    explicit DirectoryLock(const fs::path& dir) : path_((dir / ".lock").string()) {
+        fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (fd_ < 0)
+            throw OutputError(dir.string(), std::string("cannot create its lock file: ") + std::strerror(errno),
+                              "check the directory is writable");
+        if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+            const std::string holder = holder_text();
+            ::close(fd_);
+            throw Error(dir.string(), "is in use by another rrcf batch" + (holder.empty() ? "" : " (" + holder + ")"),
+                        "wait for it to end, or give each shard its own --out and join them with rrcf merge");
+        }
+        char host[256] = {};
+        ::gethostname(host, sizeof host - 1);
+        const std::string me = "pid " + std::to_string(::getpid()) + " on " + host + "\n";
+        if (::ftruncate(fd_, 0) == 0) (void)!::pwrite(fd_, me.data(), me.size(), 0);
+    }
+    ~DirectoryLock() { ::close(fd_); }
+    DirectoryLock(const DirectoryLock&) = delete;
+    DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+private:
+    std::string holder_text() const {
+        char buf[300] = {};
+        const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+        std::string text(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
+        while (!text.empty() && (text.back() == '\n' || text.back() == '\0')) text.pop_back();
+        return text;
+    }
+    std::string path_;
+    int fd_ = -1;
 };
 
 // One batch run, step by step: the directory, what is done, the seeds left
@@ -161,32 +213,37 @@ public:
     }
 
 private:
-    // Creates --out, or checks that it holds this very batch (--resume).
+    // Creates --out and locks it, then checks that it is empty or holds this
+    // very batch (--resume).
     void prepare_directory() {
         std::error_code ec;
         const std::string manifest_path = (dir_ / "batch.json").string();
-        if (fs::exists(dir_)) {
-            if (!fs::is_directory(dir_))
-                throw Error(o_.out_dir, "exists and is not a directory", "choose another --out");
-            if (!o_.resume && !fs::is_empty(dir_, ec))
-                throw Error(o_.out_dir, "already exists",
-                            "pass --resume to continue that batch, or choose another --out");
-            if (o_.resume && !fs::is_empty(dir_, ec)) {
-                if (!fs::is_regular_file(manifest_path))
-                    throw Error(o_.out_dir, "is not a batch directory (no readable batch.json)",
-                                "choose another --out");
-                if (const auto key =
-                        batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
-                    throw Error(manifest_path, "holds a different batch (its " + *key + " differs)",
-                                "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or "
-                                "choose another --out");
-            }
+        if (fs::exists(dir_) && !fs::is_directory(dir_))
+            throw Error(o_.out_dir, "exists and is not a directory", "choose another --out");
+        fs::create_directories(dir_, ec);
+        if (ec)
+            throw OutputError(o_.out_dir, "cannot create the output directory: " + ec.message(),
+                              "check the path is writable");
+        lock_.emplace(dir_);
+        bool empty = true;
+        for (const auto& e : fs::directory_iterator(dir_, ec)) empty = empty && e.path().filename() == ".lock";
+        if (!empty && !o_.resume)
+            throw Error(o_.out_dir, "already exists", "pass --resume to continue that batch, or choose another --out");
+        if (!empty) {
+            if (!fs::is_regular_file(manifest_path))
+                throw Error(o_.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
+            if (const auto key =
+                    batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
+                throw Error(manifest_path, "holds a different batch (its " + *key + " differs)",
+                            "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or "
+                            "choose another --out");
         }
         fs::create_directories(dir_ / "reports", ec);
         fs::create_directories(dir_ / "errors", ec);
         if (ec)
-            throw Error(o_.out_dir, "cannot create the output directory: " + ec.message(),
-                        "check the path is writable");
+            throw OutputError(o_.out_dir, "cannot create the output directory: " + ec.message(),
+                              "check the path is writable");
+        // No other batch holds the lock: what temporary files there are, a crash left.
         for (const char* sub : {"", "reports", "errors"}) remove_stale_temporaries(dir_ / sub);
         write_output(manifest_path, batch_files::manifest_text(manifest_), true);
     }
@@ -213,10 +270,24 @@ private:
     }
 
     bool interrupted() const { return o_.search.interrupt && o_.search.interrupt->load(); }
+    bool stopping() const { return stop_.load() || interrupted(); }
 
     // The report (or the error record) of one seed, on disk; its summary row.
+    // A failure to write leaves the seed without either, for --resume to redo.
     std::optional<batch_files::SummaryRow> explain_seed(const Seed& seed) {
+        try {
+            return record_seed(seed);
+        } catch (const OutputError& e) {
+            output_failed(e);
+            return std::nullopt;
+        }
+    }
+
+    std::optional<batch_files::SummaryRow> record_seed(const Seed& seed) {
         std::error_code ec;
+        const std::string report_path = (dir_ / "reports" / (seed.id + ".json")).string();
+        const std::string error_path = (dir_ / "errors" / (seed.id + ".json")).string();
+        std::optional<batch_files::SeedError> failure;
         try {
             if (!seed.state) throw Error(o_.seeds_source, seed.line, seed.error);
             if (auto why = invalid_reason(spec_.space, spec_.validity, *seed.state))
@@ -225,17 +296,25 @@ private:
             if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted))
                 return std::nullopt;  // abandoned whole, recorded by no file
             const std::string report = json_report({spec_, file_, o_.search, ex, o_.region_output, {}});
-            const std::string path = (dir_ / "reports" / (seed.id + ".json")).string();
-            write_output(path, report, true);
-            fs::remove(dir_ / "errors" / (seed.id + ".json"), ec);  // a stale failure of an earlier run
+            write_output(report_path, report, true);
+            fs::remove(error_path, ec);  // a stale failure of an earlier run
             if (o_.render) draw(seed, report);
             return batch_files::row_from_explanation(ex, spec_, seed);
+        } catch (const OutputError&) {
+            throw;
         } catch (const Error& e) {
-            const batch_files::SeedError err = batch_files::seed_error(spec_, seed, e.one_line());
-            write_output((dir_ / "errors" / (seed.id + ".json")).string(), batch_files::seed_error_text(err), true);
-            fs::remove(dir_ / "reports" / (seed.id + ".json"), ec);
-            return batch_files::row_from_error(err);
+            failure = batch_files::seed_error(spec_, seed, e.one_line());
         }
+        write_output(error_path, batch_files::seed_error_text(*failure), true);
+        fs::remove(report_path, ec);
+        return batch_files::row_from_error(*failure);
+    }
+
+    // The first write that failed stops the batch: no seed is started after it.
+    void output_failed(const OutputError& e) {
+        std::lock_guard<std::mutex> lock(commit_);
+        if (!output_failure_) output_failure_ = e;
+        stop_.store(true);
     }
 
     void draw(const Seed& seed, const std::string& report) {
@@ -252,10 +331,15 @@ private:
         std::lock_guard<std::mutex> lock(commit_);
         done_[i] = std::move(row);
         ++finished_;
-        for (; cursor_ < mine_.size() && done_[cursor_]; ++cursor_) {
-            summary_csv_->line(batch_files::summary_csv_line(*done_[cursor_]));
-            summary_jsonl_->line(batch_files::summary_json_line(*done_[cursor_]));
-            if (o_.die_after && ++committed_now_ >= *o_.die_after) ::_exit(137);
+        try {
+            for (; !output_failure_ && cursor_ < mine_.size() && done_[cursor_]; ++cursor_) {
+                summary_jsonl_->line(batch_files::summary_json_line(*done_[cursor_]));
+                summary_csv_->line(batch_files::summary_csv_line(*done_[cursor_]));
+                if (o_.die_after && ++committed_now_ >= *o_.die_after) ::_exit(137);
+            }
+        } catch (const OutputError& e) {  // the report is on disk; --resume rewrites the summary from it
+            output_failure_ = e;
+            stop_.store(true);
         }
         meter.update(finished_);
     }
@@ -275,7 +359,7 @@ private:
         tbb::task_arena arena(static_cast<int>(jobs));
         arena.execute([&] {
             tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) {
-                if (interrupted()) return;  // not started: the next --resume does it
+                if (stopping()) return;  // not started: the next --resume does it
                 if (auto row = explain_seed(*mine_[pending[p]])) commit(pending[p], std::move(*row), meter);
             });
         });
@@ -285,11 +369,20 @@ private:
     BatchResult finish() {
         for (const auto& d : done_)
             if (d) (d->ok() ? result_.ok : result_.failed)++;
+        if (output_failure_) {  // batch.json stays "done": false
+            const std::size_t left = result_.seeds - result_.ok - result_.failed;
+            throw OutputError(output_failure_->file(),
+                              output_failure_->message() + "; the batch stopped with " + std::to_string(left) + " of " +
+                                  std::to_string(result_.seeds) + " seeds not done",
+                              "free space, then run the same command with --resume");
+        }
         if (interrupted()) {
             result_.interrupted = true;
             return result_;  // batch.json stays "done": false
         }
         result_.policy_evaluations = policy_.counters().evaluations;
+        summary_jsonl_->sync();
+        summary_csv_->sync();
         manifest_.done = true;
         manifest_.summary =
             batch_files::Manifest::Summary{result_.seeds, result_.ok, result_.failed, result_.policy_evaluations};
@@ -309,6 +402,9 @@ private:
     std::mutex commit_;
     std::size_t cursor_ = 0, finished_ = 0, committed_now_ = 0;
     std::optional<AppendFile> summary_csv_, summary_jsonl_;
+    std::optional<DirectoryLock> lock_;
+    std::atomic<bool> stop_{false};
+    std::optional<OutputError> output_failure_;  // the first failed write (guarded by commit_)
 };
 
 }  // namespace

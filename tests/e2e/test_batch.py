@@ -4,6 +4,8 @@ Usage: test_batch.py RRCF_BINARY SOURCE_DIR"""
 import csv
 import json
 import os
+import resource
+import signal
 import shutil
 import subprocess
 import sys
@@ -18,14 +20,24 @@ NET = "policies/taxi-v3/mlp-50.onnx"
 TMP = tempfile.mkdtemp(prefix="rrcf-batch-")
 
 
-def rrcf(*args, env=None, stdin=None):
+def rrcf(*args, env=None, stdin=None, preexec=None):
     e = dict(os.environ, **(env or {}))
-    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, env=e, input=stdin, timeout=300)
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, env=e, input=stdin, timeout=300,
+                          preexec_fn=preexec)
 
 
-def batch(out, *extra, seeds=None, policy=NET, env=None, stdin=None):
+def batch(out, *extra, seeds=None, policy=NET, env=None, stdin=None, preexec=None):
     return rrcf("batch", "--spec", SPEC, "--policy", policy, "--seeds", seeds or ALL, "--out", out, "--quiet", *extra,
-                env=env, stdin=stdin)
+                env=env, stdin=stdin, preexec=preexec)
+
+
+def file_size_limit(limit):
+    """A full disk, as far as one process can tell: every write past `limit`
+    bytes of a file fails (EFBIG; SIGXFSZ ignored, as a full disk sends none)."""
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
 
 
 def without_timing(obj):
@@ -125,6 +137,57 @@ def crash_then_resume_equals_uninterrupted():
     r = rrcf("batch", "--spec", SPEC, "--policy", NET, "--seeds", SOME, "--out", out, "--resume", "--materialize", "never")
     check(r.returncode == 0 and "0 to explain, 72 already done" in r.stderr, r.stderr)
     check(json.load(open(os.path.join(out, "batch.json")))["summary"]["policy_evaluations"] == 0, "policy work on rerun")
+
+
+@test
+def a_full_disk_then_resume_equals_uninterrupted():
+    """Writes fail part-way (a report cut short, a summary row torn): the batch
+    stops with one error line and records no seed as failed for it; --resume,
+    once there is room, ends with exactly the uninterrupted batch."""
+    out = os.path.join(TMP, "disk-full")
+    for limit in (2500, 9000, 20000):  # each run gets further before the "disk" fills
+        r = batch(out, "--jobs", "2", *(["--resume"] if os.path.exists(out) else []), seeds=SOME,
+                  preexec=file_size_limit(limit))
+        lines = r.stderr.splitlines()
+        check(r.returncode == 2 and len(lines) == 1 and "cannot write" in lines[0] and "--resume" in lines[0],
+              f"limit {limit}: exit {r.returncode}: {r.stderr}")
+        check(not json.load(open(os.path.join(out, "batch.json")))["done"], "a stopped batch is marked done")
+        check(not os.listdir(os.path.join(out, "errors")), "a write failure was recorded as a seed error")
+    torn = open(os.path.join(out, "summary.jsonl"), "rb").read()
+    r = batch(out, "--jobs", "2", "--resume", seeds=SOME)
+    check(r.returncode == 0, r.stderr)
+    check(outputs(out) == outputs(some_reference()), "resumed output differs from an uninterrupted run")
+    check(torn != open(os.path.join(out, "summary.jsonl"), "rb").read(), "the summary was not rewritten")
+
+
+@test
+def two_batches_on_one_directory_refuse():
+    """A second batch on a directory a running one holds is refused, naming
+    the holder; the first, which stopped itself mid-run (SIGSTOP from the
+    test hook) and is then continued, ends as if alone."""
+    out = os.path.join(TMP, "shared")
+    first = subprocess.Popen([RRCF, "batch", "--spec", SPEC, "--policy", NET, "--seeds", SOME, "--out", out,
+                              "--quiet", "--jobs", "1", "--materialize", "never"], cwd=SRC,
+                             env=dict(os.environ, RRCF_TEST_SIGNAL_AFTER="100:STOP"),
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for _ in range(600):  # the first batch stops itself once it has asked 100 states
+            if open(f"/proc/{first.pid}/stat").read().split(")")[1].split()[0] == "T":
+                break
+            subprocess.run(["sleep", "0.05"])
+        else:
+            check(False, "the first batch never stopped itself")
+        for extra in ([], ["--resume"]):
+            r = batch(out, *extra, seeds=SOME)
+            check(r.returncode == 2 and f"is in use by another rrcf batch (pid {first.pid} on" in r.stderr,
+                  f"exit {r.returncode}: {r.stderr}")
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
+        _, err = first.communicate(timeout=300)
+    check(first.returncode == 0, err)
+    check(outputs(out) == outputs(some_reference()), "the first batch's output was disturbed")
+    r = batch(out, "--resume", seeds=SOME)  # the lock went with its process
+    check(r.returncode == 0, r.stderr)
 
 
 @test
