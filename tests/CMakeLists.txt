@@ -1,7 +1,7 @@
 include(Catch)
 
 # The fuzz targets' corpus and every crash input, replayed by plain builds of the targets.
-set(fuzz_targets spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint)
+set(fuzz_targets spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report)
 set(fuzz_sources)
 foreach(target ${fuzz_targets})
   list(APPEND fuzz_sources fuzz/fuzz_${target}.cpp)
@@ -9,6 +9,7 @@ foreach(target ${fuzz_targets})
 endforeach()
 add_executable(rrcf_fuzz_replay fuzz/replay.cpp ${fuzz_sources})
 target_link_libraries(rrcf_fuzz_replay PRIVATE rrcf_lib)
+target_include_directories(rrcf_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the private readers it fuzzes
 add_test(NAME fuzz_corpus_replay COMMAND rrcf_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 

@@ -15,7 +15,8 @@
 
 #include "fuzz_common.hpp"
 
-#define TARGETS(X) X(spec) X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds) X(checkpoint)
+#define TARGETS(X) X(spec) X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds) X(checkpoint) \
+    X(onnx_info) X(batch_files) X(report)
 #define DECLARE(name) extern "C" int fuzz_##name(const std::uint8_t*, std::size_t);
 TARGETS(DECLARE)
 
@@ -40,6 +41,9 @@ std::vector<Target> targets() {
         {"NUMPY", ".npy: not a NumPy .npy file (bad magic)"},
         {"# nothing\n", "seeds: the seed list is empty"},
         {"rrcf.checkpoint/0\n", ".ckpt: not an rrcf checkpoint"},
+        {"\x08\x07", "fuzz.onnx: not an ONNX model"},
+        {"{}", ".batch.json: not an rrcf batch manifest"},
+        {"{}", "fuzz.json: not an rrcf report"},
     };
     for (std::size_t i = 0; i < t.size(); ++i) std::tie(t[i].probe, t[i].expected) = probes[i];
     return t;
@@ -77,7 +81,7 @@ int main(int argc, char** argv) {
         replayed += counts[0] + counts[1];
         failed += ok ? 0 : 1;
     }
-    for (const char* ext : {".csv", ".yaml", ".json", ".npy", ".ckpt"})  // the targets' input files
+    for (const char* ext : {".csv", ".yaml", ".json", ".npy", ".ckpt", ".batch.json"})  // the targets' input files
         std::filesystem::remove("/tmp/rrcf-fuzz-" + std::to_string(::getpid()) + ext);
     std::printf("%zu inputs replayed; %zu passed, %zu failed\n", replayed, targets().size() - failed, failed);
     return failed ? 1 : 0;

@@ -1,0 +1,17 @@
+// libFuzzer target: the ONNX protobuf inspector (what rrcf reads of a model,
+// and the tensor checks made before OpenCV sees it) on arbitrary bytes.
+#include <string>
+
+#include "fuzz_common.hpp"
+#include "policy/onnx/onnx_model.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    try {
+        const rrcf::OnnxModelInfo info =
+            rrcf::read_onnx_info(std::string(reinterpret_cast<const char*>(data), size), "fuzz.onnx");
+        for (const rrcf::OnnxTensorInfo& t : info.inputs) (void)rrcf::shape_text(t.shape);
+    } catch (const rrcf::Error& e) {
+        fuzz_last_error() = e.one_line();
+    }
+    return 0;
+}
