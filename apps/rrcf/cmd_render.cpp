@@ -22,6 +22,9 @@ public:
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
     }
 
+    // A signal while drawing leaves no file (and no temporary one) behind.
+    bool interruptible() const override { return true; }
+
     int run() override {
         if (!output_.empty() && output_ != "-") check_output_path(output_, overwrite_);
         const std::string report = read_text_file(report_, "give a report written by rrcf explain");
@@ -29,14 +32,24 @@ public:
         RenderOptions o;
         o.show = parse_named<RenderShow>(show_, "--show");
         if (!policy_.empty()) o.policy = all_actions(spec, identify_policy_file(policy_, policy_format_));
-        if (output_.empty() || output_ == "-")
-            std::cout << render_svg(spec, report, o, report_) << std::flush;
-        else
-            picture_output(output_, spec, report, o, report_, overwrite_).commit();
+        if (output_.empty() || output_ == "-") {
+            const std::string svg = render_svg(spec, report, o, report_);
+            if (g_interrupted.load()) return interrupted();
+            std::cout << svg << std::flush;
+            return 0;
+        }
+        PendingOutput picture = picture_output(output_, spec, report, o, report_, overwrite_);
+        if (g_interrupted.load()) return interrupted();
+        picture.commit();
         return 0;
     }
 
 private:
+    static int interrupted() {
+        std::cerr << "rrcf: error: render: interrupted; nothing written\n";
+        return kExitInterrupted;
+    }
+
     std::string report_, spec_, output_, show_ = "both", policy_, policy_format_;
     bool overwrite_ = false;
 };

@@ -13,13 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::string line; std::getline(lines, line) && lineno < 64;) {
         try {
             (void)rrcf::batch_files::read_summary_line(line, "summary.jsonl", ++lineno);
-        } catch (const rrcf::Error&) {
-        }
+        } catch (const rrcf::Error&) {}
     }
     try {
         (void)rrcf::batch_files::read_seed_error(text, "errors/x.json");
-    } catch (const rrcf::Error&) {
-    }
+    } catch (const rrcf::Error&) {}
     try {
         const rrcf::batch_files::Manifest m = rrcf::batch_files::read_manifest(fuzz_file(data, size, ".batch.json"));
         (void)rrcf::batch_files::manifest_text(m);

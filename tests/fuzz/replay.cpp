@@ -15,8 +15,10 @@
 
 #include "fuzz_common.hpp"
 
-#define TARGETS(X) X(spec) X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds) X(checkpoint) \
-    X(onnx_info) X(batch_files) X(report)
+#define TARGETS(X)                                                                                         \
+    X(spec)                                                                                                \
+    X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds) X(checkpoint) X(onnx_info) \
+        X(batch_files) X(report)
 #define DECLARE(name) extern "C" int fuzz_##name(const std::uint8_t*, std::size_t);
 TARGETS(DECLARE)
 
