@@ -264,7 +264,8 @@ std::pair<std::string_view, std::string_view> checked_parts(const std::string& t
 }  // namespace
 
 Continuation read_checkpoint(const std::string& path, const CheckpointKey& expected) {
-    const std::string text = files::read(path, kHint);
+    // A checkpoint holds the visited set (2^36 states: 8 GiB), so no 1 GiB cap.
+    const std::string text = files::read(path, kHint, ~std::uint64_t{0});
     const auto [header, body] = checked_parts(text, path);
     const std::optional<Mode> mode = from_name<Mode>(expected.mode);
     if (!mode) throw Error(path, "checkpoint for an unknown mode '" + expected.mode + "'", kHint);

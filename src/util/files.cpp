@@ -19,9 +19,6 @@
 namespace rrcf::files {
 
 namespace {
-// Inputs larger than this are refused rather than read into memory.
-constexpr std::uint64_t kMaxReadBytes = std::uint64_t{1} << 30;
-
 // A pipe (`<(cmd)`, /dev/stdin) may be read as a stream; a device such as
 // /dev/zero never ends, and a socket or directory is no input file.
 enum class Kind { regular, pipe };
@@ -36,22 +33,22 @@ Kind require_input(const std::string& path, const std::string& hint, bool pipe_o
                 hint.empty() ? "give a file" : hint);
 }
 
-std::string too_large(std::uint64_t bytes) {
-    return "is larger than " + std::to_string(kMaxReadBytes >> 20) + " MiB (" + std::to_string(bytes) +
+std::string too_large(std::uint64_t bytes, std::uint64_t max_bytes) {
+    return "is larger than " + std::to_string(max_bytes >> 20) + " MiB (" + std::to_string(bytes) +
            " bytes or more)";
 }
 }  // namespace
 
-std::string read(const std::string& path, const std::string& hint) {
+std::string read(const std::string& path, const std::string& hint, std::uint64_t max_bytes) {
     const Kind kind = require_input(path, hint, true);
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw Error(path, std::string("cannot open the file: ") + std::strerror(errno), hint);
     std::string text;
     struct stat st {};
     if (kind == Kind::regular && ::fstat(fd, &st) == 0) {
-        if (static_cast<std::uint64_t>(st.st_size) > kMaxReadBytes) {
+        if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
             ::close(fd);
-            throw Error(path, too_large(static_cast<std::uint64_t>(st.st_size)), hint);
+            throw Error(path, too_large(static_cast<std::uint64_t>(st.st_size), max_bytes), hint);
         }
         text.reserve(static_cast<std::size_t>(st.st_size));
     }
@@ -65,9 +62,9 @@ std::string read(const std::string& path, const std::string& hint) {
             ::close(fd);
             throw Error(path, std::string("cannot read the file: ") + std::strerror(err), hint);
         }
-        if (text.size() + static_cast<std::size_t>(n) > kMaxReadBytes) {
+        if (text.size() + static_cast<std::size_t>(n) > max_bytes) {
             ::close(fd);
-            throw Error(path, too_large(text.size() + static_cast<std::size_t>(n)), hint);
+            throw Error(path, too_large(text.size() + static_cast<std::size_t>(n), max_bytes), hint);
         }
         text.append(buf, static_cast<std::size_t>(n));
     }

@@ -1,15 +1,18 @@
 #pragma once
 // Small file helpers shared by the loaders and writers (private to src/).
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
 namespace rrcf::files {
 
-// The whole file as bytes. A regular file or a pipe (`<(cmd)`), at most 1 GiB;
-// rrcf::Error (file, what, hint) when it is missing, a directory, a device
+// The whole file as bytes. A regular file or a pipe (`<(cmd)`), at most
+// `max_bytes` (1 GiB unless a format needs more: a checkpoint holds a visited
+// set); rrcf::Error (file, what, hint) when it is missing, a directory, a device
 // (/dev/zero), larger than that or unreadable.
-std::string read(const std::string& path, const std::string& hint);
+inline constexpr std::uint64_t kMaxReadBytes = std::uint64_t{1} << 30;
+std::string read(const std::string& path, const std::string& hint, std::uint64_t max_bytes = kMaxReadBytes);
 
 // A read-only memory map of a whole regular file (never a pipe or a device);
 // unmapped on destruction.
