@@ -296,9 +296,12 @@ private:
             if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted))
                 return std::nullopt;  // abandoned whole, recorded by no file
             const std::string report = json_report({spec_, file_, o_.search, ex, o_.region_output, {}});
-            write_output(report_path, report, true);
+            // The picture goes in before the report: a seed with a report is done.
+            std::optional<PendingOutput> picture = o_.render ? draw(seed, report) : std::nullopt;
+            PendingOutput report_file(report_path, true, report);
+            if (picture) picture->commit();
+            report_file.commit();
             fs::remove(error_path, ec);  // a stale failure of an earlier run
-            if (o_.render) draw(seed, report);
             return batch_files::row_from_explanation(ex, spec_, seed);
         } catch (const OutputError&) {
             throw;
@@ -317,13 +320,17 @@ private:
         stop_.store(true);
     }
 
-    void draw(const Seed& seed, const std::string& report) {
+    // The seed's picture, staged; none (and a warning) when this report cannot
+    // be drawn. A failure to write it is an OutputError like any other.
+    std::optional<PendingOutput> draw(const Seed& seed, const std::string& report) {
+        std::string svg;
         try {
-            write_output((dir_ / "reports" / (seed.id + ".svg")).string(), render_svg(spec_, report, {}, seed.id),
-                         true);
+            svg = render_svg(spec_, report, {}, seed.id);
         } catch (const Error& e) {
             spdlog::warn("seed {}: no picture: {}", seed.id, e.one_line());
+            return std::nullopt;
         }
+        return PendingOutput((dir_ / "reports" / (seed.id + ".svg")).string(), true, svg);
     }
 
     // Records seed i's row and appends every row now complete in seed order.
