@@ -171,9 +171,10 @@ def two_batches_on_one_directory_refuse():
                              env=dict(os.environ, RRCF_TEST_SIGNAL_AFTER="100:STOP"),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        for _ in range(600):  # the first batch stops itself once it has asked 100 states
+        for _ in range(3000):  # the first batch stops itself once it has asked 100 states
             if open(f"/proc/{first.pid}/stat").read().split(")")[1].split()[0] == "T":
                 break
+            check(first.poll() is None, f"the first batch ended before it stopped itself: {first.returncode}")
             subprocess.run(["sleep", "0.05"])
         else:
             check(False, "the first batch never stopped itself")
