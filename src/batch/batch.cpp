@@ -220,6 +220,13 @@ private:
         const std::string manifest_path = (dir_ / "batch.json").string();
         if (fs::exists(dir_) && !fs::is_directory(dir_))
             throw Error(o_.out_dir, "exists and is not a directory", "choose another --out");
+        // A directory that holds files but no batch is refused before the lock
+        // file would be written into it.
+        if (fs::is_directory(dir_) && !fs::is_empty(dir_, ec) && !fs::exists(manifest_path) &&
+            !fs::exists(dir_ / ".lock"))
+            throw Error(
+                o_.out_dir, o_.resume ? "is not a batch directory (no readable batch.json)" : "already exists",
+                o_.resume ? "choose another --out" : "pass --resume to continue that batch, or choose another --out");
         fs::create_directories(dir_, ec);
         if (ec)
             throw OutputError(o_.out_dir, "cannot create the output directory: " + ec.message(),

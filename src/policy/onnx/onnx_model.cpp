@@ -129,7 +129,8 @@ std::uint64_t values_in(const Message& m, std::size_t fixed_width) {
 
 // A TensorProto (an initializer or a constant) must hold exactly the values its
 // dims claim: OpenCV's importer trusts the dims and reads past the end.
-void check_tensor(std::string_view bytes, const std::string& path, const std::string& owner = "") {
+// Returns the tensor's name.
+std::string check_tensor(std::string_view bytes, const std::string& path, const std::string& owner = "") {
     std::string name;
     std::vector<std::uint64_t> dims;
     std::uint64_t type = 0, typed = 0;
@@ -177,13 +178,14 @@ void check_tensor(std::string_view bytes, const std::string& path, const std::st
             count > (std::uint64_t{1} << 40))
             throw Error(path, what + " has impossible dimensions", hint);
     const std::size_t width = element_bytes(type);
-    if (width == 0) return;  // strings and complex numbers: not what a policy network holds; OpenCV refuses them
+    if (width == 0) return name;  // strings and complex numbers: not what a policy network holds; OpenCV refuses them
     const std::uint64_t held = raw ? *raw / width : typed;
     if ((raw && *raw % width) || held != count)
         throw Error(path,
                     what + " claims " + std::to_string(count) + " values of " + onnx_type_name(static_cast<int>(type)) +
                         " but holds " + std::to_string(held),
                     hint);
+    return name;
 }
 
 // The tensors a node carries in its attributes (Constant's value, for one).
@@ -220,9 +222,7 @@ OnnxModelInfo read_onnx_info(const std::string& bytes, const std::string& path) 
                     info.nodes.emplace_back(name, op);
                     check_node_tensors(graph.bytes(), name, path);
                 } else if (graph.field() == 5) {  // initializer: TensorProto, name = 8
-                    check_tensor(graph.bytes(), path);
-                    for (Message tensor(graph.bytes()); tensor.next();)
-                        if (tensor.field() == 8 && tensor.is_bytes()) initializers.insert(std::string(tensor.bytes()));
+                    initializers.insert(check_tensor(graph.bytes(), path));
                 } else if (graph.field() == 11) {
                     inputs.push_back(value_info(graph.bytes()));
                 } else if (graph.field() == 12) {
