@@ -84,7 +84,7 @@ private:
             mask_ = std::filesystem::path(output_).replace_extension(".region.npy").string();
         }
         if (!render_.empty()) check_picture_size(spec_);
-        // Every output is checked before the search, not found taken after it.
+        // Every output is checked before the search, not found unusable after it.
         for (const std::string& path : {output_ == "-" ? std::string() : output_, render_, mask_, checkpoint_})
             if (!path.empty()) check_output_path(path, overwrite_);
         key_ = checkpoint_key(spec_, file_, popt_, seed_, options_);
