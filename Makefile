@@ -20,6 +20,7 @@ run: build
 	$(BUILD)/rrcf explain --spec configs/taxi-v3.yaml --policy policies/taxi-v3/optimal.csv --state 0,1,2,1 --format text
 
 test: build
+	@scripts/install-deps.sh --with-tests
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
 # Rewrites tests/golden from the current binary and says which files changed
@@ -29,6 +30,7 @@ update-golden: build
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer.
 test-sanitize: deps
+	@scripts/install-deps.sh --with-tests
 	@cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRRCF_SANITIZE=ON >/dev/null
 	@cmake --build build-sanitize -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
@@ -58,6 +60,7 @@ bench: build
 	@scripts/install-deps.sh --with-bench
 	/usr/bin/python3 bench/run.py $(BUILD)
 	/usr/bin/python3 bench/constraints.py $(BUILD)
+	/usr/bin/python3 bench/protocol.py $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

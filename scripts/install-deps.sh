@@ -10,15 +10,17 @@ packages=(
 )
 
 # Options, any number of them:
+#   --with-tests    what `make test` needs besides: PyTorch and ONNX for the SB3 converter and the PyTorch example
 #   --with-bench    what `make bench` needs besides (the per-state baseline, the generators)
 #   --with-browser  Debian's chromium, for the headless screenshot test of rendered HTML
 #   --with-fuzz     clang and its libFuzzer runtime
 for option in "$@"; do
   case "$option" in
+    --with-tests) packages+=(python3-torch python3-onnx python3-numpy) ;;
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
-    *) echo "install-deps: unknown option $option (--with-bench, --with-browser, --with-fuzz)" >&2; exit 2 ;;
+    *) echo "install-deps: unknown option $option (--with-tests, --with-bench, --with-browser, --with-fuzz)" >&2; exit 2 ;;
   esac
 done
 

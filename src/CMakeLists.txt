@@ -18,7 +18,8 @@ add_library(rrcf_util
   util/files.cpp
   util/output.cpp
   util/csv.cpp
-  util/spelling.cpp)
+  util/spelling.cpp
+  util/child_process.cpp)
 target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto)
 
 add_library(rrcf_spec
@@ -46,8 +47,9 @@ add_library(rrcf_policy
   policy/index_map_policy.cpp
   policy/npy_policy.cpp
   policy/cached_policy.cpp
+  policy/process_policy.cpp
   policy/check.cpp)
-target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx)
+target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx nlohmann_json::nlohmann_json)
 
 add_library(rrcf_report
   report/report.cpp

@@ -40,7 +40,11 @@ add_test(NAME cli_end_to_end
 foreach(check
     "cli_reference_map:test_cli.py:reference_map_through_the_cli"
     "cli_reference_networks:test_cli.py:reference_networks_match_their_maps"
-    "cli_chromium_screenshot:test_render.py:chromium_screenshot_is_not_blank")
+    "cli_chromium_screenshot:test_render.py:chromium_screenshot_is_not_blank"
+    "cli_policy_pytorch_cnn:test_policies.py:a_pytorch_cnn_program_explains_as_its_table"
+    "cli_sb3_reference_models:test_policies.py:sb3_models_convert_to_their_reference_maps"
+    "cli_sb3_converter:test_policies.py:sb3_actor_critic_and_refusals"
+    "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
   list(GET parts 1 script)
@@ -61,6 +65,9 @@ set_tests_properties(conformance_taxi_reference PROPERTIES SKIP_RETURN_CODE 77)
 
 add_test(NAME cli_batch_merge_diff
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_batch.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+add_test(NAME cli_policies
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_policies.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 
 add_test(NAME cli_render
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_render.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})

@@ -40,7 +40,7 @@ PACKAGES = {
     "core": {"tbb"},
     "util": {"openssl"},
     "spec": {"yaml-cpp", "muParser", "tbb"},
-    "policy": {"yaml-cpp", "opencv2"},
+    "policy": {"yaml-cpp", "opencv2", "nlohmann"},
     "report": {"nlohmann"},
     "render": set(),
     "batch": {"nlohmann", "spdlog", "tbb"},

@@ -137,7 +137,7 @@ private:
     // The report, the picture and the mask are all staged, then all renamed:
     // a failure or a signal on the way leaves none of them.
     void write_outputs(const Explanation& ex) const {
-        const ReportInput in{spec_, file_, options_, ex, region_output_, mask_};
+        const ReportInput in{spec_, file_, options_, ex, region_output_, mask_, policy_object_->settings()};
         const std::string report = write_report(format_kind_, in);
         std::vector<PendingOutput> staged;
         if (!render_.empty())

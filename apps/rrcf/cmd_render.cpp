@@ -19,6 +19,7 @@ public:
         cmd.add_option("--show", show_, name_bars<RenderShow>() + " (default both)");
         cmd.add_option("--policy", policy_, "draw this policy's action in every cell, lightly, underneath");
         cmd.add_option("--policy-format", policy_format_, policy_format_names() + " (default: from the extension)");
+        cmd.add_option("--agent", agent_, "Markov games: whose actions --policy draws");
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
     }
 
@@ -31,7 +32,12 @@ public:
         const Spec spec = spec_.empty() ? spec_from_report(report, report_) : load_spec(spec_);
         RenderOptions o;
         o.show = parse_named<RenderShow>(show_, "--show");
-        if (!policy_.empty()) o.policy = all_actions(spec, identify_policy_file(policy_, policy_format_));
+        if (!policy_.empty()) {
+            PolicyOptions popt;
+            popt.agent = agent_;
+            popt.interrupt = &g_interrupted;
+            o.policy = all_actions(spec, identify_policy_file(policy_, policy_format_), popt);
+        }
         if (output_.empty() || output_ == "-") {
             const std::string svg = render_svg(spec, report, o, report_);
             if (g_interrupted.load()) return interrupted();
@@ -50,7 +56,7 @@ private:
         return kExitInterrupted;
     }
 
-    std::string report_, spec_, output_, show_ = "both", policy_, policy_format_;
+    std::string report_, spec_, output_, show_ = "both", policy_, policy_format_, agent_;
     bool overwrite_ = false;
 };
 

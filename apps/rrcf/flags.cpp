@@ -67,6 +67,7 @@ public:
             ::kill(::getpid(), signal_);
     }
     PolicyCounters counters() const override { return inner_->counters(); }
+    std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:
     std::unique_ptr<Policy> inner_;
@@ -102,9 +103,14 @@ const CLI::Validator kCount(
     },
     "N");
 
-void PolicyFlags::add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require) {
+void PolicyFlags::add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require, bool policy_required) {
     require(cmd.add_option("--spec", spec, "state-space spec (YAML)"));
-    require(cmd.add_option("--policy", policy, "policy file: " + policy_format_extensions()));
+    CLI::Option* p =
+        cmd.add_option("--policy", policy, "policy file: " + policy_format_extensions() + ", or exec:COMMAND");
+    if (policy_required) require(p);
+    cmd.add_option("--agent", agent, "Markov games: whose decision, a name or index of the spec's agents");
+    cmd.add_option("--policy-timeout", policy_timeout, "programs: seconds to answer one call (default 60)")
+        ->check(CLI::PositiveNumber);
     cmd.add_option("--policy-format", policy_format, policy_format_names() + " (default: from the extension)");
     cmd.add_option("--onnx-input", onnx_input, "network input tensor (default: the first)");
     cmd.add_option("--onnx-output", onnx_output, "network output tensor (default: the first)");
@@ -128,6 +134,11 @@ PolicyOptions PolicyFlags::options() const {
     o.batch_size = batch_size;
     o.materialize = parse_named<Materialize>(materialize, "--materialize");
     o.materialize_threshold = materialize_threshold;
+    o.agent = agent;
+    if (policy_timeout && !std::isfinite(*policy_timeout))
+        throw Error("--policy-timeout", "must be a finite number of seconds", "e.g. --policy-timeout 120");
+    o.policy_timeout_s = policy_timeout;
+    o.interrupt = &g_interrupted;
     return o;
 }
 

@@ -43,10 +43,11 @@ E parse_named(const std::string& text, const char* flag) {
 // --spec, --policy and how a network policy is run: explain, batch, check, verify.
 struct PolicyFlags {
     std::string spec, policy, policy_format;
-    std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto";
+    std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto", agent;
     std::size_t batch_size = 1024;
     std::uint64_t materialize_threshold = 1'000'000;
-    void add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require);
+    std::optional<double> policy_timeout;
+    void add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require, bool policy_required = true);
     PolicyOptions options() const;
 };
 

@@ -25,6 +25,7 @@ public:
     double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
     PolicyCounters counters() const override { return {inner_queries(), fill_seconds_}; }
+    std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:
     bool lookup(StateIndex s, ActionId& a) const;

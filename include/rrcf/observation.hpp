@@ -52,7 +52,8 @@ struct Observation {
 };
 
 // Fills defaults and checks the settings against the space; throws
-// std::invalid_argument with a message fit for the user.
+// std::invalid_argument with a message fit for the user. The encoding has no
+// default (a guessed one answers silently wrong): it must be set.
 Observation resolve(const ObservationConfig& config, const Space& space);
 
 std::size_t observation_size(const Observation& obs, const Space& space);

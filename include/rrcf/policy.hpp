@@ -4,7 +4,9 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
+#include "rrcf/names.hpp"
 #include "rrcf/space.hpp"
 
 namespace rrcf {
@@ -18,6 +20,20 @@ struct PolicyCounters {
     double materialize_s = 0;                  // time spent computing a whole table up front
 };
 
+// One effective setting of a policy (a network's observation key, a program's
+// command): its value as text and where it came from (spec, side-car, flag,
+// default, file, program), for `rrcf check` and the report's policy block.
+enum class SettingSource { spec, sidecar, flag, file, program, defaulted };
+inline constexpr Named<SettingSource> kSettingSourceNames[] = {
+    {SettingSource::spec, "spec"}, {SettingSource::sidecar, "side-car"}, {SettingSource::flag, "flag"},
+    {SettingSource::file, "file"}, {SettingSource::program, "program"},  {SettingSource::defaulted, "default"}};
+constexpr NameTable<SettingSource> names_of(SettingSource) { return {"setting source", kSettingSourceNames}; }
+
+struct PolicySetting {
+    std::string key, value;
+    SettingSource source = SettingSource::defaulted;
+};
+
 class Policy {
 public:
     virtual ~Policy() = default;
@@ -26,6 +42,7 @@ public:
     // outside the declared ones).
     virtual void act(std::span<const StateIndex> states, std::span<ActionId> actions) = 0;
     virtual PolicyCounters counters() const { return {}; }
+    virtual std::vector<PolicySetting> settings() const { return {}; }
 };
 
 }  // namespace rrcf

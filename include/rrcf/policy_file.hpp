@@ -15,22 +15,25 @@
 
 namespace rrcf {
 
+// A --policy value that is a command line rather than a file: exec:CMD.
+inline constexpr const char* kExecPrefix = "exec:";
+
 struct PolicyFile {
-    std::string path;
-    std::string format;  // the name of its row in the format table: csv, yaml, json, npy, onnx
-    std::string sha256;  // of the file's bytes
+    std::string path;    // a file, or exec:CMD
+    std::string format;  // the name of its row in the format table: csv, yaml, json, npy, onnx, exec
+    std::string sha256;  // of the file's bytes (for exec:CMD, of the command text)
 };
 
 // The format from `override_format` (a --policy-format name) or else from the
-// extension; also hashes the file. Throws rrcf::Error for an unknown format or
-// a missing file.
+// extension (exec for exec:CMD); also hashes the file. Throws rrcf::Error for
+// an unknown format or a missing file.
 PolicyFile identify_policy_file(const std::string& path, const std::string& override_format = {});
 
-// "csv|yaml|json|npy|onnx" and ".csv, .yaml/.yml, .json, .npy or .onnx", for help.
+// "csv|yaml|...|exec" and ".csv, .yaml/.yml, ... or .exec.yaml/.exec.yml", for help.
 std::string policy_format_names();
 std::string policy_format_extensions();
 
-// Whether the format is a network: answers cached, materialized, a side-car read.
+// Whether the format is a network or a program: answers cached, materialized.
 bool is_network(const PolicyFile& file);
 
 // Loads the policy for the spec's space and actions. Table entries are checked
@@ -42,6 +45,8 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
 
 // The policy's action in every state of the space (for pictures and checks);
 // kInvalidState for the states the spec's constraints rule out (never asked).
+// Throws rrcf::Error past options.materialize_threshold states.
 std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options = {});
+std::vector<ActionId> all_actions(const Spec& spec, Policy& policy);
 
 }  // namespace rrcf

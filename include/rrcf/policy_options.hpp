@@ -1,7 +1,9 @@
 #pragma once
 // How network policies are run (batching, materializing, the observation given
 // by flags); tables ignore these.
+#include <atomic>
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "rrcf/names.hpp"
@@ -21,6 +23,9 @@ struct PolicyOptions {
     std::size_t batch_size = 1024;  // states per network call
     Materialize materialize = Materialize::automatic;
     StateIndex materialize_threshold = 1'000'000;  // automatic: whole table when |S| <= this
+    std::string agent;                             // Markov games: whose decision (a name or index of spec.agents)
+    std::optional<double> policy_timeout_s;        // programs: seconds to answer one call (default 60)
+    const std::atomic<bool>* interrupt = nullptr;  // programs: stop waiting when it becomes true
 };
 
 // Whether a network's whole table is computed up front for a space of `states`.

@@ -22,7 +22,8 @@ struct ReportInput {
     const SearchOptions& options;
     const Explanation& explanation;
     RegionOutput region_output = RegionOutput::automatic;
-    std::string mask_path;  // for RegionOutput::mask, as the report names it
+    std::string mask_path;                       // for RegionOutput::mask, as the report names it
+    std::vector<PolicySetting> policy_settings;  // Policy::settings(): written under policy.settings when any
 };
 
 // JSON: schema rrcf.report/1, keys in a fixed order, states sorted, so two runs

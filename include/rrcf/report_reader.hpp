@@ -39,7 +39,8 @@ struct StoredTarget {
 
 struct StoredReport {
     std::string tool_version;
-    PolicyFile policy;  // as recorded: path, format, sha256
+    PolicyFile policy;                           // as recorded: path, format, sha256
+    std::vector<PolicySetting> policy_settings;  // policy.settings: a network's observation, a program's command
     Mode mode = Mode::exact;
     std::optional<Distance> max_distance;
     std::optional<std::uint64_t> max_expanded, max_policy_queries, max_depth;

@@ -145,6 +145,8 @@ CheckpointKey checkpoint_key(const Spec& spec, const PolicyFile& policy, const P
     k.observation = "input=" + o.input.value_or("") + " output=" + o.output.value_or("") +
                     " encoding=" + (o.encoding ? to_string(*o.encoding) : "") +
                     " action_from=" + (o.action_from ? to_string(*o.action_from) : "");
+    if (const auto agent = agent_index(spec, policy_options.agent); agent && spec.agents.size() > 1)
+        k.observation += " agent=" + std::to_string(*agent);
     k.seed = seed;
     k.mode = to_string(search.mode);
     k.max_distance = search.max_distance;

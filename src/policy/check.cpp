@@ -7,8 +7,90 @@
 
 namespace rrcf {
 
+namespace {
+
+std::string padded(std::string text, std::size_t width) {
+    text.resize(std::max(text.size(), width), ' ');
+    return text;
+}
+
+std::string domain_text(const Factor& f) {
+    std::string domain;
+    if (f.kind == FactorKind::numeric) {
+        domain = "[" + std::to_string(f.lo) + ", " + std::to_string(f.lo + static_cast<std::int64_t>(f.size - 1)) + "]";
+    } else if (!f.labels.empty()) {
+        for (const std::string& l : f.labels) domain += (domain.empty() ? "" : " ") + l;
+    } else {
+        domain = std::to_string(f.size) + " values";
+    }
+    if (f.weight != 1) domain += "  weight " + std::to_string(f.weight);
+    if (f.frozen) domain += "  frozen";
+    return domain;
+}
+
+void histogram_text(std::ostream& out, const Spec& spec, const std::map<ActionId, std::uint64_t>& histogram) {
+    out << "actions over all " << spec.space.size << " states:\n";
+    std::size_t width = 0;
+    for (const std::string& a : spec.actions) width = std::max(width, a.size());
+    for (std::size_t a = 0; a < spec.actions.size(); ++a) {
+        const auto it = histogram.find(static_cast<ActionId>(a));
+        out << "  " << padded(spec.actions[a], width) << " " << (it == histogram.end() ? 0 : it->second) << "\n";
+    }
+    if (const auto it = histogram.find(kInvalidState); it != histogram.end())
+        out << "  (invalid, never asked) " << it->second << "\n";
+}
+
+}  // namespace
+
+SpecCheck check_spec(const Spec& spec) {
+    SpecCheck c;
+    const auto validity = make_state_filter(spec.space, spec.validity);
+    if (!validity) {
+        c.valid_states = spec.space.size;
+    } else if (spec.space.size <= kCountValidLimit) {
+        StateIndex n = 0;
+        for (StateIndex s = 0; s < spec.space.size; ++s) n += validity->valid(s);
+        c.valid_states = n;
+    }
+    return c;
+}
+
+std::string check_spec_text(const Spec& spec, const SpecCheck& check) {
+    std::ostringstream out;
+    const Space& sp = spec.space;
+    out << "spec " << spec.name << " (" << spec.path << "): " << sp.size << " states, " << sp.factors.size()
+        << " factors, " << spec.actions.size() << " actions, distance " << to_string(sp.metric) << "\n";
+    std::size_t name_width = 6, kind_width = 4;
+    for (const Factor& f : sp.factors) {
+        name_width = std::max(name_width, f.name.size());
+        kind_width = std::max(kind_width, std::string(to_string(f.kind)).size());
+    }
+    out << "  " << padded("factor", name_width) << "  " << padded("kind", kind_width) << "  domain\n";
+    for (const Factor& f : sp.factors)
+        out << "  " << padded(f.name, name_width) << "  " << padded(std::string(to_string(f.kind)), kind_width) << "  "
+            << domain_text(f) << "\n";
+    std::string actions;
+    for (const std::string& a : spec.actions) actions += (actions.empty() ? "" : " ") + a;
+    out << "  actions: " << actions << "\n";
+    if (!spec.agents.empty()) {
+        std::string agents;
+        for (const std::string& a : spec.agents) agents += (agents.empty() ? "" : " ") + a;
+        out << "  agents: " << agents << " (--agent picks whose decision)\n";
+    }
+    for (const Constraint& c : spec.validity.constraints)
+        out << "  constraint (line " << c.line << "): " << c.expression << "\n";
+    for (const ForbiddenAssignment& f : spec.validity.forbid)
+        out << "  forbid (line " << f.line << "): " << f.text << "\n";
+    if (check.valid_states)
+        out << "  valid states: " << *check.valid_states << " of " << sp.size << "\n";
+    else
+        out << "  valid states: not counted (more than " << kCountValidLimit << " states)\n";
+    return out.str();
+}
+
 CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     CheckResult result;
+    result.spec = check_spec(spec);
     const PolicyFormatInfo* format = policy_format_named(file.format);
     if (format && format->describe) {
         result.network = format->describe(spec, file.path, options);
@@ -20,39 +102,19 @@ CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyO
                             " values per state, the spec declares " + std::to_string(spec.actions.size()) + " actions",
                         "declare one action per network output");
     }
+    const auto policy = load_policy(spec, file, options);  // loads and validates what can be without asking
+    result.settings = policy->settings();
     if (spec.space.size <= options.materialize_threshold) {
         std::map<ActionId, std::uint64_t> histogram;
-        for (ActionId a : all_actions(spec, file, options)) ++histogram[a];  // kInvalidState counts the invalid
+        for (ActionId a : all_actions(spec, *policy)) ++histogram[a];  // kInvalidState counts the invalid
         result.histogram = histogram;
-    } else {
-        load_policy(spec, file, options);  // loads and validates what can be without asking every state
     }
     return result;
 }
 
 std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResult& r) {
     std::ostringstream out;
-    const Space& sp = spec.space;
-    out << "spec " << spec.name << " (" << spec.path << "): " << sp.size << " states, " << sp.factors.size()
-        << " factors, " << spec.actions.size() << " actions, distance " << to_string(sp.metric) << "\n";
-    out << "  factor      kind         domain\n";
-    for (const Factor& f : sp.factors) {
-        std::string domain;
-        if (f.kind == FactorKind::numeric) {
-            domain =
-                "[" + std::to_string(f.lo) + ", " + std::to_string(f.lo + static_cast<std::int64_t>(f.size - 1)) + "]";
-        } else if (!f.labels.empty()) {
-            for (const std::string& l : f.labels) domain += (domain.empty() ? "" : " ") + l;
-        } else {
-            domain = std::to_string(f.size) + " values";
-        }
-        if (f.weight != 1) domain += "  weight " + std::to_string(f.weight);
-        if (f.frozen) domain += "  frozen";
-        std::string name = f.name, kind = to_string(f.kind);
-        name.resize(std::max<std::size_t>(name.size(), 11), ' ');
-        kind.resize(std::max<std::size_t>(kind.size(), 12), ' ');
-        out << "  " << name << " " << kind << " " << domain << "\n";
-    }
+    out << check_spec_text(spec, r.spec);
     out << "policy " << file.path << " (" << file.format << ", sha256 " << file.sha256.substr(0, 12) << ")\n";
     if (r.network) {
         const NetworkSummary& n = *r.network;
@@ -61,17 +123,21 @@ std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResu
         out << "  output " << n.output << " " << n.output_type << " " << n.output_shape << ", action by "
             << to_string(n.observation.action_from) << "\n";
     }
-    if (r.histogram) {
-        out << "actions over all " << sp.size << " states:\n";
-        for (std::size_t a = 0; a < spec.actions.size(); ++a) {
-            const auto it = r.histogram->find(static_cast<ActionId>(a));
-            out << "  " << spec.actions[a] << " " << (it == r.histogram->end() ? 0 : it->second) << "\n";
+    if (!r.settings.empty()) {
+        std::size_t key_width = 0, value_width = 0;
+        for (const PolicySetting& s : r.settings) {
+            key_width = std::max(key_width, s.key.size());
+            value_width = std::max(value_width, std::min<std::size_t>(s.value.size(), 40));
         }
-        if (const auto it = r.histogram->find(kInvalidState); it != r.histogram->end())
-            out << "  (invalid, never asked) " << it->second << "\n";
-    } else {
-        out << "(more than the materialize threshold of states: no action histogram)\n";
+        out << "  settings (from spec, side-car, flag, file, program or default):\n";
+        for (const PolicySetting& s : r.settings)
+            out << "    " << padded(s.key, key_width) << "  " << padded(s.value, value_width) << "  ("
+                << to_string(s.source) << ")\n";
     }
+    if (r.histogram)
+        histogram_text(out, spec, *r.histogram);
+    else
+        out << "(more than the materialize threshold of states: no action histogram)\n";
     return out.str();
 }
 

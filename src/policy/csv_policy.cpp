@@ -1,4 +1,5 @@
 // CSV tables: a header of factor names and `action`, one row per state.
+#include <algorithm>
 #include <vector>
 
 #include "policy/table.hpp"
@@ -25,41 +26,50 @@ std::vector<std::string> split_lines(const std::string& text) {
     return lines;
 }
 
-// Factor j's column (j = k for the action), from the header; every column named once.
-std::vector<std::size_t> columns_of(const Space& space, const std::vector<std::string>& header, const std::string& path,
+// The action columns: `action`, or `action.<agent>` for each agent of a Markov game.
+std::vector<std::string> action_columns(const Spec& spec) {
+    if (spec.agents.empty()) return {"action"};
+    std::vector<std::string> names;
+    for (const std::string& a : spec.agents) names.push_back("action." + a);
+    return names;
+}
+
+// The column of each factor, then of each action column, from the header; every column named once.
+std::vector<std::size_t> columns_of(const Spec& spec, const std::vector<std::string>& header, const std::string& path,
                                     int lineno) {
-    const std::size_t k = space.factors.size();
+    std::vector<std::string> names;
+    for (const Factor& f : spec.space.factors) names.push_back(f.name);
+    for (const std::string& a : action_columns(spec)) names.push_back(a);
     std::string expected;
-    for (const Factor& f : space.factors) expected += f.name + ",";
-    expected += "action";
-    std::vector<std::size_t> column_of(k + 1, SIZE_MAX);
+    for (const std::string& n : names) expected += (expected.empty() ? "" : ",") + n;
+    std::vector<std::size_t> column_of(names.size(), SIZE_MAX);
     for (std::size_t c = 0; c < header.size(); ++c) {
-        std::size_t j = 0;
-        while (j < k && space.factors[j].name != header[c]) ++j;
-        if (j == k && header[c] != "action")
+        const std::size_t j =
+            static_cast<std::size_t>(std::find(names.begin(), names.end(), header[c]) - names.begin());
+        if (j == names.size())
             throw Error(path, lineno, "unknown column '" + header[c] + "'", "expected columns " + expected);
         if (column_of[j] != SIZE_MAX) throw Error(path, lineno, "column '" + header[c] + "' appears twice");
         column_of[j] = c;
     }
-    for (std::size_t j = 0; j <= k; ++j)
+    for (std::size_t j = 0; j < names.size(); ++j)
         if (column_of[j] == SIZE_MAX)
-            throw Error(path, lineno,
-                        "missing column '" + (j < k ? space.factors[j].name : std::string("action")) + "'",
-                        "expected columns " + expected);
+            throw Error(path, lineno, "missing column '" + names[j] + "'", "expected columns " + expected);
     return column_of;
 }
 
 }  // namespace
 
-std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions&) {
+std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     check_action_count(spec, path);
-    const std::vector<std::string> lines = split_lines(csv::without_bom(files::read(path, "check the path given to --policy")));
+    const std::vector<std::string> lines =
+        split_lines(csv::without_bom(files::read(path, "check the path given to --policy")));
     const Space& space = spec.space;
     std::size_t first = 0;
     while (first < lines.size() && lines[first].empty()) ++first;
     if (first == lines.size()) throw Error(path, "the CSV table is empty", "write a header of factor names and action");
     const std::vector<std::string> header = csv::split(lines[first], path, static_cast<int>(first + 1));
-    const std::vector<std::size_t> column_of = columns_of(space, header, path, static_cast<int>(first + 1));
+    const std::vector<std::size_t> column_of = columns_of(spec, header, path, static_cast<int>(first + 1));
+    const std::size_t action_column = column_of[space.factors.size() + agent_index(spec, options.agent).value_or(0)];
 
     auto table = std::make_unique<TablePolicy>(spec, path);
     const std::size_t k = space.factors.size();
@@ -75,7 +85,7 @@ std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& pat
                 "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(header.size()),
                 "one cell per column");
         for (std::size_t j = 0; j < k; ++j) pos[j] = parse_value(space.factors[j], cells[column_of[j]], path, lineno);
-        const ActionId a = action_id(spec, cells[column_of[k]], path + ":" + std::to_string(lineno));
+        const ActionId a = action_id(spec, cells[action_column], path + ":" + std::to_string(lineno));
         const StateIndex s = state_index(space, pos);
         if (int earlier = table->set(s, a, lineno))
             throw Error(path, lineno, "state " + state_text(space, s) + " appears twice",

@@ -12,16 +12,20 @@ std::unique_ptr<Policy> load_npy_policy(const Spec& spec, const std::string& pat
                                         const PolicyOptions&);  // npy_policy.cpp
 std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path,
                                          const PolicyOptions& options);  // onnx/onnx_policy.cpp
+std::unique_ptr<Policy> load_process_policy(const Spec& spec, const std::string& path,
+                                            const PolicyOptions& options);  // process_policy.cpp
 NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options);
 
 namespace {
 
 const PolicyFormatInfo kFormats[] = {
-    {"csv", "csv", load_csv_policy},
+    {"csv", "csv", load_csv_policy, false, nullptr, true},
     {"yaml", "yaml yml", load_index_map_policy},
     {"json", "json", load_index_map_policy},
     {"npy", "npy", load_npy_policy},
-    {"onnx", "onnx", load_onnx_policy, true, describe_onnx},
+    {"onnx", "onnx", load_onnx_policy, true, describe_onnx, true},
+    // A program (exec:CMD, or a file naming its command): answers cached like a network's.
+    {"exec", "exec.yaml exec.yml", load_process_policy, true, nullptr, true},
 };
 
 }  // namespace

@@ -11,12 +11,14 @@ namespace rrcf {
 
 struct PolicyFormatInfo {
     const char* name;        // --policy-format and the report's policy.format
-    const char* extensions;  // space-separated, without the dot
+    const char* extensions;  // space-separated, without the leading dot; the longest matching suffix wins
     std::unique_ptr<Policy> (*load)(const Spec& spec, const std::string& path, const PolicyOptions& options);
     // Networks: the answers sit behind a cache (one evaluation per state) and may
     // be materialized; describe() says what rrcf check shows of the network.
     bool network = false;
     NetworkSummary (*describe)(const Spec& spec, const std::string& path, const PolicyOptions& options) = nullptr;
+    // Markov games: whether one file can hold several agents' decisions (--agent picks one).
+    bool agents = false;
 };
 
 std::span<const PolicyFormatInfo> policy_formats();

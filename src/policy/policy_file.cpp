@@ -19,12 +19,19 @@ std::vector<std::string> extensions_of(const PolicyFormatInfo& f) {
     return out;
 }
 
-// The row whose extensions include `ext` (lower case, without the dot).
-const PolicyFormatInfo* format_by_extension(const std::string& ext) {
+// The row with the longest extension that ends the file name (case-insensitive).
+const PolicyFormatInfo* format_by_extension(const std::string& path) {
+    std::string name = std::filesystem::path(path).filename().string();
+    for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const PolicyFormatInfo* best = nullptr;
+    std::size_t best_size = 0;
     for (const PolicyFormatInfo& f : policy_formats())
         for (const std::string& e : extensions_of(f))
-            if (e == ext) return &f;
-    return nullptr;
+            if (name.size() > e.size() + 1 && name.ends_with("." + e) && e.size() > best_size) {
+                best = &f;
+                best_size = e.size();
+            }
+    return best;
 }
 
 const PolicyFormatInfo& format_of(const PolicyFile& file) {
@@ -56,6 +63,13 @@ std::string policy_format_extensions() {
 PolicyFile identify_policy_file(const std::string& path, const std::string& override_format) {
     PolicyFile file;
     file.path = path;
+    if (path.starts_with(kExecPrefix)) {
+        if (!override_format.empty() && override_format != "exec")
+            throw Error("--policy-format", "'" + override_format + "' does not fit an exec: policy", "leave it out");
+        file.format = "exec";
+        file.sha256 = files::sha256_of_bytes(path);
+        return file;
+    }
     if (!override_format.empty()) {
         const PolicyFormatInfo* f = policy_format_named(override_format);
         if (!f)
@@ -65,11 +79,11 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
     } else {
         std::string ext = std::filesystem::path(path).extension().string();
         if (!ext.empty()) ext.erase(0, 1);
-        for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-        const PolicyFormatInfo* f = format_by_extension(ext);
+        const PolicyFormatInfo* f = format_by_extension(path);
         if (!f)
-            throw Error(path, "unknown policy format '" + ext + "'",
-                        "use a " + policy_format_extensions() + " file, or --policy-format " + policy_format_names());
+            throw Error(
+                path, "unknown policy format '" + ext + "'",
+                "use a " + policy_format_extensions() + " file, exec:CMD, or --policy-format " + policy_format_names());
         file.format = f->name;
     }
     file.sha256 = files::sha256(path);
@@ -83,12 +97,16 @@ std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, cons
         throw Error(file.path, "the space has " + std::to_string(spec.space.size) + " states, too many to ask them all",
                     "at most --materialize-threshold states");
     const auto policy = load_policy(spec, file, options);
+    return all_actions(spec, *policy);
+}
+
+std::vector<ActionId> all_actions(const Spec& spec, Policy& policy) {
     const auto validity = make_state_filter(spec.space, spec.validity);
     std::vector<StateIndex> states;
     for (StateIndex s = 0; s < spec.space.size; ++s)
         if (!validity || validity->valid(s)) states.push_back(s);
     std::vector<ActionId> asked(states.size());
-    policy->act(states, asked);
+    policy.act(states, asked);
     std::vector<ActionId> actions(spec.space.size, kInvalidState);
     for (std::size_t i = 0; i < states.size(); ++i) actions[states[i]] = asked[i];
     return actions;
@@ -97,6 +115,12 @@ std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, cons
 // A network sits behind a cache, so every state costs one evaluation per process.
 std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     const PolicyFormatInfo& format = format_of(file);
+    agent_index(spec, options.agent);  // whose decision: never a default for several agents
+    if (spec.agents.size() > 1 && !format.agents)
+        throw Error(file.path,
+                    "a " + file.format + " table holds one action per state, the spec has " +
+                        std::to_string(spec.agents.size()) + " agents",
+                    "use a CSV table with one action.<agent> column per agent, a network or a program");
     auto policy = format.load(spec, file.path, options);
     if (!format.network) return policy;
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);

@@ -131,6 +131,10 @@ void read_header(const Field& r, StoredReport& out) {
     out.tool_version = r.at("tool").at("version").string();
     const Field policy = r.at("policy");
     out.policy = {policy.at("path").string(), policy.at("format").string(), policy.at("sha256").string()};
+    if (const auto settings = policy.optional("settings"))
+        for (const Field& s : settings->items())
+            out.policy_settings.push_back(
+                {s.at("key").string(), s.at("value").string(), s.at("from").named<SettingSource>()});
     out.mode = r.at("mode").named<Mode>();
     const Field limits = r.at("limits");
     out.max_distance = limits.at("max_distance").count_or_null();

@@ -35,7 +35,11 @@ Observation resolve(const ObservationConfig& c, const Space& space) {
     Observation o;
     o.input = c.input.value_or("");
     o.output = c.output.value_or("");
-    o.encoding = c.encoding.value_or(Encoding::one_hot_index);
+    if (!c.encoding)
+        throw std::invalid_argument(
+            "no observation encoding is declared for the network (not in the spec's observation:, not in a "
+            "side-car, not by --encoding), and rrcf does not guess one");
+    o.encoding = *c.encoding;
     o.action_from = c.action_from.value_or(ActionFrom::argmax);
     if (c.dtype && *c.dtype != "float32")
         throw std::invalid_argument("dtype '" + *c.dtype + "' is not supported (the OpenCV backend feeds float32)");

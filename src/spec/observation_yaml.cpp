@@ -30,11 +30,19 @@ std::size_t factor_named(const yaml::Reader& r, const YAML::Node& key, const Spa
     r.fail(key, "unknown factor '" + name + "' in " + what, "factors: " + names);
 }
 
-// A number for every factor, or a map factor -> number (others get `fallback`).
+// One number for every factor, a list of one number per factor, or a map
+// factor -> number (others get `fallback`).
 std::vector<double> per_factor(const yaml::Reader& r, const YAML::Node& node, const Space& space, double fallback,
                                const std::string& what) {
     std::vector<double> v(space.factors.size(), fallback);
-    if (node.IsMap()) {
+    if (node.IsSequence()) {
+        if (node.size() != space.factors.size())
+            r.fail(node,
+                   what + " lists " + std::to_string(node.size()) + " numbers for " +
+                       std::to_string(space.factors.size()) + " factors",
+                   "one number per factor in factor order, or a map {factor: number}");
+        for (std::size_t j = 0; j < node.size(); ++j) v[j] = number(r, node[j], what);
+    } else if (node.IsMap()) {
         for (const auto& kv : node) v[factor_named(r, kv.first, space, what)] = number(r, kv.second, what);
     } else {
         std::fill(v.begin(), v.end(), number(r, node, what));

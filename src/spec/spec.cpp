@@ -1,5 +1,6 @@
 #include "rrcf/spec.hpp"
 
+#include <algorithm>
 #include <set>
 #include <stdexcept>
 
@@ -122,6 +123,21 @@ Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Spac
     return v;
 }
 
+// Markov games: the agents whose decisions the policy gives (one name each).
+std::vector<std::string> read_agents(const yaml::Reader& r, const YAML::Node& node) {
+    r.require_sequence(node, "agents");
+    if (node.size() == 0) r.fail(node, "agents is empty", "leave it out for a single agent");
+    std::vector<std::string> agents;
+    for (const YAML::Node& a : node) {
+        std::string name = r.string(a, "each agent");
+        if (name.empty() || name.find_first_of(",=\"\n\r\t ") != std::string::npos)
+            r.fail(a, "agent name '" + name + "' is empty or holds a space, comma, '=' or quote");
+        if (std::find(agents.begin(), agents.end(), name) != agents.end()) r.fail(a, "duplicate agent '" + name + "'");
+        agents.push_back(std::move(name));
+    }
+    return agents;
+}
+
 }  // namespace
 
 Spec parse_spec(const std::string& text, const std::string& source) {
@@ -129,10 +145,10 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     const YAML::Node root = yaml::parse(text, source);
     if (!root || root.IsNull()) throw Error(source, "the spec is empty", "see docs/spec-format.md");
     r.require_map(root, "the spec");
-    r.only_keys(
-        root,
-        {"name", "description", "factors", "actions", "distance", "constraints", "forbid", "observation", "render"},
-        "the spec");
+    r.only_keys(root,
+                {"name", "description", "factors", "actions", "agents", "distance", "constraints", "forbid",
+                 "observation", "render"},
+                "the spec");
 
     Spec spec;
     spec.path = source;
@@ -162,6 +178,8 @@ Spec parse_spec(const std::string& text, const std::string& source) {
         spec.actions.push_back(std::move(label));
     }
 
+    if (root["agents"]) spec.agents = read_agents(r, root["agents"]);
+
     const Metric metric = root["distance"] ? r.named<Metric>(root["distance"], "distance") : Metric::hybrid;
     try {
         spec.space = make_space(std::move(list), metric);
@@ -188,6 +206,26 @@ ActionId action_id(const Spec& spec, std::string_view token, const std::string& 
     for (const std::string& a : spec.actions) list += (list.empty() ? "" : ", ") + a;
     throw Error(source, "unknown action '" + std::string(token) + "'",
                 "one of " + list + " or an index 0.." + std::to_string(spec.actions.size() - 1));
+}
+
+std::optional<std::size_t> agent_index(const Spec& spec, const std::string& text) {
+    std::string list;
+    for (const std::string& a : spec.agents) list += (list.empty() ? "" : ", ") + a;
+    if (text.empty()) {
+        if (spec.agents.size() <= 1) return spec.agents.empty() ? std::nullopt : std::optional<std::size_t>(0);
+        throw Error("--agent",
+                    "the spec declares " + std::to_string(spec.agents.size()) + " agents; say whose decision",
+                    "--agent NAME, one of " + list);
+    }
+    if (spec.agents.empty())
+        throw Error("--agent", "the spec declares no agents", "declare agents: [a, b] in the spec, or drop --agent");
+    for (std::size_t i = 0; i < spec.agents.size(); ++i)
+        if (spec.agents[i] == text) return i;
+    std::int64_t v = 0;
+    if (yaml::parse_int(text, v) && v >= 0 && v < static_cast<std::int64_t>(spec.agents.size()))
+        return static_cast<std::size_t>(v);
+    throw Error("--agent", "unknown agent '" + text + "'",
+                "one of " + list + " or an index 0.." + std::to_string(spec.agents.size() - 1));
 }
 
 }  // namespace rrcf

@@ -218,7 +218,7 @@ def check_command():
                      "output logits float32 [N,6]", "actions over all 500 states"):
         check(fragment in r.stdout, f"{fragment!r} not in check output")
     r = rrcf("check", "--spec", SPEC, "--policy", OPTIMAL)
-    check(r.returncode == 0 and "PICKUP 16" in r.stdout, r.stdout)
+    check(r.returncode == 0 and re.search(r"^  PICKUP +16$", r.stdout, re.M), r.stdout)
     fx = "tests/fixtures/onnx"
     check_error(rrcf("check", "--spec", f"{fx}/failing.yaml", "--policy", f"{fx}/wide.onnx"),
                 "has 6 values per state, the spec declares 4 actions")

@@ -199,3 +199,64 @@ TEST_CASE("tables of spaces over 2^26 states are hashed and still find duplicate
     CHECK(ask(map, {268435455, 10}) == std::vector<ActionId>{2, 1});
     CHECK(load_error(big, write_temp("dup.yaml", "10: 1\n11: 0\n10: 2\n")).find("appears twice") != std::string::npos);
 }
+
+TEST_CASE("the longest extension names the format; exec: is a program", "[policy]") {
+    const std::string dir = temp_dir();
+    for (const auto& [name, format] : std::vector<std::pair<std::string, std::string>>{{"a.exec.yaml", "exec"},
+                                                                                       {"b.EXEC.YML", "exec"},
+                                                                                       {"c.yaml", "yaml"},
+                                                                                       {"d.exec.json", "json"},
+                                                                                       {"e.onnx", "onnx"},
+                                                                                       {"f.csv", "csv"}}) {
+        const std::string path = write_temp(name, "x");
+        CHECK(identify_policy_file(path).format == format);
+    }
+    const PolicyFile p = identify_policy_file("exec:python3 serve.py");
+    CHECK(p.format == "exec");
+    CHECK(p.path == "exec:python3 serve.py");
+    CHECK(p.sha256.size() == 64);
+    CHECK(identify_policy_file("exec:python3 other.py").sha256 != p.sha256);
+    CHECK_THROWS_AS(identify_policy_file("exec:x", "csv"), Error);
+    (void)dir;
+}
+
+TEST_CASE("the agent is named, numbered, or required", "[policy][agents]") {
+    Spec game = parse_spec(
+        "name: g\nfactors: [{name: x, kind: numeric, range: [0, 1]}]\nactions: [l, r]\nagents: [cat, dog]\n", "g");
+    CHECK(agent_index(game, "cat") == 0u);
+    CHECK(agent_index(game, "dog") == 1u);
+    CHECK(agent_index(game, "1") == 1u);
+    CHECK_THROWS_WITH(agent_index(game, ""), Catch::Contains("say whose decision"));
+    CHECK_THROWS_WITH(agent_index(game, "2"), Catch::Contains("unknown agent '2'"));
+    CHECK_THROWS_WITH(agent_index(game, "cow"), Catch::Contains("unknown agent 'cow'"));
+    const Spec one = parse_spec(
+        "name: o\nfactors: [{name: x, kind: numeric, range: [0, 1]}]\nactions: [l, r]\n"
+        "agents: [solo]\n",
+        "o");
+    CHECK(agent_index(one, "") == 0u);
+    const Spec none = parse_spec("name: n\nfactors: [{name: x, kind: numeric, range: [0, 1]}]\nactions: [l, r]\n", "n");
+    CHECK(agent_index(none, "") == std::nullopt);
+    CHECK_THROWS_WITH(agent_index(none, "0"), Catch::Contains("declares no agents"));
+    CHECK_THROWS_WITH(parse_spec("name: b\nfactors: [{name: x, kind: numeric, range: [0, 1]}]\nactions: [l]\n"
+                                 "agents: [a, 'b c']\n",
+                                 "b"),
+                      Catch::Contains("holds a space"));
+}
+
+TEST_CASE("a CSV table carries one action column per agent", "[policy][agents]") {
+    const Spec game = parse_spec(
+        "name: g\nfactors: [{name: x, kind: numeric, range: [0, 1]}]\nactions: [l, r]\nagents: [cat, dog]\n", "g");
+    const std::string table = write_temp("game.csv", "action.dog,x,action.cat\nr,0,l\nl,1,l\n");
+    const PolicyFile file = identify_policy_file(table);
+    std::vector<StateIndex> states = {0, 1};
+    std::vector<ActionId> actions(2);
+    PolicyOptions o;
+    o.agent = "cat";
+    load_policy(game, file, o)->act(states, actions);
+    CHECK(actions == std::vector<ActionId>{0, 0});
+    o.agent = "dog";
+    load_policy(game, file, o)->act(states, actions);
+    CHECK(actions == std::vector<ActionId>{1, 0});
+    o.agent = "";
+    CHECK_THROWS_WITH(load_policy(game, file, o), Catch::Contains("say whose decision"));
+}

@@ -42,6 +42,7 @@ struct Written {
     Spec spec;
     Explanation ex;
     std::string json;
+    std::vector<PolicySetting> settings;
 };
 
 Written write_random(std::mt19937_64& rng, bool constrained) {
@@ -57,7 +58,12 @@ Written write_random(std::mt19937_64& rng, bool constrained) {
     FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
     w.ex = explain(w.spec.space, policy, c.seed, o);
     const PolicyFile file{"random.csv", "csv", std::string(64, '0')};
-    w.json = json_report({w.spec, file, o, w.ex, RegionOutput::list, {}});
+    // Every other report carries policy settings, as a network's or a program's would.
+    std::vector<PolicySetting> settings;
+    if (w.ex.seed % 2 == 0)
+        settings = {{"encoding", "factors", SettingSource::flag}, {"scale", "[1, 1]", SettingSource::defaulted}};
+    w.settings = settings;
+    w.json = json_report({w.spec, file, o, w.ex, RegionOutput::list, {}, settings});
     return w;
 }
 
@@ -80,6 +86,12 @@ TEST_CASE("a report reads back as the explanation it was written from, and verif
         REQUIRE(r.seed == ex.seed);
         REQUIRE(r.seed_action == ex.seed_action);
         REQUIRE(r.mode == ex.mode);
+        REQUIRE(r.policy_settings.size() == w.settings.size());
+        for (std::size_t i = 0; i < w.settings.size(); ++i) {
+            REQUIRE(r.policy_settings[i].key == w.settings[i].key);
+            REQUIRE(r.policy_settings[i].value == w.settings[i].value);
+            REQUIRE(r.policy_settings[i].source == w.settings[i].source);
+        }
         REQUIRE(r.region);
         REQUIRE(*r.region == ex.region.to_vector());
         REQUIRE(r.region_size == ex.region.size());
@@ -122,7 +134,7 @@ TEST_CASE("verify names the claim a report edited to lie makes", "[verify]") {
     SearchOptions o;
     o.targets = {2};
     const Explanation ex = explain(space, policy, k.seed, o);
-    const std::string json = json_report({spec, PolicyFile{"p.csv", "csv", ""}, o, ex, RegionOutput::list, {}});
+    const std::string json = json_report({spec, PolicyFile{"p.csv", "csv", ""}, o, ex, RegionOutput::list, {}, {}});
     const StoredReport truth = read_report(json, spec, "r.json");
     REQUIRE(verify_against(k, spec, truth).holds);
     REQUIRE(truth.minimal.size() == 3);  // (1, 3), (2, 2) and (3, 1), tied at rho = 2

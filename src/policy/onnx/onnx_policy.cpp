@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "policy/onnx/onnx_model.hpp"
 #include "rrcf/error.hpp"
@@ -22,7 +23,66 @@ struct Resolved {
     Observation obs;
     OnnxTensorInfo input, output;
     std::size_t width = 0;
+    std::optional<std::size_t> agent;     // Markov games: the slice [N, agent, :] of a rank-3 output
+    std::size_t agents = 1;               // the output's agent axis (1 without one)
+    std::vector<PolicySetting> settings;  // the effective observation, key by key with its source
 };
+
+// The observation's layers, lowest first, each with the name it is reported under.
+struct Layer {
+    SettingSource source;
+    ObservationConfig config;
+};
+
+bool sets(const ObservationConfig& c, const std::string& key) {
+    return key == "input"         ? c.input.has_value()
+           : key == "output"      ? c.output.has_value()
+           : key == "dtype"       ? c.dtype.has_value()
+           : key == "encoding"    ? c.encoding.has_value()
+           : key == "action_from" ? c.action_from.has_value()
+           : key == "scale"       ? c.scale.has_value()
+           : key == "offset"      ? c.offset.has_value()
+           : key == "base"        ? c.base.has_value()
+                                  : c.slots.has_value();
+}
+
+std::string numbers_text(const std::vector<double>& v) {
+    std::string out = "[";
+    for (double x : v) {
+        std::ostringstream one;
+        one << x;
+        out += (out.size() > 1 ? ", " : "") + one.str();
+    }
+    return out + "]";
+}
+
+// Every key that shapes this observation, with the layer that set it ("default" when none did).
+std::vector<PolicySetting> observation_settings(const Observation& o, const std::vector<Layer>& layers,
+                                                const Resolved& r, const Space& space) {
+    std::vector<std::pair<std::string, std::string>> keys = {{"input", r.input.name},
+                                                             {"output", r.output.name},
+                                                             {"encoding", std::string(to_string(o.encoding))},
+                                                             {"action_from", std::string(to_string(o.action_from))}};
+    if (o.encoding == Encoding::factors || o.encoding == Encoding::template_slots) {
+        keys.emplace_back("scale", numbers_text(o.scale));
+        keys.emplace_back("offset", numbers_text(o.offset));
+    }
+    if (o.encoding == Encoding::template_slots) {
+        keys.emplace_back("base", numbers_text(o.base));
+        std::string slots;
+        for (const auto& [factor, slot] : o.slots)
+            slots += (slots.empty() ? "" : ", ") + space.factors[factor].name + ": " + std::to_string(slot);
+        keys.emplace_back("slots", "{" + slots + "}");
+    }
+    std::vector<PolicySetting> out;
+    for (const auto& [key, value] : keys) {
+        SettingSource source = SettingSource::defaulted;
+        for (const Layer& l : layers)
+            if (sets(l.config, key)) source = l.source;
+        out.push_back({key, value, source});
+    }
+    return out;
+}
 
 const OnnxTensorInfo& pick(const std::vector<OnnxTensorInfo>& list, const std::string& name, const std::string& path,
                            const char* what) {
@@ -36,27 +96,48 @@ const OnnxTensorInfo& pick(const std::vector<OnnxTensorInfo>& list, const std::s
                 std::string(what) + "s: " + names);
 }
 
+// The output read: the one named, else for several agents the agent's own
+// output (one per agent, in the spec's order) unless one joint output holds all.
+const OnnxTensorInfo& pick_output(const Resolved& r, const Spec& spec, const std::string& path) {
+    if (!r.obs.output.empty() || spec.agents.size() <= 1 || r.info.outputs.size() != spec.agents.size())
+        return pick(r.info.outputs, r.obs.output, path, "output");
+    return r.info.outputs[*r.agent];
+}
+
 Resolved resolve_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     const std::string hint = "export the policy with torch.onnx.export";
     Resolved r;
     r.info = read_onnx_info(files::read(path, "check the path given to --policy"), path);
 
-    ObservationConfig config = spec.observation;
+    std::vector<Layer> layers = {{SettingSource::spec, spec.observation}};
     const std::string sidecar = sidecar_path(path);
     if (std::filesystem::is_regular_file(sidecar)) {
         const yaml::Reader reader{sidecar};
         const YAML::Node node = yaml::parse(files::read(sidecar, ""), sidecar);
-        if (!node.IsNull()) config = merge(config, read_observation(reader, node, spec.space, "the side-car"));
+        if (!node.IsNull())
+            layers.push_back({SettingSource::sidecar, read_observation(reader, node, spec.space, "the side-car")});
     }
-    config = merge(config, options.observation);
+    layers.push_back({SettingSource::flag, options.observation});
+    ObservationConfig config;
+    for (const Layer& l : layers) config = merge(config, l.config);
     try {
         r.obs = resolve(config, spec.space);
     } catch (const std::invalid_argument& e) {
-        throw Error(spec.path, e.what(), "set observation: in the spec, in " + sidecar + " or by flags");
+        const bool no_encoding = !config.encoding;
+        throw Error(no_encoding ? path : spec.path, e.what(),
+                    no_encoding ? "declare it: 'encoding: one_hot_index' (a Gymnasium Discrete observation) or another "
+                                  "encoding in " +
+                                      sidecar +
+                                      ", in the spec's observation:, or --encoding; see "
+                                      "docs/policies.md"
+                                : "set observation: in the spec, in " + sidecar + " or by flags");
     }
     r.input = pick(r.info.inputs, r.obs.input, path, "input");
-    r.output = pick(r.info.outputs, r.obs.output, path, "output");
+    r.agent = agent_index(spec, options.agent);
+    r.output = pick_output(r, spec, path);
     r.width = observation_size(r.obs, spec.space);
+    r.settings = observation_settings(r.obs, layers, r, spec.space);
+    if (r.agent && !spec.agents.empty()) r.settings.push_back({"agent", spec.agents[*r.agent], SettingSource::flag});
 
     if (r.input.elem_type != 1)
         throw Error(path,
@@ -72,10 +153,26 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
         throw Error(path, "input '" + r.input.name + "' has shape " + shape_text(in) + "; rrcf feeds [N, width]",
                     "fold other layouts into the exported graph");
     const auto& out = r.output.shape;
-    if (out.size() > 2)
+    if (out.size() == 3 && spec.agents.size() > 1) {
+        if (out[1] >= 0 && static_cast<std::size_t>(out[1]) != spec.agents.size())
+            throw Error(path,
+                        "output '" + r.output.name + "' has shape " + shape_text(out) + ", the spec declares " +
+                            std::to_string(spec.agents.size()) + " agents",
+                        "a joint output is [N, agents, actions]");
+        r.agents = spec.agents.size();
+    } else if (out.size() > 2) {
         throw Error(path,
                     "output '" + r.output.name + "' has shape " + shape_text(out) + "; rrcf needs [N] or [N, actions]",
-                    "flatten the output in the exported graph");
+                    spec.agents.size() > 1 ? "or [N, agents, actions] for the agents of the spec"
+                                           : "flatten the output in the exported graph");
+    } else if (spec.agents.size() > 1 && !r.info.outputs.empty() && r.info.outputs.size() != spec.agents.size() &&
+               r.obs.output.empty()) {
+        throw Error(path,
+                    "the network has " + std::to_string(r.info.outputs.size()) + " outputs of rank " +
+                        std::to_string(out.size()) + " for the spec's " + std::to_string(spec.agents.size()) +
+                        " agents",
+                    "export one output [N, agents, actions], or one output per agent in the spec's order");
+    }
     return r;
 }
 
@@ -100,6 +197,8 @@ public:
         }
     }
 
+    std::vector<PolicySetting> settings() const override { return r_.settings; }
+
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         for (std::size_t first = 0; first < states.size(); first += batch_) {
             const std::size_t n = std::min(batch_, states.size() - first);
@@ -113,22 +212,26 @@ public:
 private:
     void read_actions(const Tensor& t, std::span<const StateIndex> states, std::span<ActionId> actions) const {
         const std::size_t n = states.size();
-        const bool shape_ok = (t.shape.size() == 1 || t.shape.size() == 2) && static_cast<std::size_t>(t.shape[0]) == n;
+        const bool joint = r_.agents > 1;
+        const bool shape_ok = (joint ? t.shape.size() == 3 && static_cast<std::size_t>(t.shape[1]) == r_.agents
+                                     : t.shape.size() == 1 || t.shape.size() == 2) &&
+                              static_cast<std::size_t>(t.shape[0]) == n;
         if (!shape_ok) {
             std::string got;
             for (int d : t.shape) got += (got.empty() ? "" : ",") + std::to_string(d);
             throw Error(path_,
                         "output '" + r_.output.name + "' came back with shape [" + got + "] for " + std::to_string(n) +
-                            " states; rrcf needs [N] or [N, actions]",
+                            " states; rrcf needs " + (joint ? "[N, agents, actions]" : "[N] or [N, actions]"),
                         "flatten the output in the exported graph");
         }
-        const std::size_t m = t.shape.size() == 2 ? static_cast<std::size_t>(t.shape[1]) : 1;
+        const std::size_t m = t.shape.size() >= 2 ? static_cast<std::size_t>(t.shape.back()) : 1;
+        const std::size_t row_stride = joint ? r_.agents * m : m, row_offset = joint ? *r_.agent * m : 0;
         if (r_.obs.action_from == ActionFrom::value && m != 1)
             throw Error(path_,
                         "action_from: value needs an output of shape [N] or [N,1], got width " + std::to_string(m),
                         "use action_from: argmax for Q-values or logits");
         for (std::size_t i = 0; i < n; ++i) {
-            const float* row = t.data.data() + i * m;
+            const float* row = t.data.data() + i * row_stride + row_offset;
             for (std::size_t a = 0; a < m; ++a)
                 if (!std::isfinite(row[a]))
                     throw Error(path_,

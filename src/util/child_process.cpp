@@ -1,0 +1,235 @@
+#include "util/child_process.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+#include <thread>
+
+namespace rrcf {
+
+namespace {
+
+constexpr std::size_t kStderrKept = 8192;
+
+// argv[0] as a path: as given when it holds a '/', else the first match in PATH
+// (looked up here because the forked child may only make async-signal-safe calls).
+std::string program_path(const std::string& name) {
+    if (name.find('/') != std::string::npos) return name;
+    const char* path = std::getenv("PATH");
+    std::string dirs = path ? path : "/usr/local/bin:/usr/bin:/bin";
+    for (std::size_t start = 0; start <= dirs.size();) {
+        const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+        const std::string dir = dirs.substr(start, end - start);
+        const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+        if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+        start = end + 1;
+    }
+    return {};
+}
+
+void close_fd(int& fd) {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+}
+
+// Writes what it can without blocking; false when the child closed its stdin.
+// SIGPIPE is blocked around the write and a pending one swallowed, so a child
+// that stops reading is an error here, not the death of rrcf.
+bool write_some(int fd, std::string_view& rest) {
+    sigset_t pipe_set, old;
+    sigemptyset(&pipe_set);
+    sigaddset(&pipe_set, SIGPIPE);
+    sigset_t pending;
+    sigpending(&pending);
+    const bool was_pending = sigismember(&pending, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
+    const ssize_t n = ::write(fd, rest.data(), rest.size());
+    const int err = errno;
+    if (n < 0 && err == EPIPE && !was_pending) {
+        const timespec zero{0, 0};
+        sigtimedwait(&pipe_set, nullptr, &zero);
+    }
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    if (n > 0) rest.remove_prefix(static_cast<std::size_t>(n));
+    return !(n < 0 && err == EPIPE);
+}
+
+}  // namespace
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& cwd) {
+    if (argv.empty()) throw ChildFailure{ChildFailure::exited, "has an empty command"};
+    const std::string path = program_path(argv[0]);
+    if (path.empty()) throw ChildFailure{ChildFailure::exited, "'" + argv[0] + "' is not found in PATH"};
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+
+    int in[2], out[2], err[2], exec_error[2];
+    if (::pipe2(in, O_CLOEXEC) || ::pipe2(out, O_CLOEXEC) || ::pipe2(err, O_CLOEXEC) || ::pipe2(exec_error, O_CLOEXEC))
+        throw ChildFailure{ChildFailure::exited, std::string("cannot be started: ") + std::strerror(errno)};
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ < 0) throw ChildFailure{ChildFailure::exited, std::string("cannot be started: ") + std::strerror(errno)};
+    if (pid_ == 0) {  // the child: async-signal-safe calls only
+        ::setpgid(0, 0);
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) ::_exit(127);
+        ::dup2(in[0], 0);
+        ::dup2(out[1], 1);
+        ::dup2(err[1], 2);
+        struct sigaction dfl {};
+        dfl.sa_handler = SIG_DFL;
+        for (int s : {SIGPIPE, SIGINT, SIGTERM}) ::sigaction(s, &dfl, nullptr);
+        sigset_t none;
+        sigemptyset(&none);
+        ::sigprocmask(SIG_SETMASK, &none, nullptr);
+        if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) {
+            const int e = errno;
+            (void)!::write(exec_error[1], &e, sizeof e);
+            ::_exit(127);
+        }
+        ::execv(path.c_str(), args.data());
+        const int e = errno;
+        (void)!::write(exec_error[1], &e, sizeof e);
+        ::_exit(127);
+    }
+    ::setpgid(pid_, pid_);  // also here, so the group exists before any signal is sent
+    ::close(in[0]);
+    ::close(out[1]);
+    ::close(err[1]);
+    ::close(exec_error[1]);
+    to_child_ = in[1];
+    from_child_ = out[0];
+    child_err_ = err[0];
+    int exec_errno = 0;
+    ssize_t got;
+    do got = ::read(exec_error[0], &exec_errno, sizeof exec_errno);
+    while (got < 0 && errno == EINTR);
+    ::close(exec_error[0]);
+    for (int fd : {to_child_, from_child_, child_err_}) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
+    if (got == static_cast<ssize_t>(sizeof exec_errno)) {
+        end();
+        throw ChildFailure{ChildFailure::exited, "cannot be started: " + std::string(std::strerror(exec_errno)) +
+                                                     (cwd.empty() ? "" : " (in " + cwd + ")")};
+    }
+}
+
+ChildProcess::~ChildProcess() { end(); }
+
+void ChildProcess::drain_stderr() {
+    char buf[4096];
+    for (;;) {
+        const ssize_t n = ::read(child_err_, buf, sizeof buf);
+        if (n <= 0) break;
+        stderr_.append(buf, static_cast<std::size_t>(n));
+    }
+    if (stderr_.size() > kStderrKept) stderr_.erase(0, stderr_.size() - kStderrKept);
+}
+
+std::string ChildProcess::stderr_tail(std::size_t lines) const {
+    std::vector<std::string> kept;
+    std::size_t start = 0;
+    while (start < stderr_.size()) {
+        std::size_t end = stderr_.find('\n', start);
+        if (end == std::string::npos) end = stderr_.size();
+        std::string line = stderr_.substr(start, end - start);
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (!line.empty()) kept.push_back(line);
+        start = end + 1;
+    }
+    std::string out;
+    for (std::size_t i = kept.size() > lines ? kept.size() - lines : 0; i < kept.size(); ++i)
+        out += (out.empty() ? "" : " | ") + kept[i];
+    return out;
+}
+
+std::string ChildProcess::exit_description() {
+    // The child closed a pipe; it usually exits at once, so wait a little for its status.
+    for (int i = 0; i < 200 && !reaped_; ++i) {
+        if (::waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
+        if (!reaped_) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    drain_stderr();
+    if (!reaped_) return "closed its output";
+    if (WIFEXITED(status_)) return "exited with status " + std::to_string(WEXITSTATUS(status_));
+    if (WIFSIGNALED(status_)) return std::string("was killed by signal ") + ::strsignal(WTERMSIG(status_));
+    return "ended";
+}
+
+void ChildProcess::exchange(std::string_view request, std::string& reply,
+                            const std::function<bool(const std::string&)>& complete, std::chrono::milliseconds timeout,
+                            const std::atomic<bool>* interrupt) {
+    if (reaped_) throw ChildFailure{ChildFailure::exited, "has ended"};
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::string_view rest = request;
+    char buf[1 << 16];
+    failed_ = true;  // until the reply is complete: a failure below ends the child without a grace period
+    while (!(rest.empty() && complete(reply))) {
+        if (interrupt && interrupt->load()) throw ChildFailure{ChildFailure::interrupted, "was interrupted"};
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0) {
+            std::ostringstream seconds;
+            seconds << static_cast<double>(timeout.count()) / 1000.0;
+            throw ChildFailure{ChildFailure::timed_out, "gave no complete answer within " + seconds.str() + " s"};
+        }
+        pollfd fds[3] = {{from_child_, POLLIN, 0}, {child_err_, POLLIN, 0}, {to_child_, POLLOUT, 0}};
+        const int n = ::poll(fds, rest.empty() ? 2 : 3, static_cast<int>(std::min<long>(left.count(), 100)));
+        if (n < 0 && errno != EINTR) throw ChildFailure{ChildFailure::exited, std::strerror(errno)};
+        if (n <= 0) continue;
+        if (fds[1].revents) drain_stderr();
+        if (!rest.empty() && fds[2].revents) {
+            if ((fds[2].revents & (POLLERR | POLLHUP)) || !write_some(to_child_, rest))
+                throw ChildFailure{ChildFailure::stopped_reading,
+                                   "stopped reading its input and " + exit_description()};
+        }
+        if (fds[0].revents) {
+            const ssize_t got = ::read(from_child_, buf, sizeof buf);
+            if (got > 0)
+                reply.append(buf, static_cast<std::size_t>(got));
+            else if (got == 0 || (errno != EAGAIN && errno != EINTR))
+                throw ChildFailure{ChildFailure::exited, exit_description()};
+        }
+    }
+    failed_ = false;
+}
+
+void ChildProcess::end() {
+    if (pid_ <= 0) return;
+    close_fd(to_child_);  // EOF on its stdin: a well-behaved child exits now
+    auto wait_for = [this](std::chrono::milliseconds limit) {
+        const auto until = std::chrono::steady_clock::now() + limit;
+        while (!reaped_ && std::chrono::steady_clock::now() < until) {
+            siginfo_t info{};
+            // WNOWAIT: the exited child stays a zombie, so its group id cannot be reused before the kill below.
+            if (::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 &&
+                info.si_pid == pid_)
+                return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        return reaped_;
+    };
+    if (!reaped_ && !wait_for(std::chrono::milliseconds(failed_ ? 0 : 2000))) {
+        ::kill(-pid_, SIGTERM);
+        ::kill(-pid_, SIGCONT);  // a stopped child cannot act on SIGTERM
+        if (!wait_for(std::chrono::milliseconds(1000))) ::kill(-pid_, SIGKILL);
+    }
+    ::kill(-pid_, SIGKILL);  // whatever else the program started in its group
+    if (!reaped_) {
+        while (::waitpid(pid_, &status_, 0) < 0 && errno == EINTR) {}
+        reaped_ = true;
+    }
+    close_fd(from_child_);
+    close_fd(child_err_);
+    pid_ = -1;
+}
+
+}  // namespace rrcf

@@ -1,0 +1,57 @@
+#pragma once
+// A program rrcf talks to over pipes (a process policy): started once, fed on
+// its stdin, read on its stdout, its stderr kept for error messages, and ended
+// with its whole process group when this object goes away, so no child outlives
+// rrcf (nor, on Linux, rrcf's own death: the child gets SIGKILL then).
+// Not thread-safe: one caller at a time (CachedPolicy serializes them).
+#include <sys/types.h>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace rrcf {
+
+// How an exchange with the child failed; `what` reads after "the program ".
+struct ChildFailure {
+    enum Kind { exited, timed_out, interrupted, stopped_reading } kind;
+    std::string what;
+};
+
+class ChildProcess {
+public:
+    // Runs argv (argv[0] looked up in PATH) in `cwd` ("" = here), in its own
+    // process group so that a terminal's ^C reaches rrcf, not the child.
+    // Throws ChildFailure{exited} when it cannot be started.
+    ChildProcess(const std::vector<std::string>& argv, const std::string& cwd);
+    ~ChildProcess();
+    ChildProcess(const ChildProcess&) = delete;
+    ChildProcess& operator=(const ChildProcess&) = delete;
+
+    // Writes `request`, then reads into `reply` until `complete(reply)` is true,
+    // reading while writing (a child may answer before it has read all). Throws
+    // ChildFailure when the child exits or closes a pipe, nothing completes the
+    // reply within `timeout`, or *interrupt becomes true.
+    void exchange(std::string_view request, std::string& reply, const std::function<bool(const std::string&)>& complete,
+                  std::chrono::milliseconds timeout, const std::atomic<bool>* interrupt);
+
+    // The last lines the child wrote to stderr (at most `lines`), joined by " | ".
+    std::string stderr_tail(std::size_t lines = 5) const;
+
+private:
+    void drain_stderr();
+    std::string exit_description();  // waits briefly for the child, then says how it ended
+    void end();
+
+    pid_t pid_ = -1;
+    int to_child_ = -1, from_child_ = -1, child_err_ = -1;
+    std::string stderr_;  // the last few KiB
+    bool reaped_ = false;
+    bool failed_ = false;  // an exchange failed: end() stops the child without waiting for it
+    int status_ = 0;
+};
+
+}  // namespace rrcf

@@ -1,0 +1,496 @@
+#!/usr/bin/env python3
+"""Bring-your-own policies through the real binary: process policies
+(exec:COMMAND and .exec.yaml files, both framings, explain/batch/check/render,
+--jobs, children ended on every path), the examples in examples/policies/, and
+Markov games (--agent). The SB3 converter and the PyTorch example are
+@conditional: they need Debian's python3-torch (and ../shared for SB3).
+Usage: test_policies.py RRCF_BINARY SOURCE_DIR"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, conditional, in_ci, main, shared_dir, skip, test  # noqa: E402
+
+RRCF, SRC = sys.argv[1], sys.argv[2]
+TMP = tempfile.mkdtemp(prefix="rrcf-policies-")
+PY = sys.executable
+TAXI = "configs/taxi-v3.yaml"
+OPTIMAL = "policies/taxi-v3/optimal.csv"
+SEEDS = ["0,1,2,1", "0,0,0,2", "3,2,InTaxi,B", "4,4,B,R"]
+HELPER = os.path.join(os.path.abspath(SRC), "python")
+
+
+def rrcf(*args, env=None, timeout=300):
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=timeout,
+                          env=dict(os.environ, **(env or {})))
+
+
+def report(*args):
+    r = rrcf("explain", *args, "--format", "json")
+    check(r.returncode == 0, r.stderr)
+    return json.loads(r.stdout)
+
+
+def answer(rep):
+    """A report without what names the policy or times the run."""
+    rep = dict(rep)
+    for key in ("policy", "stats"):
+        rep.pop(key, None)
+    return rep
+
+
+def same_explanations(spec, policy_a, policy_b, seeds, *extra):
+    for s in seeds:
+        a = report("--spec", spec, "--policy", policy_a, "--state", s, *extra)
+        b = report("--spec", spec, "--policy", policy_b, "--state", s, *extra)
+        check(answer(a) == answer(b), f"{policy_a} and {policy_b} explain {s} differently")
+
+
+def program(name, text):
+    path = os.path.join(TMP, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def pid_log_program(log):
+    """A helper-served copy of optimal.csv that logs its pid once it starts."""
+    return program("logged.py", f"""
+import os, sys
+sys.path.insert(0, {HELPER!r})
+from rrcf_policy import serve
+open({log!r}, "a").write(f"{{os.getpid()}}\\n")
+rows = [l.strip().split(",") for l in open({os.path.join(SRC, OPTIMAL)!r})][1:]
+table = {{tuple(r[:4]): r[4] for r in rows}}
+serve(lambda states, space: [table[tuple(str(v) for v in space.values(s).values())] for s in states], name="logged")
+""")
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as f:  # a zombie is dead, but not reaped
+        return f.read().split(") ")[1][0] != "Z"
+
+
+@test
+def a_python_program_explains_as_its_table():
+    same_explanations(TAXI, OPTIMAL, f"exec:{PY} examples/policies/taxi_table.py {OPTIMAL}", SEEDS)
+    # every batch size, one state per call too, and with --jobs 2
+    same_explanations(TAXI, OPTIMAL, f"exec:{PY} examples/policies/taxi_table.py {OPTIMAL}", SEEDS[:2],
+                      "--batch-size", "1", "--materialize", "never")
+    same_explanations(TAXI, OPTIMAL, f"exec:{PY} examples/policies/taxi_table.py {OPTIMAL}", SEEDS[:2],
+                      "--jobs", "2", "--materialize", "never", "--batch-size", "7")
+
+
+@test
+def the_report_names_the_program_and_its_settings():
+    rep = report("--spec", TAXI, "--policy", f"exec:{PY} examples/policies/taxi_table.py {OPTIMAL}",
+                 "--state", SEEDS[0], "--policy-timeout", "30")
+    p = rep["policy"]
+    check(p["format"] == "exec" and p["path"].startswith("exec:"), p)
+    settings = {s["key"]: (s["value"], s["from"]) for s in p["settings"]}
+    check(settings["framing"] == ("binary", "program"), settings)
+    check(settings["name"] == ("taxi table optimal.csv", "program"), settings)
+    check(settings["timeout_s"] == ("30", "flag"), settings)
+    check(settings["command"][1] == "flag", settings)
+
+
+def heuristic_table(path):
+    """examples/policies/taxi_heuristic.awk's rule, in Python, as a CSV table."""
+    locs = [(0, 0), (0, 4), (4, 0), (4, 3)]
+    labels = ["R", "G", "Y", "B", "InTaxi"]
+    actions = ["SOUTH", "NORTH", "EAST", "WEST", "PICKUP", "DROPOFF"]
+    with open(path, "w") as f:
+        f.write("x,y,P,D,action\n")
+        for x in range(5):
+            for y in range(5):
+                for p in range(5):
+                    for d in range(4):
+                        tx, ty = locs[p if p < 4 else d]
+                        a = (4 if p < 4 else 5) if (x, y) == (tx, ty) else 2 if y < ty else 3 if y > ty else \
+                            0 if x < tx else 1
+                        f.write(f"{x},{y},{labels[p]},{labels[d]},{actions[a]}\n")
+
+
+@test
+def an_awk_program_speaks_json_lines():
+    table = os.path.join(TMP, "heuristic.csv")
+    heuristic_table(table)
+    awk = "exec:sh examples/policies/taxi_heuristic.sh"
+    same_explanations(TAXI, table, awk, SEEDS)
+    same_explanations(TAXI, table, awk, SEEDS[:1], "--materialize", "never", "--batch-size", "3", "--jobs", "2")
+    settings = {s["key"]: s["value"] for s in report("--spec", TAXI, "--policy", awk, "--state", SEEDS[0])["policy"]["settings"]}
+    check(settings["framing"] == "json" and settings["name"] == "taxi heuristic (awk)", settings)
+
+
+@test
+def a_policy_file_names_its_command_and_runs_in_its_directory():
+    d = os.path.join(TMP, "filed")
+    os.makedirs(d)
+    with open(os.path.join(d, "table.py"), "w") as f:
+        f.write(open(os.path.join(SRC, "examples/policies/taxi_table.py")).read().replace(
+            '"..", "..", "python"', repr(HELPER)[1:-1].join(['"', '"'])))
+    os.symlink(os.path.abspath(os.path.join(SRC, OPTIMAL)), os.path.join(d, "optimal.csv"))
+    with open(os.path.join(d, "taxi.exec.yaml"), "w") as f:
+        f.write(f"command: [{PY}, table.py, optimal.csv]\ntimeout: 20\n")
+    same_explanations(TAXI, OPTIMAL, os.path.join(d, "taxi.exec.yaml"), SEEDS[:2])
+    settings = {s["key"]: (s["value"], s["from"]) for s in
+                report("--spec", TAXI, "--policy", os.path.join(d, "taxi.exec.yaml"), "--state", SEEDS[0])["policy"]["settings"]}
+    check(settings["timeout_s"] == ("20", "file") and settings["command"][1] == "file", settings)
+
+
+@test
+def batch_check_and_render_share_one_program():
+    log = os.path.join(TMP, "pids.log")
+    policy = f"exec:{PY} {pid_log_program(log)}"
+    seeds = os.path.join(TMP, "seeds.txt")
+    with open(seeds, "w") as f:
+        f.write("\n".join(SEEDS) + "\n")
+    out = os.path.join(TMP, "batch-out")
+    r = rrcf("batch", "--spec", TAXI, "--policy", policy, "--seeds", seeds, "--out", out, "--jobs", "2",
+             "--materialize", "never")
+    check(r.returncode == 0, r.stderr)
+    check(len(open(log).read().split()) == 1, "batch started the program more than once")
+    for i, s in enumerate(SEEDS, 1):
+        mine = json.load(open(os.path.join(out, "reports", f"{i}.json")))
+        check(answer(mine) == answer(report("--spec", TAXI, "--policy", OPTIMAL, "--state", s)), s)
+    r = rrcf("check", "--spec", TAXI, "--policy", policy)
+    check(r.returncode == 0 and "framing" in r.stdout and "(program)" in r.stdout, r.stdout + r.stderr)
+    check("PICKUP" in r.stdout and "actions over all 500 states" in r.stdout, r.stdout)
+    rep = os.path.join(TMP, "r.json")
+    with open(rep, "w") as f:
+        f.write(rrcf("explain", "--spec", TAXI, "--policy", OPTIMAL, "--state", SEEDS[0], "--format", "json").stdout)
+    a = rrcf("render", rep, "--spec", TAXI, "--policy", policy)
+    b = rrcf("render", rep, "--spec", TAXI, "--policy", OPTIMAL)
+    check(a.returncode == 0 and a.stdout == b.stdout, a.stderr)
+
+
+STUBBORN = """
+import os, signal, sys, time
+sys.path.insert(0, {helper!r})
+from rrcf_policy import serve
+signal.signal(signal.SIGTERM, signal.SIG_IGN)
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+open({log!r}, "a").write(f"{{os.getpid()}}\\n")
+def act(states, space):
+    if {slow}:
+        time.sleep(60)
+    return [0] * len(states)
+serve(act)
+while True:  # ignores the end of its input, and SIGTERM
+    time.sleep(1)
+"""
+
+
+@test
+def no_child_outlives_rrcf():
+    for case, slow, args, env, code in [
+        ("normal end", False, [], {}, 0),
+        ("timeout", True, ["--policy-timeout", "0.5"], {}, 2),
+        ("interrupt", False, ["--materialize", "never", "--batch-size", "10"], {"RRCF_TEST_SIGNAL_AFTER": "30"}, 130),
+    ]:
+        log = os.path.join(TMP, f"stubborn-{case.replace(' ', '-')}.log")
+        prog = program("stubborn.py", STUBBORN.format(helper=HELPER, log=log, slow=slow))
+        started = time.monotonic()
+        r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], *args, env=env)
+        took = time.monotonic() - started
+        check(r.returncode == code, f"{case}: exit {r.returncode}: {r.stderr}")
+        check(took < 10, f"{case}: rrcf took {took:.1f} s to end its child")
+        pid = int(open(log).read().split()[0])
+        check(not alive(pid), f"{case}: the program (pid {pid}) outlived rrcf")
+        if case == "timeout":
+            check("gave no complete answer within 0.5 s" in r.stderr, r.stderr)
+
+
+@test
+def a_program_that_never_reads_cannot_hang_rrcf():
+    prog = program("deaf.sh", 'read hello\necho \'{"protocol": "rrcf.policy/1"}\'\nexec sleep 300\n')
+    started = time.monotonic()
+    r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:sh {prog}",
+             "--state", SEEDS[0], "--policy-timeout", "1", "--batch-size", "100000")
+    check(r.returncode == 2 and "no complete answer within 1 s" in r.stderr, r.stderr)
+    check(time.monotonic() - started < 8, "rrcf hung on a deaf program")
+
+
+@test
+def network_settings_and_their_sources_are_shown():
+    d = os.path.join(TMP, "nosidecar")
+    os.makedirs(d)
+    spec = os.path.join(d, "spec.yaml")
+    with open(os.path.join(SRC, "tests/fixtures/onnx/factors.yaml")) as f:
+        text = f.read()
+    with open(spec, "w") as f:
+        f.write(text[:text.index("observation:")])
+    net = os.path.join(SRC, "tests/fixtures/onnx/factors.onnx")
+    # no encoding anywhere: an error, not a guess
+    r = rrcf("explain", "--spec", spec, "--policy", net, "--state", "0,r,0")
+    check(r.returncode == 2 and "no observation encoding is declared" in r.stderr, r.stderr)
+    # the encoding from a flag, scale and offset left at their defaults: said in the report and by check
+    rep = report("--spec", spec, "--policy", net, "--state", "0,r,0", "--encoding", "factors")
+    settings = {s["key"]: (s["value"], s["from"]) for s in rep["policy"]["settings"]}
+    check(settings["encoding"] == ("factors", "flag"), settings)
+    check(settings["scale"] == ("[1, 1, 1]", "default") and settings["offset"] == ("[0, 0, 0]", "default"), settings)
+    r = rrcf("check", "--spec", spec, "--policy", net, "--encoding", "factors")
+    check(r.returncode == 0, r.stderr)
+    check(any(l.split()[:3] == ["scale", "[1,", "1,"] and l.endswith("(default)") for l in r.stdout.splitlines()),
+          r.stdout)
+    # the spec's own block: scale from the spec, the encoding overridden by the flag
+    rep = report("--spec", "tests/fixtures/onnx/factors.yaml", "--policy", net, "--state", "0,r,0",
+                 "--encoding", "factors")
+    settings = {s["key"]: (s["value"], s["from"]) for s in rep["policy"]["settings"]}
+    check(settings["scale"] == ("[0.5, 1, 2]", "spec") and settings["encoding"] == ("factors", "flag"), settings)
+
+
+@test
+def check_validates_a_spec_alone():
+    r = rrcf("check", "--spec", "configs/taxi-v3-valid.yaml")
+    check(r.returncode == 0, r.stderr)
+    for fragment in ("500 states", "constraint (line 16): P != D || P == InTaxi", "valid states: 400 of 500",
+                     "actions: SOUTH NORTH EAST WEST PICKUP DROPOFF"):
+        check(fragment in r.stdout, f"{fragment!r} not in {r.stdout}")
+    check("policy" not in r.stdout, r.stdout)
+    r = rrcf("check", "--spec", "configs/tag-4x4.yaml")
+    check(r.returncode == 0 and "agents: predator prey" in r.stdout, r.stdout + r.stderr)
+    r = rrcf("check", "--spec", "configs/minigrid-empty-6x6.yaml")
+    check(r.returncode == 0 and "valid states: 960 of 1024" in r.stdout, r.stdout + r.stderr)
+
+
+GAME = "configs/tag-4x4.yaml"
+
+
+@test
+def markov_games_explain_each_agent():
+    for agent in ("predator", "prey"):
+        same_explanations(GAME, "policies/tag-4x4/greedy.csv", "policies/tag-4x4/joint.onnx",
+                          ["0,0,3,3", "1,2,2,0", "3,1,0,1"], "--agent", agent)
+    a = report("--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent", "predator")
+    b = report("--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent", "1")
+    check(a["seed"]["action_label"] != b["seed"]["action_label"], "the two agents' decisions are the same")
+    settings = {s["key"]: s["value"] for s in
+                report("--spec", GAME, "--policy", "policies/tag-4x4/joint.onnx", "--state", "0,0,3,3",
+                       "--agent", "prey")["policy"]["settings"]}
+    check(settings.get("agent") == "prey", settings)
+    r = rrcf("explain", "--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3")
+    check(r.returncode == 2 and "say whose decision" in r.stderr, r.stderr)
+    # a program is told the agent in its handshake
+    prog = program("agent.py", f"""
+import sys
+sys.path.insert(0, {HELPER!r})
+from rrcf_policy import serve
+serve(lambda states, space: [space.agent["index"]] * len(states))
+""")
+    for agent, label in (("predator", "stay"), ("prey", "north")):
+        rep = report("--spec", GAME, "--policy", f"exec:{PY} {prog}", "--state", "0,0,3,3", "--agent", agent)
+        check(rep["seed"]["action_label"] == label, rep["seed"])
+
+
+def torch_python():
+    """Debian's python3 with torch; skips when absent, fails in CI."""
+    for py in ("/usr/bin/python3", PY):
+        if subprocess.run([py, "-c", "import torch, onnx"], capture_output=True).returncode == 0:
+            return py
+    if in_ci():
+        raise AssertionError("python3-torch and python3-onnx are not installed, and CI must run this check")
+    skip("python3-torch or python3-onnx is not installed (scripts/install-deps.sh installs them)")
+
+
+@conditional
+def a_pytorch_cnn_program_explains_as_its_table():
+    py = torch_python()
+    table = os.path.join(TMP, "cnn.csv")
+    r = subprocess.run([py, "examples/policies/minigrid_cnn.py", "--table", table], cwd=SRC, capture_output=True,
+                       text=True)
+    check(r.returncode == 0, r.stderr)
+    same_explanations("configs/minigrid-empty-6x6.yaml", table, f"exec:{py} examples/policies/minigrid_cnn.py",
+                      ["1,1,right,4,4", "2,3,up,4,4", "4,1,down,1,4"])
+
+
+TAXI_LABELS = (["R", "G", "Y", "B", "InTaxi"], ["R", "G", "Y", "B"])
+
+
+def every_taxi_action(policy):
+    """The policy's action in each of the 500 Taxi-v3 states, by index (one batch, one step per seed)."""
+    seeds = os.path.join(TMP, "all-taxi.txt")
+    with open(seeds, "w") as f:
+        for i in range(500):
+            x, y, p, d = i // 100, i // 20 % 5, i // 4 % 5, i % 4
+            f.write(f"{x},{y},{TAXI_LABELS[0][p]},{TAXI_LABELS[1][d]}\n")
+    out = tempfile.mkdtemp(dir=TMP)
+    r = rrcf("batch", "--spec", TAXI, "--policy", policy, "--seeds", seeds, "--out", out, "--max-expanded", "1",
+)
+    check(r.returncode == 3, r.stderr)  # 3: every seed stopped by its budget of one step, as asked
+    actions = {}
+    for i in range(500):
+        rep = json.load(open(os.path.join(out, "reports", f"{i + 1}.json")))
+        actions[rep["seed"]["index"]] = rep["seed"]["action"]
+    return actions
+
+
+def convert(py, model, out, *extra):
+    return subprocess.run([py, "tools/sb3_to_onnx.py", model, out, *extra], cwd=SRC, capture_output=True, text=True)
+
+
+@conditional
+def sb3_models_convert_to_their_reference_maps():
+    py = torch_python()
+    shared = os.path.join(shared_dir(SRC), "reference", "taxi-v3")
+    for model in ("dqn-0", "dqn-100"):
+        out = os.path.join(TMP, f"{model}.onnx")
+        r = convert(py, os.path.join(shared, "sb3", f"{model}.zip"), out)
+        check(r.returncode == 0, r.stderr)
+        check("encoding: one_hot_index" in open(out + ".yaml").read(), "the one-hot Box is not one_hot_index")
+        mapping = {int(k): int(v) for k, v in (l.split(":") for l in open(os.path.join(
+            shared, f"{model}.state_action_mapping.yaml")) if ":" in l)}
+        check(every_taxi_action(out) == mapping, f"{model}: the converted network differs from its map")
+        same_explanations(TAXI, out, os.path.join(shared, f"{model}.onnx"), ["0,0,0,2", "0,1,2,1", "1,1,1,2"])
+
+
+def fake_sb3_zip(path, weights, observation_space, policy_class="stable_baselines3.common.policies",
+                 class_name="ActorCriticPolicy", extra=None):
+    """An SB3-shaped model file (data + policy.pth) written without stable-baselines3."""
+    import pickle
+    import torch
+    import zipfile
+    import base64
+
+    def pickled_global(module, name):  # a class reference as pickle writes it, made by hand
+        body = b"\x8c" + bytes([len(module)]) + module.encode() + b"\x94\x8c" + bytes([len(name)]) + name.encode() + \
+            b"\x94\x93\x94."
+        return base64.b64encode(b"\x80\x04" + body).decode()
+
+    data = {"policy_class": {":type:": "<class 'abc.ABCMeta'>", ":serialized:": pickled_global(policy_class, class_name),
+                             "__module__": policy_class},
+            "policy_kwargs": {},
+            "observation_space": observation_space,
+            "action_space": {":type:": "<class 'gymnasium.spaces.discrete.Discrete'>", ":serialized:": "", "n": 6}}
+    data.update(extra or {})
+    buf = __import__("io").BytesIO()
+    torch.save(weights, buf)
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("data", json.dumps(data))
+        z.writestr("policy.pth", buf.getvalue())
+    del pickle
+
+
+@conditional
+def sb3_actor_critic_and_refusals():
+    py = torch_python()
+    import importlib
+    torch = importlib.import_module("torch") if py == sys.executable else None
+    if torch is None:
+        r = subprocess.run([py, __file__, RRCF, SRC, "--only=sb3_actor_critic_and_refusals"], capture_output=True,
+                           text=True)
+        check(r.returncode == 0, r.stdout + r.stderr)
+        return
+    torch.manual_seed(1)
+    box = {":type:": "<class 'gymnasium.spaces.box.Box'>", ":serialized:": "", "dtype": "float32", "_shape": [4],
+           "low_repr": "0.0", "high_repr": "4.0"}
+    layers = [torch.nn.Linear(4, 16), torch.nn.Linear(16, 16), torch.nn.Linear(16, 6)]
+    weights = {"mlp_extractor.policy_net.0.weight": layers[0].weight.data, "mlp_extractor.policy_net.0.bias": layers[0].bias.data,
+               "mlp_extractor.policy_net.2.weight": layers[1].weight.data, "mlp_extractor.policy_net.2.bias": layers[1].bias.data,
+               "mlp_extractor.value_net.0.weight": torch.zeros(16, 4), "mlp_extractor.value_net.0.bias": torch.zeros(16),
+               "action_net.weight": layers[2].weight.data, "action_net.bias": layers[2].bias.data,
+               "value_net.weight": torch.zeros(1, 16), "value_net.bias": torch.zeros(1)}
+    model = os.path.join(TMP, "ppo.zip")
+    fake_sb3_zip(model, weights, box)
+    out = os.path.join(TMP, "ppo.onnx")
+    r = convert(py, model, out)
+    check(r.returncode == 0, r.stderr)
+    sidecar = open(out + ".yaml").read()
+    check("encoding: factors" in sidecar and "scale: 1" in sidecar and "output: logits" in sidecar, sidecar)
+    # the same network in torch (Tanh after each policy layer, as SB3's MlpExtractor), over all 500 states
+    net = torch.nn.Sequential(layers[0], torch.nn.Tanh(), layers[1], torch.nn.Tanh(), layers[2])
+    states = torch.tensor([[i // 100, i // 20 % 5, i // 4 % 5, i % 4] for i in range(500)], dtype=torch.float32)
+    expected = dict(enumerate(net(states).argmax(dim=1).tolist()))
+    check(every_taxi_action(out) == expected, "the converted PPO network differs from torch")
+    # activation_fn as SB3 pickles it (a class reference), read without unpickling
+    import base64
+    relu = {":type:": "<class 'abc.ABCMeta'>", ":serialized:": base64.b64encode(
+        b"\x80\x04\x8c\x1btorch.nn.modules.activation\x94\x8c\x04ReLU\x94\x93\x94.").decode()}
+    fake_sb3_zip(os.path.join(TMP, "relu.zip"), weights, box, extra={"policy_kwargs": {"activation_fn": relu}})
+    r = convert(py, os.path.join(TMP, "relu.zip"), out)
+    check(r.returncode == 0, r.stderr)
+    net = torch.nn.Sequential(layers[0], torch.nn.ReLU(), layers[1], torch.nn.ReLU(), layers[2])
+    expected = dict(enumerate(net(states).argmax(dim=1).tolist()))
+    check(every_taxi_action(out) == expected, "the converted ReLU network differs from torch")
+
+    def refused(name, weights, space, fragment, **kw):
+        path = os.path.join(TMP, name)
+        fake_sb3_zip(path, weights, space, **kw)
+        r = convert(py, path, os.path.join(TMP, name + ".onnx"))
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr)
+
+    cnn = dict(weights, **{"features_extractor.cnn.0.weight": torch.zeros(8, 3, 3, 3)})
+    refused("cnn.zip", cnn, box, "a CNN policy")
+    refused("cnnclass.zip", weights, box, "is not an MLP policy; run it as a process policy",
+            class_name="ActorCriticCnnPolicy")
+    refused("dict.zip", weights, {":type:": "<class 'gymnasium.spaces.dict.Dict'>"}, "a Dict observation space")
+    refused("image.zip", weights, dict(box, _shape=[7, 7, 3]), "not a flat vector (an image?)")
+    # a pickled field that would run code if unpickled: read as a name, never executed
+    canary = os.path.join(TMP, "unpickled")
+    evil = {":type:": "<class 'function'>",
+            ":serialized:": __import__("base64").b64encode(
+                f"cos\nsystem\n(S'touch {canary}'\ntR.".encode()).decode()}
+    fake_sb3_zip(os.path.join(TMP, "evil.zip"), weights, box, extra={"policy_kwargs": {"activation_fn": evil},
+                                                                     "lr_schedule": evil})
+    r = convert(py, os.path.join(TMP, "evil.zip"), os.path.join(TMP, "evil.onnx"))
+    check(not os.path.exists(canary), "a pickled field was unpickled")
+    check(r.returncode == 2 and "is not supported" in r.stderr, r.stderr)
+    # weights that are not a plain state dict are refused by weights_only
+    import zipfile
+    with zipfile.ZipFile(os.path.join(TMP, "obj.zip"), "w") as z:
+        z.writestr("data", json.dumps({"policy_class": {}, "observation_space": box,
+                                       "action_space": {":type:": "<class 'gymnasium.spaces.discrete.Discrete'>", "n": 6}}))
+        buf = __import__("io").BytesIO()
+        torch.save({"net": torch.nn.Linear(2, 2)}, buf)
+        z.writestr("policy.pth", buf.getvalue())
+    r = convert(py, os.path.join(TMP, "obj.zip"), os.path.join(TMP, "obj.onnx"))
+    check(r.returncode == 2 and "not a plain state dict" in r.stderr, r.stderr)
+
+
+def recipes(path):
+    """[(name, file or None, code)] of each fenced block after a `<!-- recipe: NAME [file: F] -->` line."""
+    import re
+    text = open(path).read()
+    found = []
+    for m in re.finditer(r"<!-- recipe: (\S+)(?: file: (\S+))? -->\n```\w*\n(.*?)```", text, re.S):
+        found.append(m.groups())
+    return found
+
+
+@conditional
+def the_recipes_in_docs_policies_run():
+    py = torch_python()
+    shared = shared_dir(SRC)
+    blocks = recipes(os.path.join(SRC, "docs", "policies.md"))
+    check({b[0] for b in blocks} == {"sb3", "cleanrl", "process"}, f"recipes found: {blocks}")
+    for name in ("sb3", "cleanrl", "process"):
+        d = tempfile.mkdtemp(dir=TMP, prefix=name)
+        for entry in ("configs", "python", "tools", "examples", "policies"):
+            os.symlink(os.path.abspath(os.path.join(SRC, entry)), os.path.join(d, entry))
+        os.makedirs(os.path.join(d, "build"))
+        os.symlink(os.path.abspath(RRCF), os.path.join(d, "build", "rrcf"))
+        for recipe, filename, code in blocks:
+            if recipe != name:
+                continue
+            code = code.replace("../shared/", os.path.abspath(shared) + "/").replace("/usr/bin/python3", py)
+            code = code.replace("exec:python3 ", f"exec:{py} ")
+            if filename:
+                with open(os.path.join(d, filename), "w") as f:
+                    f.write(code)
+                continue
+            r = subprocess.run(["sh", "-e", "-c", code], cwd=d, capture_output=True, text=True, timeout=300)
+            check(r.returncode == 0, f"recipe {name}: {r.stderr}")
+            check(" at (x=0,y=1,P=Y,D=G); region " in r.stdout, f"recipe {name}: {r.stdout}")
+
+
+if __name__ == "__main__":
+    main(TMP)

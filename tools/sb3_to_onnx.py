@@ -1,0 +1,247 @@
+#!/usr/bin/env python3
+"""Converts a Stable-Baselines3 model file (.zip) to ONNX plus the side-car
+rrcf reads beside it, with PyTorch alone (no stable-baselines3 package).
+
+    /usr/bin/python3 tools/sb3_to_onnx.py dqn.zip dqn.onnx
+    rrcf explain --spec SPEC --policy dqn.onnx --state ...
+
+Supported: DQN (q_net) and PPO/A2C (mlp_extractor.policy_net + action_net) MLP
+policies with a Discrete action space, on Discrete, MultiDiscrete or flat Box
+observations. The side-car's encoding follows the observation space, as SB3
+preprocesses it: Discrete(n) -> one_hot_index; MultiDiscrete -> one_hot_factors;
+a Box in [0, 1] -> one_hot_index (the one-hot state, as the thesis' Taxi-v3
+models); any other flat Box -> factors, with scale 1 and offset 0 written out
+(the raw values). --encoding overrides the choice; rrcf checks the width against
+the spec when it loads the network. Anything else (CNN policies, image or Dict
+observations, shared actor-critic layers) is refused: such a model is run as a
+process policy instead (docs/policies.md#process-policies).
+
+Model files are untrusted. The weights are read with
+torch.load(..., weights_only=True); of `data`, only plain JSON fields are read,
+and the one pickled field consulted (the policy class's name) is disassembled
+with pickletools, never unpickled. Usage errors and refusals exit 2 with one
+line on stderr.
+"""
+import argparse
+import base64
+import hashlib
+import io
+import json
+import os
+import pickletools
+import re
+import sys
+import zipfile
+
+MAX_DATA = 64 << 20      # the `data` JSON
+MAX_WEIGHTS = 4 << 30    # policy.pth
+ACTIVATIONS = {"ReLU", "Tanh", "ELU", "LeakyReLU", "Sigmoid", "SiLU", "GELU", "Softplus", "Identity"}
+PROCESS_HINT = "run it as a process policy instead (docs/policies.md#process-policies)"
+
+
+class Refused(Exception):
+    pass
+
+
+def pickled_globals(field):
+    """The module.name pairs a pickled SB3 field refers to, without unpickling it."""
+    if not isinstance(field, dict) or not isinstance(field.get(":serialized:"), str):
+        return []
+    try:
+        raw = base64.b64decode(field[":serialized:"], validate=True)
+        strings, found = [], []
+        for op, arg, _ in pickletools.genops(raw):
+            if op.name in ("SHORT_BINUNICODE", "BINUNICODE", "UNICODE", "BINUNICODE8"):
+                strings.append(arg)
+            elif op.name == "STACK_GLOBAL" and len(strings) >= 2:
+                found.append(f"{strings[-2]}.{strings[-1]}")
+            elif op.name in ("GLOBAL", "INST"):
+                found.append(str(arg).replace(" ", "."))
+        return found
+    except Exception:  # noqa: BLE001 - a damaged field names nothing
+        return []
+
+
+def read_zip(path):
+    try:
+        z = zipfile.ZipFile(path)
+    except (OSError, zipfile.BadZipFile) as e:
+        raise Refused(f"{path}: not a Stable-Baselines3 model file ({e})")
+    names = set(z.namelist())
+    for needed in ("data", "policy.pth"):
+        if needed not in names:
+            raise Refused(f"{path}: no '{needed}' entry; an SB3 .zip holds data and policy.pth")
+    for name, limit in (("data", MAX_DATA), ("policy.pth", MAX_WEIGHTS)):
+        if z.getinfo(name).file_size > limit:
+            raise Refused(f"{path}: '{name}' is {z.getinfo(name).file_size} bytes, more than {limit}")
+    try:
+        data = json.loads(z.read("data"))
+    except (ValueError, zipfile.BadZipFile) as e:
+        raise Refused(f"{path}: 'data' is not JSON ({e})")
+    if not isinstance(data, dict):
+        raise Refused(f"{path}: 'data' is not a JSON object")
+    return z, data
+
+
+def space_kind(space):
+    kind = space.get(":type:", "") if isinstance(space, dict) else ""
+    m = re.search(r"spaces\.(\w+)\.(\w+)'", kind)
+    return m.group(2) if m else kind
+
+
+def observation_encoding(space, path):
+    """(encoding, width or None) as SB3 preprocesses the observation space."""
+    kind = space_kind(space)
+    if kind == "Discrete":
+        return "one_hot_index", int(space["n"])
+    if kind == "MultiDiscrete":
+        return "one_hot_factors", None
+    if kind == "Box":
+        shape = space.get("_shape")
+        if not isinstance(shape, list) or len(shape) != 1:
+            raise Refused(f"{path}: a Box observation of shape {shape}, not a flat vector (an image?); {PROCESS_HINT}")
+        if space.get("low_repr") == "0.0" and space.get("high_repr") == "1.0":
+            return "one_hot_index", int(shape[0])
+        return "factors", int(shape[0])
+    raise Refused(f"{path}: a {kind or 'unknown'} observation space is not supported; {PROCESS_HINT}")
+
+
+def activation(data, default, path):
+    kwargs = data.get("policy_kwargs") or {}
+    if not isinstance(kwargs, dict):
+        raise Refused(f"{path}: policy_kwargs is not a JSON object")
+    names = pickled_globals(kwargs.get("activation_fn")) if "activation_fn" in kwargs else []
+    if kwargs.get(":serialized:"):  # the whole kwargs pickled: read the names it refers to
+        names = pickled_globals(kwargs)
+    for n in names:
+        if n.startswith("torch.nn.modules.activation.") and n.rsplit(".", 1)[1] in ACTIVATIONS:
+            return n.rsplit(".", 1)[1]
+    if "activation_fn" in kwargs or kwargs.get(":serialized:"):
+        raise Refused(f"{path}: activation_fn refers to {', '.join(names) or 'nothing readable'}, which is not "
+                      f"supported (one of torch.nn.{', torch.nn.'.join(sorted(ACTIVATIONS))})")
+    return default
+
+
+def linear_layers(weights, prefix, path):
+    """[(weight, bias)] of prefix.<i>.weight in index order."""
+    index = sorted({int(m.group(1)) for k in weights if (m := re.fullmatch(re.escape(prefix) + r"\.(\d+)\.weight", k))})
+    layers = []
+    for i in index:
+        w, b = weights[f"{prefix}.{i}.weight"], weights.get(f"{prefix}.{i}.bias")
+        if w.dim() != 2 or b is None:
+            raise Refused(f"{path}: {prefix}.{i} is not a linear layer with a bias")
+        layers.append((w, b))
+    return layers
+
+
+def build(weights, data, path):
+    """(torch module, algorithm, output name)."""
+    import torch
+    from torch import nn
+    keys = list(weights)
+    if any("cnn" in k for k in keys):
+        raise Refused(f"{path}: a CNN policy ({[k for k in keys if 'cnn' in k][0]}); {PROCESS_HINT}")
+    if any(k.startswith("mlp_extractor.shared_net") for k in keys):
+        raise Refused(f"{path}: an actor-critic with shared layers (mlp_extractor.shared_net); {PROCESS_HINT}")
+    extractors = [k for k in keys if "features_extractor" in k]
+    if extractors:
+        raise Refused(f"{path}: a features extractor with weights ({extractors[0]}); {PROCESS_HINT}")
+
+    def act(name):
+        return getattr(nn, name)()
+
+    modules = []
+    if any(k.startswith("q_net.q_net.") for k in keys):
+        algo, output = "DQN", "q_values"
+        layers = linear_layers(weights, "q_net.q_net", path)
+        fn = activation(data, "ReLU", path)
+        for i, (w, b) in enumerate(layers):
+            modules.append(linear(w, b))
+            if i + 1 < len(layers):
+                modules.append(act(fn))
+    elif "action_net.weight" in keys:
+        algo, output = "PPO/A2C", "logits"
+        fn = activation(data, "Tanh", path)
+        for w, b in linear_layers(weights, "mlp_extractor.policy_net", path):
+            modules += [linear(w, b), act(fn)]
+        modules.append(linear(weights["action_net.weight"], weights["action_net.bias"]))
+    else:
+        raise Refused(f"{path}: neither a DQN q_net nor an actor-critic action_net in policy.pth")
+    if not any(isinstance(m, nn.Linear) for m in modules):
+        raise Refused(f"{path}: no linear layers in policy.pth")
+    return nn.Sequential(*modules).eval().to(torch.float32), algo, output
+
+
+def linear(w, b):
+    import torch
+    from torch import nn
+    layer = nn.Linear(w.shape[1], w.shape[0])
+    with torch.no_grad():
+        layer.weight.copy_(w.to(torch.float32))
+        layer.bias.copy_(b.to(torch.float32))
+    return layer
+
+
+def policy_class_name(data):
+    names = pickled_globals(data.get("policy_class"))
+    return names[0] if names else str((data.get("policy_class") or {}).get("__module__", "?"))
+
+
+def convert(zip_path, out, encoding_override=None):
+    import torch
+    z, data = read_zip(zip_path)
+    cls = policy_class_name(data)
+    if re.search(r"Cnn|MultiInput", cls):
+        raise Refused(f"{zip_path}: policy class {cls} is not an MLP policy; {PROCESS_HINT}")
+    if space_kind(data.get("action_space")) != "Discrete":
+        raise Refused(f"{zip_path}: a {space_kind(data.get('action_space')) or 'unknown'} action space; "
+                      "rrcf explains discrete actions")
+    n_actions = int(data["action_space"]["n"])
+    encoding, width = observation_encoding(data.get("observation_space"), zip_path)
+    try:
+        weights = torch.load(io.BytesIO(z.read("policy.pth")), map_location="cpu", weights_only=True)
+    except Exception as e:  # noqa: BLE001 - any failure of an untrusted file is a refusal
+        raise Refused(f"{zip_path}: policy.pth is not a plain state dict ({str(e).splitlines()[0][:200]})")
+    if not isinstance(weights, dict) or not all(torch.is_tensor(v) for v in weights.values()):
+        raise Refused(f"{zip_path}: policy.pth is not a state dict of tensors")
+    model, algo, output = build(weights, data, zip_path)
+    first = next(m for m in model if isinstance(m, torch.nn.Linear))
+    last = [m for m in model if isinstance(m, torch.nn.Linear)][-1]
+    if width is not None and first.in_features != width:
+        raise Refused(f"{zip_path}: the network takes {first.in_features} inputs, the observation space gives {width}")
+    if last.out_features != n_actions:
+        raise Refused(f"{zip_path}: the network gives {last.out_features} outputs for {n_actions} actions")
+    dummy = torch.zeros(2, first.in_features)
+    torch.onnx.export(model, dummy, out, input_names=["obs"], output_names=[output],
+                      dynamic_axes={"obs": {0: "N"}, output: {0: "N"}}, opset_version=13)
+    encoding = encoding_override or encoding
+    digest = hashlib.sha256(open(zip_path, "rb").read()).hexdigest()
+    lines = [f"# Converted by tools/sb3_to_onnx.py from {os.path.basename(zip_path)} (sha256 {digest[:16]}),",
+             f"# {algo} {cls}; observation {space_kind(data['observation_space'])}, {n_actions} actions.",
+             "input: obs", f"output: {output}", f"encoding: {encoding}", "action_from: argmax"]
+    if encoding in ("factors", "template"):
+        lines += ["# SB3 feeds the raw observation: one number per factor, as given; check scale and offset.",
+                  "scale: 1", "offset: 0"]
+    with open(out + ".yaml", "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return algo, cls, encoding, first.in_features, n_actions
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("model", help="an SB3 model file (.zip)")
+    parser.add_argument("out", help="the ONNX file to write; its side-car is OUT.yaml")
+    parser.add_argument("--encoding", choices=["one_hot_index", "factors", "one_hot_factors"],
+                        help="override the encoding chosen from the observation space")
+    args = parser.parse_args()
+    try:
+        algo, cls, encoding, width, actions = convert(args.model, args.out, args.encoding)
+    except Refused as e:
+        print(f"sb3_to_onnx: error: {e}", file=sys.stderr)
+        sys.exit(2)
+    print(f"{args.out}: {algo} ({cls}), {width} inputs -> {actions} actions, encoding {encoding}; "
+          f"side-car {args.out}.yaml")
+
+
+if __name__ == "__main__":
+    main()
