@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Writes the two-agent example policies of configs/tag-4x4.yaml (committed):
 policies/tag-4x4/greedy.csv (one action column per agent) and joint.onnx, one
-linear layer whose output is [N, agents, actions], with its side-car.
+linear layer whose output is [N, agents, actions], with its side-car; and the
+test fixture tests/fixtures/onnx/tag_per_agent.onnx, the same scores as one
+output per agent ([N, actions] each, in the spec's order).
 
 Both agents score the five moves linearly in the offsets dx = qx - px and
 dy = qy - py and take the best (ties to the lowest action index, as argmax):
@@ -64,7 +66,29 @@ def write_network():
                 "action_from: argmax\n")
 
 
+def write_per_agent_network():
+    fixtures = os.path.join(ROOT, "tests", "fixtures", "onnx")
+    graph = helper.make_graph(
+        [helper.make_node("MatMul", ["obs", "W_predator"], ["predator"]),
+         helper.make_node("MatMul", ["obs", "W_prey"], ["prey"])],
+        "tag-4x4-per-agent",
+        [helper.make_tensor_value_info("obs", TensorProto.FLOAT, ["N", 4])],
+        [helper.make_tensor_value_info("predator", TensorProto.FLOAT, ["N", 5]),
+         helper.make_tensor_value_info("prey", TensorProto.FLOAT, ["N", 5])],
+        [numpy_helper.from_array(np.ascontiguousarray(W[:, :5]), "W_predator"),
+         numpy_helper.from_array(np.ascontiguousarray(W[:, 5:]), "W_prey")])
+    model = helper.make_model(graph, producer_name="rrcf tools/make_tag_game.py",
+                              opset_imports=[helper.make_opsetid("", 13)])
+    model.ir_version = 7
+    onnx.checker.check_model(model)
+    onnx.save(model, os.path.join(fixtures, "tag_per_agent.onnx"))
+    with open(os.path.join(fixtures, "tag_per_agent.onnx.yaml"), "w") as f:
+        f.write("# One output per agent of configs/tag-4x4.yaml (tools/make_tag_game.py).\n"
+                "input: obs\nencoding: factors\nscale: [1, 1, 1, 1]\noffset: [0, 0, 0, 0]\n")
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     write_table()
     write_network()
+    write_per_agent_network()

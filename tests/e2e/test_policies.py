@@ -183,7 +183,7 @@ open({log!r}, "a").write(f"{{os.getpid()}}\\n")
 def act(states, space):
     if {slow}:
         time.sleep(60)
-    return [0] * len(states)
+    return [{answer}] * len(states)
 serve(act)
 while True:  # ignores the end of its input, and SIGTERM
     time.sleep(1)
@@ -192,13 +192,15 @@ while True:  # ignores the end of its input, and SIGTERM
 
 @test
 def no_child_outlives_rrcf():
-    for case, slow, args, env, code in [
-        ("normal end", False, [], {}, 0),
-        ("timeout", True, ["--policy-timeout", "0.5"], {}, 2),
-        ("interrupt", False, ["--materialize", "never", "--batch-size", "10"], {"RRCF_TEST_SIGNAL_AFTER": "30"}, 130),
+    for case, slow, answer, args, env, code in [
+        ("normal end", False, 0, [], {}, 0),
+        ("timeout", True, 0, ["--policy-timeout", "0.5"], {}, 2),
+        ("interrupt", False, 0, ["--materialize", "never", "--batch-size", "10"], {"RRCF_TEST_SIGNAL_AFTER": "30"}, 130),
+        ("time limit", False, 0, ["--materialize", "never", "--batch-size", "1", "--time-limit", "0.001"], {}, 0),
+        ("bad answer", False, 99, [], {}, 2),
     ]:
         log = os.path.join(TMP, f"stubborn-{case.replace(' ', '-')}.log")
-        prog = program("stubborn.py", STUBBORN.format(helper=HELPER, log=log, slow=slow))
+        prog = program("stubborn.py", STUBBORN.format(helper=HELPER, log=log, slow=slow, answer=answer))
         started = time.monotonic()
         r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], *args, env=env)
         took = time.monotonic() - started
@@ -269,8 +271,9 @@ GAME = "configs/tag-4x4.yaml"
 @test
 def markov_games_explain_each_agent():
     for agent in ("predator", "prey"):
-        same_explanations(GAME, "policies/tag-4x4/greedy.csv", "policies/tag-4x4/joint.onnx",
-                          ["0,0,3,3", "1,2,2,0", "3,1,0,1"], "--agent", agent)
+        for net in ("policies/tag-4x4/joint.onnx", "tests/fixtures/onnx/tag_per_agent.onnx"):
+            same_explanations(GAME, "policies/tag-4x4/greedy.csv", net, ["0,0,3,3", "1,2,2,0", "3,1,0,1"],
+                              "--agent", agent)
     a = report("--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent", "predator")
     b = report("--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent", "1")
     check(a["seed"]["action_label"] != b["seed"]["action_label"], "the two agents' decisions are the same")
