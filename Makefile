@@ -4,7 +4,8 @@ JOBS  ?= $(shell nproc)
 
 .PHONY: all deps build run test test-sanitize fuzz bench update-golden mutate clean
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report
+FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report \
+  process_protocol
 
 all: build
 

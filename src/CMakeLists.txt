@@ -48,6 +48,7 @@ add_library(rrcf_policy
   policy/npy_policy.cpp
   policy/cached_policy.cpp
   policy/process_policy.cpp
+  policy/process_protocol.cpp
   policy/check.cpp)
 target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx nlohmann_json::nlohmann_json)
 

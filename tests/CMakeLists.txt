@@ -1,7 +1,8 @@
 include(Catch)
 
 # The fuzz targets' corpus and every crash input, replayed by plain builds of the targets.
-set(fuzz_targets spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report)
+set(fuzz_targets spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report
+  process_protocol)
 set(fuzz_sources)
 foreach(target ${fuzz_targets})
   list(APPEND fuzz_sources fuzz/fuzz_${target}.cpp)

@@ -1,14 +1,12 @@
 // Process policies: a program that answers states on its stdin/stdout, in the
-// protocol rrcf.policy/1 (docs/policies.md#process-policies). Started once per
-// load; the cache in front of it (policy_file.cpp) asks every state once.
-#include <nlohmann/json.hpp>
-
-#include <bit>
+// protocol rrcf.policy/1 (process_protocol.hpp). Started once per load; the
+// cache in front of it (policy_file.cpp) asks every state once.
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
 
+#include "policy/process_protocol.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
 #include "spec/yaml_util.hpp"
@@ -19,14 +17,7 @@ namespace rrcf {
 
 namespace {
 
-using Json = nlohmann::json;
-constexpr const char* kProtocol = "rrcf.policy/1";
 constexpr double kDefaultTimeout = 60;
-constexpr std::size_t kMaxJsonLine = std::size_t{64} << 20;  // a reply line past this is garbage
-
-enum class Framing { binary, json };
-inline constexpr Named<Framing> kFramingNames[] = {{Framing::binary, "binary"}, {Framing::json, "json"}};
-constexpr NameTable<Framing> names_of(Framing) { return {"framing", kFramingNames}; }
 
 // What to run, from `exec:CMD` or an .exec.yaml file.
 struct Program {
@@ -79,198 +70,79 @@ std::string seconds_text(double s) {
     return out.str();
 }
 
-Json handshake_of(const Spec& spec, std::optional<std::size_t> agent) {
-    Json factors = Json::array();
-    for (std::size_t j = 0; j < spec.space.factors.size(); ++j) {
-        const Factor& f = spec.space.factors[j];
-        Json factor = {{"name", f.name},
-                       {"kind", to_string(f.kind)},
-                       {"size", f.size},
-                       {"stride", spec.space.strides[j]},
-                       {"frozen", f.frozen}};
-        if (f.kind == FactorKind::numeric) factor["lo"] = f.lo;
-        if (!f.labels.empty()) factor["labels"] = f.labels;
-        factors.push_back(std::move(factor));
-    }
-    Json hello = {{"protocol", kProtocol}, {"spec", spec.name},       {"states", spec.space.size},
-                  {"factors", factors},    {"actions", spec.actions}, {"framings", {"binary", "json"}},
-                  {"agent", nullptr}};
-    if (agent) hello["agent"] = {{"index", *agent}, {"name", spec.agents[*agent]}};
-    return hello;
-}
-
 class ProcessPolicy final : public Policy {
 public:
     ProcessPolicy(const Spec& spec, std::string path, Program program, const PolicyOptions& options)
-        : space_(spec.space), spec_(spec), path_(std::move(path)), program_(std::move(program)),
-          interrupt_(options.interrupt) {
+        : spec_(spec), path_(std::move(path)), program_(std::move(program)), interrupt_(options.interrupt) {
         timeout_s_ = options.policy_timeout_s.value_or(program_.timeout_s.value_or(kDefaultTimeout));
         timeout_source_ = options.policy_timeout_s ? SettingSource::flag
                           : program_.timeout_s     ? SettingSource::file
                                                    : SettingSource::defaulted;
-        for (const Factor& f : space_.factors)
-            if (f.size > (std::uint64_t{1} << 32))
-                throw Error(path_,
-                            "factor '" + f.name + "' has more than 2^32 values; the protocol sends 32-bit positions",
-                            "give the factor a smaller domain");
         agent_ = agent_index(spec, options.agent);
         try {
+            protocol::check_space(spec.space);
             child_ = std::make_unique<ChildProcess>(program_.argv, program_.cwd);
+            exchange(protocol::handshake(spec_, agent_), protocol::has_line);
+            hello_ = protocol::read_hello(reply_);
         } catch (const ChildFailure& f) {
             fail(f);
+        } catch (const protocol::ProtocolError& e) {
+            garbage(e);
         }
-        greet();
     }
 
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         if (states.empty()) return;
-        framing_ == Framing::binary ? act_binary(states, actions) : act_json(states, actions);
+        const protocol::Framing framing = hello_.framing;
+        protocol::encode(framing, spec_.space, states, request_);
+        const std::size_t n = states.size();
+        try {
+            exchange(request_, [framing, n](const std::string& r) { return protocol::complete(framing, r, n); });
+            protocol::decode(framing, spec_, reply_, states, actions);
+        } catch (const ChildFailure& f) {
+            fail(f);
+        } catch (const protocol::ProtocolError& e) {
+            garbage(e);
+        }
     }
 
     std::vector<PolicySetting> settings() const override {
         std::vector<PolicySetting> out = {
             {"command", program_.shown, path_.starts_with(kExecPrefix) ? SettingSource::flag : SettingSource::file},
-            {"protocol", kProtocol, SettingSource::program},
-            {"framing", std::string(to_string(framing_)), SettingSource::program}};
-        if (!name_.empty()) out.push_back({"name", name_, SettingSource::program});
-        if (agent_ && !spec_.agents.empty()) out.push_back({"agent", spec_.agents[*agent_], SettingSource::flag});
+            {"protocol", protocol::kName, SettingSource::program},
+            {"framing", std::string(to_string(hello_.framing)), SettingSource::program}};
+        if (!hello_.name.empty()) out.push_back({"name", hello_.name, SettingSource::program});
         out.push_back({"timeout_s", seconds_text(timeout_s_), timeout_source_});
+        if (agent_ && !spec_.agents.empty()) out.push_back({"agent", spec_.agents[*agent_], SettingSource::flag});
         return out;
     }
 
 private:
-    [[noreturn]] void fail(const ChildFailure& f) const {
+    std::string stderr_part() const {
         const std::string tail = child_ ? child_->stderr_tail() : std::string();
-        throw Error(path_, "the policy program " + f.what + (tail.empty() ? "" : "; its stderr: " + tail),
-                    f.kind == ChildFailure::timed_out ? "raise --policy-timeout, or make the program answer every line"
+        return tail.empty() ? "" : "; its stderr: " + tail;
+    }
+
+    [[noreturn]] void fail(const ChildFailure& f) const {
+        throw Error(path_, "the policy program " + f.what + stderr_part(),
+                    f.kind == ChildFailure::timed_out ? "raise --policy-timeout, or make the program answer every call"
                     : f.kind == ChildFailure::interrupted ? "interrupted by a signal"
                                                           : "run the command by hand to see it fail");
     }
 
-    [[noreturn]] void garbage(const std::string& what) const {
-        const std::string tail = child_->stderr_tail();
-        throw Error(path_, "the policy program " + what + (tail.empty() ? "" : "; its stderr: " + tail),
+    [[noreturn]] void garbage(const protocol::ProtocolError& e) const {
+        throw Error(path_, "the policy program " + e.what + stderr_part(),
                     "see docs/policies.md#process-policies; the program must print only protocol lines to stdout "
                     "(logs go to stderr)");
     }
 
-    void exchange(std::string_view request, std::string& reply, const std::function<bool(const std::string&)>& done) {
-        reply.clear();
-        try {
-            child_->exchange(request, reply, done,
-                             std::chrono::milliseconds(static_cast<std::int64_t>(std::ceil(timeout_s_ * 1000))),
-                             interrupt_);
-        } catch (const ChildFailure& f) {
-            fail(f);
-        }
+    void exchange(std::string_view request, const std::function<bool(const std::string&)>& done) {
+        reply_.clear();
+        child_->exchange(request, reply_, done,
+                         std::chrono::milliseconds(static_cast<std::int64_t>(std::ceil(timeout_s_ * 1000))),
+                         interrupt_);
     }
 
-    static bool has_line(const std::string& r) { return r.find('\n') != std::string::npos || r.size() > kMaxJsonLine; }
-
-    // One JSON line from the program: nothing after it, a JSON value.
-    Json json_line(const std::string& reply, const char* what) const {
-        const std::size_t nl = reply.find('\n');
-        if (nl == std::string::npos) garbage("wrote a " + std::string(what) + " line longer than 64 MiB");
-        if (nl + 1 != reply.size()) garbage("wrote more than one line as its " + std::string(what));
-        Json j = Json::parse(reply.begin(), reply.begin() + static_cast<std::ptrdiff_t>(nl), nullptr, false);
-        if (j.is_discarded()) garbage("wrote " + shown(reply.substr(0, nl)) + " as its " + what + ", not JSON");
-        return j;
-    }
-
-    static std::string shown(std::string text) {
-        if (text.size() > 60) text = text.substr(0, 60) + "...";
-        std::string out = "'";
-        for (unsigned char c : text) out += c < 0x20 || c >= 0x7f ? '?' : static_cast<char>(c);
-        return out + "'";
-    }
-
-    void greet() {
-        std::string reply;
-        exchange(handshake_of(spec_, agent_).dump() + "\n", reply, has_line);
-        const Json hello = json_line(reply, "handshake");
-        if (!hello.is_object() || !hello.contains("protocol"))
-            garbage("answered the handshake with " + shown(reply.substr(0, reply.size() - 1)) +
-                    ", not {\"protocol\": \"" + kProtocol + "\", ...}");
-        if (hello["protocol"] != kProtocol)
-            garbage("speaks protocol " + hello["protocol"].dump() + ", rrcf speaks " + kProtocol);
-        const Json framing = hello.value("framing", Json("binary"));
-        const auto f = framing.is_string() ? from_name<Framing>(framing.get<std::string>()) : std::nullopt;
-        if (!f) garbage("asked for framing " + framing.dump() + "; rrcf offers \"binary\" and \"json\"");
-        framing_ = *f;
-        if (hello.contains("name")) {
-            if (!hello["name"].is_string()) garbage("gave a name that is not a string");
-            name_ = hello["name"].get<std::string>();
-        }
-    }
-
-    // Request: u32 count, then count x factors u32 positions; reply: count i32 actions. All little-endian.
-    void act_binary(std::span<const StateIndex> states, std::span<ActionId> actions) {
-        const std::size_t k = space_.factors.size();
-        request_.resize(4 + states.size() * k * 4);
-        put32(request_.data(), static_cast<std::uint32_t>(states.size()));
-        char* at = request_.data() + 4;
-        for (StateIndex s : states)
-            for (std::size_t j = 0; j < k; ++j, at += 4) put32(at, static_cast<std::uint32_t>(position(space_, s, j)));
-        const std::size_t expected = states.size() * 4;
-        exchange(request_, reply_, [expected](const std::string& r) { return r.size() >= expected; });
-        if (reply_.size() > expected)
-            garbage("wrote " + std::to_string(reply_.size() - expected) + " bytes more than the " +
-                    std::to_string(states.size()) + " actions asked");
-        for (std::size_t i = 0; i < states.size(); ++i) {
-            std::uint32_t raw;
-            std::memcpy(&raw, reply_.data() + 4 * i, 4);
-            if constexpr (std::endian::native == std::endian::big) raw = __builtin_bswap32(raw);
-            actions[i] = checked(static_cast<std::int64_t>(static_cast<std::int32_t>(raw)), states[i]);
-        }
-    }
-
-    // Request: one line [[p0,p1,...],...]; reply: one line [a0, a1, ...] of indices or labels.
-    void act_json(std::span<const StateIndex> states, std::span<ActionId> actions) {
-        const std::size_t k = space_.factors.size();
-        request_.clear();
-        request_ += '[';
-        for (std::size_t i = 0; i < states.size(); ++i) {
-            request_ += i ? ",[" : "[";
-            for (std::size_t j = 0; j < k; ++j)
-                request_ += (j ? "," : "") + std::to_string(position(space_, states[i], j));
-            request_ += ']';
-        }
-        request_ += "]\n";
-        exchange(request_, reply_, has_line);
-        const Json answer = json_line(reply_, "answer");
-        if (!answer.is_array() || answer.size() != states.size())
-            garbage("answered " + std::to_string(states.size()) + " states with " +
-                    (answer.is_array() ? std::to_string(answer.size()) + " actions"
-                                       : shown(reply_.substr(0, reply_.size() - 1))));
-        for (std::size_t i = 0; i < states.size(); ++i) {
-            const Json& a = answer[i];
-            if (a.is_number_integer()) {
-                actions[i] = checked(a.get<std::int64_t>(), states[i]);
-            } else if (a.is_string()) {
-                const auto it = std::find(spec_.actions.begin(), spec_.actions.end(), a.get<std::string>());
-                if (it == spec_.actions.end())
-                    garbage("chose the unknown action " + a.dump() + " for state " + state_text(space_, states[i]));
-                actions[i] = static_cast<ActionId>(it - spec_.actions.begin());
-            } else {
-                garbage("answered " + a.dump() + " for state " + state_text(space_, states[i]) +
-                        ", not an action index or label");
-            }
-        }
-    }
-
-    ActionId checked(std::int64_t a, StateIndex s) const {
-        if (a < 0 || static_cast<std::uint64_t>(a) >= spec_.actions.size())
-            garbage("chose action " + std::to_string(a) + " for state " + state_text(space_, s) + ", outside the " +
-                    std::to_string(spec_.actions.size()) + " declared actions");
-        return static_cast<ActionId>(a);
-    }
-
-    static void put32(char* at, std::uint32_t v) {
-        if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
-        std::memcpy(at, &v, 4);
-    }
-
-    const Space& space_;
     const Spec& spec_;
     std::string path_;
     Program program_;
@@ -279,8 +151,7 @@ private:
     SettingSource timeout_source_ = SettingSource::defaulted;
     std::optional<std::size_t> agent_;
     std::unique_ptr<ChildProcess> child_;
-    Framing framing_ = Framing::binary;
-    std::string name_;
+    protocol::Hello hello_;
     std::string request_, reply_;
 };
 

@@ -18,7 +18,7 @@
 #define TARGETS(X)                                                                                         \
     X(spec)                                                                                                \
     X(state) X(policy_csv) X(policy_yaml) X(policy_json) X(policy_npy) X(seeds) X(checkpoint) X(onnx_info) \
-        X(batch_files) X(report)
+        X(batch_files) X(report) X(process_protocol)
 #define DECLARE(name) extern "C" int fuzz_##name(const std::uint8_t*, std::size_t);
 TARGETS(DECLARE)
 
@@ -46,6 +46,7 @@ std::vector<Target> targets() {
         {"\x08\x07", "fuzz.onnx: not an ONNX model"},
         {"{}", ".batch.json: not an rrcf batch manifest"},
         {"{}", "fuzz.json: not an rrcf report"},
+        {"{}\n", "answered the handshake with '{}'"},
     };
     for (std::size_t i = 0; i < t.size(); ++i) std::tie(t[i].probe, t[i].expected) = probes[i];
     return t;
