@@ -86,10 +86,10 @@ def serve(act, name=None, numpy=False):
     if numpy:
         import numpy as np
     while True:
-        head = _read_exactly(stdin, 4)
+        head = _read_exactly(stdin, 8)  # the request's id, then its number of states
         if head is None:
             return
-        n = int.from_bytes(head, "little")
+        n = int.from_bytes(head[4:], "little")
         body = _read_exactly(stdin, 4 * n * k)
         if body is None:
             return
@@ -107,5 +107,5 @@ def serve(act, name=None, numpy=False):
             sys.exit(f"rrcf_policy: act() gave {len(out)} actions for {n} states")
         if swap:
             out.byteswap()
-        stdout.write(out.tobytes())
+        stdout.write(head[:4] + out.tobytes())  # the id back, then one action per state
         stdout.flush()

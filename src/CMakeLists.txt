@@ -19,7 +19,8 @@ add_library(rrcf_util
   util/output.cpp
   util/csv.cpp
   util/spelling.cpp
-  util/child_process.cpp)
+  util/child_process.cpp
+  util/utf8.cpp)
 target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto)
 
 add_library(rrcf_spec

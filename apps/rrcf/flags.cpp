@@ -135,8 +135,9 @@ PolicyOptions PolicyFlags::options() const {
     o.materialize = parse_named<Materialize>(materialize, "--materialize");
     o.materialize_threshold = materialize_threshold;
     o.agent = agent;
-    if (policy_timeout && !std::isfinite(*policy_timeout))
-        throw Error("--policy-timeout", "must be a finite number of seconds", "e.g. --policy-timeout 120");
+    if (policy_timeout && !(std::isfinite(*policy_timeout) && *policy_timeout <= 1e6))
+        throw Error("--policy-timeout", "must be a finite number of seconds, at most 1000000",
+                    "e.g. --policy-timeout 120");
     o.policy_timeout_s = policy_timeout;
     o.interrupt = &g_interrupted;
     return o;

@@ -169,6 +169,9 @@ int main(int argc, char** argv) {
         return rrcf::cli::run(argc, argv);
     } catch (const rrcf::cli::UsageError& e) {
         std::cerr << "rrcf: error: command line: " << e.what << " (" << e.hint << ")\n";
+    } catch (const rrcf::InterruptedError& e) {
+        std::cerr << "rrcf: error: " << e.one_line() << "\n";
+        return rrcf::cli::kExitInterrupted;
     } catch (const rrcf::Error& e) {
         std::cerr << "rrcf: error: " << e.one_line() << "\n";
     } catch (const std::exception& e) {

@@ -8,12 +8,12 @@ factors = hello.count(b'"stride"')
 stdout.write(b'{"protocol": "rrcf.policy/1", "framing": "binary"}\n')
 stdout.flush()
 while True:
-    head = stdin.read(4)
-    if len(head) < 4:
+    head = stdin.read(8)
+    if len(head) < 8:
         break
-    n = int.from_bytes(head, "little")
+    n = int.from_bytes(head[4:], "little")
     left = 4 * n * factors
     while left:
         left -= len(stdin.read(left))
-    stdout.write(bytes(4 * n))
+    stdout.write(head[:4] + bytes(4 * n))
     stdout.flush()

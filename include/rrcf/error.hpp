@@ -35,4 +35,20 @@ public:
     using Error::Error;
 };
 
+// An Error of the policy itself rather than of one state: a policy program
+// that failed can answer nothing more. A batch stops on it (the seeds left are
+// redone by --resume once the program is fixed) instead of blaming each seed.
+class PolicyFailure : public Error {
+public:
+    using Error::Error;
+};
+
+// A signal (SIGINT, SIGTERM) arrived while the policy was answering and the
+// answer did not come: the work in flight is abandoned, as for any interrupt
+// (exit 130; a batch records the seed in flight by no file).
+class InterruptedError : public Error {
+public:
+    using Error::Error;
+};
+
 }  // namespace rrcf

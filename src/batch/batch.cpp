@@ -285,8 +285,13 @@ private:
         try {
             return record_seed(seed);
         } catch (const OutputError& e) {
-            output_failed(e);
+            stop_on(e, "free space, then run the same command with --resume");
             return std::nullopt;
+        } catch (const PolicyFailure& e) {
+            stop_on(e, "fix the policy, then run the same command with --resume");
+            return std::nullopt;
+        } catch (const InterruptedError&) {
+            return std::nullopt;  // abandoned whole, as an interrupted search
         }
     }
 
@@ -313,6 +318,10 @@ private:
             return batch_files::row_from_explanation(ex, spec_, seed);
         } catch (const OutputError&) {
             throw;
+        } catch (const PolicyFailure&) {
+            throw;
+        } catch (const InterruptedError&) {
+            throw;
         } catch (const Error& e) {
             failure = batch_files::seed_error(spec_, seed, e.one_line());
         }
@@ -321,10 +330,15 @@ private:
         return batch_files::row_from_error(*failure);
     }
 
-    // The first write that failed stops the batch: no seed is started after it.
-    void output_failed(const OutputError& e) {
+    // The first write that failed, or the policy failing, stops the batch: no
+    // seed is started after it, and the one in flight is recorded by no file.
+    void stop_on(const Error& e, const char* hint) {
         std::lock_guard<std::mutex> lock(commit_);
-        if (!output_failure_) output_failure_ = e;
+        if (!stop_failure_) {
+            stop_failure_ = e;
+            stop_hint_ = hint;
+            stop_is_output_ = dynamic_cast<const OutputError*>(&e) != nullptr;
+        }
         stop_.store(true);
     }
 
@@ -347,13 +361,15 @@ private:
         done_[i] = std::move(row);
         ++finished_;
         try {
-            for (; !output_failure_ && cursor_ < mine_.size() && done_[cursor_]; ++cursor_) {
+            for (; !stop_is_output_ && cursor_ < mine_.size() && done_[cursor_]; ++cursor_) {
                 summary_jsonl_->line(batch_files::summary_json_line(*done_[cursor_]));
                 summary_csv_->line(batch_files::summary_csv_line(*done_[cursor_]));
                 if (o_.die_after && ++committed_now_ >= *o_.die_after) ::_exit(137);
             }
         } catch (const OutputError& e) {  // the report is on disk; --resume rewrites the summary from it
-            output_failure_ = e;
+            stop_failure_ = e;            // (it wins over a policy failure: the summary is what is torn)
+            stop_hint_ = "free space, then run the same command with --resume";
+            stop_is_output_ = true;
             stop_.store(true);
         }
         meter.update(finished_);
@@ -384,12 +400,12 @@ private:
     BatchResult finish() {
         for (const auto& d : done_)
             if (d) (d->ok() ? result_.ok : result_.failed)++;
-        if (output_failure_) {  // batch.json stays "done": false
+        if (stop_failure_) {  // batch.json stays "done": false
             const std::size_t left = result_.seeds - result_.ok - result_.failed;
-            throw OutputError(output_failure_->file(),
-                              output_failure_->message() + "; the batch stopped with " + std::to_string(left) + " of " +
-                                  std::to_string(result_.seeds) + " seeds not done",
-                              "free space, then run the same command with --resume");
+            const std::string message = stop_failure_->message() + "; the batch stopped with " + std::to_string(left) +
+                                        " of " + std::to_string(result_.seeds) + " seeds not done";
+            if (stop_is_output_) throw OutputError(stop_failure_->file(), message, stop_hint_);
+            throw PolicyFailure(stop_failure_->file(), message, stop_hint_);
         }
         if (interrupted()) {
             result_.interrupted = true;
@@ -419,7 +435,9 @@ private:
     std::optional<AppendFile> summary_csv_, summary_jsonl_;
     std::optional<DirectoryLock> lock_;
     std::atomic<bool> stop_{false};
-    std::optional<OutputError> output_failure_;  // the first failed write (guarded by commit_)
+    std::optional<Error> stop_failure_;  // the first failed write or policy failure (guarded by commit_)
+    const char* stop_hint_ = "";
+    bool stop_is_output_ = false;
 };
 
 }  // namespace

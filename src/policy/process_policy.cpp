@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "policy/process_protocol.hpp"
@@ -18,6 +19,7 @@ namespace rrcf {
 namespace {
 
 constexpr double kDefaultTimeout = 60;
+constexpr double kMaxTimeout = 1e6;  // seconds (11 days): past this a deadline overflows the clock
 
 // What to run, from `exec:CMD` or an .exec.yaml file.
 struct Program {
@@ -30,11 +32,18 @@ struct Program {
 Program program_from_text(const std::string& path) {
     Program p;
     p.shown = path.substr(std::strlen(kExecPrefix));
-    if (p.shown.find_first_not_of(" \t") == std::string::npos)
+    if (p.shown.find_first_not_of(" \t\r\n") == std::string::npos)
         throw Error(path, "the command is empty", "e.g. --policy 'exec:python3 my_policy.py'");
     // A simple command (no shell syntax) replaces the shell, so that the child
     // rrcf watches is the program itself and its exit status and signal are its own.
-    const bool simple = p.shown.find_first_of(";&|<>()$`\\\"'\n*?[]{}~#=!") == std::string::npos;
+    // (A shell builtin or keyword first is no program to exec.)
+    static const std::set<std::string> kShellWords = {
+        ".",      "alias",  "break", "case",  "cd",       "continue", "eval",  "exec",  "exit",
+        "export", "for",    "if",    "read",  "readonly", "return",   "set",   "shift", "times",
+        "trap",   "ulimit", "umask", "unset", "until",    "wait",     "while", "source"};
+    const std::string first = p.shown.substr(p.shown.find_first_not_of(" \t"));
+    const bool simple = p.shown.find_first_of(";&|<>()$`\\\"'\n\r*?[]{}~#=!") == std::string::npos &&
+                        !kShellWords.count(first.substr(0, first.find_first_of(" \t")));
     p.argv = {"/bin/sh", "-c", (simple ? "exec " : "") + p.shown};
     return p;
 }
@@ -49,14 +58,18 @@ Program program_from_file(const std::string& path) {
     const YAML::Node command = root["command"];
     r.require_sequence(command, "'command'");
     Program p;
-    for (const YAML::Node& word : command) p.argv.push_back(r.string(word, "a word of 'command'"));
+    for (const YAML::Node& word : command) {
+        p.argv.push_back(r.string(word, "a word of 'command'"));
+        if (p.argv.back().find('\0') != std::string::npos) r.fail(word, "a word of 'command' holds a NUL byte");
+    }
     if (p.argv.empty() || p.argv[0].empty()) r.fail(command, "'command' is empty", "command: [python3, my_policy.py]");
     for (const std::string& w : p.argv) p.shown += (p.shown.empty() ? "" : " ") + w;
     if (root["timeout"]) {
         const YAML::Node& t = root["timeout"];
         double seconds = 0;
-        if (!t.IsScalar() || !YAML::convert<double>::decode(t, seconds) || !std::isfinite(seconds) || seconds <= 0)
-            r.fail(t, "'timeout' must be a positive number of seconds", "e.g. timeout: 120");
+        if (!t.IsScalar() || !YAML::convert<double>::decode(t, seconds) || !std::isfinite(seconds) || seconds <= 0 ||
+            seconds > kMaxTimeout)
+            r.fail(t, "'timeout' must be a positive number of seconds, at most 1000000", "e.g. timeout: 120");
         p.timeout_s = seconds;
     }
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -79,10 +92,12 @@ public:
                           : program_.timeout_s     ? SettingSource::file
                                                    : SettingSource::defaulted;
         agent_ = agent_index(spec, options.agent);
+        if (const Factor* f = protocol::too_large_factor(spec.space))
+            throw Error(spec.path, "factor '" + f->name + "' has more than 2^32 values, too many for a policy program",
+                        "the protocol sends 32-bit positions; give the factor a smaller domain");
         try {
-            protocol::check_space(spec.space);
             child_ = std::make_unique<ChildProcess>(program_.argv, program_.cwd);
-            exchange(protocol::handshake(spec_, agent_), protocol::has_line);
+            exchange(protocol::handshake(spec_, agent_), protocol::hello_complete);
             hello_ = protocol::read_hello(reply_);
         } catch (const ChildFailure& f) {
             fail(f);
@@ -93,12 +108,20 @@ public:
 
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         if (states.empty()) return;
+        if (!broken_.empty()) {
+            const std::string what =
+                "the policy program " + std::string(interrupted_ ? "" : "failed earlier: ") + broken_;
+            if (interrupted_) throw InterruptedError(path_, what, "interrupted by a signal");
+            throw PolicyFailure(path_, what, "fix the program; see the first error");
+        }
         const protocol::Framing framing = hello_.framing;
-        protocol::encode(framing, spec_.space, states, request_);
+        const std::uint32_t id = ++requests_;
+        protocol::encode(framing, spec_.space, id, states, request_);
         const std::size_t n = states.size();
         try {
-            exchange(request_, [framing, n](const std::string& r) { return protocol::complete(framing, r, n); });
-            protocol::decode(framing, spec_, reply_, states, actions);
+            exchange(request_,
+                     [this, framing, n](const std::string& r) { return protocol::complete(framing, spec_, r, n); });
+            protocol::decode(framing, spec_, reply_, id, states, actions);
         } catch (const ChildFailure& f) {
             fail(f);
         } catch (const protocol::ProtocolError& e) {
@@ -118,23 +141,28 @@ public:
     }
 
 private:
-    std::string stderr_part() const {
+    // After any failure the program is out of step with rrcf (an answer may be
+    // in flight): it is ended, and every later call fails with the first error.
+    [[noreturn]] void give_up(const std::string& what, const std::string& hint, bool interrupted) {
         const std::string tail = child_ ? child_->stderr_tail() : std::string();
-        return tail.empty() ? "" : "; its stderr: " + tail;
+        const std::string message = "the policy program " + what + (tail.empty() ? "" : "; its stderr: " + tail);
+        broken_ = what;
+        interrupted_ = interrupted;
+        child_.reset();
+        if (interrupted) throw InterruptedError(path_, message, hint);
+        throw PolicyFailure(path_, message, hint);
     }
 
-    [[noreturn]] void fail(const ChildFailure& f) const {
-        throw Error(path_, "the policy program " + f.what + stderr_part(),
-                    f.kind == ChildFailure::timed_out ? "raise --policy-timeout, or make the program answer every call"
-                    : f.kind == ChildFailure::interrupted ? "interrupted by a signal"
-                                                          : "run the command by hand to see it fail");
+    [[noreturn]] void fail(const ChildFailure& f) {
+        give_up(f.what,
+                f.kind == ChildFailure::timed_out      ? "raise --policy-timeout, or make the program answer every call"
+                : f.kind == ChildFailure::interrupted  ? "interrupted by a signal"
+                : f.kind == ChildFailure::stray_output ? kStdoutHint
+                                                       : "run the command by hand to see it fail",
+                f.kind == ChildFailure::interrupted);
     }
 
-    [[noreturn]] void garbage(const protocol::ProtocolError& e) const {
-        throw Error(path_, "the policy program " + e.what + stderr_part(),
-                    "see docs/policies.md#process-policies; the program must print only protocol lines to stdout "
-                    "(logs go to stderr)");
-    }
+    [[noreturn]] void garbage(const protocol::ProtocolError& e) { give_up(e.what, kStdoutHint, false); }
 
     void exchange(std::string_view request, const std::function<bool(const std::string&)>& done) {
         reply_.clear();
@@ -142,6 +170,10 @@ private:
                          std::chrono::milliseconds(static_cast<std::int64_t>(std::ceil(timeout_s_ * 1000))),
                          interrupt_);
     }
+
+    static constexpr const char* kStdoutHint =
+        "see docs/policies.md#process-policies; the program must print only protocol lines to stdout (logs go to "
+        "stderr)";
 
     const Spec& spec_;
     std::string path_;
@@ -152,6 +184,9 @@ private:
     std::optional<std::size_t> agent_;
     std::unique_ptr<ChildProcess> child_;
     protocol::Hello hello_;
+    std::uint32_t requests_ = 0;
+    std::string broken_;        // the first failure, once there was one
+    bool interrupted_ = false;  // that failure was a signal
     std::string request_, reply_;
 };
 

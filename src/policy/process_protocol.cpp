@@ -18,16 +18,66 @@ std::string shown(std::string_view text) {
     return out + (text.size() > 60 ? "...'" : "'");
 }
 
-// The one JSON line of a reply: nothing after it, a JSON value.
-Json json_line(std::string_view reply, const char* what) {
+// The nesting depth of a JSON text, outside strings (before parsing it: a
+// deeply nested value would exhaust the stack when printed or freed).
+int nesting(std::string_view text) {
+    int depth = 0, deepest = 0;
+    bool in_string = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            deepest = std::max(deepest, ++depth);
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return deepest;
+}
+
+// The one JSON line of a reply: nothing after it, no NUL, shallow, a JSON value.
+Json json_line(std::string_view reply, const char* what, std::size_t limit) {
     const std::size_t nl = reply.find('\n');
-    if (nl == std::string_view::npos) throw ProtocolError{"wrote a " + std::string(what) + " line longer than 64 MiB"};
+    if (nl == std::string_view::npos)
+        throw ProtocolError{"wrote a " + std::string(what) + " line longer than " + std::to_string(limit) + " bytes"};
     if (nl + 1 != reply.size()) throw ProtocolError{"wrote more than one line as its " + std::string(what)};
     std::string_view line = reply.substr(0, nl);
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.find('\0') != std::string_view::npos)
+        throw ProtocolError{"wrote a NUL byte in its " + std::string(what) + " line"};
+    if (nesting(line) > kMaxDepth)
+        throw ProtocolError{"wrote a " + std::string(what) + " nested more than " + std::to_string(kMaxDepth) +
+                            " deep"};
     Json j = Json::parse(line.begin(), line.end(), nullptr, false);
     if (j.is_discarded()) throw ProtocolError{"wrote " + shown(line) + " as its " + what + ", not JSON"};
     return j;
+}
+
+// The longest JSON answer to n states: each action a label (escaped, up to 6
+// bytes a byte) or an index, with separators and spaces, plus the envelope.
+std::size_t answer_limit(const Spec& spec, std::size_t n) {
+    std::size_t longest = 20;
+    for (const std::string& a : spec.actions) longest = std::max(longest, 6 * a.size() + 2);
+    return 1024 + n * (longest + 8);
+}
+
+// A JSON value for a message: short, printable.
+std::string shown_json(const Json& value) {
+    return value.is_string() ? shown(std::string_view(value.get_ref<const std::string&>()))
+                             : shown(std::string_view(value.dump()));
+}
+
+std::uint32_t get32(const char* at) {
+    std::uint32_t v;
+    std::memcpy(&v, at, 4);
+    if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
+    return v;
 }
 
 void put32(std::string& out, std::uint32_t v) {
@@ -37,49 +87,69 @@ void put32(std::string& out, std::uint32_t v) {
     out.append(bytes, 4);
 }
 
+[[noreturn]] void out_of_range(const Spec& spec, const std::string& a, StateIndex s) {
+    throw ProtocolError{"chose action " + a + " for state " + state_text(spec.space, s) + ", outside the " +
+                        std::to_string(spec.actions.size()) + " declared actions"};
+}
+
 ActionId checked(const Spec& spec, std::int64_t a, StateIndex s) {
-    if (a < 0 || static_cast<std::uint64_t>(a) >= spec.actions.size())
-        throw ProtocolError{"chose action " + std::to_string(a) + " for state " + state_text(spec.space, s) +
-                            ", outside the " + std::to_string(spec.actions.size()) + " declared actions"};
+    if (a < 0 || static_cast<std::uint64_t>(a) >= spec.actions.size()) out_of_range(spec, std::to_string(a), s);
     return static_cast<ActionId>(a);
 }
 
-void decode_binary(const Spec& spec, std::string_view reply, std::span<const StateIndex> states,
+void check_id(std::uint64_t got, std::uint32_t id) {
+    if (got != id)
+        throw ProtocolError{"answered request " + std::to_string(got) + " when asked request " + std::to_string(id) +
+                            " (output nobody asked for, or an answer out of turn)"};
+}
+
+void decode_binary(const Spec& spec, std::string_view reply, std::uint32_t id, std::span<const StateIndex> states,
                    std::span<ActionId> actions) {
-    const std::size_t expected = states.size() * 4;
+    const std::size_t expected = 4 + states.size() * 4;
     if (reply.size() > expected)
         throw ProtocolError{"wrote " + std::to_string(reply.size() - expected) + " bytes more than the " +
                             std::to_string(states.size()) + " actions asked"};
     if (reply.size() < expected)
         throw ProtocolError{"wrote " + std::to_string(reply.size()) + " bytes for " + std::to_string(states.size()) +
                             " actions of 4 bytes"};
+    check_id(get32(reply.data()), id);
     for (std::size_t i = 0; i < states.size(); ++i) {
         std::uint32_t raw;
-        std::memcpy(&raw, reply.data() + 4 * i, 4);
+        std::memcpy(&raw, reply.data() + 4 + 4 * i, 4);
         if constexpr (std::endian::native == std::endian::big) raw = __builtin_bswap32(raw);
         actions[i] = checked(spec, static_cast<std::int32_t>(raw), states[i]);
     }
 }
 
-void decode_json(const Spec& spec, std::string_view reply, std::span<const StateIndex> states,
+void decode_json(const Spec& spec, std::string_view reply, std::uint32_t id, std::span<const StateIndex> states,
                  std::span<ActionId> actions) {
-    const Json answer = json_line(reply, "answer");
-    if (!answer.is_array() || answer.size() != states.size())
+    const Json answer = json_line(reply, "answer", answer_limit(spec, states.size()));
+    if (!answer.is_object() || !answer.contains("id") || !answer.contains("actions"))
+        throw ProtocolError{"answered " + shown(reply.substr(0, reply.find('\n'))) +
+                            ", not {\"id\": ..., \"actions\": [...]}"};
+    const Json& got = answer["id"];
+    if (!got.is_number_unsigned())
+        throw ProtocolError{"answered with the id " + shown_json(got) + ", not a request number"};
+    check_id(got.get<std::uint64_t>(), id);
+    const Json& list = answer["actions"];
+    if (!list.is_array() || list.size() != states.size())
         throw ProtocolError{"answered " + std::to_string(states.size()) + " states with " +
-                            (answer.is_array() ? std::to_string(answer.size()) + " actions"
-                                               : shown(reply.substr(0, reply.find('\n'))))};
+                            (list.is_array() ? std::to_string(list.size()) + " actions" : shown_json(list))};
     for (std::size_t i = 0; i < states.size(); ++i) {
-        const Json& a = answer[i];
-        if (a.is_number_integer()) {
+        const Json& a = list[i];
+        if (a.is_number_unsigned()) {
+            if (a.get<std::uint64_t>() >= spec.actions.size()) out_of_range(spec, a.dump(), states[i]);
+            actions[i] = static_cast<ActionId>(a.get<std::uint64_t>());
+        } else if (a.is_number_integer()) {
             actions[i] = checked(spec, a.get<std::int64_t>(), states[i]);
         } else if (a.is_string()) {
-            const auto it = std::find(spec.actions.begin(), spec.actions.end(), a.get<std::string>());
+            const auto it = std::find(spec.actions.begin(), spec.actions.end(), a.get_ref<const std::string&>());
             if (it == spec.actions.end())
-                throw ProtocolError{"chose the unknown action " + a.dump() + " for state " +
+                throw ProtocolError{"chose the unknown action " + shown_json(a) + " for state " +
                                     state_text(spec.space, states[i])};
             actions[i] = static_cast<ActionId>(it - spec.actions.begin());
         } else {
-            throw ProtocolError{"answered " + shown(a.dump()) + " for state " + state_text(spec.space, states[i]) +
+            throw ProtocolError{"answered " + shown_json(a) + " for state " + state_text(spec.space, states[i]) +
                                 ", not an action index or label"};
         }
     }
@@ -104,66 +174,76 @@ std::string handshake(const Spec& spec, std::optional<std::size_t> agent) {
                   {"factors", factors}, {"actions", spec.actions}, {"framings", {"binary", "json"}},
                   {"agent", nullptr}};
     if (agent && !spec.agents.empty()) hello["agent"] = {{"index", *agent}, {"name", spec.agents[*agent]}};
-    return hello.dump() + "\n";
+    // Labels the spec holds are UTF-8 (the spec reader checks); replace guards the rest.
+    return hello.dump(-1, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
-bool has_line(std::string_view reply) { return reply.find('\n') != std::string_view::npos || reply.size() > kMaxLine; }
+bool hello_complete(std::string_view reply) {
+    return reply.find('\n') != std::string_view::npos || reply.size() > kMaxHelloLine;
+}
 
 Hello read_hello(std::string_view reply) {
-    const Json j = json_line(reply, "handshake");
+    const Json j = json_line(reply, "handshake", kMaxHelloLine);
     if (!j.is_object() || !j.contains("protocol"))
         throw ProtocolError{"answered the handshake with " + shown(reply.substr(0, reply.find('\n'))) +
                             ", not {\"protocol\": \"" + kName + "\", ...}"};
     if (j["protocol"] != kName)
-        throw ProtocolError{"speaks protocol " + j["protocol"].dump().substr(0, 60) + ", rrcf speaks " + kName};
+        throw ProtocolError{"speaks protocol " + shown_json(j["protocol"]) + ", rrcf speaks " + kName};
     Hello hello;
     const Json framing = j.value("framing", Json("binary"));
     const auto f = framing.is_string() ? from_name<Framing>(framing.get<std::string>()) : std::nullopt;
-    if (!f)
-        throw ProtocolError{"asked for framing " + framing.dump().substr(0, 60) +
-                            "; rrcf offers \"binary\" and \"json\""};
+    if (!f) throw ProtocolError{"asked for framing " + shown_json(framing) + "; rrcf offers \"binary\" and \"json\""};
     hello.framing = *f;
     if (j.contains("name")) {
         if (!j["name"].is_string()) throw ProtocolError{"gave a name that is not a string"};
-        hello.name = j["name"].get<std::string>().substr(0, 200);
+        hello.name = j["name"].get<std::string>();
+        if (hello.name.size() > kMaxName)
+            throw ProtocolError{"gave a name of " + std::to_string(hello.name.size()) + " bytes, more than " +
+                                std::to_string(kMaxName)};
+        for (unsigned char c : hello.name)
+            if (c < 0x20 || c == 0x7f)
+                throw ProtocolError{"gave a name with control characters: " + shown(std::string_view(hello.name))};
     }
     return hello;
 }
 
-void encode(Framing framing, const Space& space, std::span<const StateIndex> states, std::string& out) {
+void encode(Framing framing, const Space& space, std::uint32_t id, std::span<const StateIndex> states,
+            std::string& out) {
     const std::size_t k = space.factors.size();
     out.clear();
-    if (framing == Framing::binary) {  // u32 count, then count x factors u32 positions, little-endian
-        out.reserve(4 + states.size() * k * 4);
+    if (framing == Framing::binary) {  // u32 id, u32 count, then count x factors u32 positions, little-endian
+        out.reserve(8 + states.size() * k * 4);
+        put32(out, id);
         put32(out, static_cast<std::uint32_t>(states.size()));
         for (StateIndex s : states)
             for (std::size_t j = 0; j < k; ++j) put32(out, static_cast<std::uint32_t>(position(space, s, j)));
         return;
     }
-    out += '[';  // one line [[p0,p1,...],...]
+    out += "{\"id\":" + std::to_string(id) + ",\"states\":[";  // one line {"id":N,"states":[[p0,p1,...],...]}
     for (std::size_t i = 0; i < states.size(); ++i) {
         out += i ? ",[" : "[";
         for (std::size_t j = 0; j < k; ++j) out += (j ? "," : "") + std::to_string(position(space, states[i], j));
         out += ']';
     }
-    out += "]\n";
+    out += "]}\n";
 }
 
-bool complete(Framing framing, std::string_view reply, std::size_t n) {
-    return framing == Framing::binary ? reply.size() >= 4 * n : has_line(reply);
+bool complete(Framing framing, const Spec& spec, std::string_view reply, std::size_t n) {
+    return framing == Framing::binary
+               ? reply.size() >= 4 + 4 * n
+               : reply.find('\n') != std::string_view::npos || reply.size() > answer_limit(spec, n);
 }
 
-void decode(Framing framing, const Spec& spec, std::string_view reply, std::span<const StateIndex> states,
-            std::span<ActionId> actions) {
-    framing == Framing::binary ? decode_binary(spec, reply, states, actions)
-                               : decode_json(spec, reply, states, actions);
+void decode(Framing framing, const Spec& spec, std::string_view reply, std::uint32_t id,
+            std::span<const StateIndex> states, std::span<ActionId> actions) {
+    framing == Framing::binary ? decode_binary(spec, reply, id, states, actions)
+                               : decode_json(spec, reply, id, states, actions);
 }
 
-void check_space(const Space& space) {
+const Factor* too_large_factor(const Space& space) {
     for (const Factor& f : space.factors)
-        if (f.size > (std::uint64_t{1} << 32))
-            throw ProtocolError{"cannot be asked: factor '" + f.name +
-                                "' has more than 2^32 values, and the protocol sends 32-bit positions"};
+        if (f.size > (std::uint64_t{1} << 32)) return &f;
+    return nullptr;
 }
 
 }  // namespace rrcf::protocol

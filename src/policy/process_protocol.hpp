@@ -5,6 +5,7 @@
 // ProtocolError saying what the program did wrong ("wrote ..."), and the
 // caller adds the program's stderr. Thread-compatible.
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -16,7 +17,9 @@
 namespace rrcf::protocol {
 
 inline constexpr const char* kName = "rrcf.policy/1";
-inline constexpr std::size_t kMaxLine = std::size_t{64} << 20;  // a reply line past this is garbage
+inline constexpr std::size_t kMaxHelloLine = std::size_t{1} << 20;  // a handshake reply past this is garbage
+inline constexpr int kMaxDepth = 8;                                 // of JSON nesting in any reply line
+inline constexpr std::size_t kMaxName = 200;                        // bytes of the program's name
 
 enum class Framing { binary, json };
 inline constexpr Named<Framing> kFramingNames[] = {{Framing::binary, "binary"}, {Framing::json, "json"}};
@@ -34,22 +37,24 @@ struct Hello {
 
 // rrcf's handshake: one JSON line (the spec's factors and actions, the agent).
 std::string handshake(const Spec& spec, std::optional<std::size_t> agent);
-// Whether `reply` holds a whole line (or more than kMaxLine bytes without one).
-bool has_line(std::string_view reply);
+// Whether `reply` holds a whole handshake line (or more than kMaxHelloLine bytes without one).
+bool hello_complete(std::string_view reply);
 // The program's handshake line; throws ProtocolError.
 Hello read_hello(std::string_view reply);
 
-// A batch request in the framing. Positions are 32-bit: factors of more than
-// 2^32 values are refused before (check_space).
-void encode(Framing framing, const Space& space, std::span<const StateIndex> states, std::string& out);
-// Whether `reply` is a complete answer to a batch of n states.
-bool complete(Framing framing, std::string_view reply, std::size_t n);
-// The answer's actions; throws ProtocolError for a wrong count, extra bytes,
-// garbage, an unknown label or an index outside the spec's actions.
-void decode(Framing framing, const Spec& spec, std::string_view reply, std::span<const StateIndex> states,
-            std::span<ActionId> actions);
+// Request `id` (1, 2, ...; the answer must carry it back) for `states`, in
+// the framing. Positions are 32-bit: see too_large_factor.
+void encode(Framing framing, const Space& space, std::uint32_t id, std::span<const StateIndex> states,
+            std::string& out);
+// Whether `reply` is a complete answer to a request of n states (or, in the
+// JSON framing, longer than any answer to it could be).
+bool complete(Framing framing, const Spec& spec, std::string_view reply, std::size_t n);
+// The answer's actions; throws ProtocolError for another id, a wrong count,
+// extra bytes, garbage, an unknown label or an index outside the spec's actions.
+void decode(Framing framing, const Spec& spec, std::string_view reply, std::uint32_t id,
+            std::span<const StateIndex> states, std::span<ActionId> actions);
 
-// Throws ProtocolError when a factor has too many values for the protocol.
-void check_space(const Space& space);
+// The first factor with more values than 32-bit positions can give, or nullptr.
+const Factor* too_large_factor(const Space& space);
 
 }  // namespace rrcf::protocol

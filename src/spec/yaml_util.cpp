@@ -1,6 +1,9 @@
 #include "spec/yaml_util.hpp"
 
+#include <algorithm>
 #include <charconv>
+
+#include "util/utf8.hpp"
 
 namespace rrcf::yaml {
 
@@ -10,6 +13,12 @@ int line_of(const YAML::Node& node) {
 }
 
 YAML::Node parse(const std::string& text, const std::string& source) {
+    // YAML is UTF-8 here (reports, pictures and policy programs get these strings).
+    if (const std::size_t bad = utf8::first_invalid(text); bad != text.size()) {
+        const int line =
+            1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(bad), '\n'));
+        throw Error(source, line, "byte " + std::to_string(bad) + " is not valid UTF-8", "save the file as UTF-8");
+    }
     try {
         return YAML::Load(text);
     } catch (const YAML::Exception& e) {

@@ -18,6 +18,9 @@ namespace rrcf {
 namespace {
 
 constexpr std::size_t kStderrKept = 8192;
+constexpr std::chrono::milliseconds kExitGrace{2000};       // for a child to exit once its stdin is closed
+constexpr std::chrono::milliseconds kTermGrace{1000};       // for it to act on SIGTERM
+constexpr std::chrono::milliseconds kInterruptGrace{2000};  // for the answer in flight after a signal
 
 // argv[0] as a path: as given when it holds a '/', else the first match in PATH
 // (looked up here because the forked child may only make async-signal-safe calls).
@@ -151,32 +154,53 @@ std::string ChildProcess::stderr_tail(std::size_t lines) const {
     return out;
 }
 
+// Whether the child has exited (it stays a zombie: WNOWAIT, so that its group
+// id cannot be reused before end() signals the group); its status in exit_code_ and exit_status_.
+bool ChildProcess::exited() {
+    if (exited_) return true;
+    siginfo_t info{};
+    if (::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) != 0 || info.si_pid != pid_)
+        return false;
+    exited_ = true;
+    exit_code_ = info.si_code;
+    exit_status_ = info.si_status;
+    return true;
+}
+
 std::string ChildProcess::exit_description() {
     // The child closed a pipe; it usually exits at once, so wait a little for its status.
-    for (int i = 0; i < 200 && !reaped_; ++i) {
-        if (::waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
-        if (!reaped_) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    for (int i = 0; i < 200 && !exited(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     drain_stderr();
-    if (!reaped_) return "closed its output";
-    if (WIFEXITED(status_)) return "exited with status " + std::to_string(WEXITSTATUS(status_));
-    if (WIFSIGNALED(status_)) return std::string("was killed by signal ") + ::strsignal(WTERMSIG(status_));
+    if (!exited_) return "closed its output";
+    if (exit_code_ == CLD_EXITED) return "exited with status " + std::to_string(exit_status_);
+    if (exit_code_ == CLD_KILLED || exit_code_ == CLD_DUMPED)
+        return std::string("was killed by signal ") + ::strsignal(exit_status_);
     return "ended";
 }
 
 void ChildProcess::exchange(std::string_view request, std::string& reply,
                             const std::function<bool(const std::string&)>& complete, std::chrono::milliseconds timeout,
                             const std::atomic<bool>* interrupt) {
-    if (reaped_) throw ChildFailure{ChildFailure::exited, "has ended"};
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    std::string_view rest = request;
-    char buf[1 << 16];
     failed_ = true;  // until the reply is complete: a failure below ends the child without a grace period
+    if (exited()) throw ChildFailure{ChildFailure::exited, exit_description()};
+    char buf[1 << 16];
+    if (const ssize_t stray = ::read(from_child_, buf, sizeof buf); stray > 0)
+        throw ChildFailure{ChildFailure::stray_output, "wrote " + std::to_string(stray) +
+                                                           (stray == sizeof buf ? " or more" : "") +
+                                                           " bytes nobody asked for after its last answer"};
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    bool interrupted = false;
+    std::string_view rest = request;
     while (!(rest.empty() && complete(reply))) {
-        if (interrupt && interrupt->load()) throw ChildFailure{ChildFailure::interrupted, "was interrupted"};
-        const auto left =
-            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        const auto now = std::chrono::steady_clock::now();
+        if (!interrupted && interrupt && interrupt->load()) {
+            // A signal: the answer in flight gets a moment to arrive, so the search can stop between calls.
+            interrupted = true;
+            deadline = std::min(deadline, now + kInterruptGrace);
+        }
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
         if (left.count() <= 0) {
+            if (interrupted) throw ChildFailure{ChildFailure::interrupted, "was interrupted while answering"};
             std::ostringstream seconds;
             seconds << static_cast<double>(timeout.count()) / 1000.0;
             throw ChildFailure{ChildFailure::timed_out, "gave no complete answer within " + seconds.str() + " s"};
@@ -184,7 +208,10 @@ void ChildProcess::exchange(std::string_view request, std::string& reply,
         pollfd fds[3] = {{from_child_, POLLIN, 0}, {child_err_, POLLIN, 0}, {to_child_, POLLOUT, 0}};
         const int n = ::poll(fds, rest.empty() ? 2 : 3, static_cast<int>(std::min<long>(left.count(), 100)));
         if (n < 0 && errno != EINTR) throw ChildFailure{ChildFailure::exited, std::strerror(errno)};
-        if (n <= 0) continue;
+        if (n <= 0) {  // nothing to read: has it exited (while something else holds its pipes)?
+            if (exited()) throw ChildFailure{ChildFailure::exited, exit_description()};
+            continue;
+        }
         if (fds[1].revents) drain_stderr();
         if (!rest.empty() && fds[2].revents) {
             if ((fds[2].revents & (POLLERR | POLLHUP)) || !write_some(to_child_, rest))
@@ -207,26 +234,18 @@ void ChildProcess::end() {
     close_fd(to_child_);  // EOF on its stdin: a well-behaved child exits now
     auto wait_for = [this](std::chrono::milliseconds limit) {
         const auto until = std::chrono::steady_clock::now() + limit;
-        while (!reaped_ && std::chrono::steady_clock::now() < until) {
-            siginfo_t info{};
-            // WNOWAIT: the exited child stays a zombie, so its group id cannot be reused before the kill below.
-            if (::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 &&
-                info.si_pid == pid_)
-                return true;
+        while (!exited() && std::chrono::steady_clock::now() < until)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
-        }
-        return reaped_;
+        return exited_;
     };
-    if (!reaped_ && !wait_for(std::chrono::milliseconds(failed_ ? 0 : 2000))) {
+    if (!wait_for(failed_ ? std::chrono::milliseconds(0) : kExitGrace)) {
         ::kill(-pid_, SIGTERM);
         ::kill(-pid_, SIGCONT);  // a stopped child cannot act on SIGTERM
-        if (!wait_for(std::chrono::milliseconds(1000))) ::kill(-pid_, SIGKILL);
+        if (!wait_for(kTermGrace)) ::kill(-pid_, SIGKILL);
     }
-    ::kill(-pid_, SIGKILL);  // whatever else the program started in its group
-    if (!reaped_) {
-        while (::waitpid(pid_, &status_, 0) < 0 && errno == EINTR) {}
-        reaped_ = true;
-    }
+    ::kill(-pid_, SIGKILL);  // whatever else the program started in its group (the leader is not reaped yet)
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {}
     close_fd(from_child_);
     close_fd(child_err_);
     pid_ = -1;

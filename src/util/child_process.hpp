@@ -17,7 +17,7 @@ namespace rrcf {
 
 // How an exchange with the child failed; `what` reads after "the program ".
 struct ChildFailure {
-    enum Kind { exited, timed_out, interrupted, stopped_reading } kind;
+    enum Kind { exited, timed_out, interrupted, stopped_reading, stray_output } kind;
     std::string what;
 };
 
@@ -33,8 +33,9 @@ public:
 
     // Writes `request`, then reads into `reply` until `complete(reply)` is true,
     // reading while writing (a child may answer before it has read all). Throws
-    // ChildFailure when the child exits or closes a pipe, nothing completes the
-    // reply within `timeout`, or *interrupt becomes true.
+    // ChildFailure when output nobody asked for is waiting, the child exits or
+    // closes a pipe, nothing completes the reply within `timeout`, or
+    // *interrupt becomes true and the reply does not complete within 2 s more.
     void exchange(std::string_view request, std::string& reply, const std::function<bool(const std::string&)>& complete,
                   std::chrono::milliseconds timeout, const std::atomic<bool>* interrupt);
 
@@ -43,15 +44,16 @@ public:
 
 private:
     void drain_stderr();
+    bool exited();                   // without reaping it
     std::string exit_description();  // waits briefly for the child, then says how it ended
     void end();
 
     pid_t pid_ = -1;
     int to_child_ = -1, from_child_ = -1, child_err_ = -1;
-    std::string stderr_;  // the last few KiB
-    bool reaped_ = false;
+    std::string stderr_;   // the last few KiB
     bool failed_ = false;  // an exchange failed: end() stops the child without waiting for it
-    int status_ = 0;
+    bool exited_ = false;
+    int exit_code_ = 0, exit_status_ = 0;  // siginfo si_code (CLD_EXITED, CLD_KILLED, ...) and si_status
 };
 
 }  // namespace rrcf

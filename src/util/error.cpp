@@ -1,5 +1,7 @@
 #include "rrcf/error.hpp"
 
+#include "util/utf8.hpp"
+
 namespace rrcf {
 
 namespace {
@@ -9,19 +11,25 @@ std::string compose(const std::string& file, int line, const std::string& what, 
     if (line > 0) s.append(":").append(std::to_string(line));
     s.append(": ").append(what);
     if (!hint.empty()) s.append(" (").append(hint).append(")");
-    // One printable line whatever the inputs contained: a line break becomes a
-    // space, any other control byte (NUL included, which would cut the line) \xNN.
+    // One printable UTF-8 line whatever the inputs contained: a line break
+    // becomes a space, any other control byte (NUL included, which would cut
+    // the line) and any byte that is not UTF-8 \xNN.
     std::string printable;
-    for (const char c : s) {
+    const char* const hex = "0123456789abcdef";
+    for (std::size_t i = 0; i < s.size();) {
+        const char c = s[i];
         const auto u = static_cast<unsigned char>(c);
+        const std::size_t n = utf8::sequence_at(s, i);
         if (c == '\n' || c == '\r') {
             printable += ' ';
-        } else if (u < 0x20 || u == 0x7f) {
-            const char* const hex = "0123456789abcdef";
+        } else if (n == 0 || u < 0x20 || u == 0x7f) {
             printable += {'\\', 'x', hex[u >> 4], hex[u & 15]};
         } else {
-            printable += c;
+            printable.append(s, i, n);
+            i += n;
+            continue;
         }
+        ++i;
     }
     return printable;
 }

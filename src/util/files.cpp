@@ -34,8 +34,7 @@ Kind require_input(const std::string& path, const std::string& hint, bool pipe_o
 }
 
 std::string too_large(std::uint64_t bytes, std::uint64_t max_bytes) {
-    return "is larger than " + std::to_string(max_bytes >> 20) + " MiB (" + std::to_string(bytes) +
-           " bytes or more)";
+    return "is larger than " + std::to_string(max_bytes >> 20) + " MiB (" + std::to_string(bytes) + " bytes or more)";
 }
 }  // namespace
 

@@ -212,6 +212,94 @@ def no_child_outlives_rrcf():
             check("gave no complete answer within 0.5 s" in r.stderr, r.stderr)
 
 
+INTERRUPTER = """
+import os, signal, sys, time
+sys.path.insert(0, {helper!r})
+from rrcf_policy import serve
+calls = [0]
+def act(states, space):
+    calls[0] += 1
+    if calls[0] == 3 and not os.path.exists({marker!r}):  # a signal to rrcf while this call is in flight
+        open({marker!r}, "w").close()
+        os.kill(os.getppid(), signal.SIGINT)
+        time.sleep({delay})
+    return [0] * len(states)
+serve(act)
+"""
+
+
+@test
+def a_signal_during_a_call_is_an_interrupt():
+    for delay, code, written in ((0.3, 0, True), (30, 130, False)):  # (--partial-on-interrupt writes with exit 0)
+        prog = program("interrupter.py", INTERRUPTER.format(helper=HELPER, delay=delay,
+                                                            marker=os.path.join(TMP, f"interrupted-{delay}")))
+        out = os.path.join(TMP, f"interrupted-{delay}.json")
+        started = time.monotonic()
+        r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], "--materialize",
+                 "never", "--batch-size", "5", "--partial-on-interrupt", "-o", out)
+        check(r.returncode == code, f"delay {delay}: exit {r.returncode}: {r.stderr}")
+        check(time.monotonic() - started < 8, f"delay {delay}: the interrupt took too long")
+        check(os.path.exists(out) == written, f"delay {delay}: report written: {os.path.exists(out)}")
+        if written:
+            check(json.load(open(out))["stopped"] == "interrupted", open(out).read()[:200])
+        else:
+            check("was interrupted while answering" in r.stderr, r.stderr)
+    # in a batch, the seeds in flight are abandoned, not recorded as failed, and --resume finishes them
+    marker = os.path.join(TMP, "interrupted-batch")
+    prog = program("interrupter.py", INTERRUPTER.format(helper=HELPER, delay=30, marker=marker))
+    seeds = os.path.join(TMP, "seeds-int.txt")
+    with open(seeds, "w") as f:
+        f.write("\n".join(SEEDS) + "\n")
+    out = os.path.join(TMP, "interrupted-batch-out")
+    args = ["batch", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--seeds", seeds, "--out", out,
+            "--materialize", "never", "--batch-size", "5"]
+    r = rrcf(*args)
+    check(r.returncode == 130, f"batch: exit {r.returncode}: {r.stderr}")
+    check(not os.listdir(os.path.join(out, "errors")), "an interrupted seed was recorded as failed")
+    r = rrcf(*args, "--resume")
+    check(r.returncode == 0 and len(os.listdir(os.path.join(out, "reports"))) == 4, f"resume: exit {r.returncode}: {r.stderr}")
+
+
+FAILS_ONCE = """
+import os, sys
+sys.path.insert(0, {helper!r})
+from rrcf_policy import serve
+rows = [l.strip().split(",") for l in open({table!r})][1:]
+table = {{tuple(r[:4]): r[4] for r in rows}}
+calls = [0]
+def act(states, space):
+    calls[0] += 1
+    if calls[0] == 4 and not os.path.exists({marker!r}):
+        open({marker!r}, "w").close()
+        sys.exit("out of memory (the first time only)")
+    return [table[tuple(str(v) for v in space.values(s).values())] for s in states]
+serve(act)
+"""
+
+
+@test
+def a_failing_program_stops_a_batch_and_resume_finishes_it():
+    marker = os.path.join(TMP, "failed-once")
+    prog = program("fails_once.py", FAILS_ONCE.format(helper=HELPER, table=os.path.join(os.path.abspath(SRC), OPTIMAL),
+                                                      marker=marker))
+    seeds = os.path.join(TMP, "seeds6.txt")
+    with open(seeds, "w") as f:
+        f.write("\n".join(SEEDS + ["1,1,R,B", "2,3,G,Y"]) + "\n")
+    out = os.path.join(TMP, "stopped-batch")
+    args = ["batch", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--seeds", seeds, "--out", out,
+            "--materialize", "never", "--batch-size", "20", "--jobs", "2"]
+    r = rrcf(*args)
+    check(r.returncode == 2, f"exit {r.returncode}: {r.stderr}")
+    check("the policy program exited with status 1; its stderr: out of memory" in r.stderr, r.stderr)
+    check("seeds not done (fix the policy, then run the same command with --resume)" in r.stderr, r.stderr)
+    check(not os.listdir(os.path.join(out, "errors")), "a seed was blamed for the program's failure")
+    r = rrcf(*args, "--resume")
+    check(r.returncode == 0, r.stderr)
+    for i, s in enumerate(SEEDS + ["1,1,R,B", "2,3,G,Y"], 1):
+        mine = json.load(open(os.path.join(out, "reports", f"{i}.json")))
+        check(answer(mine) == answer(report("--spec", TAXI, "--policy", OPTIMAL, "--state", s)), s)
+
+
 @test
 def a_program_that_never_reads_cannot_hang_rrcf():
     prog = program("deaf.sh", 'read hello\necho \'{"protocol": "rrcf.policy/1"}\'\nexec sleep 300\n')

@@ -24,12 +24,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<ActionId> actions(states.size());
     for (const protocol::Framing framing : {protocol::Framing::binary, protocol::Framing::json}) {
         std::string request;
-        protocol::encode(framing, spec.space, states, request);
-        if (!protocol::complete(framing, answer, states.size())) continue;
+        protocol::encode(framing, spec.space, 1, states, request);
+        if (!protocol::complete(framing, spec, answer, states.size())) continue;
         try {
-            protocol::decode(framing, spec, answer, states, actions);
-        } catch (const protocol::ProtocolError&) {
-        }
+            protocol::decode(framing, spec, answer, 1, states, actions);
+        } catch (const protocol::ProtocolError&) {}
     }
     return 0;
 }
