@@ -131,6 +131,8 @@ def main():
     save(model, "nan.onnx")
     model, w, b = linear_model("wide", 3, 6, np.random.default_rng(6))
     save(model, "wide.onnx")  # 6 outputs against 4 declared actions
+    model, _, _ = linear_model("wide_free", 3, 6, np.random.default_rng(6), out_shape=["N", "K"])
+    save(model, "wide_free.onnx")  # the same, its width left free: caught per answer, not at load
     model, _, _ = linear_model("unsupported", 3, 4, rng, post=[
         helper.make_node("FrobnicateOp", ["pre"], ["q"], name="frob", domain="com.example")])
     model.opset_import.append(helper.make_opsetid("com.example", 1))

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Converts a Stable-Baselines3 model file (.zip) to ONNX plus the side-car
 rrcf reads beside it, with PyTorch alone (no stable-baselines3 package).
 
@@ -20,7 +20,7 @@ Model files are untrusted. The weights are read with
 torch.load(..., weights_only=True); of `data`, only plain JSON fields are read,
 and the one pickled field consulted (the policy class's name) is disassembled
 with pickletools, never unpickled. Usage errors and refusals exit 2 with one
-line on stderr.
+line on stderr. OUT.onnx and OUT.onnx.yaml are overwritten when they exist.
 """
 import argparse
 import base64
@@ -63,6 +63,8 @@ def pickled_globals(field):
 
 
 def read_zip(path):
+    if not os.path.isfile(path):
+        raise Refused(f"{path}: no such file")
     try:
         z = zipfile.ZipFile(path)
     except (OSError, zipfile.BadZipFile) as e:
@@ -188,7 +190,14 @@ def policy_class_name(data):
 
 
 def convert(zip_path, out, encoding_override=None):
-    import torch
+    try:
+        import torch
+    except ImportError:
+        raise Refused("PyTorch is not importable by this python; install Debian's python3-torch and run "
+                      "/usr/bin/python3 tools/sb3_to_onnx.py")
+    out_dir = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(out_dir):
+        raise Refused(f"{out}: the directory {out_dir} does not exist")
     z, data = read_zip(zip_path)
     cls = policy_class_name(data)
     if re.search(r"Cnn|MultiInput", cls):

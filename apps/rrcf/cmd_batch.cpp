@@ -50,7 +50,9 @@ public:
         }
         spdlog::info("{} seeds: {} ok, {} failed{}{}", r.seeds, r.ok, r.failed,
                      r.resumed ? ", " + std::to_string(r.resumed) + " resumed" : "",
-                     r.policy_evaluations ? ", " + std::to_string(*r.policy_evaluations) + " network evaluations" : "");
+                     r.policy_evaluations ? ", " + std::to_string(*r.policy_evaluations) + " states answered by the " +
+                                                (is_network(file) && file.format != "exec" ? "network" : "program")
+                                          : "");
         return r.failed ? kExitSeedsFailed : 0;
     }
 

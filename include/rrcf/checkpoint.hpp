@@ -17,6 +17,7 @@ struct CheckpointKey {
     std::string policy_sha256;   // of the policy file's bytes
     std::string sidecar_sha256;  // of a network's side-car, "" when there is none
     std::string observation;     // the observation flags given (tensor names, encoding, action_from)
+    std::string agent;           // Markov games: the agent's name ("" without agents)
     StateIndex seed = 0;
     std::string mode;
     std::optional<Distance> max_distance;

@@ -21,7 +21,7 @@ inline constexpr const char* kExecPrefix = "exec:";
 struct PolicyFile {
     std::string path;    // a file, or exec:CMD
     std::string format;  // the name of its row in the format table: csv, yaml, json, npy, onnx, exec
-    std::string sha256;  // of the file's bytes (for exec:CMD, of the command text)
+    std::string sha256;  // of the file's bytes (a program's: of its command and the files it names)
 };
 
 // The format from `override_format` (a --policy-format name) or else from the

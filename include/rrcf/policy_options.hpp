@@ -29,9 +29,11 @@ struct PolicyOptions {
 };
 
 // Whether a network's whole table is computed up front for a space of `states`.
-inline bool materializes(StateIndex states, const PolicyOptions& options) {
-    return options.materialize == Materialize::always ||
-           (options.materialize == Materialize::automatic && states <= options.materialize_threshold);
+// `auto` never materializes a program (format "exec"): a program may be slow,
+// and only the states the search needs (within its budgets) are asked.
+inline bool materializes(StateIndex states, const PolicyOptions& options, const std::string& format = "onnx") {
+    return options.materialize == Materialize::always || (options.materialize == Materialize::automatic &&
+                                                          format != "exec" && states <= options.materialize_threshold);
 }
 
 // The side-car of a network: PATH + ".yaml", read when it exists.

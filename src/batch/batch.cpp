@@ -103,13 +103,15 @@ private:
     std::chrono::steady_clock::time_point start_;
 };
 
-batch_files::Manifest manifest(const Spec& spec, const PolicyFile& file, const std::vector<Seed>& seeds,
-                               const BatchOptions& o) {
+batch_files::Manifest manifest(const Spec& spec, const PolicyFile& file, const Policy& policy,
+                               const std::vector<Seed>& seeds, const BatchOptions& o) {
     batch_files::Manifest m;
     m.tool_version = kVersion;
     m.spec = spec.path;
     m.policy_path = file.path;
     m.policy_sha256 = file.sha256;
+    for (const PolicySetting& s : policy.settings())
+        if (s.key == "agent") m.agent = s.value;
     m.mode = o.search.mode;
     m.cf_search = o.search.cf_search;
     m.targets = o.search.targets;
@@ -197,7 +199,8 @@ class BatchRun {
 public:
     BatchRun(const Spec& spec, const PolicyFile& file, Policy& policy, const std::vector<Seed>& seeds,
              const BatchOptions& o)
-        : spec_(spec), file_(file), policy_(policy), o_(o), dir_(o.out_dir), manifest_(manifest(spec, file, seeds, o)) {
+        : spec_(spec), file_(file), policy_(policy), o_(o), dir_(o.out_dir),
+          manifest_(manifest(spec, file, policy, seeds, o)) {
         for (const Seed& s : seeds)
             if (s.position % o.shard.count == o.shard.index) mine_.push_back(&s);
         done_.resize(mine_.size());
@@ -241,9 +244,10 @@ private:
                 throw Error(o_.out_dir, "is not a batch directory (no readable batch.json)", "choose another --out");
             if (const auto key =
                     batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
-                throw Error(manifest_path, "holds a different batch (its " + *key + " differs)",
-                            "resume with the same spec, policy, seeds, mode, --cf-search, --target and shard, or "
-                            "choose another --out");
+                throw Error(
+                    manifest_path, "holds a different batch (its " + *key + " differs)",
+                    "resume with the same spec, policy, --agent, seeds, mode, --cf-search, --target and shard, or "
+                    "choose another --out");
         }
         fs::create_directories(dir_ / "reports", ec);
         fs::create_directories(dir_ / "errors", ec);

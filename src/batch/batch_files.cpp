@@ -56,6 +56,7 @@ Json manifest_json(const Manifest& m) {
     j["tool"] = {{"name", "rrcf"}, {"version", m.tool_version}};
     j["spec"] = m.spec;
     j["policy"] = {{"path", m.policy_path}, {"sha256", m.policy_sha256}};
+    if (m.agent) j["policy"]["agent"] = *m.agent;
     j["mode"] = to_string(m.mode);
     if (m.cf_search) j["cf_search"] = to_string(*m.cf_search);
     if (m.targets) j["targets"] = *m.targets;
@@ -84,6 +85,7 @@ Manifest read_manifest(const std::string& path) {
     m.spec = r.at("spec").string();
     m.policy_path = r.at("policy").at("path").string();
     m.policy_sha256 = r.at("policy").at("sha256").string();
+    if (const auto agent = r.at("policy").optional("agent")) m.agent = agent->string();
     m.mode = r.at("mode").named<Mode>();
     if (const auto cf = r.optional("cf_search")) m.cf_search = cf->named<CfSearch>();
     if (const auto targets = r.optional("targets")) {
@@ -113,6 +115,7 @@ Manifest read_manifest(const std::string& path) {
 std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b, bool any_shard) {
     if (a.spec != b.spec) return "spec";
     if (a.policy_path != b.policy_path || a.policy_sha256 != b.policy_sha256) return "policy";
+    if (a.agent != b.agent) return "agent";
     if (a.mode != b.mode) return "mode";
     if (a.cf_search != b.cf_search) return "cf_search";
     if (a.targets != b.targets) return "targets";

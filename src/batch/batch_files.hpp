@@ -22,6 +22,7 @@ struct Manifest {
     std::string tool_version;
     std::string spec;  // the --spec path given
     std::string policy_path, policy_sha256;
+    std::optional<std::string> agent;  // Markov games: whose decisions (policy.agent; absent otherwise)
     Mode mode = Mode::exact;
     // Keys added after the first writer: nullopt when a batch.json lacks them.
     std::optional<CfSearch> cf_search;

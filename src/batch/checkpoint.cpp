@@ -96,6 +96,7 @@ Json key_json(const CheckpointKey& k) {
             {"policy_sha256", k.policy_sha256},
             {"sidecar_sha256", k.sidecar_sha256},
             {"observation", k.observation},
+            {"agent", k.agent.empty() ? Json(nullptr) : Json(k.agent)},
             {"seed", k.seed},
             {"mode", k.mode},
             {"max_distance", optional_json(k.max_distance)},
@@ -116,13 +117,16 @@ std::optional<std::string> key_difference(const Json& saved, const CheckpointKey
         {"policy_sha256", "the policy file differs", false},
         {"sidecar_sha256", "the policy's side-car differs", false},
         {"observation", "the observation flags differ", false},
+        {"agent", "it is for another --agent", true},
         {"seed", "it is for another seed state", true},
         {"mode", "it is for another --mode", true},
         {"max_distance", "it is for another --max-distance", true},
         {"max_depth", "it is for another --max-depth", true},
     };
     for (const Part& p : parts) {
-        if (saved.contains(p.name) && saved[p.name] == now[p.name]) continue;
+        // A key written only by later versions (agent) is null when absent.
+        const bool optional = std::string_view(p.name) == "agent";
+        if (saved.contains(p.name) ? saved[p.name] == now[p.name] : optional && now[p.name].is_null()) continue;
         std::string detail = p.what;
         if (p.show_values)
             detail += " (" + (saved.contains(p.name) ? saved[p.name].dump() : std::string("none")) + ", not " +
@@ -145,8 +149,8 @@ CheckpointKey checkpoint_key(const Spec& spec, const PolicyFile& policy, const P
     k.observation = "input=" + o.input.value_or("") + " output=" + o.output.value_or("") +
                     " encoding=" + (o.encoding ? to_string(*o.encoding) : "") +
                     " action_from=" + (o.action_from ? to_string(*o.action_from) : "");
-    if (const auto agent = agent_index(spec, policy_options.agent); agent && spec.agents.size() > 1)
-        k.observation += " agent=" + std::to_string(*agent);
+    if (const auto agent = agent_index(spec, policy_options.agent); agent && !spec.agents.empty())
+        k.agent = spec.agents[*agent];
     k.seed = seed;
     k.mode = to_string(search.mode);
     k.max_distance = search.max_distance;

@@ -14,6 +14,7 @@ std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& pa
                                          const PolicyOptions& options);  // onnx/onnx_policy.cpp
 std::unique_ptr<Policy> load_process_policy(const Spec& spec, const std::string& path,
                                             const PolicyOptions& options);  // process_policy.cpp
+std::string process_policy_identity(const std::string& path);               // process_policy.cpp
 NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options);
 
 namespace {
@@ -25,7 +26,7 @@ const PolicyFormatInfo kFormats[] = {
     {"npy", "npy", load_npy_policy},
     {"onnx", "onnx", load_onnx_policy, true, describe_onnx, true},
     // A program (exec:CMD, or a file naming its command): answers cached like a network's.
-    {"exec", "exec.yaml exec.yml", load_process_policy, true, nullptr, true},
+    {"exec", "exec.yaml exec.yml", load_process_policy, true, nullptr, true, process_policy_identity},
 };
 
 }  // namespace

@@ -19,6 +19,8 @@ struct PolicyFormatInfo {
     NetworkSummary (*describe)(const Spec& spec, const std::string& path, const PolicyOptions& options) = nullptr;
     // Markov games: whether one file can hold several agents' decisions (--agent picks one).
     bool agents = false;
+    // The report's sha256 of the policy, when more than the file's bytes: a program's command and the files it names.
+    std::string (*identity)(const std::string& path) = nullptr;
 };
 
 std::span<const PolicyFormatInfo> policy_formats();

@@ -67,7 +67,7 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
         if (!override_format.empty() && override_format != "exec")
             throw Error("--policy-format", "'" + override_format + "' does not fit an exec: policy", "leave it out");
         file.format = "exec";
-        file.sha256 = files::sha256_of_bytes(path);
+        file.sha256 = format_of(file).identity(path);
         return file;
     }
     if (!override_format.empty()) {
@@ -86,7 +86,8 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
                 "use a " + policy_format_extensions() + " file, exec:CMD, or --policy-format " + policy_format_names());
         file.format = f->name;
     }
-    file.sha256 = files::sha256(path);
+    const PolicyFormatInfo& format = format_of(file);
+    file.sha256 = format.identity ? format.identity(path) : files::sha256(path);
     return file;
 }
 
@@ -112,21 +113,49 @@ std::vector<ActionId> all_actions(const Spec& spec, Policy& policy) {
     return actions;
 }
 
+namespace {
+
+// In a Markov game, the agent whose decisions a policy gives is one of its
+// settings, whatever the format, so that every report names it.
+class AgentPolicy final : public Policy {
+public:
+    AgentPolicy(std::unique_ptr<Policy> inner, std::string agent)
+        : inner_(std::move(inner)), agent_(std::move(agent)) {}
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override { inner_->act(states, actions); }
+    PolicyCounters counters() const override { return inner_->counters(); }
+    std::vector<PolicySetting> settings() const override {
+        std::vector<PolicySetting> out = inner_->settings();
+        out.push_back({"agent", agent_, SettingSource::flag});
+        return out;
+    }
+
+private:
+    std::unique_ptr<Policy> inner_;
+    std::string agent_;
+};
+
+std::unique_ptr<Policy> with_agent(std::unique_ptr<Policy> policy, const Spec& spec, std::optional<std::size_t> agent) {
+    if (!agent || spec.agents.empty()) return policy;
+    return std::make_unique<AgentPolicy>(std::move(policy), spec.agents[*agent]);
+}
+
+}  // namespace
+
 // A network sits behind a cache, so every state costs one evaluation per process.
 std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     const PolicyFormatInfo& format = format_of(file);
-    agent_index(spec, options.agent);  // whose decision: never a default for several agents
+    const auto agent = agent_index(spec, options.agent);  // whose decision: never a default for several agents
     if (spec.agents.size() > 1 && !format.agents)
         throw Error(file.path,
                     "a " + file.format + " table holds one action per state, the spec has " +
                         std::to_string(spec.agents.size()) + " agents",
                     "use a CSV table with one action.<agent> column per agent, a network or a program");
     auto policy = format.load(spec, file.path, options);
-    if (!format.network) return policy;
+    if (!format.network) return with_agent(std::move(policy), spec, agent);
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);
-    if (materializes(spec.space.size, options))
+    if (materializes(spec.space.size, options, format.name))
         cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get());
-    return cached;
+    return with_agent(std::move(cached), spec, agent);
 }
 
 }  // namespace rrcf

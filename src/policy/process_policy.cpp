@@ -27,6 +27,9 @@ struct Program {
     std::string cwd;
     std::string shown;  // the command as the user wrote it, for messages
     std::optional<double> timeout_s;
+    std::vector<std::pair<std::string, std::string>> env;  // set for the program, over rrcf's own environment
+    std::vector<std::string> words;                        // of the command: those naming files are hashed
+    std::vector<std::pair<std::string, int>> files;        // `files:` of an .exec.yaml, with their lines
 };
 
 Program program_from_text(const std::string& path) {
@@ -45,6 +48,15 @@ Program program_from_text(const std::string& path) {
     const bool simple = p.shown.find_first_of(";&|<>()$`\\\"'\n\r*?[]{}~#=!") == std::string::npos &&
                         !kShellWords.count(first.substr(0, first.find_first_of(" \t")));
     p.argv = {"/bin/sh", "-c", (simple ? "exec " : "") + p.shown};
+    std::string word;
+    for (char c : p.shown + " ") {  // whitespace-separated, quotes dropped: a guess at the files it names
+        if (c == ' ' || c == '\t' || c == '\n') {
+            if (!word.empty()) p.words.push_back(word);
+            word.clear();
+        } else if (c != '"' && c != '\'') {
+            word += c;
+        }
+    }
     return p;
 }
 
@@ -53,7 +65,7 @@ Program program_from_file(const std::string& path) {
     const yaml::Reader r{path};
     const YAML::Node root = yaml::parse(files::read(path, "check the path given to --policy"), path);
     r.require_map(root, "a process policy file");
-    r.only_keys(root, {"command", "timeout"}, "a process policy file");
+    r.only_keys(root, {"command", "timeout", "env", "files"}, "a process policy file");
     if (!root["command"]) r.fail(root, "missing key 'command'", "command: [python3, my_policy.py]");
     const YAML::Node command = root["command"];
     r.require_sequence(command, "'command'");
@@ -64,6 +76,22 @@ Program program_from_file(const std::string& path) {
     }
     if (p.argv.empty() || p.argv[0].empty()) r.fail(command, "'command' is empty", "command: [python3, my_policy.py]");
     for (const std::string& w : p.argv) p.shown += (p.shown.empty() ? "" : " ") + w;
+    p.words = p.argv;
+    if (const YAML::Node env = root["env"]) {
+        r.require_map(env, "'env'");
+        for (const auto& kv : env) {
+            const std::string name = r.string(kv.first, "an 'env' name");
+            if (name.find_first_of("=\0") != std::string::npos) r.fail(kv.first, "an 'env' name holds '=' or NUL");
+            const std::string value = kv.second.IsScalar() ? kv.second.Scalar() : "";
+            if (!kv.second.IsScalar() || value.find('\0') != std::string::npos)
+                r.fail(kv.second, "the value of env '" + name + "' must be a string without NUL bytes");
+            p.env.emplace_back(name, value);
+        }
+    }
+    if (const YAML::Node list = root["files"]) {
+        r.require_sequence(list, "'files'");
+        for (const YAML::Node& f : list) p.files.emplace_back(r.string(f, "each of 'files'"), yaml::line_of(f));
+    }
     if (root["timeout"]) {
         const YAML::Node& t = root["timeout"];
         double seconds = 0;
@@ -96,7 +124,7 @@ public:
             throw Error(spec.path, "factor '" + f->name + "' has more than 2^32 values, too many for a policy program",
                         "the protocol sends 32-bit positions; give the factor a smaller domain");
         try {
-            child_ = std::make_unique<ChildProcess>(program_.argv, program_.cwd);
+            child_ = std::make_unique<ChildProcess>(program_.argv, program_.cwd, program_.env);
             exchange(protocol::handshake(spec_, agent_), protocol::hello_complete);
             hello_ = protocol::read_hello(reply_);
         } catch (const ChildFailure& f) {
@@ -109,8 +137,7 @@ public:
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         if (states.empty()) return;
         if (!broken_.empty()) {
-            const std::string what =
-                "the policy program " + std::string(interrupted_ ? "" : "failed earlier: ") + broken_;
+            const std::string what = (interrupted_ ? "" : "earlier, ") + broken_;
             if (interrupted_) throw InterruptedError(path_, what, "interrupted by a signal");
             throw PolicyFailure(path_, what, "fix the program; see the first error");
         }
@@ -136,7 +163,6 @@ public:
             {"framing", std::string(to_string(hello_.framing)), SettingSource::program}};
         if (!hello_.name.empty()) out.push_back({"name", hello_.name, SettingSource::program});
         out.push_back({"timeout_s", seconds_text(timeout_s_), timeout_source_});
-        if (agent_ && !spec_.agents.empty()) out.push_back({"agent", spec_.agents[*agent_], SettingSource::flag});
         return out;
     }
 
@@ -146,7 +172,7 @@ private:
     [[noreturn]] void give_up(const std::string& what, const std::string& hint, bool interrupted) {
         const std::string tail = child_ ? child_->stderr_tail() : std::string();
         const std::string message = "the policy program " + what + (tail.empty() ? "" : "; its stderr: " + tail);
-        broken_ = what;
+        broken_ = message;
         interrupted_ = interrupted;
         child_.reset();
         if (interrupted) throw InterruptedError(path_, message, hint);
@@ -155,7 +181,11 @@ private:
 
     [[noreturn]] void fail(const ChildFailure& f) {
         give_up(f.what,
-                f.kind == ChildFailure::timed_out      ? "raise --policy-timeout, or make the program answer every call"
+                f.kind == ChildFailure::timed_out
+                    ? (f.what.ends_with("(it wrote nothing)")
+                           ? "does it flush stdout after each answer (Python: flush=True)? A program reading JSON "
+                             "lines must answer the handshake with \"framing\": \"json\"; else raise --policy-timeout"
+                           : "raise --policy-timeout, or make the program answer every call")
                 : f.kind == ChildFailure::interrupted  ? "interrupted by a signal"
                 : f.kind == ChildFailure::stray_output ? kStdoutHint
                                                        : "run the command by hand to see it fail",
@@ -185,12 +215,34 @@ private:
     std::unique_ptr<ChildProcess> child_;
     protocol::Hello hello_;
     std::uint32_t requests_ = 0;
-    std::string broken_;        // the first failure, once there was one
+    std::string broken_;        // the first failure's message, once there was one
     bool interrupted_ = false;  // that failure was a signal
     std::string request_, reply_;
 };
 
 }  // namespace
+
+// What identifies a program's answers: the command (or the .exec.yaml's bytes),
+// and the bytes of every file it names (its script, its weights) or lists
+// under `files:`; so a checkpoint or a batch of an edited program is refused.
+std::string process_policy_identity(const std::string& path) {
+    const bool inline_command = path.starts_with(kExecPrefix);
+    const Program p = inline_command ? program_from_text(path) : program_from_file(path);
+    std::string text = inline_command ? path : files::read(path, "check the path given to --policy");
+    const std::filesystem::path dir = p.cwd.empty() ? std::filesystem::path(".") : std::filesystem::path(p.cwd);
+    std::error_code ec;
+    for (const std::string& word : p.words) {
+        const std::filesystem::path f = dir / word;
+        if (std::filesystem::is_regular_file(f, ec)) text += "\n" + word + " " + files::sha256(f.string());
+    }
+    for (const auto& [name, line] : p.files) {
+        const std::filesystem::path f = dir / name;
+        if (!std::filesystem::is_regular_file(f, ec))
+            throw Error(path, line, "'" + name + "' under files: is not a file", "list the files the program reads");
+        text += "\nfile " + name + " " + files::sha256(f.string());
+    }
+    return files::sha256_of_bytes(text);
+}
 
 std::unique_ptr<Policy> load_process_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     Program program = path.starts_with(kExecPrefix) ? program_from_text(path) : program_from_file(path);

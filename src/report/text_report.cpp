@@ -25,6 +25,8 @@ std::string text_report(const ReportInput& in) {
     const Spec& spec = in.spec;
     const Explanation& ex = in.explanation;
     std::ostringstream out;
+    for (const PolicySetting& s : in.policy_settings)
+        if (s.key == "agent") out << s.value << ": ";  // a Markov game: whose decision
     out << label(spec, ex.seed_action) << " at " << state_text(spec.space, ex.seed) << "; region " << ex.region.size()
         << (ex.region.size() == 1 ? " state" : " states") << (ex.complete.region ? "" : " (partial)") << "; ";
     switch (ex.status) {

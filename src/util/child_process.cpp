@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+extern char** environ;
+
 namespace rrcf {
 
 namespace {
@@ -67,13 +69,26 @@ bool write_some(int fd, std::string_view& rest) {
 
 }  // namespace
 
-ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& cwd) {
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& cwd,
+                           const std::vector<std::pair<std::string, std::string>>& env) {
     if (argv.empty()) throw ChildFailure{ChildFailure::exited, "has an empty command"};
     const std::string path = program_path(argv[0]);
     if (path.empty()) throw ChildFailure{ChildFailure::exited, "'" + argv[0] + "' is not found in PATH"};
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
+    // The environment, built before fork (the child may only make async-signal-safe calls).
+    std::vector<std::string> entries;
+    for (char** e = environ; *e; ++e) {
+        const std::string entry = *e;
+        const std::string name = entry.substr(0, entry.find('='));
+        if (std::none_of(env.begin(), env.end(), [&](const auto& kv) { return kv.first == name; }))
+            entries.push_back(entry);
+    }
+    for (const auto& [name, value] : env) entries.push_back(name + "=" + value);
+    std::vector<char*> envp;
+    for (std::string& e : entries) envp.push_back(e.data());
+    envp.push_back(nullptr);
 
     int in[2], out[2], err[2], exec_error[2];
     if (::pipe2(in, O_CLOEXEC) || ::pipe2(out, O_CLOEXEC) || ::pipe2(err, O_CLOEXEC) || ::pipe2(exec_error, O_CLOEXEC))
@@ -99,7 +114,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
             (void)!::write(exec_error[1], &e, sizeof e);
             ::_exit(127);
         }
-        ::execv(path.c_str(), args.data());
+        ::execve(path.c_str(), args.data(), envp.data());
         const int e = errno;
         (void)!::write(exec_error[1], &e, sizeof e);
         ::_exit(127);
@@ -203,7 +218,8 @@ void ChildProcess::exchange(std::string_view request, std::string& reply,
             if (interrupted) throw ChildFailure{ChildFailure::interrupted, "was interrupted while answering"};
             std::ostringstream seconds;
             seconds << static_cast<double>(timeout.count()) / 1000.0;
-            throw ChildFailure{ChildFailure::timed_out, "gave no complete answer within " + seconds.str() + " s"};
+            throw ChildFailure{ChildFailure::timed_out, "gave no complete answer within " + seconds.str() + " s" +
+                                                            (reply.empty() ? " (it wrote nothing)" : "")};
         }
         pollfd fds[3] = {{from_child_, POLLIN, 0}, {child_err_, POLLIN, 0}, {to_child_, POLLOUT, 0}};
         const int n = ::poll(fds, rest.empty() ? 2 : 3, static_cast<int>(std::min<long>(left.count(), 100)));

@@ -11,6 +11,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace rrcf {
@@ -26,7 +27,9 @@ public:
     // Runs argv (argv[0] looked up in PATH) in `cwd` ("" = here), in its own
     // process group so that a terminal's ^C reaches rrcf, not the child.
     // Throws ChildFailure{exited} when it cannot be started.
-    ChildProcess(const std::vector<std::string>& argv, const std::string& cwd);
+    // `env` is set for the child over rrcf's own environment.
+    ChildProcess(const std::vector<std::string>& argv, const std::string& cwd,
+                 const std::vector<std::pair<std::string, std::string>>& env = {});
     ~ChildProcess();
     ChildProcess(const ChildProcess&) = delete;
     ChildProcess& operator=(const ChildProcess&) = delete;

@@ -233,7 +233,7 @@ def onnx_errors_one_line_exit_2():
         open(f"{d}/text.onnx", "w").write("not a network\n")
         cases = [
             (f"{fx}/failing.yaml", f"{fx}/nan.onnx", "is NaN"),
-            (f"{fx}/failing.yaml", f"{fx}/wide.onnx", "the network chose action"),
+            (f"{fx}/failing.yaml", f"{fx}/wide.onnx", "output 'q' has 6 values per state, the spec declares 4 actions"),
             (f"{fx}/failing.yaml", f"{fx}/unsupported.onnx", "does not support operator com.example.FrobnicateOp"),
             (f"{fx}/failing.yaml", f"{fx}/threed.onnx", "has shape [N,2,2]"),
             (f"{fx}/factors.yaml", f"{fx}/one_hot_index.onnx", "takes 48 values per state, the factors encoding gives 3"),

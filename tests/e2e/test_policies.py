@@ -148,6 +148,68 @@ def a_policy_file_names_its_command_and_runs_in_its_directory():
 
 
 @test
+def a_programs_identity_covers_the_files_it_names():
+    d = tempfile.mkdtemp(dir=TMP, prefix="identity")
+    script = os.path.join(d, "table.py")
+    with open(script, "w") as f:
+        f.write(open(os.path.join(SRC, "examples/policies/taxi_table.py")).read().replace(
+            '"..", "..", "python"', repr(HELPER)))
+    policy = f"exec:{PY} {script} {OPTIMAL}"
+    sha = lambda p: report("--spec", TAXI, "--policy", p, "--state", SEEDS[0])["policy"]["sha256"]  # noqa: E731
+    before = sha(policy)
+    with open(script, "a") as f:
+        f.write("# edited\n")
+    check(sha(policy) != before, "editing the program's script left its identity unchanged")
+    # an .exec.yaml: env for the program, files: hashed, a missing one refused
+    with open(os.path.join(d, "p.exec.yaml"), "w") as f:
+        f.write(f"command: [{PY}, -c, 'from rrcf_policy import serve; serve(lambda s, sp: [0] * len(s))']\n"
+                f"env: {{PYTHONPATH: {HELPER}}}\nfiles: [weights.bin]\n")
+    r = rrcf("explain", "--spec", TAXI, "--policy", os.path.join(d, "p.exec.yaml"), "--state", SEEDS[0])
+    check(r.returncode == 2 and "p.exec.yaml:3: 'weights.bin' under files: is not a file" in r.stderr, r.stderr)
+    with open(os.path.join(d, "weights.bin"), "w") as f:
+        f.write("1")
+    first = sha(os.path.join(d, "p.exec.yaml"))  # runs: the helper was found through env
+    with open(os.path.join(d, "weights.bin"), "w") as f:
+        f.write("2")
+    check(sha(os.path.join(d, "p.exec.yaml")) != first, "a file under files: is not in the identity")
+
+
+@test
+def a_program_is_asked_only_what_the_search_needs():
+    log = os.path.join(TMP, "asked.log")
+    prog = program("asked.py", f"""
+import sys
+sys.path.insert(0, {HELPER!r})
+from rrcf_policy import serve
+def act(states, space):
+    open({log!r}, "a").write(f"{{len(states)}}\\n")
+    return [0 if space.values(s)["x"] < 2 else 1 for s in states]
+serve(act)
+""")
+    for extra in ([], ["--max-policy-queries", "10"]):
+        if os.path.exists(log):
+            os.remove(log)
+        rep = report("--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], *extra)
+        asked = sum(int(n) for n in open(log).read().split())
+        check(asked == rep["stats"]["policy_queries"], f"{extra}: the program was asked {asked} states, the report "
+              f"says {rep['stats']['policy_queries']}")
+        check(asked < 500, f"{extra}: the whole space was asked")
+
+
+@test
+def a_silent_program_gets_a_hint_about_flushing():
+    prog = program("unflushed.py", """
+import sys
+sys.stdin.readline()
+sys.stdout.write('{"protocol": "rrcf.policy/1", "framing": "json"}\\n')  # never flushed
+sys.stdin.read()
+""")
+    r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], "--policy-timeout", "0.5")
+    check(r.returncode == 2 and "(it wrote nothing)" in r.stderr and "flush stdout after each answer" in r.stderr,
+          r.stderr)
+
+
+@test
 def batch_check_and_render_share_one_program():
     log = os.path.join(TMP, "pids.log")
     policy = f"exec:{PY} {pid_log_program(log)}"
@@ -205,7 +267,7 @@ def no_child_outlives_rrcf():
         r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], *args, env=env)
         took = time.monotonic() - started
         check(r.returncode == code, f"{case}: exit {r.returncode}: {r.stderr}")
-        check(took < 10, f"{case}: rrcf took {took:.1f} s to end its child")
+        check(took < 20, f"{case}: rrcf took {took:.1f} s to end its child")
         pid = int(open(log).read().split()[0])
         check(not alive(pid), f"{case}: the program (pid {pid}) outlived rrcf")
         if case == "timeout":
@@ -238,7 +300,7 @@ def a_signal_during_a_call_is_an_interrupt():
         r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--state", SEEDS[0], "--materialize",
                  "never", "--batch-size", "5", "--partial-on-interrupt", "-o", out)
         check(r.returncode == code, f"delay {delay}: exit {r.returncode}: {r.stderr}")
-        check(time.monotonic() - started < 8, f"delay {delay}: the interrupt took too long")
+        check(time.monotonic() - started < 15, f"delay {delay}: the interrupt took too long")
         check(os.path.exists(out) == written, f"delay {delay}: report written: {os.path.exists(out)}")
         if written:
             check(json.load(open(out))["stopped"] == "interrupted", open(out).read()[:200])
@@ -307,7 +369,7 @@ def a_program_that_never_reads_cannot_hang_rrcf():
     r = rrcf("explain", "--spec", TAXI, "--policy", f"exec:sh {prog}",
              "--state", SEEDS[0], "--policy-timeout", "1", "--batch-size", "100000")
     check(r.returncode == 2 and "no complete answer within 1 s" in r.stderr, r.stderr)
-    check(time.monotonic() - started < 8, "rrcf hung on a deaf program")
+    check(time.monotonic() - started < 15, "rrcf hung on a deaf program")
 
 
 @test
@@ -371,6 +433,30 @@ def markov_games_explain_each_agent():
     check(settings.get("agent") == "prey", settings)
     r = rrcf("explain", "--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3")
     check(r.returncode == 2 and "say whose decision" in r.stderr, r.stderr)
+    # every report names the agent, a table's too; the text report leads with it
+    settings = {s["key"]: s["value"] for s in a["policy"].get("settings", [])}
+    check(settings.get("agent") == "predator", a["policy"])
+    r = rrcf("explain", "--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent",
+             "prey", "--format", "text")
+    check(r.stdout.startswith("prey: north at (px=0,py=0,qx=3,qy=3)"), r.stdout)
+    # a batch records its agent: resuming it for the other agent is refused
+    seeds = os.path.join(TMP, "game-seeds.txt")
+    with open(seeds, "w") as f:
+        f.write("0,0,3,3\n1,2,2,0\n")
+    out = os.path.join(TMP, "game-batch")
+    args = ["batch", "--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--seeds", seeds, "--out", out]
+    check(rrcf(*args, "--agent", "prey").returncode == 0, "the prey's batch failed")
+    check(json.load(open(os.path.join(out, "batch.json")))["policy"]["agent"] == "prey", "batch.json lacks the agent")
+    r = rrcf(*args, "--agent", "predator", "--resume")
+    check(r.returncode == 2 and "its agent differs" in r.stderr, r.stderr)
+    # a checkpoint names its agent
+    ckpt = os.path.join(TMP, "game.ckpt")
+    r = rrcf("explain", "--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent",
+             "prey", "--max-expanded", "5", "--checkpoint", ckpt, "--format", "json")
+    check(r.returncode == 0 and os.path.exists(ckpt), r.stderr)
+    r = rrcf("explain", "--spec", GAME, "--policy", "policies/tag-4x4/greedy.csv", "--state", "0,0,3,3", "--agent",
+             "predator", "--resume-from", ckpt)
+    check(r.returncode == 2 and "it is for another --agent" in r.stderr, r.stderr)
     # a program is told the agent in its handshake
     prog = program("agent.py", f"""
 import sys

@@ -104,6 +104,19 @@ const OnnxTensorInfo& pick_output(const Resolved& r, const Spec& spec, const std
     return r.info.outputs[*r.agent];
 }
 
+// An output that declares a width other than the spec's number of actions is a
+// spec or export mistake, refused at load: argmax over it would pick among
+// other actions than those declared.
+void check_output_width(const Resolved& r, const Spec& spec, const std::string& path) {
+    const auto& out = r.output.shape;
+    if (r.obs.action_from != ActionFrom::argmax || out.size() < 2 || out.back() < 0) return;
+    if (static_cast<std::size_t>(out.back()) == spec.actions.size()) return;
+    throw Error(path,
+                "output '" + r.output.name + "' has " + std::to_string(out.back()) +
+                    " values per state, the spec declares " + std::to_string(spec.actions.size()) + " actions",
+                "declare one action per network output");
+}
+
 Resolved resolve_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     const std::string hint = "export the policy with torch.onnx.export";
     Resolved r;
@@ -137,7 +150,6 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
     r.output = pick_output(r, spec, path);
     r.width = observation_size(r.obs, spec.space);
     r.settings = observation_settings(r.obs, layers, r, spec.space);
-    if (r.agent && !spec.agents.empty()) r.settings.push_back({"agent", spec.agents[*r.agent], SettingSource::flag});
 
     if (r.input.elem_type != 1)
         throw Error(path,
@@ -173,6 +185,7 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
                         " agents",
                     "export one output [N, agents, actions], or one output per agent in the spec's order");
     }
+    check_output_width(r, spec, path);
     return r;
 }
 
