@@ -47,6 +47,17 @@ def write_table():
                                 f"{ACTIONS[best(list(scores[5:]))]}\n")
 
 
+def save(graph, path, sidecar):
+    """The graph as a checked ONNX model at path, and its side-car at path + .yaml."""
+    model = helper.make_model(graph, producer_name="rrcf tools/make_tag_game.py",
+                              opset_imports=[helper.make_opsetid("", 13)])
+    model.ir_version = 7
+    onnx.checker.check_model(model)
+    onnx.save(model, path)
+    with open(path + ".yaml", "w") as f:
+        f.write(sidecar)
+
+
 def write_network():
     shape = numpy_helper.from_array(np.array([-1, 2, 5], dtype=np.int64), "shape")
     graph = helper.make_graph(
@@ -55,15 +66,10 @@ def write_network():
         [helper.make_tensor_value_info("obs", TensorProto.FLOAT, ["N", 4])],
         [helper.make_tensor_value_info("joint", TensorProto.FLOAT, ["N", 2, 5])],
         [numpy_helper.from_array(W, "W"), shape])
-    model = helper.make_model(graph, producer_name="rrcf tools/make_tag_game.py",
-                              opset_imports=[helper.make_opsetid("", 13)])
-    model.ir_version = 7
-    onnx.checker.check_model(model)
-    onnx.save(model, os.path.join(OUT, "joint.onnx"))
-    with open(os.path.join(OUT, "joint.onnx.yaml"), "w") as f:
-        f.write("# The joint network of configs/tag-4x4.yaml: the raw positions in, [N, agents, actions] out.\n"
-                "input: obs\noutput: joint\nencoding: factors\nscale: [1, 1, 1, 1]\noffset: [0, 0, 0, 0]\n"
-                "action_from: argmax\n")
+    save(graph, os.path.join(OUT, "joint.onnx"),
+         "# The joint network of configs/tag-4x4.yaml: the raw positions in, [N, agents, actions] out.\n"
+         "input: obs\noutput: joint\nencoding: factors\nscale: [1, 1, 1, 1]\noffset: [0, 0, 0, 0]\n"
+         "action_from: argmax\n")
 
 
 def write_per_agent_network():
@@ -77,14 +83,9 @@ def write_per_agent_network():
          helper.make_tensor_value_info("prey", TensorProto.FLOAT, ["N", 5])],
         [numpy_helper.from_array(np.ascontiguousarray(W[:, :5]), "W_predator"),
          numpy_helper.from_array(np.ascontiguousarray(W[:, 5:]), "W_prey")])
-    model = helper.make_model(graph, producer_name="rrcf tools/make_tag_game.py",
-                              opset_imports=[helper.make_opsetid("", 13)])
-    model.ir_version = 7
-    onnx.checker.check_model(model)
-    onnx.save(model, os.path.join(fixtures, "tag_per_agent.onnx"))
-    with open(os.path.join(fixtures, "tag_per_agent.onnx.yaml"), "w") as f:
-        f.write("# One output per agent of configs/tag-4x4.yaml (tools/make_tag_game.py).\n"
-                "input: obs\nencoding: factors\nscale: [1, 1, 1, 1]\noffset: [0, 0, 0, 0]\n")
+    save(graph, os.path.join(fixtures, "tag_per_agent.onnx"),
+         "# One output per agent of configs/tag-4x4.yaml (tools/make_tag_game.py).\n"
+         "input: obs\nencoding: factors\nscale: [1, 1, 1, 1]\noffset: [0, 0, 0, 0]\n")
 
 
 if __name__ == "__main__":
