@@ -1,6 +1,7 @@
 // Process policies: a program that answers states on its stdin/stdout, in the
 // protocol rrcf.policy/1 (process_protocol.hpp). Started once per load; the
 // cache in front of it (policy_file.cpp) asks every state once.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -114,7 +115,8 @@ std::string seconds_text(double s) {
 class ProcessPolicy final : public Policy {
 public:
     ProcessPolicy(const Spec& spec, std::string path, Program program, const PolicyOptions& options)
-        : spec_(spec), path_(std::move(path)), program_(std::move(program)), interrupt_(options.interrupt) {
+        : spec_(spec), path_(std::move(path)), program_(std::move(program)), interrupt_(options.interrupt),
+          batch_(std::max<std::size_t>(options.batch_size, 1)) {
         timeout_s_ = options.policy_timeout_s.value_or(program_.timeout_s.value_or(kDefaultTimeout));
         timeout_source_ = options.policy_timeout_s ? SettingSource::flag
                           : program_.timeout_s     ? SettingSource::file
@@ -134,8 +136,16 @@ public:
         }
     }
 
+    // In calls of at most --batch-size states (a whole space asked by check or
+    // render too).
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
-        if (states.empty()) return;
+        for (std::size_t first = 0; first < states.size(); first += batch_) {
+            const std::size_t n = std::min(batch_, states.size() - first);
+            ask(states.subspan(first, n), actions.subspan(first, n));
+        }
+    }
+
+    void ask(std::span<const StateIndex> states, std::span<ActionId> actions) {
         if (!broken_.empty()) {
             const std::string what = (interrupted_ ? "" : "earlier, ") + broken_;
             if (interrupted_) throw InterruptedError(path_, what, "interrupted by a signal");
@@ -212,6 +222,7 @@ private:
     double timeout_s_ = kDefaultTimeout;
     SettingSource timeout_source_ = SettingSource::defaulted;
     std::optional<std::size_t> agent_;
+    std::size_t batch_;
     std::unique_ptr<ChildProcess> child_;
     protocol::Hello hello_;
     std::uint32_t requests_ = 0;

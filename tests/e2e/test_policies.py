@@ -194,6 +194,11 @@ serve(act)
         check(asked == rep["stats"]["policy_queries"], f"{extra}: the program was asked {asked} states, the report "
               f"says {rep['stats']['policy_queries']}")
         check(asked < 500, f"{extra}: the whole space was asked")
+    # a whole space asked at once (check) still goes in calls of at most --batch-size states
+    os.remove(log)
+    r = rrcf("check", "--spec", TAXI, "--policy", f"exec:{PY} {prog}", "--batch-size", "7")
+    sizes = [int(n) for n in open(log).read().split()]
+    check(r.returncode == 0 and sum(sizes) == 500 and max(sizes) == 7, f"{r.stderr} calls of {sorted(set(sizes))}")
 
 
 @test
