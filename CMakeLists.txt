@@ -15,8 +15,11 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(TBB REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(muparser REQUIRED)  # spec constraints
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0 cairo)  # PNG pictures
 # OpenCV DNN (libopencv-dnn-dev) ships no CMake config without the full libopencv-dev.
 find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_DNN_LIB opencv_dnn REQUIRED)
@@ -46,6 +49,7 @@ add_executable(rrcf
   apps/rrcf/main.cpp
   apps/rrcf/commands.cpp
   apps/rrcf/flags.cpp
+  apps/rrcf/progress.cpp
   apps/rrcf/cmd_explain.cpp
   apps/rrcf/cmd_batch.cpp
   apps/rrcf/cmd_check.cpp
@@ -53,12 +57,44 @@ add_executable(rrcf
   apps/rrcf/cmd_verify.cpp
   apps/rrcf/cmd_diff.cpp
   apps/rrcf/cmd_merge.cpp)
-target_link_libraries(rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog fmt::fmt)
 
 if(RRCF_FUZZ)
   add_subdirectory(tests/fuzz)
   return()
 endif()
+
+# Installed like a Unix tool: the binary, a man page and a bash completion (both
+# written from the binary's own --help, so they follow its flags), and the
+# example specs and policies (small files: under 1 MB in all).
+include(GNUInstallDirs)
+find_program(HELP2MAN help2man)
+if(NOT HELP2MAN)
+  message(FATAL_ERROR "help2man not found: it writes the man page rrcf.1 from rrcf --help "
+    "(Debian package help2man: apt-get install help2man, or scripts/install-deps.sh)")
+endif()
+set(completion ${CMAKE_CURRENT_BINARY_DIR}/rrcf.bash-completion)
+set(man_commands ${CMAKE_CURRENT_BINARY_DIR}/rrcf-commands.h2m)
+# The binary runs at build time: no leak report from a sanitizer build may fail it.
+set(run_rrcf ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0)
+add_custom_command(OUTPUT ${completion} ${man_commands}
+  COMMAND ${run_rrcf} ${CMAKE_COMMAND} -DRRCF=$<TARGET_FILE:rrcf>
+    -DTEMPLATE=${PROJECT_SOURCE_DIR}/scripts/rrcf.bash-completion.in -DCOMPLETION=${completion}
+    -DMAN_INCLUDE=${man_commands} -P ${PROJECT_SOURCE_DIR}/scripts/help-files.cmake
+  DEPENDS rrcf scripts/help-files.cmake scripts/rrcf.bash-completion.in
+  COMMENT "Writing the bash completion and the man page's command list from rrcf --help")
+# help2man runs `rrcf` found on PATH, so the page says rrcf, not the build path.
+add_custom_command(OUTPUT rrcf.1
+  COMMAND ${run_rrcf} "PATH=$<TARGET_FILE_DIR:rrcf>:$ENV{PATH}" ${HELP2MAN} --no-info --section=1
+    --include=${PROJECT_SOURCE_DIR}/docs/rrcf.h2m --include=${man_commands} --output=rrcf.1 rrcf
+  DEPENDS rrcf docs/rrcf.h2m ${man_commands}
+  COMMENT "Writing the man page rrcf.1 with help2man")
+add_custom_target(rrcf_docs ALL DEPENDS rrcf.1 ${completion})
+
+install(TARGETS rrcf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rrcf.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME rrcf)
+install(DIRECTORY configs policies DESTINATION ${CMAKE_INSTALL_DATADIR}/rrcf)
 
 enable_testing()
 add_subdirectory(tests)

@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
-.PHONY: all deps build run test test-sanitize fuzz bench update-golden mutate clean
+.PHONY: all deps build binary run install test test-sanitize fuzz bench update-golden mutate clean
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report \
   process_protocol
@@ -16,9 +16,23 @@ build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# Only the binary, quietly: the compiler's output is shown when it fails.
+binary: deps
+	@mkdir -p $(BUILD)
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >$(BUILD)/make-run.log 2>&1 || { cat $(BUILD)/make-run.log; exit 1; }
+	@echo "building $(BUILD)/rrcf (a few minutes the first time; the log is $(BUILD)/make-run.log)" >&2
+	@cmake --build $(BUILD) --target rrcf -j $(JOBS) >>$(BUILD)/make-run.log 2>&1 || { tail -n 60 $(BUILD)/make-run.log; exit 1; }
+
+# The binary, its man page and bash completion, and the example specs and
+# policies, under PREFIX (DESTDIR is honoured); builds no test.
+PREFIX ?= /usr/local
+install: binary
+	@cmake --build $(BUILD) --target rrcf_docs -j $(JOBS) >>$(BUILD)/make-run.log 2>&1 || { tail -n 60 $(BUILD)/make-run.log; exit 1; }
+	@cmake --install $(BUILD) --prefix $(PREFIX)
+
 # Explain one Taxi-v3 decision with the shipped optimal policy.
-run: build
-	$(BUILD)/rrcf explain --spec configs/taxi-v3.yaml --policy policies/taxi-v3/optimal.csv --state 0,1,2,1 --format text
+run: binary
+	@$(BUILD)/rrcf explain --spec configs/taxi-v3.yaml --policy policies/taxi-v3/optimal.csv --state 0,1,2,1 --format text
 
 test: build
 	@scripts/install-deps.sh --with-tests

@@ -67,9 +67,11 @@ target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nloh
 
 add_library(rrcf_render
   render/picture.cpp
+  render/text_metrics.cpp
   render/render_svg.cpp
-  render/render_html.cpp)
-target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json)
+  render/render_html.cpp
+  render/render_png.cpp)
+target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json PkgConfig::RSVG)
 
 add_library(rrcf_batch
   batch/batch.cpp

@@ -86,3 +86,12 @@ add_test(NAME cli_verify
 
 # The layers' includes point one way (docs/design.md).
 add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering.py ${PROJECT_SOURCE_DIR})
+
+# `cmake --install` into a scratch prefix: the binary and examples, the man page, the bash completion.
+add_test(NAME cli_install
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_install.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR}
+    ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR})
+
+# examples/ci-regression/check.sh's UPDATE=1 and the freshness of its golden directory.
+add_test(NAME cli_ci_regression_update
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_ci_regression.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})

@@ -42,12 +42,13 @@ PACKAGES = {
     "spec": {"yaml-cpp", "muParser", "tbb"},
     "policy": {"yaml-cpp", "opencv2", "nlohmann"},
     "report": {"nlohmann"},
-    "render": set(),
+    "render": {"librsvg", "cairo"},
     "batch": {"nlohmann", "spdlog", "tbb"},
     "verify": set(),
     "apps": {"CLI", "spdlog"},
 }
-KNOWN_PACKAGES = {"tbb", "openssl", "yaml-cpp", "muParser", "opencv2", "nlohmann", "spdlog", "CLI", "catch2"}
+KNOWN_PACKAGES = {"tbb", "openssl", "yaml-cpp", "muParser", "opencv2", "nlohmann", "spdlog", "CLI", "catch2", "librsvg",
+                  "cairo"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 

@@ -19,10 +19,11 @@ public:
     void add_flags(CLI::App& cmd) override {
         policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
         require(cmd.add_option("--seeds", seeds_,
-                               "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin"));
+                               "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin; "
+                               "all: every valid state"));
         require(cmd.add_option("--out", out_, "output directory"));
         search_.add(cmd);
-        cmd.add_option("--jobs,-j", jobs_, "threads (default: all cores)")->check(kCount);
+        cmd.add_option("--jobs,-j", jobs_, "threads, each explaining one seed (default: all cores)")->check(kCount);
         cmd.add_flag("--resume", resume_, "continue a batch in --out: skip seeds already done");
         cmd.add_option("--shard", shard_, "K/N: the seeds whose position % N == K; auto: from Slurm or Kubernetes");
         cmd.add_option("--shard-count", shard_count_, "N for --shard auto with JOB_COMPLETION_INDEX")->check(kCount);
@@ -40,7 +41,8 @@ public:
         const PolicyOptions popt = policy_.options();
         const auto validity = make_state_filter(spec.space, spec.validity);
         const BatchOptions o = options(spec, popt, validity.get());
-        const std::vector<Seed> seeds = read_seeds(spec.space, seeds_);
+        const std::vector<Seed> seeds =
+            seeds_ == "all" ? all_seeds(spec.space, validity.get()) : read_seeds(spec.space, seeds_);
         const auto policy = with_test_signal(load_policy(spec, file, popt));
         const BatchResult r = run_batch(spec, file, *policy, seeds, o);
         if (r.interrupted) {

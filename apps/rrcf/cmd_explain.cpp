@@ -8,6 +8,7 @@
 
 #include "command.hpp"
 #include "flags.hpp"
+#include "progress.hpp"
 #include "rrcf/checkpoint.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/render.hpp"
@@ -32,14 +33,17 @@ public:
         cmd.add_option("--output,-o", output_, "write the report to FILE (atomically)");
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
         cmd.add_option("--jobs,-j", search_.jobs, "threads expanding the search (default 1)")->check(kCount);
-        cmd.add_option("--render", render_, "also draw the explanation: out.svg or out.html");
+        cmd.add_option("--render", render_, "also draw the explanation: out.svg, out.html or out.png");
         cmd.add_option("--checkpoint", checkpoint_,
                        "on a budget, time, memory or interrupt stop, save the search to FILE for --resume-from");
         cmd.add_option("--resume-from", resume_from_,
                        "go on from a checkpoint written by --checkpoint (same spec, policy, state, mode, bounds)");
         cmd.add_flag("--partial-on-interrupt", partial_on_interrupt_,
                      "on SIGINT/SIGTERM write the report reached so far (stopped: interrupted)");
+        cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
     }
+
+    bool quiet() const override { return quiet_; }
 
     bool interruptible() const override { return true; }
 
@@ -66,7 +70,10 @@ public:
 private:
     // Reads and checks every input, and every output path, before the search.
     void prepare() {
+        const Stopwatch watch;
         spec_ = load_spec(policy_.spec);
+        spdlog::debug("spec {}: {} factors, {} states, {} actions ({:.3f} s)", spec_.path, spec_.space.factors.size(),
+                      spec_.space.size, spec_.actions.size(), watch.seconds());
         file_ = identify_policy_file(policy_.policy, policy_.policy_format);
         popt_ = policy_.options();
         seed_ = parse_state(spec_.space, state_, "--state");
@@ -76,6 +83,15 @@ private:
         options_ = search_.options(popt_, spec_);
         options_.interrupt = &g_interrupted;
         options_.validity = validity_.get();
+        progress_.emplace(quiet_);
+        if (progress_->on()) {
+            popt_.progress = [this](std::uint64_t done, std::uint64_t total) {
+                progress_->states("materializing the policy", done, total);
+            };
+            options_.progress = [this](const SearchProgress& p) {
+                progress_->states("searching", p.opened, 0, "distance " + std::to_string(p.distance));
+            };
+        }
         format_kind_ = report_format();
         region_output_ = search_.output();
         if (region_output_ == RegionOutput::mask) {
@@ -83,23 +99,43 @@ private:
                 throw Error("--region-output", "mask needs --output FILE", "the mask is written next to the report");
             mask_ = std::filesystem::path(output_).replace_extension(".region.npy").string();
         }
-        if (!render_.empty()) check_picture_size(spec_);
+        if (!render_.empty()) {
+            picture_format_of(render_, "--render");
+            check_picture_size(spec_);
+        }
         // Every output is checked before the search, not found unusable after it.
-        for (const std::string& path : {output_ == "-" ? std::string() : output_, render_, mask_, checkpoint_})
+        for (const std::string& path : {output_ == "-" ? std::string() : output_, render_, mask_,
+                                        mask_.empty() ? std::string() : minimal_path(mask_), checkpoint_})
             if (!path.empty()) check_output_path(path, overwrite_);
         key_ = checkpoint_key(spec_, file_, popt_, seed_, options_);
         options_.keep_continuation = !checkpoint_.empty();
         if (!resume_from_.empty()) from_ = read_checkpoint(resume_from_, key_);
     }
 
+    // --format, else --output's extension (none: JSON), else text on a terminal.
     ReportFormat report_format() const {
-        std::string f = format_;
-        if (f.empty() && !output_.empty()) {
-            const std::string ext = std::filesystem::path(output_).extension().string();
-            f = ext == ".csv" ? "csv" : ext == ".txt" ? "text" : "json";
+        static constexpr std::pair<const char*, ReportFormat> kExtensions[] = {
+            {".json", ReportFormat::json}, {".csv", ReportFormat::csv}, {".txt", ReportFormat::text}};
+        std::optional<ReportFormat> by_extension;
+        std::string ext;
+        if (!output_.empty() && output_ != "-") {
+            ext = std::filesystem::path(output_).extension().string();
+            for (const auto& [e, f] : kExtensions)
+                if (ext == e) by_extension = f;
         }
-        if (f.empty()) f = ::isatty(STDOUT_FILENO) ? "text" : "json";
-        return parse_named<ReportFormat>(f, "--format");
+        if (!format_.empty()) {
+            const ReportFormat f = parse_named<ReportFormat>(format_, "--format");
+            if (by_extension && *by_extension != f)
+                throw Error("--format", format_ + " contradicts the extension of --output " + output_,
+                            "drop --format, or name the file .json, .csv or .txt to match");
+            return f;
+        }
+        if (by_extension) return *by_extension;
+        if (!ext.empty())
+            throw Error("--output", "'" + output_ + "' has the extension " + ext + ", not a report's",
+                        "name it .json, .csv or .txt, or give --format json|csv|text");
+        if (!output_.empty() && output_ != "-") return ReportFormat::json;
+        return ::isatty(STDOUT_FILENO) ? ReportFormat::text : ReportFormat::json;
     }
 
     Explanation search() {
@@ -120,6 +156,11 @@ private:
         }
         ex.stats.load_s = load_s;
         ex.stats.materialize_s = policy_object_->counters().materialize_s;
+        progress_->clear();
+        spdlog::debug("policy {} ({}) loaded in {:.3f} s, of which materializing {:.3f} s", file_.path, file_.format,
+                      load_s, ex.stats.materialize_s);
+        spdlog::debug("search: {} opened, {} visited, {} policy queries, region {}, in {:.3f} s", ex.stats.opened,
+                      ex.stats.visited, ex.stats.policy_queries, ex.region.size(), ex.stats.elapsed_s);
         return ex;
     }
 
@@ -137,25 +178,39 @@ private:
     // The report, the picture and the mask are all staged, then all renamed:
     // a failure or a signal on the way leaves none of them.
     void write_outputs(const Explanation& ex) const {
-        const ReportInput in{spec_, file_, options_, ex, region_output_, mask_, policy_object_->settings()};
+        const bool to_stdout = output_.empty() || output_ == "-";
+        const ReportInput in{spec_,
+                             file_,
+                             options_,
+                             ex,
+                             region_output_,
+                             mask_,
+                             policy_object_->settings(),
+                             to_stdout && ::isatty(STDOUT_FILENO)};
         const std::string report = write_report(format_kind_, in);
         std::vector<PendingOutput> staged;
         if (!render_.empty())
-            staged.push_back(picture_output(render_, spec_,
+            staged.push_back(picture_output(render_, "--render", spec_,
                                             format_kind_ == ReportFormat::json ? report : json_report(in), {},
                                             "--render", overwrite_));
-        if (!mask_.empty()) staged.push_back(region_mask_output(mask_, spec_.space, ex.region, overwrite_));
-        const bool to_stdout = output_.empty() || output_ == "-";
+        if (!mask_.empty()) {
+            staged.push_back(region_mask_output(mask_, spec_.space, ex.region, overwrite_));
+            staged.push_back(state_indices_output(minimal_path(mask_), ex.minimal, overwrite_));
+        }
         if (!to_stdout) staged.emplace_back(output_, overwrite_, report);
         if (g_interrupted.load() && !partial_on_interrupt_) throw Interrupted{};
         for (PendingOutput& p : staged) p.commit();
         if (to_stdout) std::cout << report << std::flush;
+        const std::size_t others = staged.size() - (to_stdout ? 0 : 1);
+        spdlog::debug("{} report of {} bytes written{}", to_string(format_kind_), report.size(),
+                      others ? fmt::format(", and {} more files", others) : "");
     }
 
     PolicyFlags policy_;
     SearchFlags search_;
     std::string state_, format_, output_, render_, checkpoint_, resume_from_;
-    bool overwrite_ = false, partial_on_interrupt_ = false;
+    bool overwrite_ = false, partial_on_interrupt_ = false, quiet_ = false;
+    std::optional<ProgressLine> progress_;
 
     Spec spec_;
     PolicyFile file_;

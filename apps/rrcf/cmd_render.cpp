@@ -1,4 +1,4 @@
-// rrcf render: a report drawn as SVG or HTML panels of the grid.
+// rrcf render: a report drawn as SVG, HTML or PNG panels of the grid.
 #include <iostream>
 
 #include "command.hpp"
@@ -15,7 +15,7 @@ public:
     void add_flags(CLI::App& cmd) override {
         require(cmd.add_option("report", report_, "a report written by rrcf explain or rrcf batch"));
         cmd.add_option("--spec", spec_, "the spec, for its render: block (default: the report's own factors)");
-        cmd.add_option("--output,-o", output_, "out.svg or out.html (default: SVG on standard output)");
+        cmd.add_option("--output,-o", output_, "out.svg, out.html or out.png (default: SVG on standard output)");
         cmd.add_option("--show", show_, name_bars<RenderShow>() + " (default both)");
         cmd.add_option("--policy", policy_, "draw this policy's action in every cell, lightly, underneath");
         cmd.add_option("--policy-format", policy_format_, policy_format_names() + " (default: from the extension)");
@@ -27,7 +27,11 @@ public:
     bool interruptible() const override { return true; }
 
     int run() override {
-        if (!output_.empty() && output_ != "-") check_output_path(output_, overwrite_);
+        const bool to_stdout = output_.empty() || output_ == "-";
+        if (!to_stdout) {
+            picture_format_of(output_, "--output");
+            check_output_path(output_, overwrite_);
+        }
         const std::string report = read_text_file(report_, "give a report written by rrcf explain");
         const Spec spec = spec_.empty() ? spec_from_report(report, report_) : load_spec(spec_);
         RenderOptions o;
@@ -37,14 +41,15 @@ public:
             popt.agent = agent_;
             popt.interrupt = &g_interrupted;
             o.policy = all_actions(spec, identify_policy_file(policy_, policy_format_), popt);
+            o.policy_name = policy_;
         }
-        if (output_.empty() || output_ == "-") {
+        if (to_stdout) {
             const std::string svg = render_svg(spec, report, o, report_);
             if (g_interrupted.load()) return interrupted();
             std::cout << svg << std::flush;
             return 0;
         }
-        PendingOutput picture = picture_output(output_, spec, report, o, report_, overwrite_);
+        PendingOutput picture = picture_output(output_, "--output", spec, report, o, report_, overwrite_);
         if (g_interrupted.load()) return interrupted();
         picture.commit();
         return 0;

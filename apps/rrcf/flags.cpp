@@ -197,11 +197,10 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
     return o;
 }
 
-PendingOutput picture_output(const std::string& path, const Spec& spec, const std::string& report,
-                             const RenderOptions& o, const std::string& source, bool overwrite) {
-    const bool html = std::filesystem::path(path).extension() == ".html";
-    return PendingOutput(path, overwrite,
-                         html ? render_html(spec, report, o, source) : render_svg(spec, report, o, source));
+PendingOutput picture_output(const std::string& path, const std::string& flag, const Spec& spec,
+                             const std::string& report, const RenderOptions& o, const std::string& source,
+                             bool overwrite) {
+    return PendingOutput(path, overwrite, render_picture(picture_format_of(path, flag), spec, report, o, source));
 }
 
 }  // namespace rrcf::cli

@@ -63,8 +63,10 @@ struct SearchFlags {
     SearchOptions options(const PolicyOptions& policy, const Spec& spec) const;
 };
 
-// A picture file, HTML by its extension, else SVG, staged; commit() puts it in place.
-PendingOutput picture_output(const std::string& path, const Spec& spec, const std::string& report,
-                             const RenderOptions& o, const std::string& source, bool overwrite);
+// A picture file in the format its extension names (else rrcf::Error(flag)),
+// staged; commit() puts it in place.
+PendingOutput picture_output(const std::string& path, const std::string& flag, const Spec& spec,
+                             const std::string& report, const RenderOptions& o, const std::string& source,
+                             bool overwrite);
 
 }  // namespace rrcf::cli

@@ -110,7 +110,8 @@ int run(int argc, char** argv) {
     bool verbose = false;
     app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
-    app.add_flag("-v,--verbose", verbose, "log debug messages");
+    app.add_flag("-v,--verbose", verbose, "log each phase with its timing (debug messages)");
+    app.fallthrough();  // -v and --log-level after the command word too: rrcf explain -v ...
 
     std::vector<std::pair<CLI::App*, std::unique_ptr<Command>>> table;
     for (const CommandInfo& info : commands()) {

@@ -3,6 +3,7 @@
 // query of the inner policy per process, and misses go to it in one batch.
 // Thread-safe: concurrent searches share it (one lock; none once it is full).
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <unordered_map>
@@ -21,7 +22,9 @@ public:
     // Asks the inner policy for every valid state of the space, `batch` at a
     // time, so later searches run as on a table ("materialize"). Invalid states
     // are never asked; looking one up afterwards gives -1.
-    void fill_all(std::size_t batch, const StateFilter* validity = nullptr);
+    // `progress` (when set) is told the states done of the total after each batch.
+    void fill_all(std::size_t batch, const StateFilter* validity = nullptr,
+                  const std::function<void(std::uint64_t done, std::uint64_t total)>& progress = {});
     double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
     PolicyCounters counters() const override { return {inner_queries(), fill_seconds_}; }

@@ -3,6 +3,7 @@
 // by flags); tables ignore these.
 #include <atomic>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -26,6 +27,8 @@ struct PolicyOptions {
     std::string agent;                             // Markov games: whose decision (a name or index of spec.agents)
     std::optional<double> policy_timeout_s;        // programs: seconds to answer one call (default 60)
     const std::atomic<bool>* interrupt = nullptr;  // programs: stop waiting when it becomes true
+    // Materializing: told the states done of the total after each batch (the loading thread).
+    std::function<void(std::uint64_t done, std::uint64_t total)> progress;
 };
 
 // Whether a network's whole table is computed up front for a space of `states`.

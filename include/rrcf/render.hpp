@@ -1,7 +1,9 @@
 #pragma once
 // Pictures of an explanation, drawn as the thesis draws them: one panel of the
 // grid per value of the facet factors, cells coloured by action, the seed
-// marked. SVG (byte-stable), or HTML with the SVG, a summary and a table.
+// marked. SVG (byte-stable), HTML with the SVG, a summary and tables, or PNG
+// (the SVG drawn by librsvg). Pure functions; safe to call from any thread.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,9 +20,20 @@ inline constexpr Named<RenderShow> kRenderShowNames[] = {
     {RenderShow::region, "region"}, {RenderShow::counterfactuals, "counterfactuals"}, {RenderShow::both, "both"}};
 constexpr NameTable<RenderShow> names_of(RenderShow) { return {"view", kRenderShowNames}; }
 
+// A picture file's format, from its extension.
+enum class PictureFormat { svg, html, png };
+inline constexpr Named<PictureFormat> kPictureFormatNames[] = {
+    {PictureFormat::svg, "svg"}, {PictureFormat::html, "html"}, {PictureFormat::png, "png"}};
+constexpr NameTable<PictureFormat> names_of(PictureFormat) { return {"picture format", kPictureFormatNames}; }
+
+// The format `path`'s extension names (.svg, .html, .png); else throws
+// rrcf::Error(flag) naming the accepted extensions.
+PictureFormat picture_format_of(const std::string& path, const std::string& flag);
+
 struct RenderOptions {
     RenderShow show = RenderShow::both;
     std::vector<ActionId> policy;  // when not empty: every state's action, drawn lightly underneath
+    std::string policy_name;       // the underlay's policy, as the picture names it
 };
 
 // Throws rrcf::Error naming the spec when its picture would pass a million
@@ -33,5 +46,13 @@ std::string render_svg(const Spec& spec, const std::string& report_json, const R
                        const std::string& source);
 std::string render_html(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                         const std::string& source);
+// The SVG as PNG bytes; throws rrcf::Error(source) when it is too large to draw
+// (more than kMaxPngPixels) or librsvg refuses it.
+inline constexpr std::uint64_t kMaxPngPixels = 100'000'000;
+std::string render_png(const Spec& spec, const std::string& report_json, const RenderOptions& options,
+                       const std::string& source);
+// Any of the three, by format.
+std::string render_picture(PictureFormat format, const Spec& spec, const std::string& report_json,
+                           const RenderOptions& options, const std::string& source);
 
 }  // namespace rrcf

@@ -24,6 +24,7 @@ struct ReportInput {
     RegionOutput region_output = RegionOutput::automatic;
     std::string mask_path;                       // for RegionOutput::mask, as the report names it
     std::vector<PolicySetting> policy_settings;  // Policy::settings(): written under policy.settings when any
+    bool terminal = false;                       // text for a terminal: each list a screenful at most
 };
 
 // JSON: schema rrcf.report/1, keys in a fixed order, states sorted, so two runs
@@ -42,5 +43,10 @@ std::string change_text(const Space& space, StateIndex seed, StateIndex state);
 // A NumPy uint8 array over the state index, 1 for region states, written to its
 // temporary file; commit() puts it in place.
 PendingOutput region_mask_output(const std::string& path, const Space& space, const StateSet& region, bool overwrite);
+// Where --region-output mask writes the minimal counterfactuals beside the region
+// mask ("r.region.npy" -> "r.minimal.npy"), and that file: a NumPy uint64 array
+// of their state indices, ascending.
+std::string minimal_path(const std::string& mask_path);
+PendingOutput state_indices_output(const std::string& path, const std::vector<Counterfactual>& states, bool overwrite);
 
 }  // namespace rrcf

@@ -34,7 +34,8 @@ struct StoredTarget {
     ActionId labelled = 0;
     TargetStatus status = TargetStatus::not_found;
     std::optional<Distance> distance;
-    std::vector<StoredCounterfactual> states;
+    std::vector<StoredCounterfactual> states;  // the first `count`, or all
+    std::uint64_t count = 0;                   // how many there are (older reports: the states listed)
 };
 
 struct StoredReport {
@@ -57,7 +58,8 @@ struct StoredReport {
     CounterfactualStatus status = CounterfactualStatus::unknown;
     std::optional<Distance> rho;
     std::optional<Distance> nearest_invalid;
-    std::vector<StoredCounterfactual> minimal;
+    std::vector<StoredCounterfactual> minimal;                  // the first minimal_count, or all
+    std::uint64_t minimal_count = 0;                            // how many there are (older reports: the states listed)
     std::optional<std::vector<StoredCounterfactual>> boundary;  // nullopt when not listed
     std::uint64_t boundary_size = 0;
     std::vector<StoredTarget> targets;

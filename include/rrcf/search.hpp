@@ -3,6 +3,7 @@
 // Knows only the space, the policy (as a black box) and the seed.
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,11 @@ inline constexpr Named<StopReason> kStopReasonNames[] = {{StopReason::max_expand
                                                          {StopReason::interrupted, "interrupted"}};
 constexpr NameTable<StopReason> names_of(StopReason) { return {"stop reason", kStopReasonNames}; }
 
+struct SearchProgress {
+    std::uint64_t opened = 0, visited = 0;  // so far
+    Distance distance = 0;                  // the distance being opened
+};
+
 struct SearchOptions {
     Mode mode = Mode::exact;
     std::optional<Distance> max_distance;       // required by radius; a bound in any mode
@@ -58,6 +64,9 @@ struct SearchOptions {
     const StateFilter* validity = nullptr;  // which states exist (nullptr: all); never asked, counted or reported
     CfSearch cf_search = CfSearch::region;
     std::vector<ActionId> targets;  // "why not a'?": the nearest valid states choosing each
+    // Told how far the search is between chunks of work (from the thread that
+    // called explain()); for a progress display, so it must be cheap.
+    std::function<void(const SearchProgress&)> progress;
 };
 
 struct Counterfactual {

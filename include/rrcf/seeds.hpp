@@ -1,12 +1,14 @@
 #pragma once
 // Seed lists for batch runs: CSV with a header of factor names, JSON Lines
-// ({"x": 0, ...} or [0, 0, "R", "Y"]), or plain lines in --state syntax. An
-// optional `id` column or key names a seed; otherwise its line number does.
+// ({"x": 0, ...} or [0, 0, "R", "Y"]), or plain lines in --state syntax; or
+// every valid state (--seeds all). An optional `id` column or key names a seed;
+// otherwise its state does (readable_id), or for a bad seed its line.
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "rrcf/space.hpp"
+#include "rrcf/state_filter.hpp"
 
 namespace rrcf {
 
@@ -32,5 +34,14 @@ bool is_safe_seed_id(const std::string& id);
 // Reads `path` ("-" for standard input); the format from the extension
 // (.csv, .jsonl/.ndjson/.json) or else from the content.
 std::vector<Seed> read_seeds(const Space& space, const std::string& path);
+
+// Every state `valid` (nullptr: all) accepts, in index order; throws
+// rrcf::Error("--seeds") above kMaxAllSeeds states.
+inline constexpr StateIndex kMaxAllSeeds = 10'000'000;
+std::vector<Seed> all_seeds(const Space& space, const StateFilter* valid);
+
+// A state as a file-safe id: factor names and values joined by '-'
+// ("x0-y1-PY-DG"), other characters as '_'; "state-<index>" past 200 characters.
+std::string readable_id(const Space& space, StateIndex state);
 
 }  // namespace rrcf

@@ -245,7 +245,7 @@ private:
             if (const auto key =
                     batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
                 throw Error(
-                    manifest_path, "holds a different batch (its " + *key + " differs)",
+                    manifest_path, "holds a different batch (" + *key + ")",
                     "resume with the same spec, policy, --agent, seeds, mode, --cf-search, --target and shard, or "
                     "choose another --out");
         }

@@ -113,14 +113,14 @@ Manifest read_manifest(const std::string& path) {
 }
 
 std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b, bool any_shard) {
-    if (a.spec != b.spec) return "spec";
-    if (a.policy_path != b.policy_path || a.policy_sha256 != b.policy_sha256) return "policy";
-    if (a.agent != b.agent) return "agent";
-    if (a.mode != b.mode) return "mode";
-    if (a.cf_search != b.cf_search) return "cf_search";
-    if (a.targets != b.targets) return "targets";
-    if (a.ids != b.ids) return "seeds";
-    if (a.shard.count != b.shard.count || (!any_shard && a.shard.index != b.shard.index)) return "shard";
+    if (a.spec != b.spec) return "its spec differs";
+    if (a.policy_path != b.policy_path || a.policy_sha256 != b.policy_sha256) return "its policy differs";
+    if (a.agent != b.agent) return "its agent differs";
+    if (a.mode != b.mode) return "its mode differs";
+    if (a.cf_search != b.cf_search) return "its cf_search differs";
+    if (a.targets != b.targets) return "its targets differ";
+    if (a.ids != b.ids) return "its seeds differ";
+    if (a.shard.count != b.shard.count || (!any_shard && a.shard.index != b.shard.index)) return "its shard differs";
     return std::nullopt;
 }
 

@@ -113,7 +113,9 @@ public:
         field("boundary size", ra.boundary_size, rb.boundary_size);
         // A list one report leaves out (--region-output summary) is compared by its size alone.
         if (ra.region && rb.region) compare_sets("region", items(a_, &*ra.region), items(b_, &*rb.region), out_);
-        compare_sets("minimal counterfactuals", items(a_, &ra.minimal), items(b_, &rb.minimal), out_);
+        field("minimal count", ra.minimal_count, rb.minimal_count);
+        if (ra.minimal.size() == ra.minimal_count && rb.minimal.size() == rb.minimal_count)
+            compare_sets("minimal counterfactuals", items(a_, &ra.minimal), items(b_, &rb.minimal), out_);
         if (ra.boundary && rb.boundary)
             compare_sets("boundary counterfactuals", items(a_, &*ra.boundary), items(b_, &*rb.boundary), out_);
         // Added in later reports: absent keys read as null.
@@ -141,7 +143,9 @@ private:
             }
             field("target " + name + " status", t.status, it->second->status);
             field("target " + name + " distance", t.distance, it->second->distance);
-            compare_sets("target " + name + " states", items(a_, &t.states), items(b_, &it->second->states), out_);
+            field("target " + name + " count", t.count, it->second->count);
+            if (t.states.size() == t.count && it->second->states.size() == it->second->count)
+                compare_sets("target " + name + " states", items(a_, &t.states), items(b_, &it->second->states), out_);
             by_action.erase(it);
         }
         for (const auto& [name, t] : by_action) out_.push_back("target " + name + " only in the second");

@@ -36,7 +36,7 @@ ShardDir read_shard(const std::string& dir, const Manifest* first) {
     if (!s.manifest.done) throw Error(dir, "is an unfinished batch", "finish it with rrcf batch --resume first");
     if (first)
         if (const auto key = batch_files::batch_difference(s.manifest, *first, true))
-            throw Error(path, "comes from another batch (its " + *key + " differs)",
+            throw Error(path, "comes from another batch (" + *key + ")",
                         "merge shards of one seed list, spec, policy, mode, --cf-search and --target");
     return s;
 }

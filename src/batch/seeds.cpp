@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -157,6 +158,26 @@ void read_json_row(const Space& space, const std::string& line, Seed& seed, cons
     });
 }
 
+// Seeds without an id of their own are named by their state; a state listed
+// twice gets "-2", "-3" after its name; a bad seed keeps "line<N>".
+void name_seeds(const Space& space, std::vector<Seed>& seeds, const std::vector<bool>& named) {
+    std::set<std::string> given;
+    for (std::size_t i = 0; i < seeds.size(); ++i)
+        if (named[i]) given.insert(seeds[i].id);
+    std::map<std::string, int> uses;
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+        if (named[i]) continue;
+        Seed& s = seeds[i];
+        const std::string base = s.state ? readable_id(space, *s.state) : "line" + std::to_string(s.line);
+        int& n = uses[base];
+        std::string id;
+        do id = ++n == 1 ? base : base + "-" + std::to_string(n);
+        while (given.count(id));
+        given.insert(id);
+        s.id = id;
+    }
+}
+
 void check_ids(const std::vector<Seed>& seeds, const std::string& source) {
     std::set<std::string> ids;
     for (const Seed& s : seeds) {
@@ -186,7 +207,6 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
         Seed seed;
         seed.line = static_cast<int>(i + 1);
         seed.position = seeds.size();
-        seed.id = std::to_string(seed.line);
         switch (*format) {
             case SeedFormat::lines:
                 resolve_state(seed, [&] { return parse_state(space, line, source, seed.line); });
@@ -205,7 +225,43 @@ std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const
         seeds.push_back(std::move(seed));
     }
     if (seeds.empty()) throw Error(source, "the seed list has no seeds", "one seed per line after the header");
+    std::vector<bool> named;
+    for (const Seed& s : seeds) named.push_back(!s.id.empty());
+    name_seeds(space, seeds, named);
     check_ids(seeds, source);
+    return seeds;
+}
+
+std::string readable_id(const Space& space, StateIndex state) {
+    std::string id;
+    for (std::size_t j = 0; j < space.factors.size(); ++j) {
+        const Factor& f = space.factors[j];
+        id += (j ? "-" : "") + f.name + value_text(f, position(space, state, j));
+    }
+    for (char& c : id)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) c = '_';
+    if (id.size() > 200 || id[0] == '.') return "state-" + std::to_string(state);
+    return id;
+}
+
+std::vector<Seed> all_seeds(const Space& space, const StateFilter* valid) {
+    if (space.size > kMaxAllSeeds)
+        throw Error("--seeds",
+                    "all: the space has " + std::to_string(space.size) + " states, more than " +
+                        std::to_string(kMaxAllSeeds) + " seeds a batch holds",
+                    "give a seed list, or split the space by constraints");
+    std::vector<Seed> seeds;
+    for (StateIndex s = 0; s < space.size; ++s) {
+        if (valid && !valid->valid(s)) continue;
+        Seed seed;
+        seed.position = seeds.size();
+        seed.line = static_cast<int>(std::min<StateIndex>(seeds.size() + 1, INT32_MAX));
+        seed.state = s;
+        seed.id = readable_id(space, s);
+        seeds.push_back(std::move(seed));
+    }
+    if (seeds.empty()) throw Error("--seeds", "all: the spec's constraints leave no valid state");
+    check_ids(seeds, "--seeds all");
     return seeds;
 }
 

@@ -150,6 +150,7 @@ private:
 };
 
 std::optional<StopReason> Search::limit_reached(std::size_t layer_entries) const {
+    if (opt_.progress) opt_.progress({ex_.stats.opened, ex_.stats.visited, current_});
     if (auto hit = interrupt_or_time(opt_, started_)) return hit;
     if (opt_.max_memory) {
         const std::uint64_t used = visited_.memory_bytes() + queue_.memory_bytes() + 8 * layer_entries +

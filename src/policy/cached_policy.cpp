@@ -53,7 +53,8 @@ void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> a
     for (std::size_t i = 0; i < states.size(); ++i) lookup(states[i], actions[i]);
 }
 
-void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity) {
+void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity,
+                            const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
     const auto started = std::chrono::steady_clock::now();
     batch = std::max<std::size_t>(batch, 1);
     std::vector<StateIndex> states;
@@ -64,6 +65,7 @@ void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity) {
             if (!validity || validity->valid(next)) states.push_back(next);
         actions.resize(states.size());
         act(states, actions);
+        if (progress) progress(next, size_);
     }
     full_.store(true, std::memory_order_release);
     fill_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

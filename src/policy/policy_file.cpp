@@ -154,7 +154,7 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
     if (!format.network) return with_agent(std::move(policy), spec, agent);
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);
     if (materializes(spec.space.size, options, format.name))
-        cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get());
+        cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get(), options.progress);
     return with_agent(std::move(cached), spec, agent);
 }
 

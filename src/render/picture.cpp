@@ -56,11 +56,13 @@ Picture read(const Spec& spec, const std::string& report_json, const std::string
         throw Error(source, "the report does not list its region", "explain again with --region-output list");
     if (r.region) p.region.insert(r.region->begin(), r.region->end());
     p.minimal = marks(spec.space, r.minimal);
+    p.minimal_count = r.minimal_count;
     if (r.boundary) p.boundary = marks(spec.space, *r.boundary);
     for (const StoredTarget& t : r.targets) {
         const std::string d = t.distance ? "d=" + std::to_string(*t.distance) : std::string(to_string(t.status));
         p.target_lines.push_back("why not " + spec.actions[static_cast<std::size_t>(t.labelled)] + "? " + d);
         for (Mark& m : marks(spec.space, t.states)) p.targets.push_back(std::move(m));
+        p.target_count += t.count;
     }
     p.title = spec.actions[static_cast<std::size_t>(p.seed_action)] + " at " + state_text(spec.space, p.seed);
     return p;
@@ -85,9 +87,6 @@ Frame frame_of(const Spec& spec) {
     f.rows = L.grid_y == L.grid_x ? 1 : static_cast<int>(space.factors[L.grid_y].size);
     f.facet_rows = L.facet_rows ? static_cast<int>(space.factors[*L.facet_rows].size) : 1;
     f.facet_cols = L.facet_cols ? static_cast<int>(space.factors[*L.facet_cols].size) : 1;
-    f.panel_w = f.columns * Frame::kCell;
-    f.panel_h = f.rows * Frame::kCell;
-    f.legend_x = Frame::kMargin + f.facet_cols * (f.panel_w + Frame::kGap);
     return f;
 }
 

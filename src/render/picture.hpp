@@ -36,20 +36,17 @@ struct Picture {
     std::vector<std::string> target_lines;         // "why not NORTH? d=2" per target
     std::string rho, status, mode, policy;
     std::uint64_t region_size = 0;
+    std::uint64_t minimal_count = 0, target_count = 0;  // the totals; the report may list fewer
 };
 
 // Throws rrcf::Error(source) when the report is not one of this spec, or does not
 // list its region and `need_region`.
 Picture read(const Spec& spec, const std::string& report_json, const std::string& source, bool need_region);
 
-// The panels of a layout, in cells and pixels.
+// The panels of a layout, in cells: the grid, and the facets around it.
 struct Frame {
-    static constexpr int kCell = 26, kGap = 22, kPanelTitle = 18, kMargin = 16, kTitle = 54, kLegend = 300, kLine = 18;
     RenderLayout layout;
     int columns = 0, rows = 0, facet_rows = 1, facet_cols = 1;
-    int panel_w = 0, panel_h = 0, legend_x = 0;
-    int panel_x(int fc) const { return kMargin + fc * (panel_w + kGap); }
-    int panel_y(int fr) const { return kTitle + fr * (panel_h + kGap + kPanelTitle) + kPanelTitle; }
 };
 Frame frame_of(const Spec& spec);
 

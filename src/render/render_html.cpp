@@ -39,9 +39,15 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
             "}\n</style>\n</head>\n<body>\n";
     html << "<h1>" << escape(pic.title) << "</h1>\n<p>Mode " << escape(pic.mode) << "; robustness region "
          << pic.region_size << " states; ρ = " << escape(pic.rho) << " (" << escape(pic.status) << "); "
-         << pic.minimal.size() << " minimal counterfactuals; policy " << escape(pic.policy) << ".</p>\n";
+         << pic.minimal_count << (pic.minimal_count == 1 ? " minimal counterfactual" : " minimal counterfactuals")
+         << "; policy " << escape(pic.policy);
+    if (!options.policy.empty()) html << "; drawn underneath: the actions of " << escape(options.policy_name);
+    html << ".</p>\n";
     html << svg;
     html << "<h2>Minimal counterfactuals</h2>\n";
+    if (pic.minimal.size() < pic.minimal_count)
+        html << "<p>The first " << pic.minimal.size() << " of " << pic.minimal_count
+             << " (the report lists no more; --region-output list lists them all).</p>\n";
     mark_table(html, spec, pic.minimal, true);
     if (!pic.target_lines.empty()) {
         html << "<h2>Targets</h2>\n<ul>\n";

@@ -1,8 +1,14 @@
 // The SVG picture: a title and caption, one panel of the grid per facet value,
-// and a legend; every cell drawn in a fixed order so the bytes are stable.
+// and a legend naming every mark drawn. The layout is computed from the text it
+// holds (text_metrics), so nothing overlaps or leaves the canvas at any size;
+// every cell is drawn in a fixed order so the bytes are stable.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <sstream>
 
 #include "render/picture.hpp"
+#include "render/text_metrics.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/render.hpp"
 
@@ -15,8 +21,38 @@ using picture::escape;
 using picture::Frame;
 using picture::Mark;
 using picture::Picture;
+using picture::text_width;
+using picture::wrap;
 
-using LegendLine = std::pair<std::string, std::string>;  // (swatch colour or "", text)
+// Pixels. Line heights leave 1.17 em (DejaVu's ascent plus descent) or more.
+constexpr int kCell = 26, kGap = 22, kMargin = 16, kMinWidth = 520;
+constexpr int kTitleSize = 16, kTitleLine = 20, kTextSize = 12, kCaptionLine = 16, kPanelLine = 15, kLegendLine = 18;
+constexpr int kLegendIndent = 18, kLegendTextMax = 380, kListMax = 24, kTargetListMax = 12;
+
+// The glyph drawn before a legend line.
+enum class Key { none, heading, swatch, seed, region, boundary, minimal, target, invalid, underlay };
+
+struct LegendLine {
+    Key key = Key::none;
+    std::string colour;  // of the swatch or sample
+    std::string text;
+    const char* cls = "";  // the text's class, for tests and styling
+};
+
+// What the cells of the picture show, counted before anything is drawn.
+struct Drawn {
+    std::uint64_t region = 0, boundary = 0, minimal = 0, targets = 0, invalid = 0, underlay = 0;
+};
+
+// Pixel positions, from the text they hold.
+struct Layout {
+    int panel_w = 0, panel_h = 0, slot_w = 0, panel_title_lines = 0, panel_title_h = 0;
+    int width = 0, height = 0, header_h = 0, legend_x = 0, legend_w = 0;
+    std::vector<std::string> title, caption;
+    std::vector<std::vector<std::string>> legend;  // each legend line, wrapped
+    int panel_x(int fc) const { return kMargin + fc * (slot_w + kGap); }
+    int panel_y(int fr) const { return header_h + kGap + fr * (panel_title_h + panel_h + kGap) + panel_title_h; }
+};
 
 class SvgPicture {
 public:
@@ -27,7 +63,9 @@ public:
         for (const Mark& m : pic.boundary) boundary_[m.state] = &m;
         for (const Mark& m : pic.minimal) minimal_[m.state] = &m;
         for (const Mark& m : pic.targets) targets_[m.state] = &m;
+        count_drawn();
         build_legend();
+        lay_out();
     }
 
     std::string draw() {
@@ -40,61 +78,11 @@ public:
     }
 
 private:
-    // Legend lines: actions, the minimal counterfactuals (24 at most), the targets.
-    void build_legend() {
-        for (std::size_t a = 0; a < spec_.actions.size(); ++a)
-            actions_.emplace_back(colour(static_cast<ActionId>(a)), spec_.actions[a]);
-        for (std::size_t i = 0; i < pic_.minimal.size() && i < 24; ++i)
-            changes_.emplace_back(colour(pic_.minimal[i].action),
-                                  pic_.minimal[i].changes + " ⇒ " + label(pic_.minimal[i].action));
-        if (pic_.minimal.size() > 24)
-            changes_.emplace_back("#FFFFFF", "… " + std::to_string(pic_.minimal.size() - 24) + " more");
-        for (const std::string& line : pic_.target_lines) targets_legend_.emplace_back("", line);
-        for (std::size_t i = 0; i < pic_.targets.size() && i < 12; ++i)
-            targets_legend_.emplace_back(colour(pic_.targets[i].action),
-                                         pic_.targets[i].changes + " ⇒ " + label(pic_.targets[i].action));
-    }
-
     const std::string& label(ActionId a) const { return spec_.actions[static_cast<std::size_t>(a)]; }
-
-    void draw_header() {
-        const std::size_t lines =
-            actions_.size() + changes_.size() + 4 + (targets_legend_.empty() ? 0 : targets_legend_.size() + 2);
-        const int legend_h = static_cast<int>(lines) * Frame::kLine;
-        const int width = frame_.legend_x + Frame::kLegend;
-        const int height =
-            std::max(Frame::kTitle + frame_.facet_rows * (frame_.panel_h + Frame::kGap + Frame::kPanelTitle),
-                     Frame::kTitle + legend_h) +
-            Frame::kMargin;
-        svg_ << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
-             << "\" viewBox=\"0 0 " << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-        svg_ << "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" << width << "\" height=\"" << height
-             << "\" fill=\"#FFFFFF\"/>\n";
-        svg_ << "<text class=\"title\" x=\"" << Frame::kMargin << "\" y=\"22\" font-size=\"16\" font-weight=\"bold\">"
-             << escape(pic_.title) << " — region " << pic_.region_size << " states, ρ=" << escape(pic_.rho)
-             << "</text>\n";
+    bool held(std::size_t j) const {
         const RenderLayout& L = frame_.layout;
-        std::string held;  // the factors neither grid nor facet: fixed at the seed's values
-        for (std::size_t j = 0; j < space_.factors.size(); ++j)
-            if (j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) &&
-                j != L.facet_cols.value_or(SIZE_MAX))
-                held += (held.empty() ? "" : ", ") + space_.factors[j].name + "=" +
-                        value_text(space_.factors[j], seed_pos_[j]);
-        svg_ << "<text class=\"caption\" x=\"" << Frame::kMargin << "\" y=\"40\" fill=\"#444444\">" << escape(pic_.mode)
-             << " search, policy " << escape(pic_.policy) << "; columns " << escape(space_.factors[L.grid_x].name)
-             << ", rows " << escape(space_.factors[L.grid_y].name)
-             << (held.empty() ? "" : "; held at the seed: " + escape(held)) << "</text>\n";
-    }
-
-    std::string panel_name(int fr, int fc) const {
-        const RenderLayout& L = frame_.layout;
-        std::string name;
-        if (L.facet_rows)
-            name += space_.factors[*L.facet_rows].name + "=" + value_text(space_.factors[*L.facet_rows], fr);
-        if (L.facet_cols)
-            name += (name.empty() ? "" : ", ") + space_.factors[*L.facet_cols].name + "=" +
-                    value_text(space_.factors[*L.facet_cols], fc);
-        return name;
+        return j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) &&
+               j != L.facet_cols.value_or(SIZE_MAX);
     }
 
     // The state drawn in cell (column c, drawn row dr) of panel (fr, fc).
@@ -109,31 +97,222 @@ private:
         return state_index(space_, pos);
     }
 
+    template <typename F>
+    void for_each_cell(F&& f) const {
+        for (int fr = 0; fr < frame_.facet_rows; ++fr)
+            for (int fc = 0; fc < frame_.facet_cols; ++fc)
+                for (int dr = 0; dr < frame_.rows; ++dr)
+                    for (int c = 0; c < frame_.columns; ++c) f(fr, fc, c, dr, state_at(fr, fc, c, dr));
+    }
+
+    void count_drawn() {
+        for_each_cell([&](int, int, int, int, StateIndex s) {
+            drawn_.invalid += validity_ && !validity_->valid(s);
+            drawn_.underlay += !options_.policy.empty() && options_.policy[s] != kInvalidState;
+            drawn_.region += show_region_ && pic_.region.count(s);
+            drawn_.boundary += show_region_ && boundary_.count(s);
+            drawn_.minimal += show_cf_ && minimal_.count(s);
+            drawn_.targets += targets_.count(s);
+        });
+    }
+
+    // Sections, top down: actions, the marks drawn, the minimal counterfactuals
+    // (kListMax at most), the targets.
+    void build_legend() {
+        legend_.push_back({Key::heading, "", "Actions", ""});
+        for (std::size_t a = 0; a < spec_.actions.size(); ++a)
+            legend_.push_back({Key::swatch, colour(static_cast<ActionId>(a)), spec_.actions[a], ""});
+        legend_.push_back({});
+        legend_.push_back({Key::heading, "", "Marks", ""});
+        add_marks();
+        legend_.push_back({});
+        legend_.push_back({Key::heading, "", "Minimal counterfactuals (ρ=" + pic_.rho + ")", ""});
+        add_list(pic_.minimal, pic_.minimal_count, kListMax, "change");
+        if (show_cf_) not_drawn(pic_.minimal.size(), pic_.minimal_count, drawn_.minimal);
+        if (pic_.target_lines.empty()) return;
+        legend_.push_back({});
+        legend_.push_back({Key::heading, "", "Targets (diamonds)", ""});
+        for (const std::string& line : pic_.target_lines) legend_.push_back({Key::none, "", line, "target-line"});
+        add_list(pic_.targets, pic_.target_count, kTargetListMax, "target-line");
+        not_drawn(pic_.targets.size(), pic_.target_count, drawn_.targets);
+    }
+
+    // How many of a list the cells do not show, and why.
+    void not_drawn(std::uint64_t listed, std::uint64_t total, std::uint64_t drawn) {
+        if (drawn < listed)
+            legend_.push_back({Key::none, "",
+                               std::to_string(listed - drawn) + " of " + std::to_string(listed) +
+                                   (listed < total ? " listed" : "") +
+                                   " not drawn: outside this slice (they change a held factor)",
+                               "outside"});
+        if (listed < total)
+            legend_.push_back({Key::none, "",
+                               std::to_string(total - listed) + " more not in the report (--region-output list)",
+                               "outside"});
+    }
+
+    void add_marks() {
+        const std::string seed_colour = colour(pic_.seed_action);
+        legend_.push_back({Key::seed, seed_colour, "S: the seed, " + label(pic_.seed_action), "mark"});
+        if (show_region_)
+            legend_.push_back({Key::region, seed_colour,
+                               "robustness region: " + std::to_string(pic_.region_size) + " states, " +
+                                   std::to_string(drawn_.region) + " drawn",
+                               "mark"});
+        if (drawn_.boundary)
+            legend_.push_back({Key::boundary, "#555555", "boundary state, outlined in its action", "mark"});
+        if (drawn_.minimal)
+            legend_.push_back({Key::minimal, "#555555", "minimal counterfactual, disc in its action", "mark"});
+        if (drawn_.targets)
+            legend_.push_back({Key::target, "#555555", "nearest state of a target, diamond in its action", "mark"});
+        if (drawn_.invalid) legend_.push_back({Key::invalid, "", "invalid state (the spec's constraints)", "mark"});
+        if (drawn_.underlay)
+            legend_.push_back(
+                {Key::underlay, seed_colour, "light fill: the action of " + options_.policy_name, "mark"});
+    }
+
+    void add_list(const std::vector<Mark>& marks, std::uint64_t total, std::size_t most, const char* cls) {
+        for (std::size_t i = 0; i < marks.size() && i < most; ++i)
+            legend_.push_back(
+                {Key::swatch, colour(marks[i].action), marks[i].changes + " ⇒ " + label(marks[i].action), cls});
+        if (total > most)
+            legend_.push_back({Key::none, "",
+                               "… " + std::to_string(total - std::min<std::uint64_t>(most, marks.size())) + " more",
+                               cls});
+    }
+
+    std::string panel_name(int fr, int fc) const {
+        const RenderLayout& L = frame_.layout;
+        std::string name;
+        if (L.facet_rows)
+            name += space_.factors[*L.facet_rows].name + "=" + value_text(space_.factors[*L.facet_rows], fr);
+        if (L.facet_cols)
+            name += (name.empty() ? "" : ", ") + space_.factors[*L.facet_cols].name + "=" +
+                    value_text(space_.factors[*L.facet_cols], fc);
+        return name;
+    }
+
+    std::string caption() const {
+        const RenderLayout& L = frame_.layout;
+        std::string held_at;  // the factors neither grid nor facet: fixed at the seed's values
+        for (std::size_t j = 0; j < space_.factors.size(); ++j)
+            if (held(j))
+                held_at += (held_at.empty() ? "" : ", ") + space_.factors[j].name + "=" +
+                           value_text(space_.factors[j], seed_pos_[j]);
+        std::string text = pic_.mode + " search, policy " + pic_.policy + "; columns " + space_.factors[L.grid_x].name +
+                           ", rows " + space_.factors[L.grid_y].name;
+        if (!held_at.empty()) text += "; held at the seed: " + held_at;
+        if (!options_.policy.empty()) text += "; underneath: the actions of " + options_.policy_name;
+        return text;
+    }
+
+    // Panels first (their titles may widen a slot), then the legend beside
+    // them, then the title and caption wrapped to the width that makes.
+    void lay_out() {
+        L_.panel_w = frame_.columns * kCell;
+        L_.panel_h = frame_.rows * kCell;
+        L_.slot_w = L_.panel_w;
+        std::vector<std::string> names;
+        for (int fr = 0; fr < frame_.facet_rows; ++fr)
+            for (int fc = 0; fc < frame_.facet_cols; ++fc) names.push_back(panel_name(fr, fc));
+        for (const std::string& name : names)  // the widest word sets the narrowest slot
+            for (std::size_t start = 0, end = 0; start <= name.size(); start = end + 1) {
+                end = std::min(name.find(' ', start), name.size());
+                const double w = text_width(name.substr(start, end - start), kTextSize);
+                L_.slot_w = std::max(L_.slot_w, static_cast<int>(std::ceil(w)));
+            }
+        for (const std::string& name : names)
+            if (!name.empty())
+                L_.panel_title_lines =
+                    std::max(L_.panel_title_lines, static_cast<int>(wrap(name, L_.slot_w, kTextSize).size()));
+        L_.panel_title_h = L_.panel_title_lines ? L_.panel_title_lines * kPanelLine + 4 : 0;
+        L_.legend_x = kMargin + frame_.facet_cols * (L_.slot_w + kGap) + 6;
+        for (const LegendLine& line : legend_) {
+            const bool bold = line.key == Key::heading;
+            const int indent = indent_of(line);
+            L_.legend.push_back(wrap(line.text, kLegendTextMax - indent, kTextSize, bold));
+            for (const std::string& l : L_.legend.back())
+                L_.legend_w =
+                    std::max(L_.legend_w, indent + static_cast<int>(std::ceil(text_width(l, kTextSize, bold))));
+        }
+        L_.width = std::max(L_.legend_x + L_.legend_w + kMargin, kMinWidth);
+        L_.title = wrap(pic_.title + " — region " + std::to_string(pic_.region_size) + " states, ρ=" + pic_.rho,
+                        L_.width - 2 * kMargin, kTitleSize, true);
+        L_.caption = wrap(caption(), L_.width - 2 * kMargin, kTextSize);
+        L_.header_h = kMargin + static_cast<int>(L_.title.size()) * kTitleLine +
+                      static_cast<int>(L_.caption.size()) * kCaptionLine;
+        std::size_t legend_lines = 0;
+        for (const auto& l : L_.legend) legend_lines += l.size();
+        const int panels_bottom = L_.panel_y(frame_.facet_rows - 1) + L_.panel_h;
+        const int legend_bottom = L_.header_h + kGap + static_cast<int>(legend_lines) * kLegendLine;
+        L_.height = std::max(panels_bottom, legend_bottom) + kMargin;
+    }
+
+    static int indent_of(const LegendLine& line) {
+        return line.key == Key::none || line.key == Key::heading ? 0 : kLegendIndent;
+    }
+
+    void draw_header() {
+        svg_ << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << L_.width << "\" height=\"" << L_.height
+             << "\" viewBox=\"0 0 " << L_.width << " " << L_.height
+             << "\" font-family=\"DejaVu Sans, Verdana, sans-serif\" font-size=\"" << kTextSize << "\">\n";
+        svg_ << "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" << L_.width << "\" height=\"" << L_.height
+             << "\" fill=\"#FFFFFF\"/>\n";
+        int y = kMargin;
+        for (const std::string& line : L_.title)
+            svg_ << "<text class=\"title\" x=\"" << kMargin << "\" y=\"" << (y += kTitleLine) - 4 << "\" font-size=\""
+                 << kTitleSize << "\" font-weight=\"bold\">" << escape(line) << "</text>\n";
+        for (const std::string& line : L_.caption)
+            svg_ << "<text class=\"caption\" x=\"" << kMargin << "\" y=\"" << (y += kCaptionLine) - 3
+                 << "\" fill=\"#444444\">" << escape(line) << "</text>\n";
+    }
+
     void draw_panel(int fr, int fc) {
-        const int px = frame_.panel_x(fc), py = frame_.panel_y(fr);
-        svg_ << "<g class=\"panel\">\n<text class=\"panel-title\" x=\"" << px << "\" y=\"" << py - 5 << "\">"
-             << escape(panel_name(fr, fc)) << "</text>\n";
+        const int px = L_.panel_x(fc), py = L_.panel_y(fr);
+        svg_ << "<g class=\"panel\">\n";
+        const std::string name = panel_name(fr, fc);
+        if (!name.empty()) {
+            const std::vector<std::string> lines = wrap(name, L_.slot_w, kTextSize);
+            int y = py - 5 - (static_cast<int>(lines.size()) - 1) * kPanelLine;
+            for (const std::string& line : lines) {
+                svg_ << "<text class=\"panel-title\" x=\"" << px << "\" y=\"" << y << "\">" << escape(line)
+                     << "</text>\n";
+                y += kPanelLine;
+            }
+        }
         for (int dr = 0; dr < frame_.rows; ++dr)
             for (int c = 0; c < frame_.columns; ++c)
-                draw_cell(state_at(fr, fc, c, dr), px + c * Frame::kCell, py + dr * Frame::kCell);
+                draw_cell(state_at(fr, fc, c, dr), px + c * kCell, py + dr * kCell);
         draw_overlay(px, py);
     }
 
-    void rect(int x, int y, const char* cls, int inset, const std::string& attrs) {
+    void rect(int x, int y, const char* cls, int inset, const std::string& attrs, int size = kCell) {
         svg_ << "<rect class=\"" << cls << "\" x=\"" << x + inset << "\" y=\"" << y + inset << "\" width=\""
-             << Frame::kCell - 2 * inset << "\" height=\"" << Frame::kCell - 2 * inset << "\" " << attrs << "/>\n";
+             << size - 2 * inset << "\" height=\"" << size - 2 * inset << "\" " << attrs << "/>\n";
+    }
+    void cross(int x, int y, int size, const char* cls) {
+        svg_ << "<path class=\"" << cls << "\" d=\"M" << x + 4 << " " << y + 4 << " L" << x + size - 4 << " "
+             << y + size - 4 << " M" << x + size - 4 << " " << y + 4 << " L" << x + 4 << " " << y + size - 4
+             << "\" stroke=\"#777777\" stroke-width=\"1.5\"/>\n";
+    }
+    void diamond(int x, int y, int size, const char* cls, const std::string& stroke) {
+        svg_ << "<path class=\"" << cls << "\" d=\"M" << x + size / 2 << " " << y + 3 << " L" << x + size - 3 << " "
+             << y + size / 2 << " L" << x + size / 2 << " " << y + size - 3 << " L" << x + 3 << " " << y + size / 2
+             << " Z\" fill=\"none\" stroke=\"" << stroke << "\" stroke-width=\"3\"/>\n";
+    }
+    void disc(int cx, int cy, int r, const char* cls, const std::string& fill, const std::string& stroke,
+              int stroke_width) {
+        svg_ << "<circle class=\"" << cls << "\" cx=\"" << cx << "\" cy=\"" << cy << "\" r=\"" << r << "\" fill=\""
+             << fill << "\" stroke=\"" << stroke << "\" stroke-width=\"" << stroke_width << "\"/>\n";
     }
 
     // Layers, bottom up: cell, invalid cross, policy underlay, region, boundary
     // outline, minimal counterfactual, target diamond, seed disc.
     void draw_cell(StateIndex s, int x, int y) {
-        constexpr int kCell = Frame::kCell;
         rect(x, y, "cell", 0, "fill=\"#FFFFFF\" stroke=\"#DDDDDD\"");
         if (validity_ && !validity_->valid(s)) {  // a state that cannot exist: grey, crossed
             rect(x, y, "invalid", 1, "fill=\"#BBBBBB\"");
-            svg_ << "<path class=\"invalid-cross\" d=\"M" << x + 4 << " " << y + 4 << " L" << x + kCell - 4 << " "
-                 << y + kCell - 4 << " M" << x + kCell - 4 << " " << y + 4 << " L" << x + 4 << " " << y + kCell - 4
-                 << "\" stroke=\"#777777\" stroke-width=\"1.5\"/>\n";
+            cross(x, y, kCell, "invalid-cross");
         }
         if (!options_.policy.empty() && options_.policy[s] != kInvalidState)
             rect(x, y, "policy", 1, std::string("fill=\"") + colour(options_.policy[s]) + "\" fill-opacity=\"0.25\"");
@@ -147,66 +326,91 @@ private:
             if (auto m = minimal_.find(s); m != minimal_.end()) {
                 const std::string fill = colour(m->second->action);
                 if (show_region_)
-                    svg_ << "<circle class=\"cf-min\" cx=\"" << x + kCell / 2 << "\" cy=\"" << y + kCell / 2
-                         << "\" r=\"6\" fill=\"" << fill << "\" stroke=\"#000000\"/>\n";
+                    disc(x + kCell / 2, y + kCell / 2, 6, "cf-min", fill, "#000000", 1);
                 else
                     rect(x, y, "cf-min", 1, "fill=\"" + fill + "\"");
             }
-        if (auto t = targets_.find(s); t != targets_.end())  // a diamond in the target action's colour
-            svg_ << "<path class=\"target\" d=\"M" << x + kCell / 2 << " " << y + 3 << " L" << x + kCell - 3 << " "
-                 << y + kCell / 2 << " L" << x + kCell / 2 << " " << y + kCell - 3 << " L" << x + 3 << " "
-                 << y + kCell / 2 << " Z\" fill=\"none\" stroke=\"" << colour(t->second->action)
-                 << "\" stroke-width=\"3\"/>\n";
-        if (s == pic_.seed)  // a white disc ringed in the seed action's colour, an S on it
-            svg_ << "<g class=\"seed\"><circle cx=\"" << x + kCell / 2 << "\" cy=\"" << y + kCell / 2
-                 << "\" r=\"9\" fill=\"#FFFFFF\" stroke=\"" << colour(pic_.seed_action)
-                 << "\" stroke-width=\"3\"/><text x=\"" << x + kCell / 2 << "\" y=\"" << y + kCell / 2 + 4
-                 << "\" text-anchor=\"middle\" font-size=\"12\" font-weight=\"bold\">S</text></g>\n";
+        if (auto t = targets_.find(s); t != targets_.end()) diamond(x, y, kCell, "target", colour(t->second->action));
+        if (s == pic_.seed) {  // a white disc ringed in the seed action's colour, an S on it, below any landmark
+            svg_ << "<g class=\"seed\">";
+            disc(x + kCell / 2, y + 16, 8, "seed-disc", "#FFFFFF", colour(pic_.seed_action), 3);
+            svg_ << "<text x=\"" << x + kCell / 2 << "\" y=\"" << y + 20
+                 << "\" text-anchor=\"middle\" font-size=\"10\" font-weight=\"bold\">S</text></g>\n";
+        }
+    }
+
+    // A landmark's label at the top of its cell, smaller until it fits, else cut.
+    void landmark(int x, int y, const std::string& text) {
+        const double room = kCell - 4;
+        double size = 8;
+        while (size > 6 && text_width(text, size) > room) size -= 0.5;
+        std::string shown = text;
+        while (!shown.empty() && text_width(shown, size) > room) shown.pop_back();
+        while (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0xC0) == 0x80) shown.pop_back();
+        svg_ << "<text class=\"landmark\" x=\"" << x + 2 << "\" y=\"" << y + 8 << "\" font-size=\"" << size
+             << "\" fill=\"#333333\">" << escape(shown) << "</text>\n";
     }
 
     // The spec's static overlay: landmarks, walls, the panel frame.
     void draw_overlay(int px, int py) {
-        constexpr int kCell = Frame::kCell;
         const RenderLayout& L = frame_.layout;
-        for (const Landmark& m : L.landmarks) {
-            const int row = L.origin_bottom ? frame_.rows - 1 - m.row : m.row;
-            svg_ << "<text class=\"landmark\" x=\"" << px + m.column * kCell + 3 << "\" y=\"" << py + row * kCell + 10
-                 << "\" font-size=\"9\" fill=\"#333333\">" << escape(m.label) << "</text>\n";
-        }
+        for (const Landmark& m : L.landmarks)
+            landmark(px + m.column * kCell, py + (L.origin_bottom ? frame_.rows - 1 - m.row : m.row) * kCell, m.label);
         for (const Wall& w : L.walls) {
             auto ypix = [&](int edge) { return py + (L.origin_bottom ? frame_.rows - edge : edge) * kCell; };
             svg_ << "<line class=\"wall\" x1=\"" << px + w.x0 * kCell << "\" y1=\"" << ypix(w.y0) << "\" x2=\""
                  << px + w.x1 * kCell << "\" y2=\"" << ypix(w.y1) << "\" stroke=\"#000000\" stroke-width=\"4\"/>\n";
         }
         if (L.outline)
-            svg_ << "<rect class=\"frame\" x=\"" << px << "\" y=\"" << py << "\" width=\"" << frame_.panel_w
-                 << "\" height=\"" << frame_.panel_h << "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n";
+            svg_ << "<rect class=\"frame\" x=\"" << px << "\" y=\"" << py << "\" width=\"" << L_.panel_w
+                 << "\" height=\"" << L_.panel_h << "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n";
         svg_ << "</g>\n";
     }
 
-    void swatch_line(int y, const LegendLine& line, const char* text_class) {
-        const int x = frame_.legend_x;
-        if (!line.first.empty())
-            svg_ << "<rect class=\"swatch\" x=\"" << x << "\" y=\"" << y - 11 << "\" width=\"12\" height=\"12\" fill=\""
-                 << line.first << "\"/>\n";
-        svg_ << "<text" << text_class << " x=\"" << x + (line.first.empty() ? 0 : 18) << "\" y=\"" << y << "\">"
-             << escape(line.second) << "</text>\n";
+    // The small sample of a mark before its legend line; y is the text's baseline.
+    void key(const LegendLine& line, int x, int y) {
+        const int top = y - 12, size = 14;
+        switch (line.key) {
+            case Key::none:
+            case Key::heading: return;
+            case Key::swatch:
+                svg_ << "<rect class=\"swatch\" x=\"" << x << "\" y=\"" << y - 11
+                     << "\" width=\"12\" height=\"12\" fill=\"" << line.colour << "\"/>\n";
+                return;
+            case Key::seed: disc(x + 7, top + 7, 5, "key", "#FFFFFF", line.colour, 3); return;
+            case Key::region:
+                rect(x, top, "key", 0, "fill=\"" + line.colour + "\" fill-opacity=\"0.85\"", size);
+                return;
+            case Key::boundary:
+                rect(x, top, "key", 1, "fill=\"none\" stroke=\"" + line.colour + "\" stroke-width=\"3\"", size);
+                return;
+            case Key::minimal: disc(x + 7, top + 7, 5, "key", "#BBBBBB", "#000000", 1); return;
+            case Key::target: diamond(x, top, size, "key", line.colour); return;
+            case Key::invalid:
+                rect(x, top, "key", 0, "fill=\"#BBBBBB\"", size);
+                cross(x - 1, top - 1, size + 2, "key");
+                return;
+            case Key::underlay:
+                rect(x, top, "key", 0, "fill=\"" + line.colour + "\" fill-opacity=\"0.25\"", size);
+                return;
+        }
     }
 
     void draw_legend() {
-        const int x = frame_.legend_x;
-        int y = Frame::kTitle + Frame::kLine;
-        svg_ << "<g class=\"legend\">\n<text x=\"" << x << "\" y=\"" << y << "\" font-weight=\"bold\">Actions</text>\n";
-        for (const LegendLine& line : actions_) swatch_line(y += Frame::kLine, line, "");
-        y += Frame::kLine * 2;
-        svg_ << "<text x=\"" << x << "\" y=\"" << y
-             << "\" font-weight=\"bold\">Minimal counterfactuals (ρ=" << escape(pic_.rho) << ")</text>\n";
-        for (const LegendLine& line : changes_) swatch_line(y += Frame::kLine, line, " class=\"change\"");
-        if (!targets_legend_.empty()) {
-            y += Frame::kLine * 2;
-            svg_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-weight=\"bold\">Targets (diamonds)</text>\n";
-            for (const LegendLine& line : targets_legend_)
-                swatch_line(y += Frame::kLine, line, " class=\"target-line\"");
+        const int x = L_.legend_x;
+        int y = L_.header_h + kGap;
+        svg_ << "<g class=\"legend\">\n";
+        for (std::size_t i = 0; i < legend_.size(); ++i) {
+            const LegendLine& line = legend_[i];
+            key(line, x, y + kLegendLine - 4);
+            for (const std::string& text : L_.legend[i]) {
+                y += kLegendLine;
+                if (text.empty()) continue;
+                svg_ << "<text";
+                if (*line.cls) svg_ << " class=\"" << line.cls << "\"";
+                svg_ << " x=\"" << x + indent_of(line) << "\" y=\"" << y - 4 << "\""
+                     << (line.key == Key::heading ? " font-weight=\"bold\"" : "") << ">" << escape(text) << "</text>\n";
+            }
         }
         svg_ << "</g>\n";
     }
@@ -220,7 +424,9 @@ private:
     const std::unique_ptr<StateFilter> validity_;
     const bool show_region_, show_cf_;
     std::unordered_map<StateIndex, const Mark*> boundary_, minimal_, targets_;
-    std::vector<LegendLine> actions_, changes_, targets_legend_;
+    Drawn drawn_;
+    std::vector<LegendLine> legend_;
+    Layout L_;
     std::ostringstream svg_;
 };
 

@@ -2,8 +2,8 @@
 #include <sstream>
 
 #include "report/listing.hpp"
-#include "util/csv.hpp"
 #include "rrcf/report.hpp"
+#include "util/csv.hpp"
 
 namespace rrcf {
 
@@ -29,11 +29,15 @@ std::string csv_report(const ReportInput& in) {
     row("seed", ex.seed, 0, ex.seed_action);
     if (l.region)
         ex.region.for_each([&](StateIndex s) { row("region", s, distance(space, ex.seed, s), ex.seed_action); });
-    for (const Counterfactual& c : ex.minimal) row("minimal", c.state, c.distance, c.action);
+    for (std::uint64_t i = 0; i < l.minimal; ++i)
+        row("minimal", ex.minimal[i].state, ex.minimal[i].distance, ex.minimal[i].action);
     if (l.boundary)
         for (const Counterfactual& c : ex.boundary) row("boundary", c.state, c.distance, c.action);
-    for (const TargetResult& t : ex.targets)
-        for (const Counterfactual& c : t.states) row("target", c.state, c.distance, c.action);
+    for (std::size_t t = 0; t < ex.targets.size(); ++t)
+        for (std::uint64_t i = 0; i < l.targets[t]; ++i) {
+            const Counterfactual& c = ex.targets[t].states[i];
+            row("target", c.state, c.distance, c.action);
+        }
     return out.str();
 }
 

@@ -73,9 +73,11 @@ private:
         out_ += "  },\n";
     }
 
-    auto items(const std::vector<Counterfactual>& list) {
-        return [this, &list](auto&& item) {
-            for (const Counterfactual& c : list) item([&](std::string& o) { w_.counterfactual(o, ex_.seed, c); });
+    // The first `most` of `list`.
+    auto items(const std::vector<Counterfactual>& list, std::uint64_t most) {
+        return [this, &list, most](auto&& item) {
+            for (std::uint64_t i = 0; i < most; ++i)
+                item([&](std::string& o) { w_.counterfactual(o, ex_.seed, list[i]); });
         };
     }
 
@@ -85,8 +87,9 @@ private:
                 "\",\n    \"rho\": " + number_or_null(ex_.rho) +
                 ",\n    \"metric_minimal\": " + (ex_.metric_minimal ? "true" : "false") +
                 ",\n    \"nearest_invalid\": " + number_or_null(ex_.nearest_invalid) + ",\n";
-        emit_list(out_, "minimal", true, ex_.minimal.size(), items(ex_.minimal), false);
-        emit_list(out_, "boundary", l_.boundary, ex_.boundary.size(), items(ex_.boundary), false);
+        emit_list(out_, "minimal", true, l_.minimal, items(ex_.minimal, l_.minimal), false);
+        out_ += "    \"minimal_count\": " + std::to_string(ex_.minimal.size()) + ",\n";
+        emit_list(out_, "boundary", l_.boundary, ex_.boundary.size(), items(ex_.boundary, ex_.boundary.size()), false);
         out_ += "    \"boundary_size\": " + std::to_string(ex_.boundary_size) + "\n  },\n";
     }
 
@@ -98,15 +101,16 @@ private:
             out_ += "      \"action\": " + std::to_string(t.action) +
                     ",\n      \"action_label\": " + Json(label(spec_, t.action)).dump() + ",\n      \"status\": \"" +
                     to_string(t.status) + "\",\n      \"distance\": " + number_or_null(t.distance) +
-                    ",\n      \"states\": ";
-            if (t.states.empty()) {
+                    ",\n      \"count\": " + std::to_string(t.states.size()) + ",\n      \"states\": ";
+            const std::uint64_t listed = l_.targets[i];
+            if (listed == 0) {
                 out_ += "[]";
             } else {
                 out_ += "[\n";
-                for (std::size_t k = 0; k < t.states.size(); ++k) {
+                for (std::size_t k = 0; k < listed; ++k) {
                     out_ += "        ";
                     w_.counterfactual(out_, ex_.seed, t.states[k]);
-                    out_ += k + 1 < t.states.size() ? ",\n" : "\n";
+                    out_ += k + 1 < listed ? ",\n" : "\n";
                 }
                 out_ += "      ]";
             }

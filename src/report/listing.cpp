@@ -2,6 +2,13 @@
 
 namespace rrcf {
 
+namespace {
+std::string cut_note(const std::string& what, std::uint64_t listed, std::uint64_t total) {
+    return what + ": the first " + std::to_string(listed) + " of " + std::to_string(total) +
+           " listed (--region-output list lists them all)";
+}
+}  // namespace
+
 Listing listing(const ReportInput& in) {
     const Explanation& ex = in.explanation;
     Listing l;
@@ -22,7 +29,19 @@ Listing listing(const ReportInput& in) {
     if (!l.boundary && in.region_output != RegionOutput::summary && in.region_output != RegionOutput::mask)
         l.notes.push_back(std::to_string(ex.boundary_size) + " boundary counterfactuals not listed (more than " +
                           std::to_string(kListLimit) + ")");
-    if (in.region_output == RegionOutput::mask) l.notes.push_back("region mask in " + in.mask_path);
+    l.minimal = counterfactual_limit(in.region_output, ex.minimal.size());
+    if (l.minimal < ex.minimal.size())
+        l.notes.push_back(cut_note("minimal counterfactuals", l.minimal, ex.minimal.size()));
+    for (const TargetResult& t : ex.targets) {
+        l.targets.push_back(counterfactual_limit(in.region_output, t.states.size()));
+        if (l.targets.back() < t.states.size())
+            l.notes.push_back(cut_note("target " + in.spec.actions[static_cast<std::size_t>(t.action)] + " states",
+                                       l.targets.back(), t.states.size()));
+    }
+    if (in.region_output == RegionOutput::mask) {
+        l.notes.push_back("region mask in " + in.mask_path);
+        l.notes.push_back("minimal counterfactuals' state indices in " + minimal_path(in.mask_path));
+    }
     return l;
 }
 

@@ -10,6 +10,8 @@ namespace rrcf {
 
 struct Listing {
     bool region = true, boundary = true;
+    std::uint64_t minimal = 0;           // how many minimal counterfactuals are listed
+    std::vector<std::uint64_t> targets;  // how many states of each target
     std::vector<std::string> notes;
 };
 

@@ -1,12 +1,25 @@
 // The text report: a short summary for a person at a terminal.
 #include <sstream>
 
+#include "report/listing.hpp"
 #include "rrcf/report.hpp"
 
 namespace rrcf {
 
 namespace {
 std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
+
+// The first `listed` of `states`, a screenful on a terminal, then how many more.
+template <class Line>
+void print_list(std::ostringstream& out, const std::vector<Counterfactual>& states, std::uint64_t listed,
+                const ReportInput& in, Line&& line) {
+    std::uint64_t shown = listed;
+    if (in.terminal && in.region_output != RegionOutput::list) shown = std::min(shown, kScreenfulLimit);
+    for (std::uint64_t i = 0; i < shown; ++i) out << "  " << line(states[i]) << "\n";
+    if (shown < states.size())
+        out << "  … " << states.size() - shown
+            << " more (--region-output list prints them all; -o r.json keeps them)\n";
+}
 }  // namespace
 
 std::string change_text(const Space& space, StateIndex seed, StateIndex state) {
@@ -24,6 +37,7 @@ std::string change_text(const Space& space, StateIndex seed, StateIndex state) {
 std::string text_report(const ReportInput& in) {
     const Spec& spec = in.spec;
     const Explanation& ex = in.explanation;
+    const Listing l = listing(in);
     std::ostringstream out;
     for (const PolicySetting& s : in.policy_settings)
         if (s.key == "agent") out << s.value << ": ";  // a Markov game: whose decision
@@ -43,16 +57,22 @@ std::string text_report(const ReportInput& in) {
             out << "\n";
             break;
     }
-    for (const Counterfactual& c : ex.minimal)
-        out << "  " << change_text(spec.space, ex.seed, c.state) << " ⇒ " << label(spec, c.action) << "\n";
+    print_list(out, ex.minimal, l.minimal, in, [&](const Counterfactual& c) {
+        return change_text(spec.space, ex.seed, c.state) + " ⇒ " + label(spec, c.action);
+    });
     if (ex.cf_search == CfSearch::ball)
         out << "counterfactuals by metric walk (--cf-search ball)\n";
     else if (ex.nearest_invalid && ex.status == CounterfactualStatus::found)
         out << (ex.metric_minimal ? "metric-minimal: no invalid state nearer than ρ\n"
                                   : "not proven metric-minimal: an invalid state at distance " +
                                         std::to_string(*ex.nearest_invalid) + " (try --cf-search ball)\n");
-    for (const TargetResult& t : ex.targets) {
+    for (std::size_t i = 0; i < ex.targets.size(); ++i) {
+        const TargetResult& t = ex.targets[i];
         out << "why not " << label(spec, t.action) << "? ";
+        if (t.action == ex.seed_action) {  // asked in a batch of seeds with several actions, say
+            out << "it is the action taken here\n";
+            continue;
+        }
         switch (t.status) {
             case TargetStatus::found: out << "nearest at distance " << *t.distance << ":\n"; break;
             case TargetStatus::proven_absent: out << "no valid state chooses it\n"; break;
@@ -62,9 +82,11 @@ std::string text_report(const ReportInput& in) {
                     << "):\n";
                 break;
         }
-        for (const Counterfactual& c : t.states) out << "  " << change_text(spec.space, ex.seed, c.state) << "\n";
+        print_list(out, t.states, l.targets[i], in,
+                   [&](const Counterfactual& c) { return change_text(spec.space, ex.seed, c.state); });
     }
-    out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size << " boundary counterfactuals; visited "
+    out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size
+        << (ex.boundary_size == 1 ? " boundary counterfactual" : " boundary counterfactuals") << "; visited "
         << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries << "\n";
     return out.str();
 }

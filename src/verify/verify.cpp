@@ -307,7 +307,7 @@ private:
                     fail("complete.radius: " + state(s) + " takes " + label(action(s)) + " at distance " +
                          std::to_string(d) + " < rho = " + std::to_string(rho));
             holds("complete.radius: no valid state nearer than rho = " + std::to_string(rho) + " takes another action");
-            if (r_.complete.tied_minima) check_ties(found, "tied_minima", r_.minimal);
+            if (r_.complete.tied_minima) check_ties(found, "tied_minima", r_.minimal, r_.minimal_count);
             return;
         }
         if (!r_.region || !r_.complete.region) {
@@ -323,26 +323,36 @@ private:
             at.emplace_back(t, d);
         }
         holds("complete.radius: no boundary state nearer than rho = " + std::to_string(rho));
-        if (r_.complete.tied_minima) check_ties(at, "tied_minima", r_.minimal);
+        if (r_.complete.tied_minima) check_ties(at, "tied_minima", r_.minimal, r_.minimal_count);
     }
 
     // `found` (states with their distances) at exactly `at` equals `listed`.
+    // A list cut short (count > listed) is checked as: each listed state is one
+    // of them, and there are `count`.
     void check_ties(const std::vector<std::pair<StateIndex, Distance>>& found, const std::string& what,
-                    const std::vector<StoredCounterfactual>& listed, std::optional<Distance> at = std::nullopt) {
+                    const std::vector<StoredCounterfactual>& listed, std::uint64_t count,
+                    std::optional<Distance> at = std::nullopt) {
         const Distance d = at.value_or(*r_.rho);
         std::unordered_set<StateIndex> expected, given;
         for (const auto& [s, ds] : found)
             if (ds == d) expected.insert(s);
         for (const auto& c : listed) given.insert(c.state);
-        for (StateIndex s : expected)
-            if (!given.count(s))
-                fail(what + ": " + state(s) + " takes " + label(action(s)) + " at distance " + std::to_string(d) +
-                     " and is not listed");
+        if (count > listed.size()) {
+            if (expected.size() != count)
+                fail(what + ": " + std::to_string(expected.size()) + " states at distance " + std::to_string(d) +
+                     ", the report counts " + std::to_string(count));
+        } else {
+            for (StateIndex s : expected)
+                if (!given.count(s))
+                    fail(what + ": " + state(s) + " takes " + label(action(s)) + " at distance " + std::to_string(d) +
+                         " and is not listed");
+        }
         for (StateIndex s : given)
             if (!expected.count(s))
                 fail(what + ": " + state(s) + " is listed but is not at distance " + std::to_string(d));
         holds(what + ": the " + std::to_string(expected.size()) + " states at distance " + std::to_string(d) +
-              " are all listed");
+              (count > listed.size() ? " are counted, the " + std::to_string(listed.size()) + " listed among them"
+                                     : " are all listed"));
     }
 
     // No valid state reachable (region semantics) or of the slice (metric) takes another action.
@@ -379,7 +389,7 @@ private:
                         fail(name + ": " + state(s) + " takes it at distance " + std::to_string(d) + " < " +
                              std::to_string(*t.distance));
                 holds(name + ": no valid state nearer than " + std::to_string(*t.distance) + " takes it");
-                check_ties(found, name, t.states, t.distance);
+                check_ties(found, name, t.states, t.count, t.distance);
             } else if (t.status == TargetStatus::proven_absent) {
                 const auto found = taking(~Distance{0}, takes);
                 if (!found.empty()) fail(name + ": proven_absent, but " + state(found.front().first) + " takes it");

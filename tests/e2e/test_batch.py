@@ -69,6 +69,15 @@ with open(ALL, "w") as f:
             for p in range(5):
                 for d in range(4):
                     f.write(f"{x},{y},{p},{d}\n")
+LOCATIONS, DESTINATIONS = ["R", "G", "Y", "B", "InTaxi"], ["R", "G", "Y", "B"]
+
+
+def taxi_id(line):
+    """The id a seed without one gets: its state, readable ("x0-y1-PY-DG")."""
+    x, y, p, d = line.strip().split(",")
+    return f"x{x}-y{y}-P{LOCATIONS[int(p)]}-D{DESTINATIONS[int(d)]}"
+
+
 # Every 7th state: the shard, crash and resume checks need seeds, not all of them.
 SOME = os.path.join(TMP, "some.txt")
 with open(SOME, "w") as f:
@@ -90,12 +99,18 @@ def batch_over_all_taxi_states_equals_explain():
     check(r.returncode == 0, r.stderr)
     files, rows, _ = outputs(out)
     check(len(files) == 500 and len(rows) == 500, f"{len(files)} reports, {len(rows)} rows")
+    lines = open(ALL).read().split("\n")
     for i, row in enumerate(rows):
-        check(row["position"] == i and row["id"] == str(i + 1), row)
+        check(row["position"] == i and row["id"] == taxi_id(lines[i]), row)
     for seed in (0, 1, 137, 499):
-        state = open(ALL).read().split("\n")[seed]
-        e = rrcf("explain", "--spec", SPEC, "--policy", NET, "--state", state, "--format", "json")
-        check(without_timing(json.loads(e.stdout)) == files[f"reports/{seed + 1}.json"], f"seed {seed} differs from explain")
+        e = rrcf("explain", "--spec", SPEC, "--policy", NET, "--state", lines[seed], "--format", "json")
+        check(without_timing(json.loads(e.stdout)) == files[f"reports/{taxi_id(lines[seed])}.json"],
+              f"seed {seed} differs from explain")
+    # --seeds all: every valid state in index order, the same ids and reports.
+    every = os.path.join(TMP, "every")
+    r = batch(every, "--jobs", "2", "--materialize", "never", seeds="all")
+    check(r.returncode == 0, r.stderr)
+    check(outputs(every)[:2] == (files, rows), "--seeds all differs from the list of all 500 states")
     for row in rows:
         rep = files[f"reports/{row['id']}.json"]
         check(row["region_size"] == rep["region"]["size"] and row["rho"] == rep["counterfactuals"]["rho"], row)
@@ -203,7 +218,8 @@ def shards_merge_to_the_unsharded_run():
     check(r.returncode == 0, r.stderr)
     check(outputs(merged) == outputs(some_reference()), "merged shards differ from the unsharded run")
     r = rrcf("merge", dirs[0], dirs[2], "--out", os.path.join(TMP, "m2"))
-    check(r.returncode == 2 and "seed '2' is missing from every shard" in r.stderr, r.stderr)
+    second = taxi_id(open(SOME).read().split("\n")[1])
+    check(r.returncode == 2 and f"seed '{second}' is missing from every shard" in r.stderr, r.stderr)
     r = rrcf("merge", dirs[0], dirs[0], dirs[1], dirs[2], "--out", os.path.join(TMP, "m3"))
     check(r.returncode == 2 and "appears twice" in r.stderr, r.stderr)
     # --shard auto: Slurm job arrays and Kubernetes Indexed Jobs.
@@ -234,7 +250,8 @@ def seed_formats_and_failing_seeds():
         reference = reference or rep
         check(rep == reference, f"{name}: seed a differs")
     r = batch(f"{d}/out-stdin", seeds="-", stdin="0,0,R,Y\n# a comment\n\n0,1,Y,G\n")
-    check(r.returncode == 0 and sorted(os.listdir(f"{d}/out-stdin/reports")) == ["1.json", "4.json"], r.stderr)
+    check(r.returncode == 0 and sorted(os.listdir(f"{d}/out-stdin/reports")) == ["x0-y0-PR-DY.json", "x0-y1-PY-DG.json"],
+          r.stderr)
     open(f"{d}/bad.txt", "w").write("0,0,R,Y\n9,0,R,Y\n0,0,Q,Y\n0,1,Y,G\n")
     out = f"{d}/out-bad"
     r = batch(out, seeds=f"{d}/bad.txt")
@@ -242,14 +259,22 @@ def seed_formats_and_failing_seeds():
     rows = [json.loads(l) for l in open(f"{out}/summary.jsonl")]
     check([row["status"] == "ok" for row in rows] == [True, False, False, True], rows)
     check("value 9 is out of domain for factor 'x'" in rows[1]["status"], rows[1])
-    err = json.load(open(f"{out}/errors/2.json"))
-    check(err == {"schema": "rrcf.seed-error/1", "id": "2", "position": 1, "line": 2, "state": None,
+    err = json.load(open(f"{out}/errors/line2.json"))  # a bad seed has no state to be named by: its line names it
+    check(err == {"schema": "rrcf.seed-error/1", "id": "line2", "position": 1, "line": 2, "state": None,
                   "status": rows[1]["status"]}, err)
-    check("'Q' is not a value of factor 'P'" in json.load(open(f"{out}/errors/3.json"))["status"], "seed 3")
-    check(sorted(os.listdir(f"{out}/reports")) == ["1.json", "4.json"], "failed seeds have no report")
+    check("'Q' is not a value of factor 'P'" in json.load(open(f"{out}/errors/line3.json"))["status"], "seed 3")
+    check(sorted(os.listdir(f"{out}/reports")) == ["x0-y0-PR-DY.json", "x0-y1-PY-DG.json"],
+          "failed seeds have no report")
     check(all(rows[1][k] is None for k in ("action", "region_size", "rho", "visited")), rows[1])
     csv_rows = open(f"{out}/summary.csv").read().splitlines()
-    check(len(csv_rows) == 5 and csv_rows[2].startswith("2,1,,,,,,,,,,") and "out of domain" in csv_rows[2], csv_rows)
+    check(len(csv_rows) == 5 and csv_rows[2].startswith("line2,1,,,,,,,,,,") and "out of domain" in csv_rows[2],
+          csv_rows)
+    # A state listed twice: the second gets "-2" after its name; a given id is never taken.
+    open(f"{d}/twice.csv", "w").write("id,x,y,P,D\n,0,0,R,Y\nx0-y0-PR-DY-2,0,1,Y,G\n,0,0,R,Y\n")
+    r = batch(f"{d}/out-twice", seeds=f"{d}/twice.csv")
+    check(r.returncode == 0, r.stderr)
+    check(sorted(os.listdir(f"{d}/out-twice/reports")) == ["x0-y0-PR-DY-2.json", "x0-y0-PR-DY-3.json",
+                                                          "x0-y0-PR-DY.json"], os.listdir(f"{d}/out-twice/reports"))
     r = batch(f"{d}/out-budget", "--max-expanded", "3", seeds=f"{d}/s.csv")
     check(r.returncode == 3, "a budget stop is not ok in a batch")
     check(json.loads(open(f"{d}/out-budget/summary.jsonl").readline())["status"] == "stopped: max_expanded", "status")
@@ -283,23 +308,25 @@ def diff_reports_and_directories():
     check(r.returncode == 0 and "equal: 500 explanations" in r.stdout, r.stdout + r.stderr)
     b = os.path.join(TMP, "diffed")
     shutil.copytree(a, b)
-    rep = json.load(open(f"{b}/reports/7.json"))
+    lines = open(ALL).read().split("\n")
+    s1, s7, s8, s9 = (taxi_id(lines[i - 1]) for i in (1, 7, 8, 9))
+    rep = json.load(open(f"{b}/reports/{s7}.json"))
     rep["region"]["states"].pop()
     rep["stats"]["elapsed_s"] = 99
-    json.dump(rep, open(f"{b}/reports/7.json", "w"))
-    rep = json.load(open(f"{b}/reports/8.json"))
+    json.dump(rep, open(f"{b}/reports/{s7}.json", "w"))
+    rep = json.load(open(f"{b}/reports/{s8}.json"))
     rep["counterfactuals"]["minimal"][0]["action_label"] = "DROPOFF"
-    json.dump(rep, open(f"{b}/reports/8.json", "w"))
-    os.remove(f"{b}/reports/9.json")
+    json.dump(rep, open(f"{b}/reports/{s8}.json", "w"))
+    os.remove(f"{b}/reports/{s9}.json")
     r = rrcf("diff", a, b)
     check(r.returncode == 1, f"exit {r.returncode}")
-    check("seed 7: region differs" in r.stdout, r.stdout)
-    check("seed 8: minimal counterfactuals differ" in r.stdout, r.stdout)
-    check(f"seed 9: missing in {b}" in r.stdout, r.stdout)
+    check(f"seed {s7}: region differs" in r.stdout, r.stdout)
+    check(f"seed {s8}: minimal counterfactuals differ" in r.stdout, r.stdout)
+    check(f"seed {s9}: missing in {b}" in r.stdout, r.stdout)
     check("3 of 500 differ" in r.stdout, r.stdout)
-    r = rrcf("diff", f"{a}/reports/1.json", f"{a}/reports/1.json")
+    r = rrcf("diff", f"{a}/reports/{s1}.json", f"{a}/reports/{s1}.json")
     check(r.returncode == 0, r.stdout)
-    r = rrcf("diff", f"{a}/reports/7.json", f"{b}/reports/7.json")
+    r = rrcf("diff", f"{a}/reports/{s7}.json", f"{b}/reports/{s7}.json")
     check(r.returncode == 1 and "region differs: " in r.stdout, r.stdout)
     # The same explanation listed and summarized: equal (unlisted sets are compared by size).
     listed, summary = os.path.join(TMP, "listed.json"), os.path.join(TMP, "summary.json")
@@ -310,7 +337,7 @@ def diff_reports_and_directories():
     check(r.returncode == 0 and "equal: 1 explanation" in r.stdout, r.stdout)
     r = rrcf("diff", a, f"{TMP}/nothing")
     check(r.returncode == 2 and "no such file or directory" in r.stderr, r.stderr)
-    r = rrcf("diff", a, f"{a}/reports/1.json")
+    r = rrcf("diff", a, f"{a}/reports/{s1}.json")
     check(r.returncode == 2 and "not of the same kind" in r.stderr, r.stderr)
 
 

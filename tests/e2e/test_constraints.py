@@ -179,9 +179,10 @@ def batch_reports_an_invalid_seed_as_a_failed_seed():
     reps = [n for n in os.listdir(os.path.join(out, "reports")) if n.endswith(".json")]
     check(len(reps) == 1 and json.load(open(os.path.join(out, "reports", reps[0])))["targets"][0]["distance"] == 1, reps)
     # Resuming with other questions would mix two kinds of report: refused.
-    for flags, key in ((["--target", "SOUTH"], "targets"), (["--target", "NORTH", "--cf-search", "ball"], "cf_search")):
+    for flags, phrase in ((["--target", "SOUTH"], "its targets differ)"),
+                          (["--target", "NORTH", "--cf-search", "ball"], "its cf_search differs)")):
         r = rrcf("batch", *TAXI, "--seeds", seeds, "--out", out, "--quiet", "--resume", *flags)
-        check(r.returncode == 2 and f"its {key} differs" in r.stderr, r.stderr)
+        check(r.returncode == 2 and phrase in r.stderr, r.stderr)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,12 @@ SEEDS = ["0,1,2,1", "0,0,0,2", "3,2,InTaxi,B", "4,4,B,R"]
 HELPER = os.path.join(os.path.abspath(SRC), "python")
 
 
+def seed_reports(out):
+    """A batch's reports in seed-list order (the summary names each seed's id)."""
+    rows = sorted((json.loads(line) for line in open(os.path.join(out, "summary.jsonl"))), key=lambda r: r["position"])
+    return [json.load(open(os.path.join(out, "reports", row["id"] + ".json"))) for row in rows]
+
+
 def rrcf(*args, env=None, timeout=300):
     return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=timeout,
                           env=dict(os.environ, **(env or {})))
@@ -226,8 +232,7 @@ def batch_check_and_render_share_one_program():
              "--materialize", "never")
     check(r.returncode == 0, r.stderr)
     check(len(open(log).read().split()) == 1, "batch started the program more than once")
-    for i, s in enumerate(SEEDS, 1):
-        mine = json.load(open(os.path.join(out, "reports", f"{i}.json")))
+    for s, mine in zip(SEEDS, seed_reports(out), strict=True):
         check(answer(mine) == answer(report("--spec", TAXI, "--policy", OPTIMAL, "--state", s)), s)
     r = rrcf("check", "--spec", TAXI, "--policy", policy)
     check(r.returncode == 0 and "framing" in r.stdout and "(program)" in r.stdout, r.stdout + r.stderr)
@@ -237,7 +242,11 @@ def batch_check_and_render_share_one_program():
         f.write(rrcf("explain", "--spec", TAXI, "--policy", OPTIMAL, "--state", SEEDS[0], "--format", "json").stdout)
     a = rrcf("render", rep, "--spec", TAXI, "--policy", policy)
     b = rrcf("render", rep, "--spec", TAXI, "--policy", OPTIMAL)
-    check(a.returncode == 0 and a.stdout == b.stdout, a.stderr)
+    # The same colour in every cell (where the cells lie depends on the caption, which names the policy).
+    underlay = [[line.split("fill=")[1] for line in r.stdout.splitlines() if 'class="policy"' in line] for r in (a, b)]
+    check(a.returncode == 0 and len(underlay[0]) == 500 and underlay[0] == underlay[1],
+          f"{a.stderr} {len(underlay[0])} {len(underlay[1])}")
+    check("the actions of exec:" in a.stdout, "the picture names the underlay's policy")
 
 
 STUBBORN = """
@@ -362,8 +371,7 @@ def a_failing_program_stops_a_batch_and_resume_finishes_it():
     check(not os.listdir(os.path.join(out, "errors")), "a seed was blamed for the program's failure")
     r = rrcf(*args, "--resume")
     check(r.returncode == 0, r.stderr)
-    for i, s in enumerate(SEEDS + ["1,1,R,B", "2,3,G,Y"], 1):
-        mine = json.load(open(os.path.join(out, "reports", f"{i}.json")))
+    for s, mine in zip(SEEDS + ["1,1,R,B", "2,3,G,Y"], seed_reports(out), strict=True):
         check(answer(mine) == answer(report("--spec", TAXI, "--policy", OPTIMAL, "--state", s)), s)
 
 
@@ -510,8 +518,7 @@ def every_taxi_action(policy):
 )
     check(r.returncode == 3, r.stderr)  # 3: every seed stopped by its budget of one step, as asked
     actions = {}
-    for i in range(500):
-        rep = json.load(open(os.path.join(out, "reports", f"{i + 1}.json")))
+    for rep in seed_reports(out):
         actions[rep["seed"]["index"]] = rep["seed"]["action"]
     return actions
 

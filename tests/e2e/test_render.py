@@ -126,7 +126,7 @@ def batch_render_writes_one_picture_per_seed():
     r = rrcf("batch", "--spec", SPEC, "--policy", OPTIMAL, "--seeds", seeds, "--out", out, "--render", "--quiet")
     check(r.returncode == 0, r.stderr)
     pictures = sorted(f for f in os.listdir(os.path.join(out, "reports")) if f.endswith(".svg"))
-    check(pictures == ["1.svg", "2.svg", "3.svg"], pictures)
+    check(pictures == ["x0-y0-PR-DY.svg", "x0-y1-PY-DG.svg", "x1-y1-PG-DY.svg"], pictures)
     for p in pictures:
         ET.parse(os.path.join(out, "reports", p))
 

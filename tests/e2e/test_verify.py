@@ -111,13 +111,19 @@ def lower_rho(rep):
         m["distance"] -= 1
 
 
+def drop_tie(rep):
+    rep["counterfactuals"]["minimal"].pop()
+    rep["counterfactuals"]["minimal_count"] -= 1
+
+
 @test
 def lies_are_named():
     lie("region-state-removed", drop_region_state, "complete.region: (x=0,y=0,P=R,D=G) takes PICKUP")
     lie("region-state-added", add_region_state, "region: ")
     lie("boundary-action-changed", change_boundary_action, "boundary (")
     lie("rho-lowered", lower_rho, "distance")
-    lie("tie-dropped", lambda rep: rep["counterfactuals"]["minimal"].pop(), "tied_minima: ")
+    lie("tie-dropped", drop_tie, "tied_minima: ")
+    lie("count-inflated", lambda rep: rep["counterfactuals"].update(minimal_count=7), "the report counts 7")
     lie("seed-action", lambda rep: rep["seed"].update(action=0, action_label="SOUTH"), "seed (x=0,y=0,P=R,D=Y): takes PICKUP")
 
 
@@ -129,6 +135,7 @@ def a_seed_action_state_listed_as_a_counterfactual_is_named():
     rep = json.load(open(ball))
     rep["counterfactuals"]["minimal"].append({"state": [0, 0, "R", "G"], "index": 1, "action": 4, "action_label": "PICKUP",
                                               "distance": 1, "changes": [{"factor": "D", "from": "Y", "to": "G"}]})
+    rep["counterfactuals"]["minimal_count"] += 1
     json.dump(rep, open(ball, "w"))
     r = verify(ball)
     check(r.returncode == 1 and "FALSE        minimal (x=0,y=0,P=R,D=G): takes the seed action PICKUP" in r.stdout,

@@ -165,9 +165,22 @@ TEST_CASE("verify names the claim a report edited to lie makes", "[verify]") {
                    for (auto& m : r.minimal) m.distance -= 1;
                }),
                Catch::Contains("distance"));
-    CHECK_THAT(lie([](StoredReport& r) { r.minimal.pop_back(); }),  // a tie dropped
+    CHECK_THAT(lie([](StoredReport& r) {  // a tie dropped, and the count with it
+                   r.minimal.pop_back();
+                   --r.minimal_count;
+               }),
                Catch::StartsWith("tied_minima:") && Catch::Contains("is not listed"));
-    CHECK_THAT(lie([](StoredReport& r) { r.targets[0].states.clear(); }),  // the target's nearest state dropped
+    CHECK_THAT(lie([](StoredReport& r) { ++r.minimal_count; }),  // a list said to be cut short, the count wrong
+               Catch::StartsWith("tied_minima:") && Catch::Contains("the report counts 4"));
+    {  // a list cut short with the right count holds: the listed states are among the ties
+        StoredReport r = truth;
+        r.minimal.pop_back();
+        CHECK(verify_against(k, spec, r).holds);
+    }
+    CHECK_THAT(lie([](StoredReport& r) {  // the target's nearest state dropped
+                   r.targets[0].states.clear();
+                   r.targets[0].count = 0;
+               }),
                Catch::StartsWith("target C:") && Catch::Contains("is not listed"));
     CHECK_THAT(lie([](StoredReport& r) { r.seed_action = r.seed_labelled = 1; }), Catch::StartsWith("seed"));
 }
