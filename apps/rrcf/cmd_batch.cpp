@@ -22,7 +22,7 @@ public:
                                "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin; "
                                "all: every valid state"));
         require(cmd.add_option("--out", out_, "output directory"));
-        search_.add(cmd);
+        search_.add(cmd, /*mask=*/false);
         cmd.add_option("--jobs,-j", jobs_, "threads, each explaining one seed (default: all cores)")->check(kCount);
         cmd.add_flag("--resume", resume_, "continue a batch in --out: skip seeds already done");
         cmd.add_option("--shard", shard_, "K/N: the seeds whose position % N == K; auto: from Slurm or Kubernetes");
@@ -50,7 +50,7 @@ public:
                       << " seeds (rerun with --resume to finish)\n";
             return kExitInterrupted;
         }
-        spdlog::info("{} seeds: {} ok, {} failed{}{}", r.seeds, r.ok, r.failed,
+        spdlog::info("{} seed{}: {} ok, {} failed{}{}", r.seeds, r.seeds == 1 ? "" : "s", r.ok, r.failed,
                      r.resumed ? ", " + std::to_string(r.resumed) + " resumed" : "",
                      r.policy_evaluations ? ", " + std::to_string(*r.policy_evaluations) + " states answered by the " +
                                                 (is_network(file) && file.format != "exec" ? "network" : "program")
@@ -66,7 +66,8 @@ private:
         o.search.validity = validity;
         o.region_output = search_.output();
         if (o.region_output == RegionOutput::mask)
-            throw Error("--region-output", "mask is not available in batches", "use summary, list or auto");
+            throw Error("--region-output", "mask is not available in batches (one mask of the whole space per seed)",
+                        "use summary, list or auto; explain writes masks");
         o.search.jobs = 1;  // seeds run in parallel; each search on one thread
         o.render = render_;
         o.out_dir = out_;

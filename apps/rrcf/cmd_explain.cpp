@@ -26,7 +26,7 @@ public:
     void add_flags(CLI::App& cmd) override {
         policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
         require(cmd.add_option("--state", state_, "seed state: 0,1,2,1 or x=0,y=1,P=Y,D=G"));
-        search_.add(cmd);
+        search_.add(cmd, /*mask=*/true);
         cmd.add_option(
             "--format", format_,
             name_bars<ReportFormat>() + " (default: text on a terminal, else json; or from --output's extension)");

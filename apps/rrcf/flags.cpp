@@ -143,7 +143,7 @@ PolicyOptions PolicyFlags::options() const {
     return o;
 }
 
-void SearchFlags::add(CLI::App& cmd) {
+void SearchFlags::add(CLI::App& cmd, bool mask) {
     cmd.add_option("--mode", mode, name_bars<Mode>() + " (default exact)");
     cmd.add_option("--max-distance", max_distance, "never leave the ball d(s0,s) <= D (required by radius)")
         ->check(kCount);
@@ -160,8 +160,11 @@ void SearchFlags::add(CLI::App& cmd) {
                    "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
         ->take_all()
         ->expected(1);
-    cmd.add_option("--region-output", region_output,
-                   "auto (default: list up to 100000 states, else summary) | list | summary | mask (explain only)");
+    cmd.add_option(
+        "--region-output", region_output,
+        std::string("auto (default: list up to 100000 states, else summary) | list | summary (sizes, and "
+                    "the first 100 of each counterfactual list)") +
+            (mask ? " | mask (summary, with the region and the minimal counterfactuals in .npy files)" : ""));
 }
 
 RegionOutput SearchFlags::output() const { return parse_named<RegionOutput>(region_output, "--region-output"); }

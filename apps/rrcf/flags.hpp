@@ -58,7 +58,7 @@ struct SearchFlags {
     std::optional<double> time_limit;
     unsigned jobs = 1;
     std::optional<std::uint64_t> max_distance, max_expanded, max_policy_queries, max_depth;
-    void add(CLI::App& cmd);
+    void add(CLI::App& cmd, bool mask);  // mask: --region-output offers mask (explain)
     RegionOutput output() const;
     SearchOptions options(const PolicyOptions& policy, const Spec& spec) const;
 };

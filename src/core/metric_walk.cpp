@@ -29,8 +29,8 @@ class MetricWalk {
 public:
     MetricWalk(const Space& space, Policy& policy, const SearchOptions& opt, const Explanation& ex)
         : space_(space), policy_(policy), opt_(opt), seed_action_(ex.seed_action),
-          seed_pos_(positions_of(space, ex.seed)), visited_(space.size, opt.max_memory), queue_(std::max<Distance>(max_step(space), 1)),
-          batch_(std::max<std::size_t>(opt.batch_size, 1)) {
+          seed_pos_(positions_of(space, ex.seed)), visited_(space.size, opt.max_memory),
+          queue_(std::max<Distance>(max_step(space), 1)), batch_(std::max<std::size_t>(opt.batch_size, 1)) {
         if (opt.cf_search == CfSearch::ball) goals_.push_back({});
         for (ActionId a : opt.targets) goals_.push_back({a, {}, {}});
         visited_.insert(ex.seed);

@@ -9,9 +9,39 @@ namespace rrcf {
 
 namespace {
 
+// Columns are counted in characters, not bytes: a label may be UTF-8.
+std::size_t characters(const std::string& text) {
+    std::size_t n = 0;
+    for (char c : text) n += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+    return n;
+}
+
 std::string padded(std::string text, std::size_t width) {
-    text.resize(std::max(text.size(), width), ' ');
+    const std::size_t n = characters(text);
+    if (n < width) text.append(width - n, ' ');
     return text;
+}
+
+// Every valid state's action counted, a million states at a time (a table
+// past the materialize threshold is never held as one array of actions).
+std::map<ActionId, std::uint64_t> action_histogram(const Spec& spec, Policy& policy) {
+    constexpr StateIndex kChunk = 1 << 20;
+    const auto validity = make_state_filter(spec.space, spec.validity);
+    std::map<ActionId, std::uint64_t> histogram;
+    std::vector<StateIndex> states;
+    std::vector<ActionId> actions;
+    for (StateIndex start = 0; start < spec.space.size; start += kChunk) {
+        states.clear();
+        const StateIndex end = std::min(spec.space.size, start + kChunk);
+        for (StateIndex s = start; s < end; ++s)
+            if (!validity || validity->valid(s)) states.push_back(s);
+        histogram[kInvalidState] += (end - start) - states.size();
+        actions.resize(states.size());
+        policy.act(states, actions);
+        for (ActionId a : actions) ++histogram[a];
+    }
+    if (histogram[kInvalidState] == 0) histogram.erase(kInvalidState);
+    return histogram;
 }
 
 std::string domain_text(const Factor& f) {
@@ -31,7 +61,7 @@ std::string domain_text(const Factor& f) {
 void histogram_text(std::ostream& out, const Spec& spec, const std::map<ActionId, std::uint64_t>& histogram) {
     out << "actions over all " << spec.space.size << " states:\n";
     std::size_t width = 0;
-    for (const std::string& a : spec.actions) width = std::max(width, a.size());
+    for (const std::string& a : spec.actions) width = std::max(width, characters(a));
     for (std::size_t a = 0; a < spec.actions.size(); ++a) {
         const auto it = histogram.find(static_cast<ActionId>(a));
         out << "  " << padded(spec.actions[a], width) << " " << (it == histogram.end() ? 0 : it->second) << "\n";
@@ -62,7 +92,7 @@ std::string check_spec_text(const Spec& spec, const SpecCheck& check) {
         << " factors, " << spec.actions.size() << " actions, distance " << to_string(sp.metric) << "\n";
     std::size_t name_width = 6, kind_width = 4;
     for (const Factor& f : sp.factors) {
-        name_width = std::max(name_width, f.name.size());
+        name_width = std::max(name_width, characters(f.name));
         kind_width = std::max(kind_width, std::string(to_string(f.kind)).size());
     }
     out << "  " << padded("factor", name_width) << "  " << padded("kind", kind_width) << "  domain\n";
@@ -104,11 +134,10 @@ CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyO
     }
     const auto policy = load_policy(spec, file, options);  // loads and validates what can be without asking
     result.settings = policy->settings();
-    if (spec.space.size <= options.materialize_threshold) {
-        std::map<ActionId, std::uint64_t> histogram;
-        for (ActionId a : all_actions(spec, *policy)) ++histogram[a];  // kInvalidState counts the invalid
-        result.histogram = histogram;
-    }
+    // A table answers from memory: counted at any size. A network or a program
+    // is asked every state only up to the materialize threshold.
+    if (!(format && format->network) || spec.space.size <= options.materialize_threshold)
+        result.histogram = action_histogram(spec, *policy);
     return result;
 }
 
@@ -124,20 +153,21 @@ std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResu
             << to_string(n.observation.action_from) << "\n";
     }
     if (!r.settings.empty()) {
-        std::size_t key_width = 0, value_width = 0;
+        std::size_t key_width = 0, source_width = 0;  // the value last: a long one breaks no column
         for (const PolicySetting& s : r.settings) {
-            key_width = std::max(key_width, s.key.size());
-            value_width = std::max(value_width, std::min<std::size_t>(s.value.size(), 40));
+            key_width = std::max(key_width, characters(s.key));
+            source_width = std::max(source_width, characters(to_string(s.source)) + 2);
         }
         out << "  settings (from spec, side-car, flag, file, program or default):\n";
         for (const PolicySetting& s : r.settings)
-            out << "    " << padded(s.key, key_width) << "  " << padded(s.value, value_width) << "  ("
-                << to_string(s.source) << ")\n";
+            out << "    " << padded(s.key, key_width) << "  "
+                << padded("(" + std::string(to_string(s.source)) + ")", source_width) << "  " << s.value << "\n";
     }
     if (r.histogram)
         histogram_text(out, spec, *r.histogram);
     else
-        out << "(more than the materialize threshold of states: no action histogram)\n";
+        out << "actions: not counted (a network or program is asked every state only up to "
+               "--materialize-threshold; raise it to count them)\n";
     return out.str();
 }
 

@@ -64,6 +64,25 @@ std::string factor_names(const Space& space) {
     for (const Factor& f : space.factors) names += (names.empty() ? "" : ",") + f.name;
     return names;
 }
+
+// "e.g. 0,0,R,R or x=0,y=0,P=R,D=R": the two spellings, with this spec's factors.
+std::string syntax_example(const Space& space) {
+    std::string values, named;
+    for (const Factor& f : space.factors) {
+        const std::string v = value_text(f, 0);
+        values += (values.empty() ? "" : ",") + v;
+        named += (named.empty() ? "" : ",") + f.name + "=" + v;
+    }
+    return "e.g. " + values + " or " + named;
+}
+
+// What a state written the wrong way most likely meant.
+std::string syntax_hint(const Space& space, std::string_view text) {
+    if (text.find(':') != std::string_view::npos) return "write name=value, not name:value; " + syntax_example(space);
+    if (text.find_first_of(" \t;") != std::string_view::npos)
+        return "separate the values with commas; " + syntax_example(space);
+    return "give values for " + factor_names(space) + "; " + syntax_example(space);
+}
 }  // namespace
 
 StateIndex parse_state(const Space& space, std::string_view text, const std::string& source, int line) {
@@ -76,13 +95,20 @@ StateIndex parse_state(const Space& space, std::string_view text, const std::str
                     "give " + std::to_string(space.factors.size()) + " values: " + factor_names(space));
 
     const std::vector<std::string_view> tokens = split(text, ',');
-    if (text.find('=') == std::string_view::npos) return state_from_values(space, tokens, source, line);
+    if (text.find('=') == std::string_view::npos) {
+        if (tokens.size() != space.factors.size())
+            throw Error(source, line,
+                        "state has " + std::to_string(tokens.size()) + (tokens.size() == 1 ? " value" : " values") +
+                            ", the spec has " + std::to_string(space.factors.size()) + " factors",
+                        syntax_hint(space, text));
+        return state_from_values(space, tokens, source, line);
+    }
     std::vector<std::pair<std::string_view, std::string_view>> named;
     for (std::string_view token : tokens) {
         const std::size_t eq = token.find('=');
         if (eq == std::string_view::npos)
             throw Error(source, line, "'" + std::string(token) + "' is not of the form name=value",
-                        "write every factor as name=value, or none");
+                        "write every factor as name=value, or none; " + syntax_example(space));
         named.emplace_back(trim(token.substr(0, eq)), trim(token.substr(eq + 1)));
     }
     return state_from_named(space, named, source, line);

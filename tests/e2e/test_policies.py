@@ -405,8 +405,7 @@ def network_settings_and_their_sources_are_shown():
     check(settings["scale"] == ("[1, 1, 1]", "default") and settings["offset"] == ("[0, 0, 0]", "default"), settings)
     r = rrcf("check", "--spec", spec, "--policy", net, "--encoding", "factors")
     check(r.returncode == 0, r.stderr)
-    check(any(l.split()[:3] == ["scale", "[1,", "1,"] and l.endswith("(default)") for l in r.stdout.splitlines()),
-          r.stdout)
+    check(any(l.split()[:4] == ["scale", "(default)", "[1,", "1,"] for l in r.stdout.splitlines()), r.stdout)
     # the spec's own block: scale from the spec, the encoding overridden by the flag
     rep = report("--spec", "tests/fixtures/onnx/factors.yaml", "--policy", net, "--state", "0,r,0",
                  "--encoding", "factors")
