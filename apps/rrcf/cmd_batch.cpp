@@ -5,6 +5,7 @@
 
 #include "command.hpp"
 #include "flags.hpp"
+#include "progress.hpp"
 #include "rrcf/batch.hpp"
 #include "rrcf/seeds.hpp"
 
@@ -36,15 +37,28 @@ public:
     bool interruptible() const override { return true; }
 
     int run() override {
+        const Stopwatch watch;
         const Spec spec = load_spec(policy_.spec);
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
-        const PolicyOptions popt = policy_.options();
+        PolicyOptions popt = policy_.options();
         const auto validity = make_state_filter(spec.space, spec.validity);
         const BatchOptions o = options(spec, popt, validity.get());
         const std::vector<Seed> seeds =
             seeds_ == "all" ? all_seeds(spec.space, validity.get()) : read_seeds(spec.space, seeds_);
+        spdlog::debug("spec {}: {} states; {} seeds from {} ({:.3f} s)", spec.path, spec.space.size, seeds.size(),
+                      seeds_, watch.seconds());
+        ProgressLine progress(quiet_);
+        if (progress.on())
+            popt.progress = [&progress](std::uint64_t done, std::uint64_t total) {
+                progress.states("materializing the policy", done, total);
+            };
+        const Stopwatch loading;
         const auto policy = with_test_signal(load_policy(spec, file, popt));
+        progress.clear();
+        spdlog::debug("policy {} ({}) loaded in {:.3f} s", file.path, file.format, loading.seconds());
+        const Stopwatch running;
         const BatchResult r = run_batch(spec, file, *policy, seeds, o);
+        spdlog::debug("batch ran in {:.3f} s", running.seconds());
         if (r.interrupted) {
             std::cerr << "rrcf: error: " << out_ << ": interrupted after " << r.ok + r.failed << " of " << r.seeds
                       << " seeds (rerun with --resume to finish)\n";

@@ -59,14 +59,26 @@ std::vector<std::string> wrap(const std::string& text, double width, double size
             continue;
         }
         if (!lines.back().empty()) lines.emplace_back();
-        // A word too wide for a line of its own: as many characters per line as fit.
+        // A word too wide for a line of its own ("(x=1,y=1,…)"): broken after its
+        // commas, and a piece still too wide between characters.
         for (std::size_t i = 0; i < word.size();) {
-            std::size_t j = i;
-            next_code_point(word, j);
-            const std::string piece = word.substr(i, j - i);
-            if (!lines.back().empty() && !fits(lines.back() + piece)) lines.emplace_back();
-            lines.back() += piece;
-            i = j;
+            const std::size_t comma = word.find(',', i);
+            const std::size_t end = comma == std::string::npos ? word.size() : comma + 1;
+            const std::string piece = word.substr(i, end - i);
+            i = end;
+            if (fits(lines.back() + piece)) {
+                lines.back() += piece;
+                continue;
+            }
+            if (!lines.back().empty()) lines.emplace_back();
+            for (std::size_t k = 0; k < piece.size();) {
+                std::size_t next = k;
+                next_code_point(piece, next);
+                const std::string character = piece.substr(k, next - k);
+                if (!lines.back().empty() && !fits(lines.back() + character)) lines.emplace_back();
+                lines.back() += character;
+                k = next;
+            }
         }
     }
     return lines;

@@ -13,7 +13,8 @@ namespace rrcf::picture {
 double text_width(const std::string& text, double size, bool bold = false);
 
 // `text` broken at spaces into lines of at most `width` px; a word wider than
-// `width` is broken between characters. Never returns an empty list.
+// `width` is broken after its commas, and a piece still wider between
+// characters. Never returns an empty list.
 std::vector<std::string> wrap(const std::string& text, double width, double size, bool bold = false);
 
 }  // namespace rrcf::picture

@@ -236,7 +236,18 @@ actions: [go_forward_carefully, stop_and_wait_for_the_operator]
                 for w in ("sunshine_all_day", "light_rain_later"):
                     for hd in ("north_by_northwest", "south"):
                         f.write(f"{x},{y},{w},{hd},{'go_forward_carefully' if x + y < 2 else 'stop_and_wait_for_the_operator'}\n")
+    # MiniGrid Fetch (5 M states, a 170-character title): a table of mostly "forward", no underlay.
+    fetch = os.path.join(TMP, "fetch.npy")
+    n = 9 * 4 * (2 * 6 * 9) ** 2 * 12
+    header = "{'descr': '|u1', 'fortran_order': False, 'shape': (%d,), }" % n
+    header += " " * (63 - (10 + len(header)) % 64) + "\n"
+    with open(fetch, "wb") as f:
+        f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode())
+        f.write(bytes([2, 2, 0, 2, 1, 2, 2]) * (n // 7) + bytes([2]) * (n % 7))
+    fetch_seed = ("x=1,y=1,dir=right,o1_type=key,o1_colour=red,o1_x=3,o1_y=1,o2_type=ball,o2_colour=blue,o2_x=2,"
+                  "o2_y=3,target_type=ball,target_colour=blue")
     cases = [
+        ("configs/minigrid-fetch-5x5-n2.yaml", fetch, fetch_seed, ["--max-distance", "2", "--target", "pickup"]),
         ("configs/taxi-v3.yaml", "policies/taxi-v3/optimal.csv", "0,1,2,1", ["--target", "NORTH"]),
         ("configs/minigrid-empty-6x6.yaml", "policies/minigrid-empty-6x6/shortest-path.csv",
          "x=1,y=1,dir=up,goal_x=4,goal_y=4", ["--target", "left"]),
@@ -250,7 +261,8 @@ actions: [go_forward_carefully, stop_and_wait_for_the_operator]
         check(r.returncode == 0, r.stderr)
         for show in ("both", "region", "counterfactuals"):
             agent = extra[extra.index("--agent"):][:2] if "--agent" in extra else []
-            svg = rrcf("render", report, "--spec", spec, "--show", show, "--policy", policy, *agent)
+            underlay = ["--policy", policy, *agent] if policy != fetch else []
+            svg = rrcf("render", report, "--spec", spec, "--show", show, *underlay)
             check(svg.returncode == 0, svg.stderr)
             problems = picture_problems(svg.stdout)
             check(problems == [], f"{spec} {show}: {problems}")
