@@ -9,6 +9,7 @@
 
 add_library(rrcf_core
   core/space.cpp
+  core/atlas.cpp
   core/search.cpp
   core/metric_walk.cpp)
 target_link_libraries(rrcf_core PUBLIC TBB::tbb)
@@ -61,6 +62,7 @@ add_library(rrcf_report
   report/csv_report.cpp
   report/text_report.cpp
   report/region_mask.cpp
+  report/atlas_files.cpp
   report/json_field.cpp
   report/report_reader.cpp)
 target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nlohmann_json)

@@ -13,11 +13,11 @@ SRC = sys.argv[1]
 
 # Public headers by layer.
 HEADERS = {
-    "core": "space state_set policy state_filter search names",
+    "core": "space state_set policy state_filter search names atlas",
     "util": "error output spelling version",
     "spec": "spec state validity observation render_layout",
     "policy": "policy_file policy_options cached_policy inference network check",
-    "report": "report report_reader region_output",
+    "report": "report report_reader region_output atlas_files",
     "render": "render",
     "batch": "batch seeds diff checkpoint",
     "verify": "verify",

@@ -12,13 +12,15 @@ std::unique_ptr<Command> make_render();
 std::unique_ptr<Command> make_verify();
 std::unique_ptr<Command> make_diff();
 std::unique_ptr<Command> make_merge();
+std::unique_ptr<Command> make_atlas();
 
 const std::vector<CommandInfo>& commands() {
     static const std::vector<CommandInfo> kCommands = {
         {"explain", "explain one decision: robustness region and minimal counterfactuals", make_explain},
         {"batch", "explain every seed of a list: parallel, resumable, shardable", make_batch},
+        {"atlas", "every state at once: each one's action, region and rho (the whole policy's map)", make_atlas},
         {"check", "check a spec and a policy together: sizes, tensors, action histogram", make_check},
-        {"render", "draw a report as SVG or HTML panels of the grid", make_render},
+        {"render", "draw a report as SVG, HTML or PNG panels of the grid", make_render},
         {"verify", "check every claim of a report against the policy, without searching (exit 1 when one is false)",
          make_verify},
         {"diff", "compare two reports or batch directories by explanation (exit 1 when they differ)", make_diff},

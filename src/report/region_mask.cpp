@@ -3,28 +3,35 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "report/npy_writer.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/report.hpp"
 
 namespace rrcf {
 
-namespace {
+namespace npy {
 
-// A version 1.0 NPY header for a 1-D array, padded to 64 bytes.
-std::string npy_header(const char* descr, std::uint64_t length) {
-    std::string header =
-        std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(length) + ",), }";
-    while ((10 + header.size() + 1) % 64) header += ' ';
-    header += '\n';
+std::string header(const char* descr, std::uint64_t length) {
+    std::string dict = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
+                       std::to_string(length) + ",), }";
+    while ((10 + dict.size() + 1) % 64) dict += ' ';
+    dict += '\n';
     std::string head = "\x93NUMPY";
     head += '\x01';
     head += '\x00';
-    head += static_cast<char>(header.size() & 0xff);
-    head += static_cast<char>(header.size() >> 8);
-    return head + header;
+    head += static_cast<char>(dict.size() & 0xff);
+    head += static_cast<char>(dict.size() >> 8);
+    return head + dict;
 }
 
-}  // namespace
+IntType smallest_signed(std::int64_t lo, std::int64_t hi) {
+    if (lo >= INT8_MIN && hi <= INT8_MAX) return {"|i1", 1};
+    if (lo >= INT16_MIN && hi <= INT16_MAX) return {"<i2", 2};
+    if (lo >= INT32_MIN && hi <= INT32_MAX) return {"<i4", 4};
+    return {"<i8", 8};
+}
+
+}  // namespace npy
 
 std::string minimal_path(const std::string& mask_path) {
     std::filesystem::path p(mask_path);
@@ -37,7 +44,7 @@ PendingOutput state_indices_output(const std::string& path, const std::vector<Co
     for (const Counterfactual& c : states) indices.push_back(c.state);
     std::sort(indices.begin(), indices.end());
     return PendingOutput(path, overwrite, [&](const ByteSink& sink) {
-        const std::string head = npy_header("<u8", indices.size());
+        const std::string head = npy::header("<u8", indices.size());
         sink(head.data(), head.size());
         for (std::uint64_t v : indices) {  // little-endian, whatever the host
             char bytes[8];
@@ -49,7 +56,7 @@ PendingOutput state_indices_output(const std::string& path, const std::vector<Co
 
 PendingOutput region_mask_output(const std::string& path, const Space& space, const StateSet& region, bool overwrite) {
     return PendingOutput(path, overwrite, [&](const ByteSink& sink) {
-        const std::string head = npy_header("|u1", space.size);
+        const std::string head = npy::header("|u1", space.size);
         sink(head.data(), head.size());
         std::vector<char> buffer;
         buffer.reserve(1 << 20);

@@ -1,0 +1,97 @@
+// rrcf atlas: every valid state's action, region and rho in one pass (docs/atlas.md).
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include "command.hpp"
+#include "flags.hpp"
+#include "progress.hpp"
+#include "rrcf/atlas.hpp"
+#include "rrcf/atlas_files.hpp"
+
+namespace rrcf::cli {
+
+namespace {
+
+class AtlasCommand final : public Command {
+public:
+    void add_flags(CLI::App& cmd) override {
+        policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
+        require(cmd.add_option("--out", out_, "output directory: action/region/rho/nearest.npy, regions.csv, atlas.json"));
+        cmd.add_flag("--overwrite", overwrite_, "replace an existing --out directory");
+        cmd.add_option("--jobs,-j", jobs_, "threads of the distance transform (default 1)")->check(kCount);
+        cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
+    }
+
+    bool quiet() const override { return quiet_; }
+    bool interruptible() const override { return true; }
+
+    int run() override {
+        const Stopwatch watch;
+        const Spec spec = load_spec(policy_.spec);
+        const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
+        PolicyOptions popt = policy_.options();
+        popt.materialize = Materialize::never;  // the atlas asks every state once itself
+        popt.interrupt = &g_interrupted;
+        check_atlas_dir(out_, overwrite_);
+        check_memory(spec.space);
+        const auto validity = make_state_filter(spec.space, spec.validity);
+        const auto policy = with_test_signal(load_policy(spec, file, popt));
+        ProgressLine progress(quiet_);
+        AtlasOptions o;
+        o.validity = validity.get();
+        o.batch_size = std::max<std::size_t>(popt.batch_size, 1);
+        o.jobs = jobs_ ? jobs_ : 1;
+        o.interrupt = &g_interrupted;
+        if (progress.on())
+            o.progress = [&progress](const char* phase, std::uint64_t done, std::uint64_t total) {
+                progress.states(phase, done, total);
+            };
+        Atlas atlas;
+        try {
+            atlas = compute_atlas(spec.space, *policy, o);
+        } catch (const std::invalid_argument& e) {
+            throw Error(spec.path, e.what(), "an atlas needs a smaller space");
+        }
+        progress.clear();
+        if (atlas.interrupted || g_interrupted.load()) {
+            std::cerr << "rrcf: error: atlas: interrupted; nothing written\n";
+            return kExitInterrupted;
+        }
+        spdlog::debug("atlas of {} valid states, {} regions, in {:.3f} s", atlas.valid_states, atlas.regions.size(),
+                      watch.seconds());
+        write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_);
+        spdlog::info("{}: {} valid states, {} regions ({:.2f} s)", out_, atlas.valid_states, atlas.regions.size(),
+                     watch.seconds());
+        return 0;
+    }
+
+private:
+    // The arrays live in memory whole: refused before any work when they cannot.
+    static void check_memory(const Space& space) {
+        if (space.size > kMaxAtlasStates)
+            throw Error("--spec", "the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
+                                      std::to_string(kMaxAtlasStates),
+                        "explain seeds with rrcf explain or rrcf batch instead");
+        const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+        const double needed = static_cast<double>(atlas_memory_bytes(space));
+        if (physical > 0 && needed > 0.8 * physical)
+            throw Error("--spec",
+                        "an atlas of " + std::to_string(space.size) + " states needs " +
+                            std::to_string(static_cast<std::uint64_t>(needed / (1 << 20))) + " MiB, more than 80% of this machine's " +
+                            std::to_string(static_cast<std::uint64_t>(physical / (1 << 20))) + " MiB",
+                        "run it on a machine with more memory, or explain seeds instead");
+    }
+
+    PolicyFlags policy_;
+    std::string out_;
+    unsigned jobs_ = 1;
+    bool overwrite_ = false, quiet_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_atlas() { return std::make_unique<AtlasCommand>(); }
+
+}  // namespace rrcf::cli

@@ -1,0 +1,66 @@
+#pragma once
+// The whole policy at once: for every valid state its action, its robustness
+// region (a connected component of the graph whose edges join unit-perturbation
+// neighbours with the same action; invalid states are no nodes), and rho, the
+// distance to the nearest valid state with another action in its slice (the
+// frozen factors held), with the lowest-indexed such state.
+//
+// rho is the metric distance, as explain's without constraints and as
+// `explain --cf-search ball`'s with them: computed by a separable distance
+// transform (one pass per factor, carrying the two nearest states of distinct
+// actions), not by searching from each state.
+//
+// Part of the search core: it knows only the space, a policy and a filter.
+// compute_atlas is not thread-safe for one Atlas; the policy is asked from the
+// calling thread only.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "rrcf/policy.hpp"
+#include "rrcf/space.hpp"
+#include "rrcf/state_filter.hpp"
+
+namespace rrcf {
+
+struct AtlasOptions {
+    const StateFilter* validity = nullptr;  // which states exist (nullptr: all)
+    std::size_t batch_size = 1 << 16;       // states per policy call
+    unsigned jobs = 1;                      // threads of the distance transform
+    const std::atomic<bool>* interrupt = nullptr;
+    // Told the states asked of the total while the policy is asked, then the
+    // passes done of the total; from the calling thread.
+    std::function<void(const char* phase, std::uint64_t done, std::uint64_t total)> progress;
+};
+
+struct AtlasRegion {
+    StateIndex representative = 0;  // its lowest-indexed state
+    ActionId action = 0;
+    std::uint64_t size = 0;
+    std::optional<Distance> min_rho;  // the smallest rho of its states; nullopt when none has one
+};
+
+struct Atlas {
+    static constexpr std::uint32_t kNone = ~std::uint32_t{0};  // invalid state, or no counterfactual
+    std::vector<std::int16_t> action;     // per state; -1 for an invalid state
+    std::vector<std::uint32_t> region;    // per state: index into `regions`; kNone when invalid
+    std::vector<std::uint32_t> rho;       // per state; kNone when invalid or no other action in its slice
+    std::vector<std::uint32_t> nearest;   // per state: the lowest-indexed state at rho; kNone likewise
+    std::vector<AtlasRegion> regions;     // ordered by representative
+    std::uint64_t valid_states = 0;
+    bool interrupted = false;             // stopped by `interrupt`: the arrays are incomplete
+};
+
+// The largest space an atlas holds (its arrays index states with 32 bits).
+inline constexpr StateIndex kMaxAtlasStates = (StateIndex{1} << 32) - 1;
+// Bytes an atlas of `space` needs while it is computed (the arrays and the transform's scratch).
+std::uint64_t atlas_memory_bytes(const Space& space);
+
+// Throws std::invalid_argument when the space has more than kMaxAtlasStates
+// states, more than 32767 actions are answered, or distances pass 2^32 - 2;
+// whatever the policy throws.
+Atlas compute_atlas(const Space& space, Policy& policy, const AtlasOptions& options);
+
+}  // namespace rrcf

@@ -1,0 +1,107 @@
+// The atlas against explain, state by state: on random small spaces (every
+// factor kind, weights, every metric, frozen factors) with and without
+// constraints, its labels induce exactly explain's region of every valid state,
+// and rho and the nearest state equal explain's (--cf-search ball under
+// constraints, where the region's rho may differ from the metric one).
+#include <catch2/catch.hpp>
+
+#include "helpers.hpp"
+#include "random_case.hpp"
+#include "random_validity.hpp"
+#include "rrcf/atlas.hpp"
+#include "rrcf/search.hpp"
+
+using namespace rrcf;
+using namespace rrcf::test;
+
+namespace {
+
+void require_atlas_is_explain(const Case& c, const StateFilter* validity, unsigned jobs) {
+    FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
+    AtlasOptions ao;
+    ao.validity = validity;
+    ao.jobs = jobs;
+    ao.batch_size = 7;
+    const Atlas atlas = compute_atlas(c.space, policy, ao);
+    REQUIRE(!atlas.interrupted);
+    std::uint64_t valid = 0;
+    for (StateIndex s = 0; s < c.space.size; ++s) {
+        const bool ok = !validity || validity->valid(s);
+        INFO("state " << s);
+        if (!ok) {
+            REQUIRE(atlas.action[s] == -1);
+            REQUIRE(atlas.region[s] == Atlas::kNone);
+            REQUIRE(atlas.rho[s] == Atlas::kNone);
+            continue;
+        }
+        ++valid;
+        REQUIRE(atlas.action[s] == c.actions[s]);
+        SearchOptions o;
+        o.validity = validity;
+        o.cf_search = validity ? CfSearch::ball : CfSearch::region;
+        FunctionPolicy p([&](StateIndex t) { return c.actions[t]; });
+        const Explanation ex = explain(c.space, p, s, o);
+        std::set<StateIndex> labelled;
+        for (StateIndex t = 0; t < c.space.size; ++t)
+            if (atlas.region[t] == atlas.region[s]) labelled.insert(t);
+        REQUIRE(labelled == states_of(ex.region));
+        const AtlasRegion& r = atlas.regions[atlas.region[s]];
+        REQUIRE(r.size == labelled.size());
+        REQUIRE(r.representative == *labelled.begin());
+        REQUIRE(r.action == c.actions[s]);
+        if (ex.status == CounterfactualStatus::proven_absent) {
+            REQUIRE(atlas.rho[s] == Atlas::kNone);
+            REQUIRE(atlas.nearest[s] == Atlas::kNone);
+        } else {
+            REQUIRE(ex.status == CounterfactualStatus::found);
+            REQUIRE(atlas.rho[s] == *ex.rho);
+            REQUIRE(atlas.nearest[s] == *states_of(ex.minimal).begin());
+        }
+    }
+    REQUIRE(atlas.valid_states == valid);
+    std::uint64_t total = 0;
+    for (const AtlasRegion& r : atlas.regions) {
+        total += r.size;
+        REQUIRE(atlas.region[r.representative] == static_cast<std::uint32_t>(&r - atlas.regions.data()));
+    }
+    REQUIRE(total == valid);
+}
+
+}  // namespace
+
+TEST_CASE("the atlas equals explain for every state of random spaces", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(20261214);
+    for (int iteration = 0; iteration < 300; ++iteration) {
+        const Case c = random_case(rng);
+        INFO("iteration " << iteration << " size " << c.space.size);
+        require_atlas_is_explain(c, nullptr, 1 + iteration % 2);
+    }
+}
+
+TEST_CASE("under constraints the atlas equals explain --cf-search ball for every valid state", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(1412);
+    int n = 0;
+    for (int iteration = 0; iteration < 400 && n < 300; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        ++n;
+        const auto filter = make_state_filter(c.space, v.validity);
+        INFO("iteration " << iteration << " size " << c.space.size);
+        require_atlas_is_explain(c, filter.get(), 1 + iteration % 2);
+    }
+    CHECK(n == 300);
+}
+
+TEST_CASE("an atlas refuses what its arrays cannot hold", "[atlas]") {
+    FunctionPolicy constant([](StateIndex) { return 0; });
+    const Space wide = make_space({numeric("a", 0, 99999), numeric("b", 0, 99999)}, Metric::hybrid);
+    CHECK_THROWS_WITH(compute_atlas(wide, constant, {}), Catch::Contains("an atlas holds at most"));
+    Factor far = numeric("x", 0, 9);
+    far.weight = std::uint64_t{1} << 31;
+    const Space heavy = make_space({far}, Metric::hybrid);
+    CHECK_THROWS_WITH(compute_atlas(heavy, constant, {}), Catch::Contains("pass 2^32 - 2"));
+    FunctionPolicy many([](StateIndex) { return 40000; });
+    const Space small = make_space({numeric("x", 0, 3)}, Metric::hybrid);
+    CHECK_THROWS_WITH(compute_atlas(small, many, {}), Catch::Contains("0..32767"));
+}
