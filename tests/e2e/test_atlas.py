@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""rrcf atlas through the binary: for every Taxi-v3 state (the shipped table and
+networks, a constrained spec, the thesis' reference networks) the atlas' region
+label, rho and nearest state equal one explain per state (batch --seeds all;
+--cf-search ball under constraints); its files and their bad cases.
+Usage: test_atlas.py RRCF_BINARY SOURCE_DIR [--only=NAME]"""
+import csv
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import check, conditional, main, shared_dir, test  # noqa: E402
+
+RRCF, SRC = os.path.abspath(sys.argv[1]), sys.argv[2]
+TMP = tempfile.mkdtemp(prefix="rrcf-atlas-")
+TAXI = "configs/taxi-v3.yaml"
+
+
+def rrcf(*args):
+    return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=600)
+
+
+def load_npy(path):
+    """A 1-D little-endian integer .npy, read with the standard library."""
+    data = open(path, "rb").read()
+    check(data[:8] == b"\x93NUMPY\x01\x00", f"{path}: not NPY 1.0")
+    length = int.from_bytes(data[8:10], "little")
+    header = data[10:10 + length].decode()
+    descr = header.split("'descr': '")[1].split("'")[0]
+    n = int(header.split("'shape': (")[1].split(",")[0])
+    size = {"|i1": 1, "<i2": 2, "<i4": 4, "<i8": 8}[descr]
+    code = {1: "b", 2: "h", 4: "i", 8: "q"}[size]
+    body = data[10 + length:]
+    check(len(body) == n * size, f"{path}: {len(body)} bytes for {n} values")
+    return list(struct.unpack(f"<{n}{code}", body)), descr
+
+
+def atlas(spec, policy, out, *extra):
+    r = rrcf("atlas", "--spec", spec, "--policy", policy, "--out", out, "--quiet", *extra)
+    check(r.returncode == 0, r.stderr)
+    return {name: load_npy(os.path.join(out, f"{name}.npy"))[0] for name in ("action", "region", "rho", "nearest")}
+
+
+def batch_reports(spec, policy, out, *extra):
+    r = rrcf("batch", "--spec", spec, "--policy", policy, "--seeds", "all", "--out", out, "--quiet",
+             "--region-output", "list", *extra)
+    check(r.returncode == 0, r.stderr)
+    reports = {}
+    for line in open(os.path.join(out, "summary.jsonl")):
+        row = json.loads(line)
+        rep = json.load(open(os.path.join(out, "reports", row["id"] + ".json")))
+        reports[rep["seed"]["index"]] = rep
+    return reports
+
+
+def index_of(spec, values):
+    """A state's index from its values, by the report's own spec section (row-major, last factor fastest)."""
+    index = 0
+    for f, v in zip(spec["factors"], values):
+        if "values" in f:
+            size, pos = len(f["values"]), f["values"].index(v)
+        else:
+            size, pos = f["range"][1] - f["range"][0] + 1, v - f["range"][0]
+        index = index * size + pos
+    return index
+
+
+def same_as_explain(a, reports, name):
+    """Every state: the atlas' label induces the report's region; rho and the nearest state agree."""
+    members = {}
+    for s, label in enumerate(a["region"]):
+        members.setdefault(label, set()).add(s)
+    for s, rep in reports.items():
+        region = {index_of(rep["spec"], st) for st in rep["region"]["states"]}
+        check(members[a["region"][s]] == region, f"{name}: state {s}: the atlas' region differs from explain's")
+        check(a["action"][s] == rep["seed"]["action"], f"{name}: state {s}: action")
+        cf = rep["counterfactuals"]
+        if cf["status"] == "proven_absent":
+            check(a["rho"][s] == -2 and a["nearest"][s] == -1, f"{name}: state {s}: rho {a['rho'][s]}, none expected")
+        else:
+            check(a["rho"][s] == cf["rho"], f"{name}: state {s}: rho {a['rho'][s]}, explain {cf['rho']}")
+            check(a["nearest"][s] == min(m["index"] for m in cf["minimal"]), f"{name}: state {s}: nearest")
+    for s in range(len(a["action"])):
+        if s not in reports:
+            check(a["action"][s] == a["region"][s] == a["rho"][s] == a["nearest"][s] == -1, f"invalid state {s}")
+
+
+@test
+def taxi_atlases_equal_one_explain_per_state():
+    for policy in ("policies/taxi-v3/optimal.csv", "policies/taxi-v3/mlp-0.onnx", "policies/taxi-v3/mlp-50.onnx",
+                   "policies/taxi-v3/mlp-100.onnx"):
+        name = os.path.basename(policy)
+        a = atlas(TAXI, policy, os.path.join(TMP, f"atlas-{name}"), "--jobs", "2")
+        same_as_explain(a, batch_reports(TAXI, policy, os.path.join(TMP, f"batch-{name}")), name)
+
+
+@test
+def constrained_atlas_equals_explain_ball():
+    spec = "configs/taxi-v3-valid.yaml"
+    a = atlas(spec, "policies/taxi-v3/optimal.csv", os.path.join(TMP, "atlas-valid"))
+    reports = batch_reports(spec, "policies/taxi-v3/optimal.csv", os.path.join(TMP, "batch-valid"), "--cf-search",
+                            "ball")
+    check(len(reports) < 500, "the constrained spec rules some states out")
+    same_as_explain(a, reports, "taxi-v3-valid")
+
+
+@test
+def atlas_files_are_consistent():
+    out = os.path.join(TMP, "atlas-files")
+    a = atlas(TAXI, "policies/taxi-v3/optimal.csv", out)
+    j = json.load(open(os.path.join(out, "atlas.json")))
+    check(j["schema"] == "rrcf.atlas/1" and j["states"] == 500 and j["valid_states"] == 500, j["schema"])
+    check(j["policy"]["path"] == "policies/taxi-v3/optimal.csv" and len(j["policy"]["sha256"]) == 64, j["policy"])
+    check(sum(x["states"] for x in j["actions"]) == 500, j["actions"])
+    rows = list(csv.DictReader(open(os.path.join(out, "regions.csv"))))
+    check(len(rows) == j["regions"]["count"] == len(set(a["region"])), "region count")
+    for label, row in enumerate(rows):
+        states = [s for s, r in enumerate(a["region"]) if r == label]
+        check(int(row["size"]) == len(states) and int(row["representative_index"]) == states[0], row)
+        check(int(row["min_rho"]) == min(a["rho"][s] for s in states), row)
+    check(sum(b["regions"] for b in j["regions"]["sizes"]) == len(rows), j["regions"])
+    check(sum(h["states"] for h in j["rho"]["histogram"]) + j["rho"]["none"] == 500, j["rho"])
+    fragile = j["fragile"]
+    check(len(fragile) == 10 and fragile[0]["min_rho"] <= fragile[-1]["min_rho"], fragile[:2])
+    check(all((x["min_rho"], x["size"]) <= (y["min_rho"], y["size"]) for x, y in zip(fragile, fragile[1:])),
+          "fragile order")
+    # byte-stable: a second run writes the same files
+    again = os.path.join(TMP, "atlas-again")
+    atlas(TAXI, "policies/taxi-v3/optimal.csv", again)
+    for name in ("action.npy", "region.npy", "rho.npy", "nearest.npy", "regions.csv", "atlas.json"):
+        check(open(os.path.join(out, name), "rb").read() == open(os.path.join(again, name), "rb").read(), name)
+
+
+@test
+def bad_atlas_setups_write_nothing():
+    out = os.path.join(TMP, "atlas-existing")
+    atlas(TAXI, "policies/taxi-v3/optimal.csv", out)
+    before = {n: open(os.path.join(out, n), "rb").read() for n in os.listdir(out)}
+    huge = os.path.join(TMP, "huge.yaml")
+    with open(huge, "w") as f:
+        f.write("name: huge\nfactors:\n" + "".join(f"  - {{name: f{i}, kind: numeric, range: [0, 999]}}\n"
+                                                    for i in range(4)) + "actions: [a, b]\n")
+    for args, fragment in (
+        (["--out", out], "already exists (pass --overwrite to replace it"),
+        (["--out", os.path.join(TMP, "no", "such", "dir")], "its parent directory does not exist"),
+        (["--out", os.path.join(TMP, "file.txt")], "exists and is not a directory"),
+        (["--spec", huge, "--out", os.path.join(TMP, "huge")], "an atlas holds at most 4294967295"),
+    ):
+        open(os.path.join(TMP, "file.txt"), "w").write("x")
+        spec = [] if "--spec" in args else ["--spec", TAXI]
+        r = rrcf("atlas", *spec, "--policy", "policies/taxi-v3/optimal.csv", *args, "--overwrite"
+                 if "file.txt" in args[-1] else "--quiet")
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
+    check(not os.path.exists(os.path.join(TMP, "huge")), "a refused atlas left a directory")
+    check({n: open(os.path.join(out, n), "rb").read() for n in os.listdir(out)} == before, "the existing atlas changed")
+    leftovers = [n for n in os.listdir(TMP) if ".rrcf-" in n]
+    check(leftovers == [], f"staging directories left: {leftovers}")
+    atlas(TAXI, "policies/taxi-v3/mlp-50.onnx", out, "--overwrite")
+    check(open(os.path.join(out, "action.npy"), "rb").read() != before["action.npy"], "--overwrite replaced it")
+
+
+@conditional
+def reference_network_atlases_equal_their_maps():
+    ref = os.path.join(shared_dir(SRC), "reference", "taxi-v3")
+    for name in ("dqn-0", "dqn-100"):
+        net = os.path.join(ref, f"{name}.onnx")
+        a = atlas(TAXI, net, os.path.join(TMP, f"ref-{name}"))
+        same_as_explain(a, batch_reports(TAXI, net, os.path.join(TMP, f"ref-batch-{name}")), name)
+
+
+if __name__ == "__main__":
+    main(TMP)
