@@ -57,7 +57,8 @@ add_executable(rrcf
   apps/rrcf/cmd_verify.cpp
   apps/rrcf/cmd_diff.cpp
   apps/rrcf/cmd_merge.cpp
-  apps/rrcf/cmd_atlas.cpp)
+  apps/rrcf/cmd_atlas.cpp
+  apps/rrcf/cmd_compare.cpp)
 target_link_libraries(rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog fmt::fmt)
 
 if(RRCF_FUZZ)

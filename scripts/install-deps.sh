@@ -18,7 +18,7 @@ packages=(
 #   --with-fuzz     clang and its libFuzzer runtime
 for option in "$@"; do
   case "$option" in
-    --with-tests) packages+=(python3-torch python3-onnx python3-numpy) ;;
+    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml) ;;
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;

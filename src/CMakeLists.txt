@@ -63,6 +63,7 @@ add_library(rrcf_report
   report/text_report.cpp
   report/region_mask.cpp
   report/atlas_files.cpp
+  report/comparison.cpp
   report/json_field.cpp
   report/report_reader.cpp)
 target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nlohmann_json)

@@ -46,6 +46,7 @@ foreach(check
     "cli_chromium_screenshot:test_render.py:chromium_screenshot_is_not_blank"
     "cli_first_hour_screenshot:test_first_hour.py:chromium_screenshot_of_the_first_hour_page"
     "cli_atlas_reference_networks:test_atlas.py:reference_network_atlases_equal_their_maps"
+    "cli_compare_thesis_tables:test_compare.py:the_thesis_tables_from_the_reference_networks"
     "cli_policy_pytorch_cnn:test_policies.py:a_pytorch_cnn_program_explains_as_its_table"
     "cli_sb3_reference_models:test_policies.py:sb3_models_convert_to_their_reference_maps"
     "cli_sb3_converter:test_policies.py:sb3_actor_critic_and_refusals"
@@ -80,6 +81,10 @@ add_test(NAME cli_render
 # rrcf atlas against one explain per state, its files, its bad cases.
 add_test(NAME cli_atlas
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_atlas.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+# rrcf compare: per seed as explain, --all as the atlases, --render, bad setups.
+add_test(NAME cli_compare
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_compare.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 
 # A newcomer's path: a new spec and policy, explain, batch --seeds all, SVG/HTML/PNG pictures measured for overlaps.
 add_test(NAME cli_first_hour

@@ -17,7 +17,7 @@ HEADERS = {
     "util": "error output spelling version",
     "spec": "spec state validity observation render_layout",
     "policy": "policy_file policy_options cached_policy inference network check",
-    "report": "report report_reader region_output atlas_files",
+    "report": "report report_reader region_output atlas_files comparison",
     "render": "render",
     "batch": "batch seeds diff checkpoint",
     "verify": "verify",

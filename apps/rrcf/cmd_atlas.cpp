@@ -18,7 +18,8 @@ class AtlasCommand final : public Command {
 public:
     void add_flags(CLI::App& cmd) override {
         policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
-        require(cmd.add_option("--out", out_, "output directory: action/region/rho/nearest.npy, regions.csv, atlas.json"));
+        require(
+            cmd.add_option("--out", out_, "output directory: action/region/rho/nearest.npy, regions.csv, atlas.json"));
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --out directory");
         cmd.add_option("--jobs,-j", jobs_, "threads of the distance transform (default 1)")->check(kCount);
         cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
@@ -71,15 +72,18 @@ private:
     // The arrays live in memory whole: refused before any work when they cannot.
     static void check_memory(const Space& space) {
         if (space.size > kMaxAtlasStates)
-            throw Error("--spec", "the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
-                                      std::to_string(kMaxAtlasStates),
+            throw Error("--spec",
+                        "the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
+                            std::to_string(kMaxAtlasStates),
                         "explain seeds with rrcf explain or rrcf batch instead");
-        const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+        const double physical =
+            static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
         const double needed = static_cast<double>(atlas_memory_bytes(space));
         if (physical > 0 && needed > 0.8 * physical)
             throw Error("--spec",
                         "an atlas of " + std::to_string(space.size) + " states needs " +
-                            std::to_string(static_cast<std::uint64_t>(needed / (1 << 20))) + " MiB, more than 80% of this machine's " +
+                            std::to_string(static_cast<std::uint64_t>(needed / (1 << 20))) +
+                            " MiB, more than 80% of this machine's " +
                             std::to_string(static_cast<std::uint64_t>(physical / (1 << 20))) + " MiB",
                         "run it on a machine with more memory, or explain seeds instead");
     }

@@ -13,12 +13,14 @@ std::unique_ptr<Command> make_verify();
 std::unique_ptr<Command> make_diff();
 std::unique_ptr<Command> make_merge();
 std::unique_ptr<Command> make_atlas();
+std::unique_ptr<Command> make_compare();
 
 const std::vector<CommandInfo>& commands() {
     static const std::vector<CommandInfo> kCommands = {
         {"explain", "explain one decision: robustness region and minimal counterfactuals", make_explain},
         {"batch", "explain every seed of a list: parallel, resumable, shardable", make_batch},
         {"atlas", "every state at once: each one's action, region and rho (the whole policy's map)", make_atlas},
+        {"compare", "policies side by side: per seed, and over every state with --all", make_compare},
         {"check", "check a spec and a policy together: sizes, tensors, action histogram", make_check},
         {"render", "draw a report as SVG, HTML or PNG panels of the grid", make_render},
         {"verify", "check every claim of a report against the policy, without searching (exit 1 when one is false)",

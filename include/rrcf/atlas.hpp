@@ -44,13 +44,13 @@ struct AtlasRegion {
 
 struct Atlas {
     static constexpr std::uint32_t kNone = ~std::uint32_t{0};  // invalid state, or no counterfactual
-    std::vector<std::int16_t> action;     // per state; -1 for an invalid state
-    std::vector<std::uint32_t> region;    // per state: index into `regions`; kNone when invalid
-    std::vector<std::uint32_t> rho;       // per state; kNone when invalid or no other action in its slice
-    std::vector<std::uint32_t> nearest;   // per state: the lowest-indexed state at rho; kNone likewise
-    std::vector<AtlasRegion> regions;     // ordered by representative
+    std::vector<std::int16_t> action;                          // per state; -1 for an invalid state
+    std::vector<std::uint32_t> region;                         // per state: index into `regions`; kNone when invalid
+    std::vector<std::uint32_t> rho;      // per state; kNone when invalid or no other action in its slice
+    std::vector<std::uint32_t> nearest;  // per state: the lowest-indexed state at rho; kNone likewise
+    std::vector<AtlasRegion> regions;    // ordered by representative
     std::uint64_t valid_states = 0;
-    bool interrupted = false;             // stopped by `interrupt`: the arrays are incomplete
+    bool interrupted = false;  // stopped by `interrupt`: the arrays are incomplete
 };
 
 // The largest space an atlas holds (its arrays index states with 32 bits).

@@ -51,6 +51,10 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
 inline constexpr std::uint64_t kMaxPngPixels = 100'000'000;
 std::string render_png(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                        const std::string& source);
+// rrcf compare --render: one row per seed, one picture per policy (names[p]);
+// reports[seed][policy] are JSON reports listing their regions.
+std::string render_comparison_html(const Spec& spec, const std::vector<std::string>& names,
+                                   const std::vector<std::vector<std::string>>& reports, const std::string& source);
 // Any of the three, by format.
 std::string render_picture(PictureFormat format, const Spec& spec, const std::string& report_json,
                            const RenderOptions& options, const std::string& source);

@@ -80,8 +80,8 @@ void check_fits(const Space& space) {
         const Factor& f = space.factors[j];
         if (f.frozen || f.size < 2) continue;
         std::uint64_t far = space.metric_kinds[j] == FactorKind::numeric       ? f.size - 1
-                                  : space.metric_kinds[j] == FactorKind::categorical ? 1
-                                                                                     : f.size / 2;
+                            : space.metric_kinds[j] == FactorKind::categorical ? 1
+                                                                               : f.size / 2;
         if (__builtin_mul_overflow(far, f.weight, &far) || __builtin_add_overflow(widest, far, &widest) ||
             widest >= kNone - 1)
             throw std::invalid_argument("distances in this space pass 2^32 - 2: too far for an atlas");

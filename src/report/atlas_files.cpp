@@ -16,7 +16,6 @@
 
 namespace rrcf {
 
-
 namespace fs = std::filesystem;
 
 namespace {

@@ -12,8 +12,8 @@ namespace rrcf {
 namespace npy {
 
 std::string header(const char* descr, std::uint64_t length) {
-    std::string dict = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
-                       std::to_string(length) + ",), }";
+    std::string dict =
+        std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(length) + ",), }";
     while ((10 + dict.size() + 1) % 64) dict += ' ';
     dict += '\n';
     std::string head = "\x93NUMPY";

@@ -96,8 +96,10 @@ TEST_CASE("the side-car overrides the spec and flags override both", "[onnx]") {
 TEST_CASE("network errors are clear", "[onnx]") {
     CHECK_THAT(onnx_error("failing.yaml", kFixtures + "nan.onnx"),
                Catch::Contains("is NaN") && Catch::Contains("state (a=-1,c=r,h=0)"));
-    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "wide_free.onnx"), Catch::Contains("outside the 4 declared actions"));
-    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "wide.onnx"), Catch::Contains("has 6 values per state, the spec declares 4 actions"));
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "wide_free.onnx"),
+               Catch::Contains("outside the 4 declared actions"));
+    CHECK_THAT(onnx_error("failing.yaml", kFixtures + "wide.onnx"),
+               Catch::Contains("has 6 values per state, the spec declares 4 actions"));
     CHECK_THAT(onnx_error("failing.yaml", kFixtures + "unsupported.onnx"),
                Catch::Contains("does not support operator com.example.FrobnicateOp (node onnx_node!frob)"));
     CHECK_THAT(onnx_error("failing.yaml", kFixtures + "threed.onnx"), Catch::Contains("has shape [N,2,2]"));

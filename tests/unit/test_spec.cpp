@@ -97,8 +97,8 @@ TEST_CASE("load_spec reports unreadable files", "[spec]") {
 TEST_CASE("YAML inputs must be UTF-8, and error lines stay UTF-8", "[spec][utf8]") {
     const std::string head = "name: u\nfactors: [{name: x, kind: numeric, range: [0, 1]}]\nactions: [";
     CHECK_NOTHROW(parse_spec(head + "\"caf\xc3\xa9\", \"\xe2\x82\xac\", \"\xf0\x9f\x98\x80\"]\n", "ok.yaml"));
-    for (const std::string bad : {"\xff", "\xc3", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80",
-                                  "\x80", "\xe2\x82"}) {
+    for (const std::string bad :
+         {"\xff", "\xc3", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\x80", "\xe2\x82"}) {
         INFO("bytes " << bad.size());
         CHECK_THROWS_WITH(parse_spec(head + "\"a" + bad + "b\"]\n", "bad.yaml"),
                           Catch::Contains("bad.yaml:3: byte") && Catch::Contains("is not valid UTF-8"));
