@@ -19,7 +19,8 @@ public:
     void add_flags(CLI::App& cmd) override {
         policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
         require(
-            cmd.add_option("--out", out_, "output directory: action/region/rho/nearest.npy, regions.csv, atlas.json"));
+            cmd.add_option("--out", out_, "output directory: action/region/rho/nearest.npy, regions.csv, atlas.json")
+                ->check(kFileName));
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --out directory");
         cmd.add_option("--jobs,-j", jobs_, "threads of the distance transform (default 1)")->check(kCount);
         cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");

@@ -22,7 +22,7 @@ public:
         require(cmd.add_option("--seeds", seeds_,
                                "seed list: CSV with factor-name header, JSON Lines, or --state lines; - for stdin; "
                                "all: every valid state"));
-        require(cmd.add_option("--out", out_, "output directory"));
+        require(cmd.add_option("--out", out_, "output directory")->check(kFileName));
         search_.add(cmd, /*mask=*/false);
         cmd.add_option("--jobs,-j", jobs_, "threads, each explaining one seed (default: all cores)")->check(kCount);
         cmd.add_flag("--resume", resume_, "continue a batch in --out: skip seeds already done");
@@ -82,6 +82,9 @@ private:
         if (o.region_output == RegionOutput::mask)
             throw Error("--region-output", "mask is not available in batches (one mask of the whole space per seed)",
                         "use summary, list or auto; explain writes masks");
+        if (render_ && o.region_output == RegionOutput::summary)
+            throw Error("--render", "a picture needs the region, and --region-output summary lists none",
+                        "use --region-output list or auto with --render");
         o.search.jobs = 1;  // seeds run in parallel; each search on one thread
         o.render = render_;
         o.out_dir = out_;

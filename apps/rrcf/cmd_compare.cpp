@@ -30,8 +30,10 @@ public:
         cmd.add_flag("--all", all_, "also compare over every valid state, from one atlas per policy");
         cmd.add_option("--format", format_,
                        name_bars<ComparisonFormat>() + " (default: text, or from --output's extension)");
-        cmd.add_option("--output,-o", output_, "write the comparison to FILE (.txt, .md, .csv, .json)");
-        cmd.add_option("--render", render_, "also draw every seed under every policy, side by side: FILE.html");
+        cmd.add_option("--output,-o", output_, "write the comparison to FILE (.txt, .md, .csv, .json)")
+            ->check(kFileName);
+        cmd.add_option("--render", render_, "also draw every seed under every policy, side by side: FILE.html")
+            ->check(kFileName);
         cmd.add_flag("--overwrite", overwrite_, "replace existing --output and --render files");
         cmd.add_option("--agent", agent_, "Markov games: whose decision");
         cmd.add_option("--batch-size", batch_size_, "states per network call (default 1024)")->check(kCount);
@@ -119,6 +121,8 @@ private:
                         "compare draws one HTML page: name it .html");
         for (const std::string& path : {output_ == "-" ? std::string() : output_, render_})
             if (!path.empty()) check_output_path(path, overwrite_);
+        if (!render_.empty() && !output_.empty() && output_ != "-")
+            check_distinct_outputs({{"--output", output_}, {"--render", render_}});
         popt_.agent = agent_;
         popt_.batch_size = batch_size_ ? batch_size_ : 1;
         popt_.interrupt = &g_interrupted;

@@ -30,12 +30,14 @@ public:
         cmd.add_option(
             "--format", format_,
             name_bars<ReportFormat>() + " (default: text on a terminal, else json; or from --output's extension)");
-        cmd.add_option("--output,-o", output_, "write the report to FILE (atomically)");
+        cmd.add_option("--output,-o", output_, "write the report to FILE (atomically)")->check(kFileName);
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
         cmd.add_option("--jobs,-j", search_.jobs, "threads expanding the search (default 1)")->check(kCount);
-        cmd.add_option("--render", render_, "also draw the explanation: out.svg, out.html or out.png");
+        cmd.add_option("--render", render_, "also draw the explanation: out.svg, out.html or out.png")
+            ->check(kFileName);
         cmd.add_option("--checkpoint", checkpoint_,
-                       "on a budget, time, memory or interrupt stop, save the search to FILE for --resume-from");
+                       "on a budget, time, memory or interrupt stop, save the search to FILE for --resume-from")
+            ->check(kFileName);
         cmd.add_option("--resume-from", resume_from_,
                        "go on from a checkpoint written by --checkpoint (same spec, policy, state, mode, bounds)");
         cmd.add_flag("--partial-on-interrupt", partial_on_interrupt_,
@@ -104,6 +106,15 @@ private:
             check_picture_size(spec_);
         }
         // Every output is checked before the search, not found unusable after it.
+        std::vector<std::pair<std::string, std::string>> outputs;
+        if (!output_.empty() && output_ != "-") outputs.emplace_back("--output", output_);
+        if (!mask_.empty()) {
+            outputs.emplace_back("--region-output mask", mask_);
+            outputs.emplace_back("--region-output mask", minimal_path(mask_));
+        }
+        if (!render_.empty()) outputs.emplace_back("--render", render_);
+        if (!checkpoint_.empty()) outputs.emplace_back("--checkpoint", checkpoint_);
+        check_distinct_outputs(outputs);
         for (const std::string& path : {output_ == "-" ? std::string() : output_, render_, mask_,
                                         mask_.empty() ? std::string() : minimal_path(mask_), checkpoint_})
             if (!path.empty()) check_output_path(path, overwrite_);

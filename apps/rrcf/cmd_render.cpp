@@ -15,7 +15,8 @@ public:
     void add_flags(CLI::App& cmd) override {
         require(cmd.add_option("report", report_, "a report written by rrcf explain or rrcf batch"));
         cmd.add_option("--spec", spec_, "the spec, for its render: block (default: the report's own factors)");
-        cmd.add_option("--output,-o", output_, "out.svg, out.html or out.png (default: SVG on standard output)");
+        cmd.add_option("--output,-o", output_, "out.svg, out.html or out.png (default: SVG on standard output)")
+            ->check(kFileName);
         cmd.add_option("--show", show_, name_bars<RenderShow>() + " (default both)");
         cmd.add_option("--policy", policy_, "draw this policy's action in every cell, lightly, underneath");
         cmd.add_option("--policy-format", policy_format_, policy_format_names() + " (default: from the extension)");

@@ -103,6 +103,9 @@ const CLI::Validator kCount(
     },
     "N");
 
+const CLI::Validator kFileName(
+    [](std::string& text) { return text.empty() ? std::string("an empty file name") : std::string(); }, "FILE");
+
 void PolicyFlags::add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require, bool policy_required) {
     require(cmd.add_option("--spec", spec, "state-space spec (YAML)"));
     CLI::Option* p =
@@ -198,6 +201,19 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
          {std::pair{"--max-expanded", max_expanded}, std::pair{"--max-policy-queries", max_policy_queries}})
         if (value && *value == 0) throw Error(name, "must be at least 1", "the seed itself needs one");
     return o;
+}
+
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs) {
+    std::vector<std::pair<std::string, std::filesystem::path>> seen;
+    for (const auto& [flag, path] : outputs) {
+        std::error_code ec;
+        const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+        for (const auto& [other, q] : seen)
+            if (p == q)
+                throw Error(flag, "'" + path + "' is also the " + other + " file",
+                            "give each output a file of its own");
+        seen.emplace_back(flag, p);
+    }
 }
 
 PendingOutput picture_output(const std::string& path, const std::string& flag, const Spec& spec,

@@ -31,6 +31,8 @@ std::unique_ptr<Policy> with_test_signal(std::unique_ptr<Policy> policy);
 
 // Budgets and distances: plain non-negative integers, said plainly when not.
 extern const CLI::Validator kCount;
+// A file or directory name given to a flag: not empty.
+extern const CLI::Validator kFileName;
 
 // A name of E's table, or rrcf::Error(flag, "unknown <noun> 'x'") with a suggestion and the choices.
 template <NamedEnum E>
@@ -62,6 +64,10 @@ struct SearchFlags {
     RegionOutput output() const;
     SearchOptions options(const PolicyOptions& policy, const Spec& spec) const;
 };
+
+// Throws rrcf::Error naming the later flag when two outputs (flag, path) are one
+// file, or a path is empty: the check before any work.
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 // A picture file in the format its extension names (else rrcf::Error(flag)),
 // staged; commit() puts it in place.

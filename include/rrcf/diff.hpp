@@ -11,7 +11,8 @@ struct DiffResult {
     bool equal = true;
     std::size_t compared = 0;  // seeds compared
     std::size_t differing = 0;
-    std::string text;  // what differs, per seed, for a person
+    std::size_t partial = 0;  // compared only in part: a list left out (summary) or cut short
+    std::string text;         // what differs, per seed, for a person
 };
 
 // Throws rrcf::Error when a path is missing, unreadable, or the two are not of one kind.

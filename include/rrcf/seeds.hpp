@@ -41,7 +41,10 @@ inline constexpr StateIndex kMaxAllSeeds = 10'000'000;
 std::vector<Seed> all_seeds(const Space& space, const StateFilter* valid);
 
 // A state as a file-safe id: factor names and values joined by '-'
-// ("x0-y1-PY-DG"), other characters as '_'; "state-<index>" past 200 characters.
+// ("x0-y1-PY-DG"); a byte other than a letter, digit, '_', '-' or '.' as _XX
+// (its hex: "rain heavy" -> "rain_20heavy"); "state-<index>" past 200
+// characters. Seed lists (and --seeds all) give a name that two states share
+// "-2", "-3" ... in list order.
 std::string readable_id(const Space& space, StateIndex state);
 
 }  // namespace rrcf

@@ -83,6 +83,11 @@ public:
         const double rate = s > 0 ? static_cast<double>(done) / s : 0;
         const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
         if (tty_) {
+            // At most five redraws a second, and the last bar once.
+            const auto now = std::chrono::steady_clock::now();
+            if (done == drawn_final_ || (done < total_ && now - last_draw_ < std::chrono::milliseconds(200))) return;
+            last_draw_ = now;
+            if (done == total_) drawn_final_ = total_;
             const std::size_t width = 30, filled = width * done / total_;
             std::fprintf(stderr, "\r[%s%s] %zu/%zu seeds  %.1f/s  ETA %.0fs ", std::string(filled, '#').c_str(),
                          std::string(width - filled, '.').c_str(), done, total_, rate, eta);
@@ -99,8 +104,8 @@ public:
 
 private:
     bool on_, tty_;
-    std::size_t total_, last_decile_ = 0;
-    std::chrono::steady_clock::time_point start_;
+    std::size_t total_, last_decile_ = 0, drawn_final_ = SIZE_MAX;
+    std::chrono::steady_clock::time_point start_, last_draw_{};
 };
 
 batch_files::Manifest manifest(const Spec& spec, const PolicyFile& file, const Policy& policy,

@@ -92,6 +92,7 @@ std::string text(const std::optional<E>& v) {
 
 class ReportComparison {
 public:
+    // Holds references: a and b must outlive it.
     ReportComparison(const Explained& a, const Explained& b) : a_(a), b_(b) {}
 
     std::vector<std::string> run() {
@@ -111,13 +112,18 @@ public:
         field("complete.tied_minima", ra.complete.tied_minima, rb.complete.tied_minima);
         field("region size", ra.region_size, rb.region_size);
         field("boundary size", ra.boundary_size, rb.boundary_size);
-        // A list one report leaves out (--region-output summary) is compared by its size alone.
-        if (ra.region && rb.region) compare_sets("region", items(a_, &*ra.region), items(b_, &*rb.region), out_);
+        // A list one report leaves out (--region-output summary) is compared by its size alone, a
+        // list cut short by its count and the states both list; either makes the comparison partial.
+        if (ra.region && rb.region)
+            compare_sets("region", items(a_, &*ra.region), items(b_, &*rb.region), out_);
+        else
+            partial_ = true;
         field("minimal count", ra.minimal_count, rb.minimal_count);
-        if (ra.minimal.size() == ra.minimal_count && rb.minimal.size() == rb.minimal_count)
-            compare_sets("minimal counterfactuals", items(a_, &ra.minimal), items(b_, &rb.minimal), out_);
+        compare_prefixes("minimal counterfactuals", ra.minimal, ra.minimal_count, rb.minimal, rb.minimal_count);
         if (ra.boundary && rb.boundary)
             compare_sets("boundary counterfactuals", items(a_, &*ra.boundary), items(b_, &*rb.boundary), out_);
+        else
+            partial_ = partial_ || ra.boundary_size || rb.boundary_size;
         // Added in later reports: absent keys read as null.
         field("cf search", ra.cf_search, rb.cf_search);
         field("metric_minimal", ra.metric_minimal, rb.metric_minimal);
@@ -144,15 +150,27 @@ private:
             field("target " + name + " status", t.status, it->second->status);
             field("target " + name + " distance", t.distance, it->second->distance);
             field("target " + name + " count", t.count, it->second->count);
-            if (t.states.size() == t.count && it->second->states.size() == it->second->count)
-                compare_sets("target " + name + " states", items(a_, &t.states), items(b_, &it->second->states), out_);
+            compare_prefixes("target " + name + " states", t.states, t.count, it->second->states, it->second->count);
             by_action.erase(it);
         }
         for (const auto& [name, t] : by_action) out_.push_back("target " + name + " only in the second");
     }
 
+    // Lists sorted by index, either maybe cut short: the states both list.
+    void compare_prefixes(const std::string& what, const std::vector<StoredCounterfactual>& a, std::uint64_t a_count,
+                          const std::vector<StoredCounterfactual>& b, std::uint64_t b_count) {
+        const std::size_t k = std::min(a.size(), b.size());
+        if (a.size() < a_count || b.size() < b_count) partial_ = true;
+        const std::vector<StoredCounterfactual> pa(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(k)),
+            pb(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(k));
+        compare_sets(what, items(a_, &pa), items(b_, &pb), out_);
+    }
+
     const Explained &a_, &b_;
     std::vector<std::string> out_;
+
+public:
+    bool partial_ = false;  // some list was compared by its size, or only in part
 };
 
 struct Entry {
@@ -180,8 +198,14 @@ std::string entry_status(const Entry& e) {
     return batch_files::read_seed_error(files::read(e.path, kDiffHint), e.path).status;
 }
 
-std::vector<std::string> compare_entries(const Entry& a, const Entry& b) {
-    if (a.report && b.report) return ReportComparison(load_report(a.path), load_report(b.path)).run();
+std::vector<std::string> compare_entries(const Entry& a, const Entry& b, bool& partial) {
+    if (a.report && b.report) {
+        const Explained ra = load_report(a.path), rb = load_report(b.path);
+        ReportComparison c(ra, rb);
+        std::vector<std::string> lines = c.run();
+        partial = c.partial_;
+        return lines;
+    }
     if (a.report) load_report(a.path);  // damaged files are refused, not compared
     if (b.report) load_report(b.path);
     const std::string sa = entry_status(a), sb = entry_status(b);
@@ -197,14 +221,18 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
     DiffResult r;
     if (fs::is_directory(a) != fs::is_directory(b))
         throw Error(b, "is not of the same kind as " + a, "compare two reports or two batch directories");
-    auto note = [&](const std::string& seed, const std::vector<std::string>& lines) {
+    auto note = [&](const std::string& seed, const std::vector<std::string>& lines, bool partial = false) {
         ++r.compared;
+        r.partial += partial;
         if (lines.empty()) return;
         ++r.differing;
         for (const std::string& l : lines) r.text += (seed.empty() ? "" : seed + ": ") + l + "\n";
     };
     if (!fs::is_directory(a)) {
-        note("", ReportComparison(load_report(a), load_report(b)).run());
+        const Explained ra = load_report(a), rb = load_report(b);
+        ReportComparison c(ra, rb);
+        const std::vector<std::string> lines = c.run();
+        note("", lines, c.partial_);
     } else {
         const auto ea = entries(a), eb = entries(b);
         std::set<std::string> ids;
@@ -216,14 +244,21 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
                 note("seed " + id, {"missing in " + a});
             else if (ib == eb.end())
                 note("seed " + id, {"missing in " + b});
-            else
-                note("seed " + id, compare_entries(ia->second, ib->second));
+            else {
+                bool partial = false;
+                const std::vector<std::string> lines = compare_entries(ia->second, ib->second, partial);
+                note("seed " + id, lines, partial);
+            }
         }
     }
     r.equal = r.differing == 0;
-    r.text += r.equal
-                  ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation\n" : " explanations\n")
-                  : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ\n";
+    r.text += r.equal ? "equal: " + std::to_string(r.compared) + (r.compared == 1 ? " explanation" : " explanations")
+                      : std::to_string(r.differing) + " of " + std::to_string(r.compared) + " differ";
+    if (r.partial)
+        r.text += " (in " + std::to_string(r.partial) +
+                  " a list was compared only by its size, or by the states both reports list: "
+                  "--region-output list compares all)";
+    r.text += "\n";
     return r;
 }
 

@@ -238,10 +238,18 @@ std::string readable_id(const Space& space, StateIndex state) {
         const Factor& f = space.factors[j];
         id += (j ? "-" : "") + f.name + value_text(f, position(space, state, j));
     }
-    for (char& c : id)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) c = '_';
-    if (id.size() > 200 || id[0] == '.') return "state-" + std::to_string(state);
-    return id;
+    // Unsafe bytes as _XX (hex), so that labels differing only in them stay apart.
+    static const char* const kHex = "0123456789abcdef";
+    std::string safe;
+    for (char c : id) {
+        const auto u = static_cast<unsigned char>(c);
+        if (std::isalnum(u) || c == '-' || c == '.' || c == '_')
+            safe += c;
+        else
+            safe += std::string("_") + kHex[u >> 4] + kHex[u & 15];
+    }
+    if (safe.size() > 200 || safe[0] == '.') return "state-" + std::to_string(state);
+    return safe;
 }
 
 std::vector<Seed> all_seeds(const Space& space, const StateFilter* valid) {
@@ -257,10 +265,11 @@ std::vector<Seed> all_seeds(const Space& space, const StateFilter* valid) {
         seed.position = seeds.size();
         seed.line = static_cast<int>(std::min<StateIndex>(seeds.size() + 1, INT32_MAX));
         seed.state = s;
-        seed.id = readable_id(space, s);
         seeds.push_back(std::move(seed));
     }
     if (seeds.empty()) throw Error("--seeds", "all: the spec's constraints leave no valid state");
+    std::vector<bool> named(seeds.size(), false);
+    name_seeds(space, seeds, named);  // two states whose names coincide ("a_20" and "a ") get "-2"
     check_ids(seeds, "--seeds all");
     return seeds;
 }

@@ -30,7 +30,7 @@ constexpr int kTitleSize = 16, kTitleLine = 20, kTextSize = 12, kCaptionLine = 1
 constexpr int kLegendIndent = 18, kLegendTextMax = 380, kListMax = 24, kTargetListMax = 12;
 
 // The glyph drawn before a legend line.
-enum class Key { none, heading, swatch, seed, region, boundary, minimal, target, invalid, underlay };
+enum class Key { none, heading, swatch, seed, region, boundary, minimal, target, invalid, underlay, plain };
 
 struct LegendLine {
     Key key = Key::none;
@@ -42,6 +42,7 @@ struct LegendLine {
 // What the cells of the picture show, counted before anything is drawn.
 struct Drawn {
     std::uint64_t region = 0, boundary = 0, minimal = 0, targets = 0, invalid = 0, underlay = 0;
+    std::uint64_t plain = 0;  // valid states with no mark and no underlay: white
 };
 
 // Pixel positions, from the text they hold.
@@ -113,6 +114,10 @@ private:
             drawn_.boundary += show_region_ && boundary_.count(s);
             drawn_.minimal += show_cf_ && minimal_.count(s);
             drawn_.targets += targets_.count(s);
+            const bool invalid = validity_ && !validity_->valid(s);
+            const bool marked = (show_region_ && (pic_.region.count(s) || boundary_.count(s))) ||
+                                (show_cf_ && minimal_.count(s)) || targets_.count(s) || s == pic_.seed;
+            drawn_.plain += !invalid && !marked && options_.policy.empty();
         });
     }
 
@@ -166,6 +171,7 @@ private:
         if (drawn_.targets)
             legend_.push_back({Key::target, "#555555", "nearest state of a target, diamond in its action", "mark"});
         if (drawn_.invalid) legend_.push_back({Key::invalid, "", "invalid state (the spec's constraints)", "mark"});
+        if (drawn_.plain) legend_.push_back({Key::plain, "", "any other state", "mark"});
         if (drawn_.underlay)
             legend_.push_back(
                 {Key::underlay, seed_colour, "light fill: the action of " + options_.policy_name, "mark"});
@@ -200,7 +206,8 @@ private:
                 held_at += (held_at.empty() ? "" : ", ") + space_.factors[j].name + "=" +
                            value_text(space_.factors[j], seed_pos_[j]);
         std::string text = pic_.mode + " search, policy " + pic_.policy + "; columns " + space_.factors[L.grid_x].name +
-                           ", rows " + space_.factors[L.grid_y].name;
+                           " (first on the left), rows " + space_.factors[L.grid_y].name +
+                           (L.origin_bottom ? " (first at the bottom)" : " (first at the top)");
         if (!held_at.empty()) text += "; held at the seed: " + held_at;
         if (!options_.policy.empty()) text += "; underneath: the actions of " + options_.policy_name;
         return text;
@@ -393,6 +400,7 @@ private:
             case Key::underlay:
                 rect(x, top, "key", 0, "fill=\"" + line.colour + "\" fill-opacity=\"0.25\"", size);
                 return;
+            case Key::plain: rect(x, top, "key", 0, "fill=\"#FFFFFF\" stroke=\"#999999\"", size); return;
         }
     }
 

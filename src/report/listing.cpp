@@ -38,6 +38,14 @@ Listing listing(const ReportInput& in) {
             l.notes.push_back(cut_note("target " + in.spec.actions[static_cast<std::size_t>(t.action)] + " states",
                                        l.targets.back(), t.states.size()));
     }
+    if (in.region_output == RegionOutput::summary || in.region_output == RegionOutput::mask) {
+        l.notes.push_back("region of " + std::to_string(n) + " states not listed (--region-output " +
+                          to_string(in.region_output) + "; list gives them)");
+        if (ex.boundary_size)
+            l.notes.push_back(std::to_string(ex.boundary_size) +
+                              " boundary counterfactuals not listed (--region-output " + to_string(in.region_output) +
+                              ")");
+    }
     if (in.region_output == RegionOutput::mask) {
         l.notes.push_back("region mask in " + in.mask_path);
         l.notes.push_back("minimal counterfactuals' state indices in " + minimal_path(in.mask_path));

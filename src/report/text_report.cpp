@@ -17,8 +17,7 @@ void print_list(std::ostringstream& out, const std::vector<Counterfactual>& stat
     if (in.terminal && in.region_output != RegionOutput::list) shown = std::min(shown, kScreenfulLimit);
     for (std::uint64_t i = 0; i < shown; ++i) out << "  " << line(states[i]) << "\n";
     if (shown < states.size())
-        out << "  … " << states.size() - shown
-            << " more (--region-output list prints them all; -o r.json keeps them)\n";
+        out << "  … " << states.size() - shown << " more (--region-output list prints them all)\n";
 }
 }  // namespace
 

@@ -79,6 +79,8 @@ std::string syntax_example(const Space& space) {
 // What a state written the wrong way most likely meant.
 std::string syntax_hint(const Space& space, std::string_view text) {
     if (text.find(':') != std::string_view::npos) return "write name=value, not name:value; " + syntax_example(space);
+    if (text.back() == ',' || text.front() == ',' || text.find(",,") != std::string_view::npos)
+        return "an empty value: a comma too many? " + syntax_example(space);
     if (text.find_first_of(" \t;") != std::string_view::npos)
         return "separate the values with commas; " + syntax_example(space);
     return "give values for " + factor_names(space) + "; " + syntax_example(space);

@@ -367,7 +367,7 @@ def summaries_bound_every_list_and_give_the_totals():
     check(sum(r.startswith("minimal,") for r in csv_rows) == 100, "CSV rows bounded as the JSON")
     # A text report on a terminal: a screenful per list unless asked.
     code, text = on_a_terminal("explain", *args, "--quiet")
-    check(code == 0 and text.count(" ⇒ high") == 20 and "… 200 more (--region-output list" in text, text[:2000])
+    check(code == 0 and text.count(" ⇒ high") == 20 and "… 200 more (--region-output list prints them all)" in text, text[:2000])
     code, text = on_a_terminal("explain", *args, "--quiet", "--region-output", "list")
     check(code == 0 and text.count(" ⇒ high") == 220, "list prints all")
     piped = rrcf("explain", *args, "--format", "text").stdout
@@ -419,6 +419,56 @@ def small_rough_edges():
     check("actions over all 8 states:" in r.stdout and "  a 8" in r.stdout, r.stdout)
     r = rrcf("batch", "--help")
     check("mask" not in r.stdout, "batch offers --region-output mask")
+
+
+@test
+def ids_outputs_and_diffs_a_reviewer_broke():
+    # Labels that clean up alike still give every state its own id.
+    spec = os.path.join(TMP, "labels.yaml")
+    with open(spec, "w") as f:
+        f.write('name: labels\nfactors:\n  - {name: x, kind: numeric, range: [0, 1]}\n'
+                '  - {name: c, kind: categorical, values: ["é", "ü", "a b", "a/b", "a_b", "a_20b"]}\n'
+                'actions: [p, q]\n')
+    table = os.path.join(TMP, "labels.csv")
+    with open(table, "w") as f:
+        f.write("x,c,action\n" + "".join(f'{x},"{c}",{"p" if x == 0 else "q"}\n'
+                                         for x in range(2) for c in ["é", "ü", "a b", "a/b", "a_b", "a_20b"]))
+    out = os.path.join(TMP, "labels-out")
+    r = rrcf("batch", "--spec", spec, "--policy", table, "--seeds", "all", "--out", out, "--quiet")
+    check(r.returncode == 0, r.stderr)
+    ids = sorted(n[:-5] for n in os.listdir(os.path.join(out, "reports")))
+    check(len(ids) == 12 and "x0-c_c3_a9" in ids and "x0-ca_20b" in ids and "x0-ca_20b-2" in ids, ids)
+    # Two outputs in one file: refused before the search, nothing written.
+    taxi = ["--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv", "--state", "0,1,2,1"]
+    same = os.path.join(TMP, "same.json")
+    for extra, fragment in ((["-o", same, "--checkpoint", same, "--max-expanded", "5"], "--checkpoint: '"),
+                            (["-o", same, "--render", same.replace(".json", "/../same.json")], "--render: '"),
+                            (["-o", ""], "--output: an empty file name"),
+                            (["--render", ""], "--render: an empty file name")):
+        r = rrcf("explain", *taxi, *extra)
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (extra, r.stderr))
+        check(not os.path.exists(same), "a refused output was written")
+    r = rrcf("explain", *taxi[:-2], "--state", "0,1,2,1,")
+    check(r.returncode == 2 and "a comma too many?" in r.stderr, r.stderr)
+    # Summaries say what they leave out, and diff says when it compared only part.
+    args = ties_spec()
+    a, b = os.path.join(TMP, "sum-a.json"), os.path.join(TMP, "sum-b.json")
+    for path in (a, b):
+        check(rrcf("explain", *args, "--region-output", "summary", "-o", path).returncode == 0, "summary")
+    notes = json.load(open(a))["notes"]
+    check(any(n.startswith("region of 79 states not listed (--region-output summary") for n in notes), notes)
+    r = rrcf("diff", a, b)
+    check(r.returncode == 0 and "(in 1 a list was compared only by its size, or by the states both reports list"
+          in r.stdout, r.stdout)
+    rep = json.load(open(b))
+    rep["counterfactuals"]["minimal"][0]["action_label"] = "low"
+    json.dump(rep, open(b, "w"))
+    r = rrcf("diff", a, b)
+    check(r.returncode == 1 and "minimal counterfactuals differ" in r.stdout, r.stdout)
+    r = rrcf("batch", *ROVER, "--seeds", "all", "--out", os.path.join(TMP, "no-render"), "--render",
+             "--region-output", "summary")
+    check(r.returncode == 2 and "a picture needs the region" in r.stderr, r.stderr)
+    check(not os.path.exists(os.path.join(TMP, "no-render")), "a refused batch made its directory")
 
 
 @conditional

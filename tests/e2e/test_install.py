@@ -161,7 +161,9 @@ def completion_lists_equal_the_help():
     helps = {"global": help_of().split("\nSubcommands:\n")[0]}
     helps.update({command: help_of(command) for command in commands()})
     values = {"--" + name[len("_rrcf_values_"):].replace("_", "-"): words.split()
-              for name, words in lists.items() if name.startswith("_rrcf_values_")}
+              for name, words in lists.items() if name.startswith("_rrcf_values_") and "__" not in name}
+    overrides = {tuple(name[len("_rrcf_values_"):].split("__")): words.split()
+                 for name, words in lists.items() if name.startswith("_rrcf_values_") and "__" in name}
     for command, text in helps.items():
         options = options_of(text)
         check(sorted(lists.get(f"_rrcf_flags_{command}", "").split()) == sorted(options),
@@ -169,11 +171,12 @@ def completion_lists_equal_the_help():
         check(sorted(lists.get(f"_rrcf_valued_{command}", "").split()) == sorted(f for f, o in options.items() if o[0]),
               f"the completion's flags of {command} that take a value differ from its --help")
         for flag, (_, description) in options.items():
+            offered = overrides.get((command, flag[2:].replace("-", "_")), values.get(flag, []))
             listed = re.match(r"([a-z_]+(?:\|[a-z_]+)+)\b", description)
             if listed:  # `a|b|c ...`: exactly these values
-                check(sorted(values.get(flag, [])) == sorted(listed.group(1).split("|")),
+                check(sorted(offered) == sorted(listed.group(1).split("|")),
                       f"the completion's values of {command} {flag} are not {listed.group(1)}")
-            for word in values.get(flag, []):
+            for word in offered:
                 check(re.search(rf"\b{word}\b", description), f"{command} {flag}: '{word}' is not in its --help")
     for flag in values:
         check(any(flag in options_of(text) for text in helps.values()), f"the completion has values of {flag}, "

@@ -246,7 +246,8 @@ def batch_check_and_render_share_one_program():
     underlay = [[line.split("fill=")[1] for line in r.stdout.splitlines() if 'class="policy"' in line] for r in (a, b)]
     check(a.returncode == 0 and len(underlay[0]) == 500 and underlay[0] == underlay[1],
           f"{a.stderr} {len(underlay[0])} {len(underlay[1])}")
-    check("the actions of exec:" in a.stdout, "the picture names the underlay's policy")
+    caption = " ".join(l.split(">", 1)[1].split("<", 1)[0] for l in a.stdout.splitlines() if 'class="caption"' in l)
+    check("the actions of exec:" in caption, "the picture names the underlay's policy")
 
 
 STUBBORN = """
