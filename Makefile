@@ -76,6 +76,7 @@ bench: build
 	/usr/bin/python3 bench/run.py $(BUILD)
 	/usr/bin/python3 bench/constraints.py $(BUILD)
 	/usr/bin/python3 bench/protocol.py $(BUILD)
+	/usr/bin/python3 bench/atlas.py $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

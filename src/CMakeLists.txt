@@ -73,7 +73,8 @@ add_library(rrcf_render
   render/text_metrics.cpp
   render/render_svg.cpp
   render/render_html.cpp
-  render/render_png.cpp)
+  render/render_png.cpp
+  render/render_atlas.cpp)
 target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json PkgConfig::RSVG)
 
 add_library(rrcf_batch

@@ -9,6 +9,8 @@
 #include "progress.hpp"
 #include "rrcf/atlas.hpp"
 #include "rrcf/atlas_files.hpp"
+#include "rrcf/render.hpp"
+#include "rrcf/state.hpp"
 
 namespace rrcf::cli {
 
@@ -21,7 +23,12 @@ public:
         require(
             cmd.add_option("--out", out_, "output directory: action/region/rho/nearest.npy, regions.csv, atlas.json")
                 ->check(kFileName));
-        cmd.add_flag("--overwrite", overwrite_, "replace an existing --out directory");
+        cmd.add_flag("--overwrite", overwrite_, "replace an existing --out directory (and --render file)");
+        cmd.add_option("--render", render_, "also draw the atlas: FILE.svg, .html or .png")->check(kFileName);
+        cmd.add_option("--colour", colour_, name_bars<AtlasView>() + " (default rho): what the cells of --render show");
+        cmd.add_option("--at", at_,
+                       "the slice --render draws: a state whose held factors' values it takes (default: "
+                       "the first state)");
         cmd.add_option("--jobs,-j", jobs_, "threads of the distance transform (default 1)")->check(kCount);
         cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
     }
@@ -37,13 +44,22 @@ public:
         popt.materialize = Materialize::never;  // the atlas asks every state once itself
         popt.interrupt = &g_interrupted;
         check_atlas_dir(out_, overwrite_);
+        const AtlasView view = parse_named<AtlasView>(colour_, "--colour");
+        StateIndex at = 0;
+        if (!at_.empty()) at = parse_state(spec.space, at_, "--at");
+        if (!render_.empty()) {
+            picture_format_of(render_, "--render");
+            check_picture_size(spec);
+            check_output_path(render_, overwrite_);
+        }
         check_memory(spec.space);
         const auto validity = make_state_filter(spec.space, spec.validity);
         const auto policy = with_test_signal(load_policy(spec, file, popt));
         ProgressLine progress(quiet_);
         AtlasOptions o;
         o.validity = validity.get();
-        o.batch_size = std::max<std::size_t>(popt.batch_size, 1);
+        // A table answers from memory: large calls; a network or program as --batch-size says.
+        o.batch_size = is_network(file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
         o.jobs = jobs_ ? jobs_ : 1;
         o.interrupt = &g_interrupted;
         if (progress.on())
@@ -61,9 +77,16 @@ public:
             std::cerr << "rrcf: error: atlas: interrupted; nothing written\n";
             return kExitInterrupted;
         }
-        spdlog::debug("atlas of {} valid states, {} regions, in {:.3f} s", atlas.valid_states, atlas.regions.size(),
-                      watch.seconds());
+        spdlog::debug(
+            "atlas of {} valid states, {} regions: asking the policy {:.3f} s, labelling {:.3f} s, "
+            "distance transform {:.3f} s",
+            atlas.valid_states, atlas.regions.size(), atlas.ask_s, atlas.label_s, atlas.transform_s);
+        std::optional<PendingOutput> picture;
+        if (!render_.empty())
+            picture.emplace(render_, overwrite_,
+                            render_atlas(picture_format_of(render_, "--render"), spec, atlas, view, at, file.path));
         write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_);
+        if (picture) picture->commit();
         spdlog::info("{}: {} valid states, {} regions ({:.2f} s)", out_, atlas.valid_states, atlas.regions.size(),
                      watch.seconds());
         return 0;
@@ -90,7 +113,7 @@ private:
     }
 
     PolicyFlags policy_;
-    std::string out_;
+    std::string out_, render_, colour_ = "rho", at_;
     unsigned jobs_ = 1;
     bool overwrite_ = false, quiet_ = false;
 };

@@ -50,7 +50,8 @@ struct Atlas {
     std::vector<std::uint32_t> nearest;  // per state: the lowest-indexed state at rho; kNone likewise
     std::vector<AtlasRegion> regions;    // ordered by representative
     std::uint64_t valid_states = 0;
-    bool interrupted = false;  // stopped by `interrupt`: the arrays are incomplete
+    bool interrupted = false;                        // stopped by `interrupt`: the arrays are incomplete
+    double ask_s = 0, label_s = 0, transform_s = 0;  // the phases' seconds
 };
 
 // The largest space an atlas holds (its arrays index states with 32 bits).

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/atlas.hpp"
 #include "rrcf/render_layout.hpp"
 #include "rrcf/space.hpp"
 
@@ -51,6 +52,14 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
 inline constexpr std::uint64_t kMaxPngPixels = 100'000'000;
 std::string render_png(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                        const std::string& source);
+// rrcf atlas --render: the slice through `at` (its held factors' values) of
+// the render layout, cells coloured by rho or by action with region borders.
+enum class AtlasView { rho, region };
+inline constexpr Named<AtlasView> kAtlasViewNames[] = {{AtlasView::rho, "rho"}, {AtlasView::region, "region"}};
+constexpr NameTable<AtlasView> names_of(AtlasView) { return {"view", kAtlasViewNames}; }
+std::string render_atlas(PictureFormat format, const Spec& spec, const Atlas& atlas, AtlasView view, StateIndex at,
+                         const std::string& policy_name);
+
 // rrcf compare --render: one row per seed, one picture per policy (names[p]);
 // reports[seed][policy] are JSON reports listing their regions.
 std::string render_comparison_html(const Spec& spec, const std::vector<std::string>& names,

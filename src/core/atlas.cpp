@@ -16,6 +16,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 namespace rrcf {
@@ -94,10 +95,20 @@ public:
 
     Atlas build() {
         check_fits(space_);
+        auto started = std::chrono::steady_clock::now();
+        const auto lap = [&started] {
+            const auto now = std::chrono::steady_clock::now();
+            const double s = std::chrono::duration<double>(now - started).count();
+            started = now;
+            return s;
+        };
         if (!ask_policy()) return interrupted();
+        atlas_.ask_s = lap();
         label_regions();
+        atlas_.label_s = lap();
         if (!transform()) return interrupted();
         read_rho();
+        atlas_.transform_s = lap();
         return std::move(atlas_);
     }
 

@@ -50,4 +50,7 @@ struct Frame {
 };
 Frame frame_of(const Spec& spec);
 
+// The SVG drawn as PNG by librsvg; throws rrcf::Error(source) as render_png.
+std::string png_of_svg(const std::string& svg, const std::string& source);
+
 }  // namespace rrcf::picture

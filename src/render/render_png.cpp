@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "render/picture.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/render.hpp"
 
@@ -29,7 +30,9 @@ cairo_status_t append_bytes(void* out, const unsigned char* data, unsigned int l
     return CAIRO_STATUS_SUCCESS;
 }
 
-std::string png_of_svg(const std::string& svg, const std::string& source) {
+}  // namespace
+
+std::string picture::png_of_svg(const std::string& svg, const std::string& source) {
     GError* error = nullptr;
     std::unique_ptr<RsvgHandle, GObjectUnref> handle(
         rsvg_handle_new_from_data(reinterpret_cast<const guint8*>(svg.data()), svg.size(), &error));
@@ -58,11 +61,9 @@ std::string png_of_svg(const std::string& svg, const std::string& source) {
     return png;
 }
 
-}  // namespace
-
 std::string render_png(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                        const std::string& source) {
-    return png_of_svg(render_svg(spec, report_json, options, source), source);
+    return picture::png_of_svg(render_svg(spec, report_json, options, source), source);
 }
 
 std::string render_picture(PictureFormat format, const Spec& spec, const std::string& report_json,

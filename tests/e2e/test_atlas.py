@@ -14,6 +14,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from harness import check, conditional, main, shared_dir, test  # noqa: E402
+from picture_check import picture_problems, png_pixels  # noqa: E402
 
 RRCF, SRC = os.path.abspath(sys.argv[1]), sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-atlas-")
@@ -161,6 +162,33 @@ def bad_atlas_setups_write_nothing():
     check(leftovers == [], f"staging directories left: {leftovers}")
     atlas(TAXI, "policies/taxi-v3/mlp-50.onnx", out, "--overwrite")
     check(open(os.path.join(out, "action.npy"), "rb").read() != before["action.npy"], "--overwrite replaced it")
+
+
+@test
+def atlas_pictures_lay_out_and_colour_every_cell():
+    for spec, policy, extra in ((TAXI, "policies/taxi-v3/optimal.csv", []),
+                                ("configs/taxi-v3-valid.yaml", "policies/taxi-v3/optimal.csv", ["--at", "0,0,0,1"]),
+                                ("configs/minigrid-empty-6x6.yaml", "policies/minigrid-empty-6x6/shortest-path.csv",
+                                 ["--at", "x=1,y=1,dir=up,goal_x=4,goal_y=4"])):
+        for colour in ("rho", "region"):
+            svg = os.path.join(TMP, "atlas.svg")
+            r = rrcf("atlas", "--spec", spec, "--policy", policy, "--out", os.path.join(TMP, "pic"), "--overwrite",
+                     "--quiet", "--render", svg, "--colour", colour, *extra)
+            check(r.returncode == 0, r.stderr)
+            text = open(svg).read()
+            check(picture_problems(text) == [], (spec, colour, picture_problems(text)))
+            check(text.count('class="cell"') + text.count('class="invalid"') > 0, "cells")
+            if colour == "region":
+                check('class="border"' in text, "region borders")
+    png = os.path.join(TMP, "atlas.png")
+    r = rrcf("atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--out", os.path.join(TMP, "pic"),
+             "--overwrite", "--quiet", "--render", png)
+    w, h, colours = png_pixels(open(png, "rb").read())
+    check(r.returncode == 0 and w > 500 and h > 500 and len(colours) > 5, (w, h, len(colours)))
+    r = rrcf("atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--out", os.path.join(TMP, "pic2"),
+             "--render", os.path.join(TMP, "atlas.gif"))
+    check(r.returncode == 2 and "not a picture's" in r.stderr and not os.path.exists(os.path.join(TMP, "pic2")),
+          r.stderr)
 
 
 @conditional
