@@ -1,5 +1,7 @@
 #include "render/picture.hpp"
 
+#include <cstdint>
+
 #include "rrcf/error.hpp"
 
 namespace rrcf::picture {
@@ -66,6 +68,32 @@ Picture read(const Spec& spec, const std::string& report_json, const std::string
     }
     p.title = spec.actions[static_cast<std::size_t>(p.seed_action)] + " at " + state_text(spec.space, p.seed);
     return p;
+}
+
+bool Frame::held(std::size_t j) const {
+    const RenderLayout& L = layout;
+    return j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) &&
+           j != L.facet_cols.value_or(SIZE_MAX);
+}
+
+StateIndex Frame::state_at(const Space& space, const Positions& base, int fr, int fc, int c, int dr) const {
+    const RenderLayout& L = layout;
+    Positions pos = base;
+    pos[L.grid_x] = static_cast<std::uint64_t>(c);
+    if (L.grid_y != L.grid_x) pos[L.grid_y] = static_cast<std::uint64_t>(L.origin_bottom ? rows - 1 - dr : dr);
+    if (L.facet_rows) pos[*L.facet_rows] = static_cast<std::uint64_t>(fr);
+    if (L.facet_cols) pos[*L.facet_cols] = static_cast<std::uint64_t>(fc);
+    return state_index(space, pos);
+}
+
+std::string Frame::panel_name(const Space& space, int fr, int fc) const {
+    std::string name;
+    if (layout.facet_rows)
+        name += space.factors[*layout.facet_rows].name + "=" + value_text(space.factors[*layout.facet_rows], fr);
+    if (layout.facet_cols)
+        name += (name.empty() ? "" : ", ") + space.factors[*layout.facet_cols].name + "=" +
+                value_text(space.factors[*layout.facet_cols], fc);
+    return name;
 }
 
 Frame frame_of(const Spec& spec) {

@@ -47,6 +47,22 @@ Picture read(const Spec& spec, const std::string& report_json, const std::string
 struct Frame {
     RenderLayout layout;
     int columns = 0, rows = 0, facet_rows = 1, facet_cols = 1;
+
+    // Factor j is neither grid nor facet: the picture holds it at one value.
+    bool held(std::size_t j) const;
+    // The state in cell (column c, drawn row dr) of panel (fr, fc), the held
+    // factors at `base`'s positions.
+    StateIndex state_at(const Space& space, const Positions& base, int fr, int fc, int c, int dr) const;
+    // "P=R, D=Y": the facet values of panel (fr, fc); "" without facets.
+    std::string panel_name(const Space& space, int fr, int fc) const;
+    // Calls f(fr, fc, c, dr, state) for every cell, panel by panel, row by row.
+    template <class F>
+    void for_each_cell(const Space& space, const Positions& base, F&& f) const {
+        for (int fr = 0; fr < facet_rows; ++fr)
+            for (int fc = 0; fc < facet_cols; ++fc)
+                for (int dr = 0; dr < rows; ++dr)
+                    for (int c = 0; c < columns; ++c) f(fr, fc, c, dr, state_at(space, base, fr, fc, c, dr));
+    }
 };
 Frame frame_of(const Spec& spec);
 

@@ -74,34 +74,12 @@ private:
         bool heading = false, cross = false;
     };
 
-    StateIndex state_at(int fr, int fc, int c, int dr) const {
-        const RenderLayout& L = frame_.layout;
-        Positions pos = at_;
-        pos[L.grid_x] = static_cast<std::uint64_t>(c);
-        if (L.grid_y != L.grid_x)
-            pos[L.grid_y] = static_cast<std::uint64_t>(L.origin_bottom ? frame_.rows - 1 - dr : dr);
-        if (L.facet_rows) pos[*L.facet_rows] = static_cast<std::uint64_t>(fr);
-        if (L.facet_cols) pos[*L.facet_cols] = static_cast<std::uint64_t>(fc);
-        return state_index(space_, pos);
-    }
+    StateIndex state_at(int fr, int fc, int c, int dr) const { return frame_.state_at(space_, at_, fr, fc, c, dr); }
     template <class F>
     void for_each_cell(F&& f) const {
-        for (int fr = 0; fr < frame_.facet_rows; ++fr)
-            for (int fc = 0; fc < frame_.facet_cols; ++fc)
-                for (int dr = 0; dr < frame_.rows; ++dr)
-                    for (int c = 0; c < frame_.columns; ++c) f(fr, fc, c, dr, state_at(fr, fc, c, dr));
+        frame_.for_each_cell(space_, at_, f);
     }
-
-    std::string panel_name(int fr, int fc) const {
-        const RenderLayout& L = frame_.layout;
-        std::string name;
-        if (L.facet_rows)
-            name += space_.factors[*L.facet_rows].name + "=" + value_text(space_.factors[*L.facet_rows], fr);
-        if (L.facet_cols)
-            name += (name.empty() ? "" : ", ") + space_.factors[*L.facet_cols].name + "=" +
-                    value_text(space_.factors[*L.facet_cols], fc);
-        return name;
-    }
+    std::string panel_name(int fr, int fc) const { return frame_.panel_name(space_, fr, fc); }
 
     void build_legend() {
         if (view_ == AtlasView::rho) {
@@ -138,8 +116,7 @@ private:
         std::string held;
         const RenderLayout& L = frame_.layout;
         for (std::size_t j = 0; j < space_.factors.size(); ++j)
-            if (j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) &&
-                j != L.facet_cols.value_or(SIZE_MAX))
+            if (frame_.held(j))
                 held +=
                     (held.empty() ? "" : ", ") + space_.factors[j].name + "=" + value_text(space_.factors[j], at_[j]);
         title_ = wrap(

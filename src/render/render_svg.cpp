@@ -80,30 +80,13 @@ public:
 
 private:
     const std::string& label(ActionId a) const { return spec_.actions[static_cast<std::size_t>(a)]; }
-    bool held(std::size_t j) const {
-        const RenderLayout& L = frame_.layout;
-        return j != L.grid_x && j != L.grid_y && j != L.facet_rows.value_or(SIZE_MAX) &&
-               j != L.facet_cols.value_or(SIZE_MAX);
-    }
-
-    // The state drawn in cell (column c, drawn row dr) of panel (fr, fc).
+    bool held(std::size_t j) const { return frame_.held(j); }
     StateIndex state_at(int fr, int fc, int c, int dr) const {
-        const RenderLayout& L = frame_.layout;
-        Positions pos = seed_pos_;
-        pos[L.grid_x] = static_cast<std::uint64_t>(c);
-        if (L.grid_y != L.grid_x)
-            pos[L.grid_y] = static_cast<std::uint64_t>(L.origin_bottom ? frame_.rows - 1 - dr : dr);
-        if (L.facet_rows) pos[*L.facet_rows] = static_cast<std::uint64_t>(fr);
-        if (L.facet_cols) pos[*L.facet_cols] = static_cast<std::uint64_t>(fc);
-        return state_index(space_, pos);
+        return frame_.state_at(space_, seed_pos_, fr, fc, c, dr);
     }
-
     template <typename F>
     void for_each_cell(F&& f) const {
-        for (int fr = 0; fr < frame_.facet_rows; ++fr)
-            for (int fc = 0; fc < frame_.facet_cols; ++fc)
-                for (int dr = 0; dr < frame_.rows; ++dr)
-                    for (int c = 0; c < frame_.columns; ++c) f(fr, fc, c, dr, state_at(fr, fc, c, dr));
+        frame_.for_each_cell(space_, seed_pos_, f);
     }
 
     void count_drawn() {
@@ -187,16 +170,7 @@ private:
                                cls});
     }
 
-    std::string panel_name(int fr, int fc) const {
-        const RenderLayout& L = frame_.layout;
-        std::string name;
-        if (L.facet_rows)
-            name += space_.factors[*L.facet_rows].name + "=" + value_text(space_.factors[*L.facet_rows], fr);
-        if (L.facet_cols)
-            name += (name.empty() ? "" : ", ") + space_.factors[*L.facet_cols].name + "=" +
-                    value_text(space_.factors[*L.facet_cols], fc);
-        return name;
-    }
+    std::string panel_name(int fr, int fc) const { return frame_.panel_name(space_, fr, fc); }
 
     std::string caption() const {
         const RenderLayout& L = frame_.layout;
