@@ -2,6 +2,8 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 #include "command.hpp"
@@ -11,6 +13,7 @@
 #include "rrcf/atlas_files.hpp"
 #include "rrcf/render.hpp"
 #include "rrcf/state.hpp"
+#include "rrcf/validity.hpp"
 
 namespace rrcf::cli {
 
@@ -47,9 +50,15 @@ public:
         const AtlasView view = parse_named<AtlasView>(colour_, "--colour");
         StateIndex at = 0;
         if (!at_.empty()) at = parse_state(spec.space, at_, "--at");
+        if ((!at_.empty() || colour_ != "rho") && render_.empty())
+            throw Error(at_.empty() ? "--colour" : "--at", "only says what --render draws", "add --render FILE");
+        if (!at_.empty())
+            if (auto why = invalid_reason(spec.space, spec.validity, at))
+                throw Error("--at", "the state " + *why, "give a valid state of the slice to draw");
         if (!render_.empty()) {
             picture_format_of(render_, "--render");
             check_picture_size(spec);
+            check_outside(render_, out_);
             check_output_path(render_, overwrite_);
         }
         check_memory(spec.space);
@@ -93,6 +102,17 @@ public:
     }
 
 private:
+    // DIR is replaced whole: a picture inside it would go with the old one.
+    static void check_outside(const std::string& file, const std::string& dir) {
+        std::error_code ec;
+        const auto f = std::filesystem::weakly_canonical(std::filesystem::absolute(file, ec), ec);
+        const auto d = std::filesystem::weakly_canonical(std::filesystem::absolute(dir, ec), ec);
+        const auto [end, at] = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
+        if (end == d.end())
+            throw Error("--render", "'" + file + "' is inside --out " + dir + ", which is written whole",
+                        "put the picture beside the directory");
+    }
+
     // The arrays live in memory whole: refused before any work when they cannot.
     static void check_memory(const Space& space) {
         if (space.size > kMaxAtlasStates)

@@ -47,7 +47,7 @@ public:
         prepare();
         Comparison c{spec_, policies_, {}, std::nullopt};
         std::vector<std::unique_ptr<Policy>> loaded;
-        for (const ComparedPolicy& p : policies_) loaded.push_back(load_policy(spec_, p.file, popt_));
+        for (const ComparedPolicy& p : policies_) loaded.push_back(with_test_signal(load_policy(spec_, p.file, popt_)));
         std::vector<std::vector<std::string>> reports(seeds_list_.size());
         for (std::size_t i = 0; i < seeds_list_.size(); ++i) {
             c.seeds.push_back({seeds_list_[i], {}});
@@ -61,7 +61,10 @@ public:
                 }
             }
         }
-        if (all_) c.global = global(loaded);
+        if (all_) {
+            c.global = global(loaded);
+            if (!c.global) return interrupted();
+        }
         if (g_interrupted.load()) return interrupted();
         std::vector<PendingOutput> staged;
         if (!render_.empty()) {
@@ -108,7 +111,9 @@ private:
                 seeds_ == "all" ? all_seeds(spec_.space, validity_.get()) : read_seeds(spec_.space, seeds_);
             for (const Seed& s : list) {
                 if (!s.state) throw Error(seeds_, s.line, s.error);
-                seeds_list_.push_back(valid_seed(*s.state));
+                if (auto why = invalid_reason(spec_.space, spec_.validity, *s.state))
+                    throw Error(seeds_, s.line, "the seed state " + *why, "give valid states");
+                seeds_list_.push_back(*s.state);
             }
         }
         if (seeds_list_.empty() && !all_)
@@ -149,18 +154,28 @@ private:
                                                                                    {".md", ComparisonFormat::markdown},
                                                                                    {".csv", ComparisonFormat::csv},
                                                                                    {".json", ComparisonFormat::json}};
-        if (!format_.empty()) return parse_named<ComparisonFormat>(format_, "--format");
-        if (output_.empty() || output_ == "-") return ComparisonFormat::text;
-        const std::string ext = std::filesystem::path(output_).extension().string();
+        const bool to_file = !output_.empty() && output_ != "-";
+        const std::string ext = to_file ? std::filesystem::path(output_).extension().string() : "";
+        std::optional<ComparisonFormat> by_extension;
         for (const auto& [e, f] : kExtensions)
-            if (ext == e) return f;
+            if (ext == e) by_extension = f;
+        if (!format_.empty()) {
+            const ComparisonFormat f = parse_named<ComparisonFormat>(format_, "--format");
+            if (by_extension && *by_extension != f)
+                throw Error("--format", format_ + " contradicts the extension of --output " + output_,
+                            "drop --format, or name the file .txt, .md, .csv or .json to match");
+            return f;
+        }
+        if (!to_file) return ComparisonFormat::text;
+        if (by_extension) return *by_extension;
         throw Error(
             "--output",
             "'" + output_ + "' has " + (ext.empty() ? "no extension" : "the extension " + ext) + ", not a comparison's",
             "name it .txt, .md, .csv or .json, or give --format");
     }
 
-    GlobalComparison global(std::vector<std::unique_ptr<Policy>>& loaded) {
+    // nullopt when interrupted (an interrupted atlas is incomplete).
+    std::optional<GlobalComparison> global(std::vector<std::unique_ptr<Policy>>& loaded) {
         std::vector<Atlas> atlases;
         ProgressLine progress(quiet_);
         for (std::size_t p = 0; p < loaded.size(); ++p) {
@@ -178,6 +193,7 @@ private:
             } catch (const std::invalid_argument& e) {
                 throw Error(spec_.path, e.what(), "compare seeds instead (--state, --seeds)");
             }
+            if (atlases.back().interrupted) return std::nullopt;
         }
         std::vector<const Atlas*> pointers;
         for (const Atlas& a : atlases) pointers.push_back(&a);

@@ -37,11 +37,13 @@ Json region_json(const AtlasInput& in, std::size_t r) {
             {"min_rho", optional_distance(g.min_rho)}};
 }
 
-// Regions ordered by `before`, the first kAtlasListed.
+// Regions ordered by `before`, the first kAtlasListed; `with_rho`: only regions
+// some state of which has a rho (one that cannot be flipped is not fragile).
 template <class Before>
-Json listed_regions(const AtlasInput& in, Before&& before) {
-    std::vector<std::size_t> order(in.atlas.regions.size());
-    for (std::size_t r = 0; r < order.size(); ++r) order[r] = r;
+Json listed_regions(const AtlasInput& in, Before&& before, bool with_rho) {
+    std::vector<std::size_t> order;
+    for (std::size_t r = 0; r < in.atlas.regions.size(); ++r)
+        if (!with_rho || in.atlas.regions[r].min_rho) order.push_back(r);
     const std::size_t n = std::min(kAtlasListed, order.size());
     std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(), before);
     Json list = Json::array();
@@ -106,8 +108,8 @@ std::string atlas_json(const AtlasInput& in) {
               {"actions", actions},
               {"regions", {{"count", a.regions.size()}, {"sizes", size_histogram(a)}}},
               {"rho", {{"histogram", rho}, {"none", none}}},
-              {"fragile", listed_regions(in, fragile)},
-              {"robust", listed_regions(in, robust)},
+              {"fragile", listed_regions(in, fragile, true)},
+              {"robust", listed_regions(in, robust, false)},
               {"files",
                {{"action", "action.npy"},
                 {"region", "region.npy"},

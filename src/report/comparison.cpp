@@ -95,7 +95,7 @@ void global_text(std::ostringstream& out, const Comparison& c) {
     for (std::size_t p = 0; p < c.policies.size(); ++p) {
         const auto& s = g.policies[p];
         out << "  " << c.policies[p].name << ": " << s.regions << " regions (largest " << s.largest_region << ", "
-            << s.singleton_regions << " of one state); rho " << rho_distribution(s) << "\n";
+            << s.singleton_regions << " of one state); metric rho " << rho_distribution(s) << "\n";
     }
     constexpr std::size_t kShown = 20;  // a screenful; the JSON lists kChangedListed
     if (!g.changed.empty()) out << "changed states:\n";
@@ -146,7 +146,7 @@ std::string comparison_markdown(const Comparison& c) {
         const GlobalComparison& g = *c.global;
         out << "### All " << g.valid_states << " valid states\n\nThe policies agree on " << g.agree << " ("
             << percent(g.agree, g.valid_states) << ") and differ on " << g.changed_count << ".\n\n"
-            << "| policy | regions | largest | of one state | ρ: states |\n|---|---|---|---|---|\n";
+            << "| policy | regions | largest | of one state | metric ρ: states |\n|---|---|---|---|---|\n";
         for (std::size_t p = 0; p < c.policies.size(); ++p) {
             const auto& s = g.policies[p];
             out << "| " << cell(c.policies[p].name) << " | " << s.regions << " | " << s.largest_region << " | "
@@ -217,7 +217,7 @@ std::string comparison_json(const Comparison& c) {
                            {"regions", s.regions},
                            {"largest_region", s.largest_region},
                            {"singleton_regions", s.singleton_regions},
-                           {"rho", rho},
+                           {"metric_rho", rho},
                            {"no_rho", s.no_rho}});
         }
         Json changed = Json::array();

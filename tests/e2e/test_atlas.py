@@ -158,6 +158,16 @@ def bad_atlas_setups_write_nothing():
         check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
     check(not os.path.exists(os.path.join(TMP, "huge")), "a refused atlas left a directory")
     check({n: open(os.path.join(out, n), "rb").read() for n in os.listdir(out)} == before, "the existing atlas changed")
+    for args, fragment in ((["--out", out, "--overwrite", "--render", os.path.join(out, "pic.svg")],
+                            "is inside --out"),
+                           (["--out", os.path.join(TMP, "x1"), "--colour", "region"], "--colour: only says what --render"),
+                           (["--out", os.path.join(TMP, "x2"), "--render", os.path.join(TMP, "p.svg"), "--at", "9,0,0,0"],
+                            "--at: value 9 is out of domain")):
+        r = rrcf("atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", *args)
+        check(r.returncode == 2 and fragment in r.stderr, (args, r.stderr))
+    r = rrcf("atlas", "--spec", "configs/taxi-v3-valid.yaml", "--policy", "policies/taxi-v3/optimal.csv", "--out",
+             os.path.join(TMP, "x3"), "--render", os.path.join(TMP, "p.svg"), "--at", "0,0,R,R")
+    check(r.returncode == 2 and "--at: the state" in r.stderr, r.stderr)
     leftovers = [n for n in os.listdir(TMP) if ".rrcf-" in n]
     check(leftovers == [], f"staging directories left: {leftovers}")
     atlas(TAXI, "policies/taxi-v3/mlp-50.onnx", out, "--overwrite")

@@ -104,7 +104,7 @@ def all_agrees_with_the_atlases():
     for p, name in zip(a["policies"], POLICIES[:2]):
         atlas = json.load(open(os.path.join(TMP, "atlas-" + os.path.basename(name), "atlas.json")))
         check(p["regions"] == atlas["regions"]["count"], (name, p["regions"]))
-        check(p["rho"] == atlas["rho"]["histogram"] and p["no_rho"] == atlas["rho"]["none"], name)
+        check(p["metric_rho"] == atlas["rho"]["histogram"] and p["no_rho"] == atlas["rho"]["none"], name)
     text = compare("--all", policies=POLICIES[:2], seeds=[])
     check(f"all 500 valid states: the policies agree on {500 - len(differ)}" in text, text)
     check(text.count("\n  (x=") == min(20, len(differ)), "a screenful of changed states in text")
@@ -130,12 +130,21 @@ def bad_comparisons_are_one_line_errors():
         (["--policy", POLICIES[0], "--policy", POLICIES[1], "-o", "c.pdf"], "has the extension .pdf"),
         (["--policy", POLICIES[0], "--policy", POLICIES[1], "--render", "c.svg"], "is not an .html file"),
         (["--policy", POLICIES[0], "--policy", "policies/tag-4x4/greedy.csv"], "policies/tag-4x4/greedy.csv"),
+        (["--policy", POLICIES[0], "--policy", POLICIES[1], "-o", "c.csv", "--format", "json"],
+         "json contradicts the extension of --output c.csv"),
     ):
         r = rrcf(*base, *args)
         check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
     r = rrcf("compare", "--spec", TAXI, "--policy", POLICIES[0], "--policy", POLICIES[1])
     check(r.returncode == 2 and "nothing to compare (give --state, --seeds or --all)" in r.stderr, r.stderr)
     check(not os.path.exists(os.path.join(SRC, "c.pdf")), "a refused output was written")
+    # An interrupt while the atlases are computed: exit 130, nothing written.
+    out = os.path.join(TMP, "interrupted.json")
+    r = subprocess.run([RRCF, "compare", "--spec", TAXI, "--policy", POLICIES[1], "--policy", POLICIES[2], "--all",
+                        "-o", out, "--quiet", "--batch-size", "50"], cwd=SRC, capture_output=True, text=True,
+                       timeout=120, env=dict(os.environ, RRCF_TEST_SIGNAL_AFTER="300"))
+    check(r.returncode == 130 and "compare: interrupted; nothing written" in r.stderr and not os.path.exists(out),
+          (r.returncode, r.stderr))
 
 
 @conditional
