@@ -149,29 +149,14 @@ private:
                         "compare seeds instead (--state, --seeds)");
     }
 
+    // --format, else --output's extension, else text.
     ComparisonFormat comparison_format() const {
         static constexpr std::pair<const char*, ComparisonFormat> kExtensions[] = {{".txt", ComparisonFormat::text},
                                                                                    {".md", ComparisonFormat::markdown},
                                                                                    {".csv", ComparisonFormat::csv},
                                                                                    {".json", ComparisonFormat::json}};
-        const bool to_file = !output_.empty() && output_ != "-";
-        const std::string ext = to_file ? std::filesystem::path(output_).extension().string() : "";
-        std::optional<ComparisonFormat> by_extension;
-        for (const auto& [e, f] : kExtensions)
-            if (ext == e) by_extension = f;
-        if (!format_.empty()) {
-            const ComparisonFormat f = parse_named<ComparisonFormat>(format_, "--format");
-            if (by_extension && *by_extension != f)
-                throw Error("--format", format_ + " contradicts the extension of --output " + output_,
-                            "drop --format, or name the file .txt, .md, .csv or .json to match");
-            return f;
-        }
-        if (!to_file) return ComparisonFormat::text;
-        if (by_extension) return *by_extension;
-        throw Error(
-            "--output",
-            "'" + output_ + "' has " + (ext.empty() ? "no extension" : "the extension " + ext) + ", not a comparison's",
-            "name it .txt, .md, .csv or .json, or give --format");
+        return output_format<ComparisonFormat>(format_, output_, kExtensions, "a comparison's")
+            .value_or(ComparisonFormat::text);
     }
 
     // nullopt when interrupted (an interrupted atlas is incomplete).

@@ -127,24 +127,7 @@ private:
     ReportFormat report_format() const {
         static constexpr std::pair<const char*, ReportFormat> kExtensions[] = {
             {".json", ReportFormat::json}, {".csv", ReportFormat::csv}, {".txt", ReportFormat::text}};
-        std::optional<ReportFormat> by_extension;
-        std::string ext;
-        if (!output_.empty() && output_ != "-") {
-            ext = std::filesystem::path(output_).extension().string();
-            for (const auto& [e, f] : kExtensions)
-                if (ext == e) by_extension = f;
-        }
-        if (!format_.empty()) {
-            const ReportFormat f = parse_named<ReportFormat>(format_, "--format");
-            if (by_extension && *by_extension != f)
-                throw Error("--format", format_ + " contradicts the extension of --output " + output_,
-                            "drop --format, or name the file .json, .csv or .txt to match");
-            return f;
-        }
-        if (by_extension) return *by_extension;
-        if (!ext.empty())
-            throw Error("--output", "'" + output_ + "' has the extension " + ext + ", not a report's",
-                        "name it .json, .csv or .txt, or give --format json|csv|text");
+        if (const auto f = output_format<ReportFormat>(format_, output_, kExtensions, "a report's")) return *f;
         if (!output_.empty() && output_ != "-") return ReportFormat::json;
         return ::isatty(STDOUT_FILENO) ? ReportFormat::text : ReportFormat::json;
     }

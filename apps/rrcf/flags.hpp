@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -64,6 +66,33 @@ struct SearchFlags {
     RegionOutput output() const;
     SearchOptions options(const PolicyOptions& policy, const Spec& spec) const;
 };
+
+// The format of an --output file: --format when given (an error when the file's
+// extension names another format), else its extension's from `extensions`
+// (an error naming `what` and the accepted ones when it is another); nullopt
+// when there is neither (no --output, "-", or a name without an extension).
+template <NamedEnum E>
+std::optional<E> output_format(const std::string& format, const std::string& output,
+                               std::span<const std::pair<const char*, E>> extensions, const std::string& what) {
+    const bool to_file = !output.empty() && output != "-";
+    const std::string ext = to_file ? std::filesystem::path(output).extension().string() : "";
+    std::optional<E> by_extension;
+    std::string accepted;
+    for (const auto& [e, f] : extensions) {
+        if (ext == e) by_extension = f;
+        accepted += (accepted.empty() ? "" : ", ") + std::string(e);
+    }
+    if (!format.empty()) {
+        const E f = parse_named<E>(format, "--format");
+        if (by_extension && *by_extension != f)
+            throw Error("--format", format + " contradicts the extension of --output " + output,
+                        "drop --format, or name the file " + accepted + " to match");
+        return f;
+    }
+    if (by_extension || ext.empty()) return by_extension;
+    throw Error("--output", "'" + output + "' has the extension " + ext + ", not " + what,
+                "name it " + accepted + ", or give --format " + name_bars<E>());
+}
 
 // Throws rrcf::Error naming the later flag when two outputs (flag, path) are one
 // file, or a path is empty: the check before any work.

@@ -216,7 +216,7 @@ def output_extensions_are_checked_before_any_work():
     check(rrcf("explain", *ROVER, "--state", "0,0,sun,N", "-o", report).returncode == 0, "explain")
     for args, fragment in (
         (["explain", *ROVER, "--state", "0,0,sun,N", "-o", "r.md"],
-         "--output: 'r.md' has the extension .md, not a report's (name it .json, .csv or .txt"),
+         "--output: 'r.md' has the extension .md, not a report's (name it .json, .csv, .txt, or give --format"),
         (["explain", *ROVER, "--state", "0,0,sun,N", "-o", "r.csv", "--format", "json"], "json contradicts"),
         (["explain", *ROVER, "--state", "0,0,sun,N", "--render", "r.pdf"],
          "--render: 'r.pdf' has the extension .pdf, not a picture's (name it .svg, .html or .png)"),
