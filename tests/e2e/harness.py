@@ -47,6 +47,21 @@ def check(cond, what):
         raise AssertionError(what)
 
 
+def write_u8_npy(path, data):
+    """A NumPy 1.0 uint8 array of `data` (bytes), as a table policy, without numpy."""
+    header = "{'descr': '|u1', 'fortran_order': False, 'shape': (%d,), }" % len(data)
+    header += " " * (63 - (10 + len(header)) % 64) + "\n"
+    with open(path, "wb") as f:
+        f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode() + data)
+
+
+def fetch_table(path):
+    """configs/minigrid-fetch-5x5-n2.yaml's 5 M states: a table of mostly "forward"."""
+    n = 9 * 4 * (2 * 6 * 9) ** 2 * 12
+    write_u8_npy(path, bytes([2, 2, 0, 2, 1, 2, 2]) * (n // 7) + bytes([2]) * (n % 7))
+    return path
+
+
 def in_ci():
     return os.environ.get("CI") == "true"
 

@@ -9,7 +9,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, main, test  # noqa: E402
+from harness import check, fetch_table, main, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-constraints-")
@@ -145,13 +145,7 @@ def minigrid_empty_explains_and_draws():
 
 @test
 def minigrid_fetch_constraints_hold():
-    table = os.path.join(TMP, "fetch.npy")
-    n = 9 * 4 * (2 * 6 * 9) ** 2 * 12
-    header = "{'descr': '|u1', 'fortran_order': False, 'shape': (%d,), }" % n
-    header += " " * (63 - (10 + len(header)) % 64) + "\n"
-    with open(table, "wb") as f:
-        f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode())
-        f.write(bytes([2, 2, 0, 2, 1, 2, 2]) * (n // 7) + bytes([2]) * (n % 7))  # mostly forward
+    table = fetch_table(os.path.join(TMP, "fetch.npy"))
     spec = ["--spec", "configs/minigrid-fetch-5x5-n2.yaml", "--policy", table]
     seed = "x=1,y=1,dir=right,o1_type=key,o1_colour=red,o1_x=3,o1_y=1,o2_type=ball,o2_colour=blue,o2_x=2,o2_y=3," \
            "target_type=ball,target_colour=blue"

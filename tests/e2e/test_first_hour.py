@@ -17,7 +17,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
-from harness import check, conditional, main, require_program, test  # noqa: E402
+from harness import check, conditional, fetch_table, main, require_program, test, write_u8_npy  # noqa: E402
 from picture_check import ET, picture_problems, png_pixels  # noqa: E402
 
 RRCF, SRC = os.path.abspath(sys.argv[1]), sys.argv[2]
@@ -148,13 +148,7 @@ actions: [go_forward_carefully, stop_and_wait_for_the_operator]
                     for hd in ("north_by_northwest", "south"):
                         f.write(f"{x},{y},{w},{hd},{'go_forward_carefully' if x + y < 2 else 'stop_and_wait_for_the_operator'}\n")
     # MiniGrid Fetch (5 M states, a 170-character title): a table of mostly "forward", no underlay.
-    fetch = os.path.join(TMP, "fetch.npy")
-    n = 9 * 4 * (2 * 6 * 9) ** 2 * 12
-    header = "{'descr': '|u1', 'fortran_order': False, 'shape': (%d,), }" % n
-    header += " " * (63 - (10 + len(header)) % 64) + "\n"
-    with open(fetch, "wb") as f:
-        f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode())
-        f.write(bytes([2, 2, 0, 2, 1, 2, 2]) * (n // 7) + bytes([2]) * (n % 7))
+    fetch = fetch_table(os.path.join(TMP, "fetch.npy"))
     fetch_seed = ("x=1,y=1,dir=right,o1_type=key,o1_colour=red,o1_x=3,o1_y=1,o2_type=ball,o2_colour=blue,o2_x=2,"
                   "o2_y=3,target_type=ball,target_colour=blue")
     cases = [
@@ -241,11 +235,7 @@ def ties_spec():
         f.write("name: ties\nfactors:\n" + "".join(f"  - {{name: {n}, kind: numeric, range: [0, 1]}}\n" for n in names)
                 + "actions: [low, high]\n")
     table = os.path.join(TMP, "ties.npy")
-    actions = bytes(int(bin(s).count("1") >= 3) for s in range(4096))
-    header = "{'descr': '|u1', 'fortran_order': False, 'shape': (4096,), }"
-    header += " " * (63 - (10 + len(header)) % 64) + "\n"
-    with open(table, "wb") as f:
-        f.write(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode() + actions)
+    write_u8_npy(table, bytes(int(bin(s).count("1") >= 3) for s in range(4096)))
     return ["--spec", spec, "--policy", table, "--state", ",".join("0" * 12)]
 
 
