@@ -230,9 +230,12 @@ void ChildProcess::exchange(std::string_view request, std::string& reply,
         }
         if (fds[1].revents) drain_stderr();
         if (!rest.empty() && fds[2].revents) {
-            if ((fds[2].revents & (POLLERR | POLLHUP)) || !write_some(to_child_, rest))
-                throw ChildFailure{ChildFailure::stopped_reading,
-                                   "stopped reading its input and " + exit_description()};
+            if ((fds[2].revents & (POLLERR | POLLHUP)) || !write_some(to_child_, rest)) {
+                // Whether the write or the read notices first is a race: a child that exited says so either way.
+                std::string how = exit_description();
+                if (exited_) throw ChildFailure{ChildFailure::exited, how};
+                throw ChildFailure{ChildFailure::stopped_reading, "closed its input but is still running"};
+            }
         }
         if (fds[0].revents) {
             const ssize_t got = ::read(from_child_, buf, sizeof buf);
