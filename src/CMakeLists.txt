@@ -11,6 +11,8 @@ add_library(rrcf_core
   core/space.cpp
   core/atlas.cpp
   core/search.cpp
+  core/certify.cpp
+  core/region_fill.cpp
   core/metric_walk.cpp)
 target_link_libraries(rrcf_core PUBLIC TBB::tbb)
 

@@ -27,6 +27,7 @@ add_executable(rrcf_tests
   unit/test_report_verify.cpp
   unit/test_pictures.cpp
   unit/test_atlas.cpp
+  unit/test_fill.cpp
 )
 target_link_libraries(rrcf_tests PRIVATE rrcf_lib Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

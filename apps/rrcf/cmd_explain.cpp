@@ -91,7 +91,8 @@ private:
                 progress_->states("materializing the policy", done, total);
             };
             options_.progress = [this](const SearchProgress& p) {
-                progress_->states("searching", p.opened, 0, "distance " + std::to_string(p.distance));
+                progress_->states("searching", p.opened, 0,
+                                  p.by_distance ? "distance " + std::to_string(p.distance) : "filling the region");
             };
         }
         format_kind_ = report_format();

@@ -67,6 +67,7 @@ public:
             ::kill(::getpid(), signal_);
     }
     PolicyCounters counters() const override { return inner_->counters(); }
+    bool answers_from_memory() const override { return inner_->answers_from_memory(); }
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:
@@ -156,6 +157,9 @@ void SearchFlags::add(CLI::App& cmd, bool mask) {
     cmd.add_option("--time-limit", time_limit, "stop the search after SECONDS (reported as stopped: time)")
         ->check(CLI::NonNegativeNumber);
     cmd.add_option("--max-memory", max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
+    cmd.add_option("--engine", engine,
+                   "how exact mode finds the region: auto (default: fill where it applies, see docs/search.md) | "
+                   "queue (in metric order) | fill (a bitset flood fill)");
     cmd.add_option("--cf-search", cf_search,
                    "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid "
                    "states: the metric minimum)");
@@ -175,6 +179,7 @@ RegionOutput SearchFlags::output() const { return parse_named<RegionOutput>(regi
 SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec) const {
     SearchOptions o;
     o.cf_search = parse_named<CfSearch>(cf_search, "--cf-search");
+    o.engine = parse_named<Engine>(engine, "--engine");
     for (const std::string& t : targets) {
         const ActionId id = action_id(spec, t, "--target");
         if (std::find(o.targets.begin(), o.targets.end(), id) == o.targets.end()) o.targets.push_back(id);

@@ -57,7 +57,7 @@ struct PolicyFlags {
 
 // The search: explain and batch.
 struct SearchFlags {
-    std::string mode = "exact", region_output = "auto", max_memory, cf_search = "region";
+    std::string mode = "exact", region_output = "auto", max_memory, cf_search = "region", engine = "auto";
     std::vector<std::string> targets;
     std::optional<double> time_limit;
     unsigned jobs = 1;

@@ -28,6 +28,7 @@ public:
     double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
     PolicyCounters counters() const override { return {inner_queries(), fill_seconds_}; }
+    bool answers_from_memory() const override { return full_.load() || inner_->answers_from_memory(); }
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:

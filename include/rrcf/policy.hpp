@@ -42,6 +42,9 @@ public:
     // outside the declared ones).
     virtual void act(std::span<const StateIndex> states, std::span<ActionId> actions) = 0;
     virtual PolicyCounters counters() const { return {}; }
+    // True when every answer is a memory read (a table, a materialized cache), so
+    // asking a few states at a time costs no more than asking thousands.
+    virtual bool answers_from_memory() const { return false; }
     virtual std::vector<PolicySetting> settings() const { return {}; }
 };
 

@@ -43,9 +43,20 @@ inline constexpr Named<StopReason> kStopReasonNames[] = {{StopReason::max_expand
                                                          {StopReason::interrupted, "interrupted"}};
 constexpr NameTable<StopReason> names_of(StopReason) { return {"stop reason", kStopReasonNames}; }
 
+// How exact mode finds the region. queue: layer by layer in metric order (Dial's
+// bucket queue), the only engine for cutoff, radius, bounds, budgets, a time limit
+// and checkpoints. fill: a flood fill over bitsets, a word of 64 states at a time,
+// in index order; the same explanation and counts, faster on large spaces.
+// automatic: fill where it applies and the policy answers from memory, else queue.
+enum class Engine { automatic, queue, fill };
+inline constexpr Named<Engine> kEngineNames[] = {
+    {Engine::automatic, "auto"}, {Engine::queue, "queue"}, {Engine::fill, "fill"}};
+constexpr NameTable<Engine> names_of(Engine) { return {"engine", kEngineNames}; }
+
 struct SearchProgress {
     std::uint64_t opened = 0, visited = 0;  // so far
-    Distance distance = 0;                  // the distance being opened
+    Distance distance = 0;                  // the distance being opened (queue engine)
+    bool by_distance = true;                // false for the fill, which has no distance order
 };
 
 struct SearchOptions {
@@ -63,6 +74,7 @@ struct SearchOptions {
     bool keep_continuation = false;  // on a budget, time, memory or interrupt stop, fill Explanation::continuation
     const StateFilter* validity = nullptr;  // which states exist (nullptr: all); never asked, counted or reported
     CfSearch cf_search = CfSearch::region;
+    Engine engine = Engine::automatic;
     std::vector<ActionId> targets;  // "why not a'?": the nearest valid states choosing each
     // Told how far the search is between chunks of work (from the thread that
     // called explain()); for a progress display, so it must be cheap.
@@ -188,7 +200,7 @@ struct Explanation {
 
 // Throws std::invalid_argument for inconsistent options (radius without a
 // max_distance, a seed outside the space, max_depth on a space of more than
-// 2^40 states); policy errors propagate. With jobs > 1 the policy must accept
+// 2^40 states, Engine::fill where it does not apply); policy errors propagate. With jobs > 1 the policy must accept
 // concurrent act() calls (tables do; CachedPolicy serializes a network).
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
 

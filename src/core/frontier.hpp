@@ -21,6 +21,7 @@ namespace rrcf {
 // a hash set, which grows with the states seen, otherwise.
 class VisitedSet {
 public:
+    static constexpr StateIndex kDenseLimit = StateIndex{1} << 36;  // 8 GiB of bits at most
     VisitedSet(StateIndex space_size, std::optional<std::uint64_t> budget)
         : dense_(space_size <= kDenseLimit && bitset_bytes(space_size) <= budget.value_or(~std::uint64_t{0}) / 2) {
         if (dense_) bits_.assign(space_size / 64 + 1, 0);
@@ -81,7 +82,6 @@ public:
     }
 
 private:
-    static constexpr StateIndex kDenseLimit = StateIndex{1} << 36;  // 8 GiB of bits at most
     bool dense_;
     std::vector<std::uint64_t> bits_;
     std::unordered_set<StateIndex> hashed_;

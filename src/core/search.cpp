@@ -14,8 +14,10 @@
 // states opened are the same for any order and any number of threads.
 #include "rrcf/search.hpp"
 
+#include "core/certify.hpp"
 #include "core/frontier.hpp"
 #include "core/metric_walk.hpp"
+#include "core/region_fill.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -496,33 +498,9 @@ std::size_t Search::open_in_chunks(std::span<const std::uint64_t> todo, std::siz
 
 // What the search may claim, from what it opened and what cut it short.
 void Search::certify() {
-    const Distance settled_below = std::min(settled_below_, cut_below_);  // every state closer was opened
     if (!ex_.stopped) ex_.stopped = cut_stop_;
-    const bool cut_short = truncated_ || budget_stopped_;
-    ex_.region.finish();
-    auto by_distance = [](const Counterfactual& a, const Counterfactual& b) {
-        return a.distance != b.distance ? a.distance < b.distance : a.state < b.state;
-    };
-    std::sort(ex_.boundary.begin(), ex_.boundary.end(), by_distance);
-    std::sort(ex_.minimal.begin(), ex_.minimal.end(), by_distance);
-    ex_.complete.region = ex_.complete.boundary = !cut_short;
-    if (nearest_invalid_ != kInfinity) ex_.nearest_invalid = nearest_invalid_;
-    if (nearest_) {
-        ex_.complete.radius = *nearest_ <= settled_below;
-        ex_.complete.tied_minima = *nearest_ < settled_below;
-        // Cut short, the bucket order certifies only up to the nearest invalid
-        // state: beyond it a detour may reach boundary states late.
-        if (cut_short && nearest_invalid_ < *nearest_) ex_.complete.radius = ex_.complete.tied_minima = false;
-        if (ex_.complete.radius) ex_.rho = *nearest_;
-        ex_.status = ex_.complete.radius && ex_.complete.tied_minima ? CounterfactualStatus::found
-                                                                     : CounterfactualStatus::unknown;
-        ex_.metric_minimal = ex_.status == CounterfactualStatus::found && nearest_invalid_ >= *nearest_;
-    } else if (!cut_short) {
-        // The region is closed under valid perturbations: without invalid states met, the whole (unfrozen) space.
-        ex_.status = CounterfactualStatus::proven_absent;
-        ex_.complete.radius = ex_.complete.tied_minima = true;
-        ex_.metric_minimal = nearest_invalid_ == kInfinity;
-    }
+    rrcf::certify(ex_, {nearest_, std::min(settled_below_, cut_below_), truncated_ || budget_stopped_,
+                        nearest_invalid_ == kInfinity ? std::nullopt : std::optional<Distance>(nearest_invalid_)});
 }
 
 void validate(const Space& space, const SearchOptions& opt) {
@@ -540,7 +518,13 @@ Explanation explain(const Space& space, Policy& policy, StateIndex seed, const S
     if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");
     if (opt.validity && !opt.validity->valid(seed)) throw std::invalid_argument("the seed state is invalid");
     validate(space, opt);
-    Explanation ex = Search(space, policy, seed, opt).run(nullptr);
+    const bool fill = opt.engine == Engine::fill ||
+                      (opt.engine == Engine::automatic && policy.answers_from_memory() && fill_applies(space, opt));
+    if (fill && !fill_applies(space, opt))
+        throw std::invalid_argument(
+            "the fill engine answers exact mode without a distance or depth bound, count budgets, a time limit or "
+            "checkpoints, on spaces of at most 2^36 states");
+    Explanation ex = fill ? fill_region(space, policy, seed, opt) : Search(space, policy, seed, opt).run(nullptr);
     walk_by_metric(space, policy, opt, ex);
     return ex;
 }

@@ -190,6 +190,7 @@ public:
         data_ = file_.data() + h_.data_offset;
     }
 
+    bool answers_from_memory() const override { return true; }
     void act(std::span<const StateIndex> states, std::span<ActionId> out) override {
         switch (h_.itemsize * (h_.kind == 'u' ? -1 : 1)) {
             case 1: return read<std::int8_t>(states, out);

@@ -123,6 +123,7 @@ public:
         : inner_(std::move(inner)), agent_(std::move(agent)) {}
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override { inner_->act(states, actions); }
     PolicyCounters counters() const override { return inner_->counters(); }
+    bool answers_from_memory() const override { return inner_->answers_from_memory(); }
     std::vector<PolicySetting> settings() const override {
         std::vector<PolicySetting> out = inner_->settings();
         out.push_back({"agent", agent_, SettingSource::flag});

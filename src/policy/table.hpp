@@ -25,6 +25,7 @@ public:
     void done_loading() { lines_.clear(); }
     // Throws rrcf::Error naming the first state that has no entry.
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override;
+    bool answers_from_memory() const override { return true; }
 
 private:
     static constexpr std::int16_t kMissing = -1;

@@ -1,0 +1,550 @@
+// The fill: exact mode's region as a flood fill over bitsets.
+//
+// The region is the seed's connected component among the valid states choosing
+// its action, and the boundary is every valid state next to it choosing another;
+// neither depends on the order the states are met, so there is no need for the
+// metric order of the bucket queue. States are handled a word of 64 consecutive
+// indices at a time. A unit perturbation along a factor of stride s moves a set
+// of states of one word by s bit positions, so the neighbours of a word's new
+// region states are a few shifted and masked words ("moves"); those that land in
+// the same word are filled at once, the others are offered to their word.
+//
+// Words with offered states are marked pending and swept in index order,
+// alternately ascending and descending, so a region grown toward higher (or lower)
+// indices is filled in one sweep. With jobs > 1 the index is cut into chunks and
+// the pending chunks of a sweep are filled in parallel: a word is only ever filled
+// by the task of its chunk, and other tasks offer it states with atomic ORs.
+//
+// Each valid state met is asked once, so the counts are those of the bucket queue.
+#include "core/region_fill.hpp"
+
+#include "core/certify.hpp"
+#include "core/frontier.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
+#include <chrono>
+#include <stdexcept>
+#include <utility>
+
+namespace rrcf {
+
+namespace {
+
+constexpr std::uint64_t kAll = ~std::uint64_t{0};
+// With jobs > 1, chunks of at least 2^12 states, about 256 per thread: small
+// chunks let a sweep reach states offered by other chunks (measured in bench/).
+constexpr std::uint64_t kChunkWordsMin = 64;
+constexpr std::uint64_t kChunksPerJob = 256;
+constexpr std::uint64_t kCheckEvery = 1 << 12;  // words filled between looks at the interrupt flag
+// In index order the nearest counterfactuals often come late, so a thread keeps
+// at most this many ties at its nearest distance so far; past it, the ties are
+// found again at the end from the visited and region bits, and asked again
+// (counted in policy_queries).
+constexpr std::size_t kTiesKept = 1 << 16;
+
+// Bits [a, b) of a word, clamped to 0..64.
+std::uint64_t range_mask(std::int64_t a, std::int64_t b) {
+    a = std::max<std::int64_t>(a, 0);
+    b = std::min<std::int64_t>(b, 64);
+    if (a >= b) return 0;
+    const std::uint64_t below_b = b == 64 ? kAll : (std::uint64_t{1} << b) - 1;
+    return below_b & ~((std::uint64_t{1} << a) - 1);
+}
+
+// One perturbable factor as the fill sees it: which bits of a word hold which of
+// its values. Along the index a factor's value runs in blocks of `stride` states,
+// repeating every `period` = stride * size states; a word starting at index b sees
+// them from offset b mod period.
+struct Axis {
+    FactorKind kind = FactorKind::numeric;
+    std::int64_t stride = 1, size = 2, period = 2;
+    // period < 64: per value, 128 bits (two words) with bit i set iff (i mod period) / stride is that value.
+    std::vector<std::array<std::uint64_t, 2>> pattern;
+
+    Axis(FactorKind k, std::uint64_t s, std::uint64_t n)
+        : kind(k), stride(static_cast<std::int64_t>(s)), size(static_cast<std::int64_t>(n)),
+          period(static_cast<std::int64_t>(s * n)) {
+        if (period >= 64) return;
+        pattern.assign(n, {0, 0});
+        for (unsigned i = 0; i < 128; ++i)
+            pattern[(i % static_cast<unsigned>(period)) / static_cast<unsigned>(stride)][i / 64] |= std::uint64_t{1}
+                                                                                                    << (i % 64);
+    }
+    // The bits of the word at `offset` whose value is `value`.
+    std::uint64_t value_mask(std::uint64_t offset, std::int64_t value) const {
+        if (period < 64) {  // offset < period < 64
+            const auto& [low, high] = pattern[static_cast<std::size_t>(value)];
+            return offset == 0 ? low : (low >> offset) | (high << (64 - offset));
+        }
+        const std::int64_t lo = value * stride - static_cast<std::int64_t>(offset);
+        return range_mask(lo, lo + stride) | range_mask(lo + period, lo + period + stride);
+    }
+    // Calls f(value, mask) for the values the word at `offset` holds (a value may come twice).
+    template <class F>
+    void for_each_value(std::uint64_t offset, F&& f) const {
+        if (period < 64) {
+            for (std::int64_t v = 0; v < size; ++v) f(v, value_mask(offset, v));
+            return;
+        }
+        const auto o = static_cast<std::int64_t>(offset);
+        for (std::int64_t q = o / stride; q <= (o + 63) / stride; ++q)
+            f(q >= size ? q - size : q, range_mask(q * stride - o, (q + 1) * stride - o));
+    }
+    // Calls move(bits, delta) for each unit perturbation of the states `from`:
+    // the states bits moves to lie delta indices away.
+    template <class Move>
+    void moves(std::uint64_t offset, std::uint64_t from, Move&& move) const {
+        switch (kind) {
+            case FactorKind::numeric: {
+                move(from & ~value_mask(offset, size - 1), stride);
+                move(from & ~value_mask(offset, 0), -stride);
+                break;
+            }
+            case FactorKind::cyclic: {
+                const std::uint64_t first = value_mask(offset, 0), last = value_mask(offset, size - 1);
+                move(from & ~last, stride);
+                move(from & last, -(size - 1) * stride);
+                move(from & ~first, -stride);
+                move(from & first, (size - 1) * stride);
+                break;
+            }
+            case FactorKind::categorical:
+                for_each_value(offset, [&](std::int64_t v, std::uint64_t mask) {
+                    if (const std::uint64_t bits = from & mask)
+                        for (std::int64_t u = 0; u < size; ++u)
+                            if (u != v) move(bits, (u - v) * stride);
+                });
+                break;
+        }
+    }
+};
+
+// Plain or atomic access to a shared word, by whether other threads touch it.
+template <bool Shared>
+struct Access {
+    static std::uint64_t load(std::uint64_t& x) {  // sequentially consistent: a plain load on x86
+        if constexpr (Shared) return std::atomic_ref<std::uint64_t>(x).load();
+        return x;
+    }
+    static std::uint64_t peek(std::uint64_t& x) {  // a hint, which may be stale
+        if constexpr (Shared) return std::atomic_ref<std::uint64_t>(x).load(std::memory_order_relaxed);
+        return x;
+    }
+    static void store(std::uint64_t& x, std::uint64_t v) {
+        if constexpr (Shared)
+            std::atomic_ref<std::uint64_t>(x).store(v, std::memory_order_relaxed);
+        else
+            x = v;
+    }
+    static std::uint64_t fetch_or(std::uint64_t& x, std::uint64_t v) {
+        if constexpr (Shared) return std::atomic_ref<std::uint64_t>(x).fetch_or(v);
+        const std::uint64_t old = x;
+        x |= v;
+        return old;
+    }
+    static void clear(std::uint64_t& x, std::uint64_t v) {
+        if constexpr (Shared)
+            std::atomic_ref<std::uint64_t>(x).fetch_and(~v);
+        else
+            x &= ~v;
+    }
+    static std::uint64_t take(std::uint64_t& x) {
+        if constexpr (Shared) return std::atomic_ref<std::uint64_t>(x).exchange(0);
+        const std::uint64_t old = x;
+        x = 0;
+        return old;
+    }
+    static void flag(std::uint8_t& x) {
+        if constexpr (Shared)
+            std::atomic_ref<std::uint8_t>(x).store(1, std::memory_order_relaxed);
+        else
+            x = 1;
+    }
+};
+
+// What one thread's part of the fill found, merged at the end.
+struct FillOutput {
+    std::uint64_t asked = 0;  // valid states asked
+    std::vector<Counterfactual> boundary, minimal;
+    bool listing = true;
+    bool ties_dropped = false;  // more than kTiesKept at `nearest`: minimal is empty
+    std::uint64_t boundary_size = 0;
+    std::optional<Distance> nearest;
+    std::optional<Distance> nearest_invalid;
+
+    void add(const Counterfactual& c, std::optional<std::uint64_t> limit) {
+        ++boundary_size;
+        if (listing && limit && boundary.size() >= *limit) {
+            listing = false;
+            std::vector<Counterfactual>().swap(boundary);
+        }
+        if (listing) boundary.push_back(c);
+        if (!nearest || c.distance < *nearest) {
+            nearest = c.distance;
+            minimal.clear();
+            ties_dropped = false;
+        }
+        if (c.distance != *nearest || ties_dropped) return;
+        if (minimal.size() == kTiesKept) {
+            ties_dropped = true;
+            std::vector<Counterfactual>().swap(minimal);
+            return;
+        }
+        minimal.push_back(c);
+    }
+};
+
+class RegionFill {
+public:
+    RegionFill(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
+        : space_(space), policy_(policy), seed_(seed), opt_(opt), seed_pos_(positions_of(space, seed)),
+          words_(space.size / 64 + 1), visited_(words_, 0), region_(words_, 0), offered_(words_, 0),
+          pending_(words_ / 64 + 1, 0) {
+        if (opt.jobs > 1) {
+            remote_.assign(words_, 0);
+            remote_pending_.assign(pending_.size(), 0);
+        }
+        for (std::size_t j = 0; j < space.factors.size(); ++j)
+            if (!space.factors[j].frozen && space.factors[j].size > 1)
+                axes_.emplace_back(space.metric_kinds[j], space.strides[j], space.factors[j].size);
+        const std::uint64_t jobs = std::max(1u, opt.jobs);
+        // Chunks are whole words of pending bits (64 words at least); one thread sweeps a single chunk.
+        std::uint64_t chunk_words = std::max<std::uint64_t>(64, std::bit_ceil(words_));
+        if (jobs > 1) chunk_words = std::max(kChunkWordsMin, std::bit_ceil(words_ / (kChunksPerJob * jobs)));
+        chunk_shift_ = static_cast<unsigned>(std::countr_zero(chunk_words));
+        flagged_.assign(((words_ - 1) >> chunk_shift_) + 1, 0);
+    }
+
+    Explanation run();
+
+private:
+    // The steps of run(): the seed, sweeps until nothing is pending, what was found.
+    void start_from_seed();
+    void sweep_pending(bool ascending);
+    template <bool Shared>
+    void sweep(std::uint64_t chunk, bool ascending, FillOutput& out);
+    template <bool Shared>
+    void fill_word(std::uint64_t w, bool remote, FillOutput& out);
+    template <bool Shared>
+    std::uint64_t ask(std::uint64_t w, std::uint64_t states, FillOutput& out);
+    template <bool Shared>
+    std::uint64_t spread(std::uint64_t w, std::uint64_t from, const std::uint64_t* offsets);
+    template <bool Shared>
+    void offer(std::uint64_t w, std::uint64_t states, std::uint64_t from);
+    void gather(Explanation& ex);
+    std::uint64_t find_ties(Explanation& ex, Distance nearest);
+    std::optional<StopReason> should_stop();
+    Distance distance_from_seed(StateIndex s) const;
+
+    const Space& space_;
+    Policy& policy_;
+    StateIndex seed_;
+    const SearchOptions& opt_;
+    Positions seed_pos_;
+    ActionId seed_action_ = 0;
+    std::vector<Axis> axes_;
+    std::uint64_t words_;
+    std::vector<std::uint64_t> visited_;  // states met (asked, or judged invalid)
+    std::vector<std::uint64_t> region_;   // states of the region
+    // States offered to a word and not yet looked at, and the words with offers
+    // (one bit each). With jobs > 1 these are only ever touched by the task of the
+    // word's chunk; other chunks' tasks offer through remote_, with atomic ORs.
+    std::vector<std::uint64_t> offered_, pending_;
+    std::vector<std::uint64_t> remote_, remote_pending_;
+    std::vector<std::uint8_t> flagged_;  // chunks with a pending word
+    unsigned chunk_shift_ = 0;
+    std::atomic<bool> stop_{false};
+    std::optional<StopReason> stopped_;
+    std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+    FillOutput out_;  // one thread
+    std::optional<tbb::task_arena> arena_;
+    std::optional<tbb::enumerable_thread_specific<FillOutput>> outputs_;
+};
+
+Distance RegionFill::distance_from_seed(StateIndex s) const {
+    Distance d = 0;
+    for (std::size_t j = space_.factors.size(); j-- > 0;) {
+        const std::uint64_t n = space_.factors[j].size;
+        const std::uint64_t rest = s / n;
+        d += factor_distance(space_, j, seed_pos_[j], s - rest * n);
+        s = rest;
+    }
+    return d;
+}
+
+// Offers `states` of word w, from a word of chunk `from`; the sweep of w's chunk
+// looks at them.
+template <bool Shared>
+inline __attribute__((always_inline)) void RegionFill::offer(std::uint64_t w, std::uint64_t states,
+                                                             std::uint64_t from) {
+    using A = Access<Shared>;
+    states &= ~A::peek(visited_[w]);
+    if (!states) return;
+    const bool own = !Shared || w >> chunk_shift_ == from;
+    std::uint64_t& offered = own ? offered_[w] : remote_[w];
+    std::uint64_t& pending = own ? pending_[w >> 6] : remote_pending_[w >> 6];
+    const std::uint64_t bit = std::uint64_t{1} << (w & 63);
+    if (own) {
+        offered |= states;
+        if (!(pending & bit)) {
+            pending |= bit;
+            A::flag(flagged_[w >> chunk_shift_]);
+        }
+        return;
+    }
+    // Offered already, or the word already pending: its task will look (these loads
+    // and the task's clear-then-take are ordered, so no offer is lost).
+    if ((A::load(offered) & states) == states) return;
+    A::fetch_or(offered, states);
+    if (!(A::load(pending) & bit) && !(A::fetch_or(pending, bit) & bit)) A::flag(flagged_[w >> chunk_shift_]);
+}
+
+// The unit perturbations of the region states `from` of word w: those landing in
+// w itself are returned, the others offered to their words.
+template <bool Shared>
+std::uint64_t RegionFill::spread(std::uint64_t w, std::uint64_t from, const std::uint64_t* offsets) {
+    std::uint64_t own = 0;
+    const std::uint64_t chunk = w >> chunk_shift_;
+    auto move = [&](std::uint64_t bits, std::int64_t delta) {
+        if (!bits) return;
+        const std::int64_t word_shift = delta >> 6;  // floor(delta / 64)
+        const unsigned bit_shift = static_cast<unsigned>(delta & 63);
+        const std::uint64_t low = bits << bit_shift;
+        const std::uint64_t high = bit_shift ? bits >> (64 - bit_shift) : 0;
+        const std::uint64_t t = w + static_cast<std::uint64_t>(word_shift);
+        if (low) t == w ? (void)(own |= low) : offer<Shared>(t, low, chunk);
+        if (high) t + 1 == w ? (void)(own |= high) : offer<Shared>(t + 1, high, chunk);
+    };
+    for (std::size_t a = 0; a < axes_.size(); ++a) axes_[a].moves(offsets[a], from, move);
+    return own;
+}
+
+// Asks the policy for `states` of word w; returns those choosing the seed's
+// action and records the others as counterfactuals.
+template <bool Shared>
+std::uint64_t RegionFill::ask(std::uint64_t w, std::uint64_t states, FillOutput& out) {
+    StateIndex asked[64];
+    ActionId actions[64];
+    std::size_t n = 0;
+    for (std::uint64_t x = states; x; x &= x - 1) {
+        const StateIndex s = w * 64 + static_cast<unsigned>(std::countr_zero(x));
+        if (opt_.validity && !opt_.validity->valid(s)) {
+            const Distance d = distance_from_seed(s);
+            if (!out.nearest_invalid || d < *out.nearest_invalid) out.nearest_invalid = d;
+            continue;
+        }
+        asked[n++] = s;
+    }
+    if (n == 0) return 0;
+    policy_.act(std::span<const StateIndex>(asked, n), std::span<ActionId>(actions, n));
+    out.asked += n;
+    std::uint64_t same = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (actions[i] == seed_action_)
+            same |= std::uint64_t{1} << (asked[i] & 63);
+        else
+            out.add({asked[i], actions[i], distance_from_seed(asked[i])}, opt_.boundary_limit);
+    }
+    return same;
+}
+
+// Looks at the states offered to word w, and fills the word from them: the
+// region states found spread to their neighbours, in this word at once.
+template <bool Shared>
+void RegionFill::fill_word(std::uint64_t w, bool remote, FillOutput& out) {
+    using A = Access<Shared>;
+    std::uint64_t fresh = std::exchange(offered_[w], 0);
+    if (Shared && remote) fresh |= A::take(remote_[w]);
+    fresh &= ~A::peek(visited_[w]);
+    if (!fresh) return;
+    std::uint64_t offsets[64];  // a factor of one value is no axis, so 63 bits of index hold at most 63 axes
+    const StateIndex base = w * 64;
+    for (std::size_t a = 0; a < axes_.size(); ++a) offsets[a] = base % static_cast<std::uint64_t>(axes_[a].period);
+    while (fresh) {
+        A::store(visited_[w], A::peek(visited_[w]) | fresh);
+        const std::uint64_t same = ask<Shared>(w, fresh, out);
+        region_[w] |= same;
+        fresh = spread<Shared>(w, same, offsets) & ~A::peek(visited_[w]);
+    }
+}
+
+// Fills the pending words of one chunk in index order.
+template <bool Shared>
+void RegionFill::sweep(std::uint64_t chunk, bool ascending, FillOutput& out) {
+    using A = Access<Shared>;
+    const std::uint64_t first = (chunk << chunk_shift_) >> 6;
+    const std::uint64_t end = std::min<std::uint64_t>(((chunk + 1) << chunk_shift_) >> 6, pending_.size());
+    std::uint64_t filled = 0;
+    for (std::uint64_t i = 0; i < end - first; ++i) {
+        const std::uint64_t p = ascending ? first + i : end - 1 - i;
+        for (std::uint64_t bits; (bits = pending_[p] | (Shared ? A::load(remote_pending_[p]) : 0)) != 0;) {
+            const unsigned b = ascending ? static_cast<unsigned>(std::countr_zero(bits))
+                                         : 63 - static_cast<unsigned>(std::countl_zero(bits));
+            const std::uint64_t bit = std::uint64_t{1} << b;
+            pending_[p] &= ~bit;
+            const bool remote = Shared && (A::load(remote_pending_[p]) & bit);
+            if (remote) A::clear(remote_pending_[p], bit);
+            fill_word<Shared>(p * 64 + b, remote, out);
+            if (++filled % kCheckEvery == 0) {
+                if (opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed)) stop_ = true;
+                if (stop_.load(std::memory_order_relaxed)) return;
+                if constexpr (!Shared)  // the calling thread: it may tell the progress display
+                    if (opt_.progress && filled % (16 * kCheckEvery) == 0)
+                        opt_.progress({1 + out.asked, 1 + out.asked, 0, false});
+            }
+        }
+        if (stop_.load(std::memory_order_relaxed)) return;
+    }
+}
+
+// One sweep over the chunks flagged since the last: one thread, or their tasks in parallel.
+void RegionFill::sweep_pending(bool ascending) {
+    std::vector<std::uint64_t> chunks;
+    for (std::uint64_t c = 0; c < flagged_.size(); ++c)
+        if (flagged_[c]) {
+            flagged_[c] = 0;
+            chunks.push_back(c);
+        }
+    if (!ascending) std::reverse(chunks.begin(), chunks.end());
+    if (!arena_) {
+        for (std::uint64_t c : chunks) sweep<false>(c, ascending, out_);
+        return;
+    }
+    arena_->execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks.size(), 1), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) sweep<true>(chunks[i], ascending, outputs_->local());
+        });
+    });
+}
+
+std::optional<StopReason> RegionFill::should_stop() {
+    if (opt_.progress) {
+        std::uint64_t asked = out_.asked;
+        if (outputs_)
+            for (const FillOutput& o : *outputs_) asked += o.asked;
+        opt_.progress({1 + asked, 1 + asked, 0, false});
+    }
+    if (stop_) return StopReason::interrupted;
+    return interrupt_or_time(opt_, started_);
+}
+
+// The seed alone: its action is what the region keeps; its neighbours are offered.
+void RegionFill::start_from_seed() {
+    StateIndex one[1] = {seed_};
+    ActionId action[1] = {0};
+    policy_.act(one, action);
+    seed_action_ = action[0];
+    const std::uint64_t w = seed_ / 64, bit = std::uint64_t{1} << (seed_ & 63);
+    visited_[w] |= bit;
+    region_[w] |= bit;
+    std::uint64_t offsets[64];
+    for (std::size_t a = 0; a < axes_.size(); ++a) offsets[a] = (w * 64) % static_cast<std::uint64_t>(axes_[a].period);
+    offer<false>(w, spread<false>(w, bit, offsets), w >> chunk_shift_);
+}
+
+Explanation RegionFill::run() {
+    start_from_seed();
+    if (opt_.jobs > 1) {
+        arena_.emplace(static_cast<int>(opt_.jobs));
+        outputs_.emplace();
+    }
+    for (bool ascending = true; std::find(flagged_.begin(), flagged_.end(), 1) != flagged_.end();
+         ascending = !ascending) {
+        sweep_pending(ascending);
+        if ((stopped_ = should_stop())) break;
+    }
+    Explanation ex;
+    ex.mode = Mode::exact;
+    ex.cf_search = opt_.cf_search;
+    ex.seed = seed_;
+    ex.seed_action = seed_action_;
+    ex.stopped = stopped_;
+    gather(ex);
+    ex.stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    return ex;
+}
+
+// Merges what the threads found into the explanation and states what it proves.
+void RegionFill::gather(Explanation& ex) {
+    std::vector<FillOutput*> parts{&out_};
+    if (outputs_)
+        for (FillOutput& o : *outputs_) parts.push_back(&o);
+    SearchEnd end;
+    bool listing = true;
+    std::uint64_t listed = 0;
+    for (FillOutput* o : parts) {
+        ex.stats.opened += o->asked;
+        ex.boundary_size += o->boundary_size;
+        listing = listing && o->listing;
+        listed += o->boundary.size();
+        if (o->nearest && (!end.nearest || *o->nearest < *end.nearest)) end.nearest = o->nearest;
+        if (o->nearest_invalid && (!end.nearest_invalid || *o->nearest_invalid < *end.nearest_invalid))
+            end.nearest_invalid = o->nearest_invalid;
+    }
+    ex.boundary_listed = listing && !(opt_.boundary_limit && listed > *opt_.boundary_limit);
+    bool ties_dropped = false;
+    for (FillOutput* o : parts) {
+        if (ex.boundary_listed) ex.boundary.insert(ex.boundary.end(), o->boundary.begin(), o->boundary.end());
+        if (o->nearest && o->nearest == end.nearest) {
+            ex.minimal.insert(ex.minimal.end(), o->minimal.begin(), o->minimal.end());
+            ties_dropped = ties_dropped || o->ties_dropped;
+        }
+        *o = FillOutput{};
+    }
+    const std::uint64_t asked_again = ties_dropped ? find_ties(ex, *end.nearest) : 0;
+    ex.stats.opened += 1;  // the seed
+    ex.stats.visited = ex.stats.opened;
+    ex.stats.policy_queries = ex.stats.opened + asked_again;
+    std::uint64_t region_size = 0;
+    for (std::uint64_t word : region_) region_size += static_cast<std::uint64_t>(std::popcount(word));
+    if (region_size > space_.size / 64 + 1024) {  // as dense as StateSet would have made it
+        ex.region = StateSet::from_parts(space_.size, true, std::move(region_));
+    } else {
+        ex.region = StateSet(space_.size);
+        for (std::uint64_t w = 0; w < words_; ++w)
+            for (std::uint64_t x = region_[w]; x; x &= x - 1)
+                ex.region.insert(w * 64 + static_cast<unsigned>(std::countr_zero(x)));
+    }
+    end.cut_short = stopped_.has_value();
+    end.settled_below = end.cut_short ? 0 : ~Distance{0};
+    certify(ex, end);
+}
+
+// Every counterfactual at `nearest`, from the bits: the states met, not in the
+// region, valid, at that distance. Each was asked already; returns how many are asked again.
+std::uint64_t RegionFill::find_ties(Explanation& ex, Distance nearest) {
+    ex.minimal.clear();
+    std::vector<StateIndex> ties;
+    for (std::uint64_t w = 0; w < words_; ++w)
+        for (std::uint64_t x = visited_[w] & ~region_[w]; x; x &= x - 1) {
+            const StateIndex s = w * 64 + static_cast<unsigned>(std::countr_zero(x));
+            if (distance_from_seed(s) == nearest && !(opt_.validity && !opt_.validity->valid(s))) ties.push_back(s);
+        }
+    std::vector<ActionId> actions(ties.size());
+    policy_.act(ties, actions);
+    ex.minimal.reserve(ties.size());
+    for (std::size_t i = 0; i < ties.size(); ++i) ex.minimal.push_back({ties[i], actions[i], nearest});
+    return ties.size();
+}
+
+}  // namespace
+
+bool fill_applies(const Space& space, const SearchOptions& opt) {
+    const std::uint64_t bytes = 3 * VisitedSet::bitset_bytes(space.size);
+    return opt.mode == Mode::exact && !opt.max_distance && !opt.max_depth && !opt.max_expanded &&
+           !opt.max_policy_queries && !opt.time_limit_s && !opt.keep_continuation &&
+           space.size <= VisitedSet::kDenseLimit && bytes <= opt.max_memory.value_or(~std::uint64_t{0}) / 2;
+}
+
+Explanation fill_region(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
+    return RegionFill(space, policy, seed, opt).run();
+}
+
+}  // namespace rrcf

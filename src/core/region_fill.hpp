@@ -1,0 +1,21 @@
+#pragma once
+// Exact mode as a flood fill over bitsets (private to src/core): the robustness
+// region is the seed's connected component, so it can be found in index order,
+// a word of 64 states at a time, instead of in metric order. See region_fill.cpp.
+#include "rrcf/search.hpp"
+
+namespace rrcf {
+
+// Whether the fill can answer these options: exact mode without a distance or
+// depth bound, count budgets, a time limit or a continuation, on a space whose
+// bitsets (about 3 bits per state) fit a bitset index and half of max_memory.
+bool fill_applies(const Space& space, const SearchOptions& options);
+
+// The same Explanation as the bucket queue's for these options: region, boundary,
+// minimal counterfactuals, completeness and the visited/opened/policy_queries
+// counts (each valid state met is asked once either way). An interrupt stops it
+// with nothing certified. With jobs > 1 the policy must accept concurrent act()
+// calls. Requires fill_applies(); policy errors propagate.
+Explanation fill_region(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
+
+}  // namespace rrcf

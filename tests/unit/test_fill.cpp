@@ -1,0 +1,252 @@
+// The fill engine (exact mode as a bitset flood fill) against the definitions
+// and against the bucket queue, on random spaces small (inside a word) and large
+// (strides past a word and past a parallel chunk), with and without constraints.
+#include <catch2/catch.hpp>
+
+#include "helpers.hpp"
+#include "oracle.hpp"
+#include "random_case.hpp"
+#include "random_validity.hpp"
+#include "rrcf/search.hpp"
+#include "rrcf/validity.hpp"
+
+using namespace rrcf;
+using namespace rrcf::test;
+
+namespace {
+
+// A table policy as the CLI's tables are: answers from memory, counted.
+class TablePolicy final : public Policy {
+public:
+    explicit TablePolicy(const std::vector<ActionId>& actions) : actions_(actions), asked_(actions.size()) {}
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        for (std::size_t i = 0; i < states.size(); ++i) {
+            actions[i] = actions_[states[i]];
+            asked_[states[i]].fetch_add(1);
+        }
+    }
+    bool answers_from_memory() const override { return true; }
+    std::uint64_t asked_twice() const {
+        return static_cast<std::uint64_t>(std::count_if(asked_.begin(), asked_.end(), [](auto& n) { return n > 1; }));
+    }
+
+private:
+    const std::vector<ActionId>& actions_;
+    std::vector<std::atomic<int>> asked_;
+};
+
+// Up to 2^16 states in 2 to 5 factors of up to 60 values: strides of many words,
+// and with two threads several chunks (of 2^12 states at least).
+Case large_case(std::mt19937_64& rng) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    std::vector<Factor> fs;
+    const int k = pick(2, 5);
+    std::uint64_t size = 1;
+    for (int j = 0; j < k; ++j) {
+        Factor f;
+        f.name = "f" + std::to_string(j);
+        f.kind = static_cast<FactorKind>(pick(0, 2));
+        const std::uint64_t room = (std::uint64_t{1} << 16) / size;
+        f.size = std::max<std::uint64_t>(1, std::min<std::uint64_t>(room, static_cast<std::uint64_t>(pick(1, 60))));
+        size *= f.size;
+        f.weight = static_cast<std::uint64_t>(pick(0, 2) ? 1 : pick(1, 3));
+        f.frozen = pick(0, 9) == 0;
+        fs.push_back(f);
+    }
+    Case c;
+    c.space = make_space(fs, static_cast<Metric>(pick(0, 5) < 4 ? 0 : pick(1, 2)));
+    const Space& sp = c.space;
+    const int n_actions = pick(2, 4), n_centres = pick(2, 6), noise = pick(0, 2);
+    std::vector<StateIndex> centres;
+    std::vector<ActionId> centre_action;
+    for (int i = 0; i < n_centres; ++i) {
+        centres.push_back(std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng));
+        centre_action.push_back(pick(0, n_actions - 1));
+    }
+    c.actions.resize(sp.size);
+    for (StateIndex s = 0; s < sp.size; ++s) {
+        std::size_t best = 0;
+        for (std::size_t i = 1; i < centres.size(); ++i)
+            if (distance(sp, s, centres[i]) < distance(sp, s, centres[best])) best = i;
+        c.actions[s] = pick(0, 99) < noise ? pick(0, n_actions - 1) : centre_action[best];
+    }
+    c.seed = std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng);
+    return c;
+}
+
+Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, const StateFilter* validity = nullptr,
+                std::uint64_t asked_again = 0) {
+    o.engine = engine;
+    o.jobs = jobs;
+    o.validity = validity;
+    TablePolicy policy(c.actions);
+    Explanation ex = explain(c.space, policy, c.seed, o);
+    REQUIRE(policy.asked_twice() == asked_again);  // every state asked once, whatever the threads
+    REQUIRE(ex.stats.policy_queries == ex.stats.opened + asked_again);
+    return ex;
+}
+
+void require_same(const Explanation& a, const Explanation& b) {
+    REQUIRE(a.seed_action == b.seed_action);
+    REQUIRE(a.region.to_vector() == b.region.to_vector());
+    REQUIRE(a.region.dense() == b.region.dense());
+    REQUIRE(a.boundary_listed == b.boundary_listed);
+    REQUIRE(a.boundary.size() == b.boundary.size());
+    for (std::size_t i = 0; i < a.boundary.size(); ++i)
+        REQUIRE((a.boundary[i].state == b.boundary[i].state && a.boundary[i].distance == b.boundary[i].distance &&
+                 a.boundary[i].action == b.boundary[i].action));
+    REQUIRE(a.minimal.size() == b.minimal.size());
+    for (std::size_t i = 0; i < a.minimal.size(); ++i)
+        REQUIRE((a.minimal[i].state == b.minimal[i].state && a.minimal[i].action == b.minimal[i].action &&
+                 a.minimal[i].distance == b.minimal[i].distance));
+    REQUIRE(a.boundary_size == b.boundary_size);
+    REQUIRE(a.rho == b.rho);
+    REQUIRE(a.status == b.status);
+    REQUIRE(a.metric_minimal == b.metric_minimal);
+    REQUIRE(a.nearest_invalid == b.nearest_invalid);
+    REQUIRE(a.stopped == b.stopped);
+    REQUIRE(a.stats.visited == b.stats.visited);
+    REQUIRE(a.stats.opened == b.stats.opened);
+    REQUIRE(a.stats.policy_queries == b.stats.policy_queries);
+    REQUIRE((a.complete.region == b.complete.region && a.complete.boundary == b.complete.boundary &&
+             a.complete.radius == b.complete.radius && a.complete.tied_minima == b.complete.tied_minima));
+}
+
+// The fill, with one and two threads, against the definitions and the queue.
+void check_case(const Case& c, const Oracle& o, const SearchOptions& opt, const StateFilter* validity) {
+    const Explanation queue = run(c, opt, Engine::queue, 1, validity);
+    for (unsigned jobs : {1u, 2u}) {
+        INFO("jobs " << jobs);
+        const Explanation fill = run(c, opt, Engine::fill, jobs, validity);
+        // By the definitions: the region, its boundary, and the nearest of the boundary.
+        const auto R = o.region();
+        const auto C = o.boundary(R);
+        std::optional<Distance> rho;
+        std::set<StateIndex> nearest;
+        for (StateIndex s : C) {
+            const Distance d = o.dist(c.seed, s);
+            if (!rho || d < *rho) nearest.clear();
+            if (!rho || d <= *rho) nearest.insert(s);
+            rho = rho ? std::min(*rho, d) : d;
+        }
+        REQUIRE(states_of(fill.region) == R);
+        if (fill.boundary_listed) REQUIRE(states_of(fill.boundary) == C);
+        REQUIRE(fill.boundary_size == C.size());
+        REQUIRE(fill.stats.visited == R.size() + C.size());
+        REQUIRE(fill.rho == rho);
+        REQUIRE(states_of(fill.minimal) == nearest);
+        std::optional<Distance> invalid;  // the nearest invalid neighbour of the region
+        for (StateIndex s : R)
+            for (StateIndex t : o.neighbours(s))
+                if (!o.ok(t)) invalid = invalid ? std::min(*invalid, o.dist(c.seed, t)) : o.dist(c.seed, t);
+        REQUIRE(fill.nearest_invalid == invalid);
+        require_same(fill, queue);
+    }
+}
+
+SearchOptions random_options(std::mt19937_64& rng) {
+    SearchOptions opt;
+    switch (std::uniform_int_distribution<int>(0, 3)(rng)) {
+        case 0: opt.boundary_limit = 0; break;  // --region-output summary
+        case 1: opt.boundary_limit = std::uniform_int_distribution<std::uint64_t>(0, 40)(rng); break;
+        default: break;
+    }
+    return opt;
+}
+
+}  // namespace
+
+TEST_CASE("the fill equals the definitions and the queue on small random spaces", "[fill][crosscheck]") {
+    std::mt19937_64 rng(20261214);
+    for (int iteration = 0; iteration < 600; ++iteration) {
+        const Case c = random_case(rng);
+        INFO("iteration " << iteration << " space size " << c.space.size << " seed " << c.seed);
+        check_case(c, Oracle{c.space, c.actions, c.seed}, random_options(rng), nullptr);
+    }
+}
+
+TEST_CASE("the fill equals the definitions and the queue on large random spaces", "[fill][crosscheck]") {
+    std::mt19937_64 rng(1214);
+    for (int iteration = 0; iteration < 50; ++iteration) {
+        const Case c = large_case(rng);
+        INFO("iteration " << iteration << " space size " << c.space.size << " seed " << c.seed);
+        check_case(c, Oracle{c.space, c.actions, c.seed}, random_options(rng), nullptr);
+    }
+}
+
+TEST_CASE("the fill equals the definitions and the queue with constraints and forbid", "[fill][crosscheck]") {
+    std::mt19937_64 rng(77);
+    for (int iteration = 0; iteration < 400; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        INFO("iteration " << iteration << " space size " << c.space.size << " seed " << c.seed);
+        const auto filter = make_state_filter(c.space, v.validity);
+        Oracle o{c.space, c.actions, c.seed, v.mask};
+        check_case(c, o, random_options(rng), filter.get());
+    }
+}
+
+TEST_CASE("more ties than a thread keeps are found again, all of them, and counted", "[fill]") {
+    // Seed all zeros; the action is 0 while at most one factor is non-zero, so the
+    // boundary is every state with two non-zero factors: 3 * 199^2 ties at distance 2.
+    std::vector<Factor> fs;
+    for (int j = 0; j < 3; ++j) fs.push_back({"f" + std::to_string(j), FactorKind::categorical, 0, 200});
+    Case c;
+    c.space = make_space(fs, Metric::hybrid);
+    c.actions.resize(c.space.size);
+    for (StateIndex s = 0; s < c.space.size; ++s) {
+        int nonzero = 0;
+        for (std::size_t j = 0; j < 3; ++j) nonzero += position(c.space, s, j) != 0;
+        c.actions[s] = nonzero <= 1 ? 0 : 1;
+    }
+    const std::uint64_t ties = 3 * 199 * 199;
+    const Explanation queue = run(c, {}, Engine::queue, 1);
+    for (unsigned jobs : {1u, 2u}) {
+        Explanation fill = run(c, {}, Engine::fill, jobs, nullptr, ties);  // the ties are asked again
+        REQUIRE(fill.minimal.size() == ties);
+        REQUIRE(fill.rho == Distance{2});
+        fill.stats.policy_queries -= ties;
+        require_same(fill, queue);
+    }
+}
+
+TEST_CASE("an interrupted fill certifies nothing", "[fill]") {
+    std::mt19937_64 rng(5);
+    const Case c = large_case(rng);
+    std::atomic<bool> interrupt{true};
+    SearchOptions opt;
+    opt.interrupt = &interrupt;
+    const Explanation ex = run(c, opt, Engine::fill, 1);
+    REQUIRE(ex.stopped == StopReason::interrupted);
+    REQUIRE(!ex.rho);
+    REQUIRE(ex.status == CounterfactualStatus::unknown);
+    REQUIRE(!(ex.complete.region || ex.complete.boundary || ex.complete.radius || ex.complete.tied_minima));
+}
+
+TEST_CASE("the fill only where it applies, and auto takes it for policies answering from memory", "[fill]") {
+    std::mt19937_64 rng(9);
+    const Case c = large_case(rng);
+    for (auto set : std::vector<std::function<void(SearchOptions&)>>{
+             [](SearchOptions& o) { o.mode = Mode::cutoff; }, [](SearchOptions& o) { o.max_distance = 3; },
+             [](SearchOptions& o) { o.max_depth = 3; }, [](SearchOptions& o) { o.max_expanded = 10; },
+             [](SearchOptions& o) { o.max_policy_queries = 10; }, [](SearchOptions& o) { o.time_limit_s = 9; },
+             [](SearchOptions& o) { o.keep_continuation = true; }, [](SearchOptions& o) { o.max_memory = 1024; }}) {
+        SearchOptions opt;
+        set(opt);
+        CHECK_THROWS_AS(run(c, opt, Engine::fill, 1), std::invalid_argument);
+        CHECK_NOTHROW(run(c, opt, Engine::automatic, 1));
+    }
+    // The progress callback tells the engine: the fill has no distance order.
+    auto engine_of = [&](Policy& policy) {
+        std::optional<bool> by_distance;
+        SearchOptions opt;
+        opt.progress = [&](const SearchProgress& p) { by_distance = p.by_distance; };
+        explain(c.space, policy, c.seed, opt);
+        return by_distance;
+    };
+    TablePolicy table(c.actions);
+    FunctionPolicy function([&](StateIndex s) { return c.actions[s]; });
+    REQUIRE(engine_of(table) == false);
+    REQUIRE(engine_of(function).value_or(true) == true);
+}
