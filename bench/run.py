@@ -114,31 +114,63 @@ def peak_rss_kb(cmd):
     return json.loads(r.stdout), rss, seconds
 
 
+# Case 3's runs per size: (engine, jobs, runs). The queue is the engine before
+# the fill, kept side by side; at 10^9 it runs once (a minute or more each).
+SCALE_RUNS = {6: [("queue", 1, 5), ("fill", 1, 5)], 7: [("queue", 1, 5), ("fill", 1, 5)],
+              8: [("queue", 1, 5), ("queue", 2, 5), ("fill", 1, 5), ("fill", 2, 5)],
+              9: [("queue", 1, 1), ("queue", 2, 1), ("fill", 1, 3), ("fill", 2, 3)]}
+
+
 def case_scale():
-    """3: exact search on synthetic 10^6..10^9-state tabular spaces, region output summary."""
+    """3: exact search on synthetic 10^6..10^9-state tabular spaces, region output summary, both engines.
+
+    The runs of one size are interleaved (one of each configuration in turn), so
+    that a slow spell of this shared machine falls on all of them alike."""
     os.makedirs(CACHE, exist_ok=True)
     rows = []
-    for k in (6, 7, 8, 9):
+    for k, configs in SCALE_RUNS.items():
         spec, table = os.path.join(CACHE, f"grid{k}.yaml"), os.path.join(CACHE, f"grid{k}.npy")
         if not os.path.exists(table):
             log(f"case 3: generating 10^{k}")
             run([PY, "bench/make_space.py", str(k), CACHE])
-        for jobs in ((1,) if k < 8 else (1, 2)):
-            runs = RUNS if k < 9 else 3
-            log(f"case 3: 10^{k} states, --jobs {jobs}, {runs} runs")
-            results = [peak_rss_kb([RRCF, "explain", "--spec", spec, "--policy", table, "--state", ",".join("0" * k),
-                                    "--format", "json", "--region-output", "summary", "--jobs", str(jobs)])
-                       for _ in range(runs)]
-            reps = [r[0] for r in results]
+        results = {c: [] for c in configs}
+        for r in range(max(runs for _, _, runs in configs)):
+            for engine, jobs, runs in configs:
+                if r >= runs:
+                    continue
+                log(f"case 3: 10^{k} states, {engine}, --jobs {jobs}, run {r + 1} of {runs}")
+                results[(engine, jobs, runs)].append(peak_rss_kb(
+                    [RRCF, "explain", "--spec", spec, "--policy", table, "--state", ",".join("0" * k), "--format",
+                     "json", "--region-output", "summary", "--jobs", str(jobs), "--engine", engine]))
+        for (engine, jobs, runs), got in results.items():
+            reps = [r[0] for r in got]
             search = median([r["stats"]["elapsed_s"] for r in reps])
             opened = reps[0]["stats"]["opened"]
-            rows.append({"states": 10 ** k, "jobs": jobs, "runs": runs, "region_size": reps[0]["region"]["size"],
+            rows.append({"states": 10 ** k, "engine": engine, "jobs": jobs, "runs": runs,
+                         "region_size": reps[0]["region"]["size"],
                          "region_fraction": reps[0]["region"]["size"] / 10 ** k, "opened": opened,
                          "search_s": search, "opened_per_s": opened / search,
-                         "wall_s": median([r[2] for r in results]),
-                         "peak_rss_mb": median([r[1] for r in results]) / 1024,
+                         "wall_s": median([r[2] for r in got]),
+                         "peak_rss_mb": median([r[1] for r in got]) / 1024,
                          "table_mb": os.path.getsize(table) / 2 ** 20})
     return rows
+
+
+def case_two_at_once():
+    """3b: what two cores give this machine: two independent one-thread fills at 10^8 at once, vs one alone.
+
+    The ceiling for `--jobs 2` on memory-bound work: the slower of the pair against a run alone."""
+    spec, table = os.path.join(CACHE, "grid8.yaml"), os.path.join(CACHE, "grid8.npy")
+    cmd = [RRCF, "explain", "--spec", spec, "--policy", table, "--state", ",".join("0" * 8), "--format", "json",
+           "--region-output", "summary", "--engine", "fill", "--jobs", "1"]
+    alone, pair = [], []
+    for r in range(RUNS):
+        log(f"case 3b: one alone and two at once, run {r + 1} of {RUNS}")
+        alone.append(json.loads(run(cmd).stdout)["stats"]["elapsed_s"])
+        procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, cwd=ROOT) for _ in range(2)]
+        pair.append(max(json.loads(p.communicate()[0])["stats"]["elapsed_s"] for p in procs))
+    return {"alone_s": median(alone), "slower_of_two_s": median(pair),
+            "throughput_of_two": 2 * median(alone) / median(pair)}
 
 
 def case_batch():
@@ -171,6 +203,7 @@ def verdict(ok):
 
 def write(results):
     c1, c2, c3, c4 = results["baseline"], results["inference"], results["scale"], results["batch"]
+    c3b = results["two_at_once"]
     md = [f"# rrcf benchmark results", "",
           f"{results['date']} on {results['machine']}, {results['cores']} cores; medians of {RUNS} runs "
           "(3 for 10^9), all cases measured in this one run. Regenerate with `make bench`.", "",
@@ -195,18 +228,35 @@ def write(results):
         md.append(f"| {r['policy']} | {r['visited']} | {r['inference_only_s']:.5f} | {r['rrcf_s']:.5f} | {r['ratio']:.2f} |")
     md += ["", f"Target ≤ 1.25×: {verdict(all(r['ratio'] <= 1.25 for r in c2))}.", "",
            "## 3. Tabular scale (exact mode, `--region-output summary`, memory-mapped uint8 .npy)", "",
-           "| states | jobs | region | opened | search s | opened/s | wall s | peak RSS MB | table MB |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "Both engines (`--engine queue`: metric order, `fill`: the bitset flood fill that `auto` picks here); "
+           "medians of the runs, interleaved. opened = region + boundary states, the same for both.", "",
+           "| states | engine | jobs | runs | region | opened | search s | opened/s | wall s | peak RSS MB | table MB |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in c3:
-        md.append(f"| 10^{len(str(r['states'])) - 1} | {r['jobs']} | {r['region_size']} ({100 * r['region_fraction']:.0f}%) | "
+        md.append(f"| 10^{len(str(r['states'])) - 1} | {r['engine']} | {r['jobs']} | {r['runs']} | "
+                  f"{r['region_size']} ({100 * r['region_fraction']:.0f}%) | "
                   f"{r['opened']} | {r['search_s']:.2f} | {r['opened_per_s'] / 1e6:.1f} M | {r['wall_s']:.2f} | "
                   f"{r['peak_rss_mb']:.0f} | {r['table_mb']:.0f} |")
-    e8 = next(r for r in c3 if r["states"] == 10 ** 8 and r["jobs"] == 1)
-    e9 = next(r for r in c3 if r["states"] == 10 ** 9 and r["jobs"] == 2)
-    md += ["", f"Targets: ≥ 20 M opened/s on one thread at 10^8: {verdict(e8['opened_per_s'] >= 20e6)} "
-           f"({e8['opened_per_s'] / 1e6:.1f} M/s); 10^9 exact in ≤ 120 s wall with `--jobs 2`: {verdict(e9['wall_s'] <= 120)} "
-           f"({e9['wall_s']:.0f} s); peak RSS ≤ 2 GB beyond the table: {verdict(e9['peak_rss_mb'] - e9['table_mb'] <= 2048)} "
-           f"({e9['peak_rss_mb'] - e9['table_mb']:.0f} MB; RSS counts the table pages read).", "",
+
+    def row(states, engine, jobs):
+        return next(r for r in c3 if r["states"] == states and r["engine"] == engine and r["jobs"] == jobs)
+    f8, f8j2, f9 = row(10 ** 8, "fill", 1), row(10 ** 8, "fill", 2), row(10 ** 9, "fill", 2)
+    q8 = row(10 ** 8, "queue", 1)
+    speedup2 = f8["search_s"] / f8j2["search_s"]
+    speedup9 = row(10 ** 9, "fill", 1)["search_s"] / f9["search_s"]
+    beyond9 = f9["peak_rss_mb"] - f9["table_mb"]
+    md += ["", f"Targets: 10^8 on one thread ≤ 2.5 s with ≥ 30 M states/s: "
+           f"{verdict(f8['search_s'] <= 2.5 and f8['opened_per_s'] >= 30e6)} ({f8['search_s']:.2f} s search, "
+           f"{f8['wall_s']:.2f} s wall, {f8['opened_per_s'] / 1e6:.0f} M/s; the queue {q8['search_s']:.2f} s); "
+           f"`--jobs 2` ≥ 1.6× `--jobs 1` at 10^8 and 10^9: {verdict(speedup2 >= 1.6 and speedup9 >= 1.6)} "
+           f"({speedup2:.2f}× and {speedup9:.2f}×, search); "
+           f"10^9 with `--jobs 2` ≤ 25 s wall: {verdict(f9['wall_s'] <= 25)} ({f9['wall_s']:.1f} s); "
+           f"peak RSS at 10^9 ≤ 1 GB beyond the table: {verdict(beyond9 <= 1024)} ({beyond9:.0f} MB; RSS counts "
+           f"the table pages read).", "",
+           f"What two cores give here: two independent one-thread fills at 10^8 started together take "
+           f"{c3b['slower_of_two_s']:.2f} s (the slower) against {c3b['alone_s']:.2f} s for one alone, so two "
+           f"threads of this memory-bound work can at best do {c3b['throughput_of_two']:.2f}× the work of one; "
+           f"`--jobs 2` reaches {speedup2:.2f}×.", "",
            "## 4. Batch with a shared cache vs one process per seed", "",
            f"All {c4['seeds']} Taxi-v3 states with `{c4['policy']}`: `rrcf batch` {c4['batch_s']:.2f} s vs "
            f"{c4['seeds']} `rrcf explain` processes {c4['per_seed_processes_s']:.2f} s: **{c4['speedup']:.0f}×**. "
@@ -235,6 +285,7 @@ def main():
     results["inference"] = case_inference()
     results["batch"] = case_batch()
     results["scale"] = case_scale()
+    results["two_at_once"] = case_two_at_once()
     results["total_s"] = time.perf_counter() - started
     write(results)
     log(f"wrote bench/results.md and bench/results.json in {results['total_s']:.0f} s")

@@ -25,6 +25,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -126,6 +128,35 @@ struct Axis {
     }
 };
 
+// Bitsets of a large space in transparent huge pages where the kernel allows:
+// their first touch then costs one fault per 2 MiB instead of one per 4 KiB,
+// which for 10^9 states is most of a second.
+template <class T>
+struct HugePageAllocator {
+    using value_type = T;
+    static constexpr std::size_t kHuge = std::size_t{1} << 21;
+    HugePageAllocator() = default;
+    template <class U>
+    HugePageAllocator(const HugePageAllocator<U>&) {}
+    T* allocate(std::size_t n) {
+        const std::size_t bytes = n * sizeof(T);
+        if (bytes < kHuge) return std::allocator<T>().allocate(n);
+        void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) throw std::bad_alloc();
+        ::madvise(p, bytes, MADV_HUGEPAGE);  // advice: without THP it is ignored
+        return static_cast<T*>(p);
+    }
+    void deallocate(T* p, std::size_t n) {
+        if (n * sizeof(T) < kHuge) return std::allocator<T>().deallocate(p, n);
+        ::munmap(p, n * sizeof(T));
+    }
+    template <class U>
+    bool operator==(const HugePageAllocator<U>&) const {
+        return true;
+    }
+};
+using Bits = std::vector<std::uint64_t, HugePageAllocator<std::uint64_t>>;
+
 // Plain or atomic access to a shared word, by whether other threads touch it.
 template <bool Shared>
 struct Access {
@@ -169,6 +200,47 @@ struct Access {
     }
 };
 
+// The distances from the seed of one word's states: the word's first state in
+// positions once (when one is needed), then each by adding its bit offset to the
+// last factors, which takes a division only where a carry moves on.
+class WordDistances {
+public:
+    void start(StateIndex base) {
+        base_ = base;
+        ready_ = false;
+    }
+    Distance of(const Space& space, const Positions& seed, unsigned bit) {
+        if (!ready_) decompose(space, seed);
+        Distance d = base_distance_;
+        std::uint64_t carry = bit;
+        for (std::size_t j = positions_.size(); carry && j-- > 0;) {
+            const std::uint64_t n = space.factors[j].size, v = positions_[j] + carry;
+            carry = v / n;
+            d -= factor_distance(space, j, seed[j], positions_[j]);
+            d += factor_distance(space, j, seed[j], v - carry * n);
+        }
+        return d;
+    }
+
+private:
+    void decompose(const Space& space, const Positions& seed) {
+        positions_.resize(space.factors.size());
+        base_distance_ = 0;
+        StateIndex rest = base_;
+        for (std::size_t j = positions_.size(); j-- > 0;) {
+            const std::uint64_t n = space.factors[j].size, next = rest / n;
+            positions_[j] = rest - next * n;
+            rest = next;
+            base_distance_ += factor_distance(space, j, seed[j], positions_[j]);
+        }
+        ready_ = true;
+    }
+    StateIndex base_ = 0;
+    bool ready_ = false;
+    Distance base_distance_ = 0;
+    std::vector<std::uint64_t> positions_;
+};
+
 // What one thread's part of the fill found, merged at the end.
 struct FillOutput {
     std::uint64_t asked = 0;  // valid states asked
@@ -178,6 +250,7 @@ struct FillOutput {
     std::uint64_t boundary_size = 0;
     std::optional<Distance> nearest;
     std::optional<Distance> nearest_invalid;
+    WordDistances distances;  // scratch: of the word being filled
 
     void add(const Counterfactual& c, std::optional<std::uint64_t> limit) {
         ++boundary_size;
@@ -251,13 +324,12 @@ private:
     ActionId seed_action_ = 0;
     std::vector<Axis> axes_;
     std::uint64_t words_;
-    std::vector<std::uint64_t> visited_;  // states met (asked, or judged invalid)
-    std::vector<std::uint64_t> region_;   // states of the region
+    Bits visited_;                       // states met (asked, or judged invalid)
+    std::vector<std::uint64_t> region_;  // states of the region
     // States offered to a word and not yet looked at, and the words with offers
     // (one bit each). With jobs > 1 these are only ever touched by the task of the
     // word's chunk; other chunks' tasks offer through remote_, with atomic ORs.
-    std::vector<std::uint64_t> offered_, pending_;
-    std::vector<std::uint64_t> remote_, remote_pending_;
+    Bits offered_, pending_, remote_, remote_pending_;
     std::vector<std::uint8_t> flagged_;  // chunks with a pending word
     unsigned chunk_shift_ = 0;
     std::atomic<bool> stop_{false};
@@ -336,7 +408,7 @@ std::uint64_t RegionFill::ask(std::uint64_t w, std::uint64_t states, FillOutput&
     for (std::uint64_t x = states; x; x &= x - 1) {
         const StateIndex s = w * 64 + static_cast<unsigned>(std::countr_zero(x));
         if (opt_.validity && !opt_.validity->valid(s)) {
-            const Distance d = distance_from_seed(s);
+            const Distance d = out.distances.of(space_, seed_pos_, static_cast<unsigned>(s & 63));
             if (!out.nearest_invalid || d < *out.nearest_invalid) out.nearest_invalid = d;
             continue;
         }
@@ -350,7 +422,8 @@ std::uint64_t RegionFill::ask(std::uint64_t w, std::uint64_t states, FillOutput&
         if (actions[i] == seed_action_)
             same |= std::uint64_t{1} << (asked[i] & 63);
         else
-            out.add({asked[i], actions[i], distance_from_seed(asked[i])}, opt_.boundary_limit);
+            out.add({asked[i], actions[i], out.distances.of(space_, seed_pos_, static_cast<unsigned>(asked[i] & 63))},
+                    opt_.boundary_limit);
     }
     return same;
 }
@@ -367,6 +440,7 @@ void RegionFill::fill_word(std::uint64_t w, bool remote, FillOutput& out) {
     std::uint64_t offsets[64];  // a factor of one value is no axis, so 63 bits of index hold at most 63 axes
     const StateIndex base = w * 64;
     for (std::size_t a = 0; a < axes_.size(); ++a) offsets[a] = base % static_cast<std::uint64_t>(axes_[a].period);
+    out.distances.start(base);
     while (fresh) {
         A::store(visited_[w], A::peek(visited_[w]) | fresh);
         const std::uint64_t same = ask<Shared>(w, fresh, out);
