@@ -15,6 +15,28 @@ struct Case {
     StateIndex seed = 0;
 };
 
+// The action of the nearest of `n_centres` random centres, and for a random
+// 0..noise_steps times noise_unit percent of the states a random action.
+inline std::vector<ActionId> blobby_actions(const Space& sp, std::mt19937_64& rng, int n_actions, int n_centres,
+                                            int noise_steps, int noise_unit) {
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    std::vector<StateIndex> centres;
+    std::vector<ActionId> centre_action;
+    for (int i = 0; i < n_centres; ++i) {
+        centres.push_back(std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng));
+        centre_action.push_back(pick(0, n_actions - 1));
+    }
+    const int noise = pick(0, noise_steps) * noise_unit;  // percent
+    std::vector<ActionId> actions(sp.size);
+    for (StateIndex s = 0; s < sp.size; ++s) {
+        std::size_t best = 0;
+        for (std::size_t i = 1; i < centres.size(); ++i)
+            if (distance(sp, s, centres[i]) < distance(sp, s, centres[best])) best = i;
+        actions[s] = pick(0, 99) < noise ? pick(0, n_actions - 1) : centre_action[best];
+    }
+    return actions;
+}
+
 inline Case random_case(std::mt19937_64& rng) {
     auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
     std::vector<Factor> fs;
@@ -37,20 +59,7 @@ inline Case random_case(std::mt19937_64& rng) {
     // so regions are large and irregular; sometimes constant.
     const int n_actions = pick(1, 4);
     const int n_centres = pick(1, 5);
-    std::vector<StateIndex> centres;
-    std::vector<ActionId> centre_action;
-    for (int i = 0; i < n_centres; ++i) {
-        centres.push_back(std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng));
-        centre_action.push_back(pick(0, n_actions - 1));
-    }
-    const int noise = pick(0, 3) * 5;  // percent
-    c.actions.resize(sp.size);
-    for (StateIndex s = 0; s < sp.size; ++s) {
-        std::size_t best = 0;
-        for (std::size_t i = 1; i < centres.size(); ++i)
-            if (distance(sp, s, centres[i]) < distance(sp, s, centres[best])) best = i;
-        c.actions[s] = pick(0, 99) < noise ? pick(0, n_actions - 1) : centre_action[best];
-    }
+    c.actions = blobby_actions(sp, rng, n_actions, n_centres, 3, 5);
     c.seed = std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng);
     return c;
 }

@@ -8,6 +8,7 @@
 #include "rrcf/checkpoint.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/search.hpp"
+#include "same_explanation.hpp"
 
 using namespace rrcf;
 using namespace rrcf::test;
@@ -239,29 +240,6 @@ TEST_CASE("threads and batch sizes never change a result, budgets included", "[c
                  a.complete.tied_minima == b.complete.tied_minima));
     }
 }
-
-namespace {
-
-void require_same(const Explanation& a, const Explanation& b) {
-    REQUIRE(a.seed_action == b.seed_action);
-    REQUIRE(a.region.to_vector() == b.region.to_vector());
-    REQUIRE(a.boundary.size() == b.boundary.size());
-    for (std::size_t i = 0; i < a.boundary.size(); ++i)
-        REQUIRE((a.boundary[i].state == b.boundary[i].state && a.boundary[i].distance == b.boundary[i].distance &&
-                 a.boundary[i].action == b.boundary[i].action));
-    REQUIRE(states_of(a.minimal) == states_of(b.minimal));
-    REQUIRE(a.boundary_size == b.boundary_size);
-    REQUIRE(a.rho == b.rho);
-    REQUIRE(a.status == b.status);
-    REQUIRE(a.stopped == b.stopped);
-    REQUIRE(a.stats.visited == b.stats.visited);
-    REQUIRE(a.stats.opened == b.stats.opened);
-    REQUIRE(a.stats.policy_queries == b.stats.policy_queries);
-    REQUIRE((a.complete.region == b.complete.region && a.complete.boundary == b.complete.boundary &&
-             a.complete.radius == b.complete.radius && a.complete.tied_minima == b.complete.tied_minima));
-}
-
-}  // namespace
 
 TEST_CASE("a resumed search ends with exactly the uninterrupted result", "[crosscheck][checkpoint]") {
     std::mt19937_64 rng(8);

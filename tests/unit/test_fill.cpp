@@ -9,6 +9,7 @@
 #include "random_validity.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/validity.hpp"
+#include "same_explanation.hpp"
 
 using namespace rrcf;
 using namespace rrcf::test;
@@ -56,20 +57,8 @@ Case large_case(std::mt19937_64& rng) {
     Case c;
     c.space = make_space(fs, static_cast<Metric>(pick(0, 5) < 4 ? 0 : pick(1, 2)));
     const Space& sp = c.space;
-    const int n_actions = pick(2, 4), n_centres = pick(2, 6), noise = pick(0, 2);
-    std::vector<StateIndex> centres;
-    std::vector<ActionId> centre_action;
-    for (int i = 0; i < n_centres; ++i) {
-        centres.push_back(std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng));
-        centre_action.push_back(pick(0, n_actions - 1));
-    }
-    c.actions.resize(sp.size);
-    for (StateIndex s = 0; s < sp.size; ++s) {
-        std::size_t best = 0;
-        for (std::size_t i = 1; i < centres.size(); ++i)
-            if (distance(sp, s, centres[i]) < distance(sp, s, centres[best])) best = i;
-        c.actions[s] = pick(0, 99) < noise ? pick(0, n_actions - 1) : centre_action[best];
-    }
+    const int n_actions = pick(2, 4), n_centres = pick(2, 6);
+    c.actions = blobby_actions(sp, rng, n_actions, n_centres, 2, 1);
     c.seed = std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng);
     return c;
 }
@@ -84,32 +73,6 @@ Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, co
     REQUIRE(policy.asked_twice() == asked_again);  // every state asked once, whatever the threads
     REQUIRE(ex.stats.policy_queries == ex.stats.opened + asked_again);
     return ex;
-}
-
-void require_same(const Explanation& a, const Explanation& b) {
-    REQUIRE(a.seed_action == b.seed_action);
-    REQUIRE(a.region.to_vector() == b.region.to_vector());
-    REQUIRE(a.region.dense() == b.region.dense());
-    REQUIRE(a.boundary_listed == b.boundary_listed);
-    REQUIRE(a.boundary.size() == b.boundary.size());
-    for (std::size_t i = 0; i < a.boundary.size(); ++i)
-        REQUIRE((a.boundary[i].state == b.boundary[i].state && a.boundary[i].distance == b.boundary[i].distance &&
-                 a.boundary[i].action == b.boundary[i].action));
-    REQUIRE(a.minimal.size() == b.minimal.size());
-    for (std::size_t i = 0; i < a.minimal.size(); ++i)
-        REQUIRE((a.minimal[i].state == b.minimal[i].state && a.minimal[i].action == b.minimal[i].action &&
-                 a.minimal[i].distance == b.minimal[i].distance));
-    REQUIRE(a.boundary_size == b.boundary_size);
-    REQUIRE(a.rho == b.rho);
-    REQUIRE(a.status == b.status);
-    REQUIRE(a.metric_minimal == b.metric_minimal);
-    REQUIRE(a.nearest_invalid == b.nearest_invalid);
-    REQUIRE(a.stopped == b.stopped);
-    REQUIRE(a.stats.visited == b.stats.visited);
-    REQUIRE(a.stats.opened == b.stats.opened);
-    REQUIRE(a.stats.policy_queries == b.stats.policy_queries);
-    REQUIRE((a.complete.region == b.complete.region && a.complete.boundary == b.complete.boundary &&
-             a.complete.radius == b.complete.radius && a.complete.tied_minima == b.complete.tied_minima));
 }
 
 // The fill, with one and two threads, against the definitions and the queue.
