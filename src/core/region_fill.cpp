@@ -33,6 +33,7 @@
 #include <bit>
 #include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace rrcf {
@@ -48,7 +49,7 @@ constexpr std::uint64_t kCheckEvery = 1 << 12;  // words filled between looks at
 // In index order the nearest counterfactuals often come late, so a thread keeps
 // at most this many ties at its nearest distance so far; past it, the ties are
 // found again at the end from the visited and region bits, and asked again
-// (counted in policy_queries).
+// (policy_queries still counts distinct states).
 constexpr std::size_t kTiesKept = 1 << 16;
 
 // Bits [a, b) of a word, clamped to 0..64.
@@ -243,7 +244,8 @@ private:
 
 // What one thread's part of the fill found, merged at the end.
 struct FillOutput {
-    std::uint64_t asked = 0;  // valid states asked
+    std::uint64_t asked = 0;     // valid states asked
+    std::uint64_t reported = 0;  // of which added to RegionFill::asked_
     std::vector<Counterfactual> boundary, minimal;
     bool listing = true;
     bool ties_dropped = false;  // more than kTiesKept at `nearest`: minimal is empty
@@ -284,6 +286,7 @@ public:
             remote_.assign(words_, 0);
             remote_pending_.assign(pending_.size(), 0);
         }
+        bitset_bytes_ = 8 * (visited_.size() + region_.size() + offered_.size() + remote_.size());
         for (std::size_t j = 0; j < space.factors.size(); ++j)
             if (!space.factors[j].frozen && space.factors[j].size > 1)
                 axes_.emplace_back(space.metric_kinds[j], space.strides[j], space.factors[j].size);
@@ -302,6 +305,8 @@ private:
     void start_from_seed();
     void sweep_pending(bool ascending);
     template <bool Shared>
+    void flag(std::uint64_t chunk);
+    template <bool Shared>
     void sweep(std::uint64_t chunk, bool ascending, FillOutput& out);
     template <bool Shared>
     void fill_word(std::uint64_t w, bool remote, FillOutput& out);
@@ -312,8 +317,10 @@ private:
     template <bool Shared>
     void offer(std::uint64_t w, std::uint64_t states, std::uint64_t from);
     void gather(Explanation& ex);
-    std::uint64_t find_ties(Explanation& ex, Distance nearest);
+    void find_ties(Explanation& ex, Distance nearest);
     std::optional<StopReason> should_stop();
+    bool keep_going(FillOutput& out);
+    void halt(StopReason why);
     Distance distance_from_seed(StateIndex s) const;
 
     const Space& space_;
@@ -333,6 +340,10 @@ private:
     std::vector<std::uint8_t> flagged_;  // chunks with a pending word
     unsigned chunk_shift_ = 0;
     std::atomic<bool> stop_{false};
+    std::atomic<int> stop_reason_{-1};
+    std::atomic<std::uint64_t> asked_{0};  // states asked by every thread, as of their last report
+    std::thread::id caller_ = std::this_thread::get_id();
+    std::uint64_t bitset_bytes_ = 0;
     std::optional<StopReason> stopped_;
     std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
     FillOutput out_;  // one thread
@@ -367,7 +378,7 @@ inline __attribute__((always_inline)) void RegionFill::offer(std::uint64_t w, st
         offered |= states;
         if (!(pending & bit)) {
             pending |= bit;
-            A::flag(flagged_[w >> chunk_shift_]);
+            flag<Shared>(w >> chunk_shift_);
         }
         return;
     }
@@ -375,7 +386,7 @@ inline __attribute__((always_inline)) void RegionFill::offer(std::uint64_t w, st
     // and the task's clear-then-take are ordered, so no offer is lost).
     if ((A::load(offered) & states) == states) return;
     A::fetch_or(offered, states);
-    if (!(A::load(pending) & bit) && !(A::fetch_or(pending, bit) & bit)) A::flag(flagged_[w >> chunk_shift_]);
+    if (!(A::load(pending) & bit) && !(A::fetch_or(pending, bit) & bit)) flag<Shared>(w >> chunk_shift_);
 }
 
 // The unit perturbations of the region states `from` of word w: those landing in
@@ -456,6 +467,7 @@ void RegionFill::sweep(std::uint64_t chunk, bool ascending, FillOutput& out) {
     const std::uint64_t first = (chunk << chunk_shift_) >> 6;
     const std::uint64_t end = std::min<std::uint64_t>(((chunk + 1) << chunk_shift_) >> 6, pending_.size());
     std::uint64_t filled = 0;
+    if (!keep_going(out)) return;  // at each chunk too: with jobs > 1 a chunk may hold fewer words than a check
     for (std::uint64_t i = 0; i < end - first; ++i) {
         const std::uint64_t p = ascending ? first + i : end - 1 - i;
         for (std::uint64_t bits; (bits = pending_[p] | (Shared ? A::load(remote_pending_[p]) : 0)) != 0;) {
@@ -466,16 +478,38 @@ void RegionFill::sweep(std::uint64_t chunk, bool ascending, FillOutput& out) {
             const bool remote = Shared && (A::load(remote_pending_[p]) & bit);
             if (remote) A::clear(remote_pending_[p], bit);
             fill_word<Shared>(p * 64 + b, remote, out);
-            if (++filled % kCheckEvery == 0) {
-                if (opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed)) stop_ = true;
-                if (stop_.load(std::memory_order_relaxed)) return;
-                if constexpr (!Shared)  // the calling thread: it may tell the progress display
-                    if (opt_.progress && filled % (16 * kCheckEvery) == 0)
-                        opt_.progress({1 + out.asked, 1 + out.asked, 0, false});
-            }
+            if (++filled % kCheckEvery == 0 && !keep_going(out)) return;
         }
         if (stop_.load(std::memory_order_relaxed)) return;
     }
+}
+
+// Between words: an interrupt, or lists past the memory bound, stop every
+// thread (nothing is certified then); the calling thread tells the progress display.
+bool RegionFill::keep_going(FillOutput& out) {
+    if (opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed)) halt(StopReason::interrupted);
+    const std::uint64_t lists = sizeof(Counterfactual) * (out.boundary.capacity() + out.minimal.capacity());
+    if (opt_.max_memory && bitset_bytes_ + std::max(1u, opt_.jobs) * lists > *opt_.max_memory) halt(StopReason::memory);
+    asked_.fetch_add(out.asked - out.reported, std::memory_order_relaxed);
+    out.reported = out.asked;
+    if (opt_.progress && std::this_thread::get_id() == caller_) {
+        const std::uint64_t asked = 1 + asked_.load(std::memory_order_relaxed);
+        opt_.progress({asked, asked, 0, false});
+    }
+    return !stop_.load(std::memory_order_relaxed);
+}
+
+void RegionFill::halt(StopReason why) {
+    int none = -1;
+    stop_reason_.compare_exchange_strong(none, static_cast<int>(why));
+    stop_ = true;
+}
+
+// A chunk has a new pending word: it is swept in the next sweep (or, ahead of
+// the sweep in progress, in this one).
+template <bool Shared>
+void RegionFill::flag(std::uint64_t chunk) {
+    Access<Shared>::flag(flagged_[chunk]);
 }
 
 // One sweep over the chunks flagged since the last: one thread, or their tasks in parallel.
@@ -505,7 +539,7 @@ std::optional<StopReason> RegionFill::should_stop() {
             for (const FillOutput& o : *outputs_) asked += o.asked;
         opt_.progress({1 + asked, 1 + asked, 0, false});
     }
-    if (stop_) return StopReason::interrupted;
+    if (stop_) return static_cast<StopReason>(stop_reason_.load());
     return interrupt_or_time(opt_, started_);
 }
 
@@ -572,10 +606,9 @@ void RegionFill::gather(Explanation& ex) {
         }
         *o = FillOutput{};
     }
-    const std::uint64_t asked_again = ties_dropped ? find_ties(ex, *end.nearest) : 0;
-    ex.stats.opened += 1;  // the seed
-    ex.stats.visited = ex.stats.opened;
-    ex.stats.policy_queries = ex.stats.opened + asked_again;
+    if (ties_dropped) find_ties(ex, *end.nearest);
+    ex.stats.opened += 1;                                          // the seed
+    ex.stats.visited = ex.stats.policy_queries = ex.stats.opened;  // distinct states, asked again or not
     std::uint64_t region_size = 0;
     for (std::uint64_t word : region_) region_size += static_cast<std::uint64_t>(std::popcount(word));
     if (region_size > space_.size / 64 + 1024) {  // as dense as StateSet would have made it
@@ -592,8 +625,8 @@ void RegionFill::gather(Explanation& ex) {
 }
 
 // Every counterfactual at `nearest`, from the bits: the states met, not in the
-// region, valid, at that distance. Each was asked already; returns how many are asked again.
-std::uint64_t RegionFill::find_ties(Explanation& ex, Distance nearest) {
+// region, valid, at that distance. Each was asked already, and is asked again.
+void RegionFill::find_ties(Explanation& ex, Distance nearest) {
     ex.minimal.clear();
     std::vector<StateIndex> ties;
     for (std::uint64_t w = 0; w < words_; ++w)
@@ -605,13 +638,12 @@ std::uint64_t RegionFill::find_ties(Explanation& ex, Distance nearest) {
     policy_.act(ties, actions);
     ex.minimal.reserve(ties.size());
     for (std::size_t i = 0; i < ties.size(); ++i) ex.minimal.push_back({ties[i], actions[i], nearest});
-    return ties.size();
 }
 
 }  // namespace
 
 bool fill_applies(const Space& space, const SearchOptions& opt) {
-    const std::uint64_t bytes = 3 * VisitedSet::bitset_bytes(space.size);
+    const std::uint64_t bytes = (opt.jobs > 1 ? 4 : 3) * VisitedSet::bitset_bytes(space.size);
     return opt.mode == Mode::exact && !opt.max_distance && !opt.max_depth && !opt.max_expanded &&
            !opt.max_policy_queries && !opt.time_limit_s && !opt.keep_continuation &&
            space.size <= VisitedSet::kDenseLimit && bytes <= opt.max_memory.value_or(~std::uint64_t{0}) / 2;

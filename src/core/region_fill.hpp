@@ -13,9 +13,12 @@ bool fill_applies(const Space& space, const SearchOptions& options);
 
 // The same Explanation as the bucket queue's for these options: region, boundary,
 // minimal counterfactuals, completeness and the visited/opened/policy_queries
-// counts (each valid state met is asked once either way). An interrupt stops it
-// with nothing certified. With jobs > 1 the policy must accept concurrent act()
-// calls. Requires fill_applies(); policy errors propagate.
+// counts (each valid state met is asked once either way, but for more than
+// 65,536 ties at the nearest distance one thread met, asked again at the end).
+// An interrupt, or lists past max_memory, stop it with nothing certified. With
+// jobs > 1 the policy must accept concurrent act() calls and must not run TBB
+// work of its own (a nested fill task would wait for itself). Requires
+// fill_applies(); policy errors propagate.
 Explanation fill_region(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
 
 }  // namespace rrcf

@@ -63,15 +63,16 @@ Case large_case(std::mt19937_64& rng) {
     return c;
 }
 
+// asked_again: the states the fill may ask twice (the ties it drops and finds again).
 Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, const StateFilter* validity = nullptr,
-                std::uint64_t asked_again = 0) {
+                std::optional<std::uint64_t> asked_again = 0) {
     o.engine = engine;
     o.jobs = jobs;
     o.validity = validity;
     TablePolicy policy(c.actions);
     Explanation ex = explain(c.space, policy, c.seed, o);
-    REQUIRE(policy.asked_twice() == asked_again);  // every state asked once, whatever the threads
-    REQUIRE(ex.stats.policy_queries == ex.stats.opened + asked_again);
+    if (asked_again) REQUIRE(policy.asked_twice() == *asked_again);  // every state asked once, whatever the threads
+    REQUIRE(ex.stats.policy_queries == ex.stats.opened);             // distinct states
     return ex;
 }
 
@@ -166,25 +167,34 @@ TEST_CASE("more ties than a thread keeps are found again, all of them, and count
     const std::uint64_t ties = 3 * 199 * 199;
     const Explanation queue = run(c, {}, Engine::queue, 1);
     for (unsigned jobs : {1u, 2u}) {
-        Explanation fill = run(c, {}, Engine::fill, jobs, nullptr, ties);  // the ties are asked again
+        // One thread meets them all and asks them again; two may each meet fewer than they keep.
+        const Explanation fill =
+            run(c, {}, Engine::fill, jobs, nullptr, jobs == 1 ? std::optional(ties) : std::nullopt);
         REQUIRE(fill.minimal.size() == ties);
         REQUIRE(fill.rho == Distance{2});
-        fill.stats.policy_queries -= ties;
         require_same(fill, queue);
     }
 }
 
-TEST_CASE("an interrupted fill certifies nothing", "[fill]") {
-    std::mt19937_64 rng(5);
-    const Case c = large_case(rng);
-    std::atomic<bool> interrupt{true};
-    SearchOptions opt;
-    opt.interrupt = &interrupt;
-    const Explanation ex = run(c, opt, Engine::fill, 1);
-    REQUIRE(ex.stopped == StopReason::interrupted);
-    REQUIRE(!ex.rho);
-    REQUIRE(ex.status == CounterfactualStatus::unknown);
-    REQUIRE(!(ex.complete.region || ex.complete.boundary || ex.complete.radius || ex.complete.tied_minima));
+TEST_CASE("an interrupted fill certifies nothing, with one thread or two", "[fill]") {
+    // A space of 2^22 states with one region: both threads' sweeps look at the flag.
+    std::vector<Factor> fs;
+    for (int j = 0; j < 2; ++j) fs.push_back({"f" + std::to_string(j), FactorKind::numeric, 0, 2048});
+    Case c;
+    c.space = make_space(fs, Metric::hybrid);
+    c.actions.assign(c.space.size, 0);
+    c.actions.back() = 1;
+    for (unsigned jobs : {1u, 2u}) {
+        std::atomic<bool> interrupt{true};
+        SearchOptions opt;
+        opt.interrupt = &interrupt;
+        const Explanation ex = run(c, opt, Engine::fill, jobs);
+        REQUIRE(ex.stopped == StopReason::interrupted);
+        REQUIRE(ex.region.size() < c.space.size - 1);  // it stopped early
+        REQUIRE(!ex.rho);
+        REQUIRE(ex.status == CounterfactualStatus::unknown);
+        REQUIRE(!(ex.complete.region || ex.complete.boundary || ex.complete.radius || ex.complete.tied_minima));
+    }
 }
 
 TEST_CASE("the fill only where it applies, and auto takes it for policies answering from memory", "[fill]") {
