@@ -121,6 +121,7 @@ private:
             if (!path.empty()) check_output_path(path, overwrite_);
         key_ = checkpoint_key(spec_, file_, popt_, seed_, options_);
         options_.keep_continuation = !checkpoint_.empty();
+        check_engine(spec_.space, options_);
         if (!resume_from_.empty()) from_ = read_checkpoint(resume_from_, key_);
     }
 

@@ -205,7 +205,15 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
     for (const auto& [name, value] :
          {std::pair{"--max-expanded", max_expanded}, std::pair{"--max-policy-queries", max_policy_queries}})
         if (value && *value == 0) throw Error(name, "must be at least 1", "the seed itself needs one");
+    check_engine(spec.space, o);
     return o;
+}
+
+void check_engine(const Space& space, const SearchOptions& o) {
+    if (o.engine != Engine::fill) return;
+    if (const auto why = fill_refusal(space, o))
+        throw Error("--engine", "fill cannot answer with " + *why,
+                    "--engine auto takes the queue for it; see docs/usage.md#search-engines");
 }
 
 void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs) {

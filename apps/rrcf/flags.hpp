@@ -97,6 +97,8 @@ std::optional<E> output_format(const std::string& format, const std::string& out
 // Throws rrcf::Error naming the later flag when two outputs (flag, path) are one
 // file, or a path is empty: the check before any work.
 void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs);
+// --engine fill where the fill cannot answer the options: an error naming why (exit 2).
+void check_engine(const Space& space, const SearchOptions& options);
 
 // A picture file in the format its extension names (else rrcf::Error(flag)),
 // staged; commit() puts it in place.

@@ -204,6 +204,10 @@ struct Explanation {
 // concurrent act() calls (tables do; CachedPolicy serializes a network).
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
 
+// Why Engine::fill cannot answer these options ("a count budget", "a time
+// limit", ...), or nullopt when it can. Never throws.
+std::optional<std::string> fill_refusal(const Space& space, const SearchOptions& options);
+
 // Goes on from a stopped search with new budgets. When it ends without another
 // stop, its explanation is exactly that of one uninterrupted explain() (stats
 // are cumulative). Throws std::invalid_argument when the continuation does not

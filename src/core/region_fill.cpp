@@ -642,12 +642,20 @@ void RegionFill::find_ties(Explanation& ex, Distance nearest) {
 
 }  // namespace
 
-bool fill_applies(const Space& space, const SearchOptions& opt) {
+std::optional<std::string> fill_refusal(const Space& space, const SearchOptions& opt) {
     const std::uint64_t bytes = (opt.jobs > 1 ? 4 : 3) * VisitedSet::bitset_bytes(space.size);
-    return opt.mode == Mode::exact && !opt.max_distance && !opt.max_depth && !opt.max_expanded &&
-           !opt.max_policy_queries && !opt.time_limit_s && !opt.keep_continuation &&
-           space.size <= VisitedSet::kDenseLimit && bytes <= opt.max_memory.value_or(~std::uint64_t{0}) / 2;
+    if (opt.mode != Mode::exact) return "a mode other than exact";
+    if (opt.max_distance || opt.max_depth) return "a distance or depth bound";
+    if (opt.max_expanded || opt.max_policy_queries) return "a count budget";
+    if (opt.time_limit_s) return "a time limit";
+    if (opt.keep_continuation) return "a checkpoint";
+    if (space.size > VisitedSet::kDenseLimit) return "a space of more than 2^36 states";
+    if (bytes > opt.max_memory.value_or(~std::uint64_t{0}) / 2)
+        return "bitsets of " + std::to_string(bytes) + " bytes, over half the memory bound";
+    return std::nullopt;
 }
+
+bool fill_applies(const Space& space, const SearchOptions& opt) { return !fill_refusal(space, opt); }
 
 Explanation fill_region(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
     return RegionFill(space, policy, seed, opt).run();

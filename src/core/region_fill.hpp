@@ -9,6 +9,7 @@ namespace rrcf {
 // Whether the fill can answer these options: exact mode without a distance or
 // depth bound, count budgets, a time limit or a continuation, on a space whose
 // bitsets (about 3 bits per state) fit a bitset index and half of max_memory.
+// (fill_refusal in rrcf/search.hpp says why not.)
 bool fill_applies(const Space& space, const SearchOptions& options);
 
 // The same Explanation as the bucket queue's for these options: region, boundary,

@@ -521,9 +521,7 @@ Explanation explain(const Space& space, Policy& policy, StateIndex seed, const S
     const bool fill = opt.engine == Engine::fill ||
                       (opt.engine == Engine::automatic && policy.answers_from_memory() && fill_applies(space, opt));
     if (fill && !fill_applies(space, opt))
-        throw std::invalid_argument(
-            "the fill engine answers exact mode without a distance or depth bound, count budgets, a time limit or "
-            "checkpoints, on spaces of at most 2^36 states");
+        throw std::invalid_argument("the fill engine cannot answer with " + *fill_refusal(space, opt));
     Explanation ex = fill ? fill_region(space, policy, seed, opt) : Search(space, policy, seed, opt).run(nullptr);
     walk_by_metric(space, policy, opt, ex);
     return ex;

@@ -64,6 +64,14 @@ Case large_case(std::mt19937_64& rng) {
 }
 
 // asked_again: the states the fill may ask twice (the ties it drops and finds again).
+Factor factor(int j, FactorKind kind, std::uint64_t size) {
+    Factor f;
+    f.name = "f" + std::to_string(j);
+    f.kind = kind;
+    f.size = size;
+    return f;
+}
+
 Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, const StateFilter* validity = nullptr,
                 std::optional<std::uint64_t> asked_again = 0) {
     o.engine = engine;
@@ -155,7 +163,7 @@ TEST_CASE("more ties than a thread keeps are found again, all of them, and count
     // Seed all zeros; the action is 0 while at most one factor is non-zero, so the
     // boundary is every state with two non-zero factors: 3 * 199^2 ties at distance 2.
     std::vector<Factor> fs;
-    for (int j = 0; j < 3; ++j) fs.push_back({"f" + std::to_string(j), FactorKind::categorical, 0, 200});
+    for (int j = 0; j < 3; ++j) fs.push_back(factor(j, FactorKind::categorical, 200));
     Case c;
     c.space = make_space(fs, Metric::hybrid);
     c.actions.resize(c.space.size);
@@ -179,7 +187,7 @@ TEST_CASE("more ties than a thread keeps are found again, all of them, and count
 TEST_CASE("an interrupted fill certifies nothing, with one thread or two", "[fill]") {
     // A space of 2^22 states with one region: both threads' sweeps look at the flag.
     std::vector<Factor> fs;
-    for (int j = 0; j < 2; ++j) fs.push_back({"f" + std::to_string(j), FactorKind::numeric, 0, 2048});
+    for (int j = 0; j < 2; ++j) fs.push_back(factor(j, FactorKind::numeric, 2048));
     Case c;
     c.space = make_space(fs, Metric::hybrid);
     c.actions.assign(c.space.size, 0);
