@@ -364,5 +364,26 @@ def a_byte_order_mark_starts_a_csv_table_or_seed_list():
         check(os.path.exists(os.path.join(d, "out", "reports", "first.json")), os.listdir(os.path.join(d, "out")))
 
 
+
+@test
+def engines_give_one_report():
+    """--engine queue and fill (one and two threads) write the same report, counts included."""
+    def report(state, engine, jobs, *extra):
+        r = explain("--state", state, "--format", "json", "--region-output", "list", "--engine", engine,
+                    "--jobs", str(jobs), *extra)
+        check(r.returncode == 0, r.stderr)
+        rep = json.loads(r.stdout)
+        def untimed(d):  # stats and the metric walk's stats, without their seconds
+            return {k: untimed(v) if isinstance(v, dict) else v for k, v in d.items() if not k.endswith("_s")}
+        rep["stats"] = untimed(rep["stats"])
+        return rep
+    for state in ("0,1,2,1", "0,0,0,2", "4,4,4,3", "2,2,1,0"):
+        for extra in ((), ("--cf-search", "ball"), ("--target", "PICKUP")):
+            queue = report(state, "queue", 1, *extra)
+            for jobs in (1, 2):
+                check(report(state, "fill", jobs, *extra) == queue, f"fill --jobs {jobs} differs at {state} {extra}")
+    check_error(explain("--state", "0,1,2,1", "--engine", "fill", "--mode", "cutoff"),
+                "fill cannot answer with a mode other than exact")
+
 if __name__ == "__main__":
     main()
