@@ -71,8 +71,11 @@ mutate: deps
 	@/usr/bin/python3 tools/mutate.py $(CURDIR)
 
 # Benchmarks (bench/run.py): writes bench/results.md and bench/results.json.
-bench: build
+# Only the binaries they run are built (not the tests).
+bench: deps
 	@scripts/install-deps.sh --with-bench
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@cmake --build $(BUILD) --target rrcf rrcf_bench_inference rrcf_bench_protocol -j $(JOBS)
 	/usr/bin/python3 bench/run.py $(BUILD)
 	/usr/bin/python3 bench/constraints.py $(BUILD)
 	/usr/bin/python3 bench/protocol.py $(BUILD)

@@ -103,6 +103,38 @@ def case_inference():
     return rows
 
 
+# Case 2b's runs, interleaved: (materialize, jobs).
+NETWORK_RUNS = [("always", 1), ("always", 2), ("never", 1), ("never", 2)]
+
+
+def case_network():
+    """2b: a network over 10^6 states (bench/make_network.py: an MLP, 6 inputs, 2 x 64 hidden units).
+
+    Materializing it (every state, in batches) with --jobs 1 and 2, and the
+    queue asking only the states it opens (--materialize never), whose ratio to
+    pure inference is its time over the materialized rate times the states opened."""
+    os.makedirs(CACHE, exist_ok=True)
+    spec, net = os.path.join(CACHE, "grid6.yaml"), os.path.join(CACHE, "net6.onnx")
+    if not os.path.exists(spec):
+        run([PY, "bench/make_space.py", "6", CACHE])
+    if not os.path.exists(net):
+        run([PY, "bench/make_network.py", "6", "64", net])
+    got = {c: [] for c in NETWORK_RUNS}
+    for r in range(RUNS):
+        for materialize, jobs in NETWORK_RUNS:
+            log(f"case 2b: --materialize {materialize} --jobs {jobs}, run {r + 1} of {RUNS}")
+            got[(materialize, jobs)].append(rrcf_stats(net, "0,0,0,0,0,0", "--materialize", materialize, "--jobs",
+                                                       str(jobs), "--region-output", "summary", spec=spec))
+    rows = []
+    for (materialize, jobs), reps in got.items():
+        s = reps[0]["stats"]
+        rows.append({"materialize": materialize, "jobs": jobs, "opened": s["opened"],
+                     "materialize_s": median([x["stats"]["materialize_s"] for x in reps]),
+                     "search_s": median([x["stats"]["elapsed_s"] for x in reps]),
+                     "evaluations": s.get("evaluations")})
+    return {"states": 10 ** 6, "network": os.path.relpath(net, ROOT), "rows": rows}
+
+
 def peak_rss_kb(cmd):
     r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT)
     if r.returncode != 0:
@@ -115,10 +147,11 @@ def peak_rss_kb(cmd):
 
 
 # Case 3's runs per size: (engine, jobs, runs). The queue is the engine before
-# the fill, kept side by side; at 10^9 it runs once (a minute or more each).
+# the fill, kept side by side; at 10^9 it runs once, on one thread (a minute;
+# with two threads it was slower still, 80 s in the bench of 2026-12-14).
 SCALE_RUNS = {6: [("queue", 1, 5), ("fill", 1, 5)], 7: [("queue", 1, 5), ("fill", 1, 5)],
-              8: [("queue", 1, 5), ("queue", 2, 5), ("fill", 1, 5), ("fill", 2, 5)],
-              9: [("queue", 1, 1), ("queue", 2, 1), ("fill", 1, 3), ("fill", 2, 3)]}
+              8: [("queue", 1, 5), ("queue", 2, 3), ("fill", 1, 5), ("fill", 2, 5)],
+              9: [("queue", 1, 1), ("fill", 1, 3), ("fill", 2, 3)]}
 
 
 def case_scale():
@@ -226,7 +259,27 @@ def write(results):
            "| policy | states | inference only s | rrcf s | ratio |", "|---|---|---|---|---|"]
     for r in c2:
         md.append(f"| {r['policy']} | {r['visited']} | {r['inference_only_s']:.5f} | {r['rrcf_s']:.5f} | {r['ratio']:.2f} |")
-    md += ["", f"Target ≤ 1.25×: {verdict(all(r['ratio'] <= 1.25 for r in c2))}.", "",
+    dqn = [r for r in c2 if "dqn" in r["policy"]]
+    md += ["", f"Target ≤ 1.25×: {verdict(all(r['ratio'] <= 1.25 for r in c2))} for all"
+           + (f"; the Taxi-v3 DQN: {verdict(all(r['ratio'] <= 1.25 for r in dqn))}" if dqn else "")
+           + " (under a millisecond, rrcf's fixed costs and the states it asks beyond those visited weigh).", ""]
+    net = results["network"]
+    by = {(r["materialize"], r["jobs"]): r for r in net["rows"]}
+    m1, m2, n1, n2 = by[("always", 1)], by[("always", 2)], by[("never", 1)], by[("never", 2)]
+    per_state = m1["materialize_s"] / net["states"]
+    md += ["## 2b. A network over 10^6 states", "",
+           f"`{net['network']}` (bench/make_network.py) on `grid6`, seed 0,…,0, exact mode. `always`: the whole "
+           "table computed first (the time given is that); `never`: the queue asks the states it opens, layer by "
+           "layer (the search time).", "",
+           "| materialize | jobs | opened | materialize s | search s |", "|---|---|---|---|---|"]
+    for r in net["rows"]:
+        md.append(f"| {r['materialize']} | {r['jobs']} | {r['opened']} | {r['materialize_s']:.3f} | "
+                  f"{r['search_s']:.3f} |")
+    md += ["", f"Materializing with `--jobs 2`: **{m1['materialize_s'] / m2['materialize_s']:.2f}×** `--jobs 1` "
+           "(two network instances, each on one thread). The queue without materializing: "
+           f"{n1['search_s']:.3f} s, {n1['search_s'] / (per_state * n1['opened']):.2f}× pure inference of the states "
+           f"it opens (at the materialized rate); `--jobs 2` {n2['search_s']:.3f} s (a network is asked one call at "
+           "a time there; see docs/performance.md).", "",
            "## 3. Tabular scale (exact mode, `--region-output summary`, memory-mapped uint8 .npy)", "",
            "Both engines (`--engine queue`: metric order, `fill`: the bitset flood fill that `auto` picks here); "
            "medians of the runs, interleaved. opened = region + boundary states, the same for both.", "",
@@ -283,6 +336,7 @@ def main():
     results = {"date": datetime.date.today().isoformat(), "machine": machine(), "cores": os.cpu_count()}
     results["baseline"] = case_baseline()
     results["inference"] = case_inference()
+    results["network"] = case_network()
     results["batch"] = case_batch()
     results["scale"] = case_scale()
     results["two_at_once"] = case_two_at_once()

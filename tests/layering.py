@@ -40,7 +40,7 @@ PACKAGES = {
     "core": {"tbb"},
     "util": {"openssl"},
     "spec": {"yaml-cpp", "muParser", "tbb"},
-    "policy": {"yaml-cpp", "opencv2", "nlohmann"},
+    "policy": {"yaml-cpp", "opencv2", "nlohmann", "tbb"},
     "report": {"nlohmann"},
     "render": {"librsvg", "cairo"},
     "batch": {"nlohmann", "spdlog", "tbb"},

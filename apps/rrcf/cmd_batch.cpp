@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <thread>
 
 #include "command.hpp"
 #include "flags.hpp"
@@ -41,6 +42,7 @@ public:
         const Spec spec = load_spec(policy_.spec);
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
         PolicyOptions popt = policy_.options();
+        popt.jobs = jobs_ ? jobs_ : std::max(1u, std::thread::hardware_concurrency());  // as the seeds' threads
         const auto validity = make_state_filter(spec.space, spec.validity);
         const BatchOptions o = options(spec, popt, validity.get());
         const std::vector<Seed> seeds =

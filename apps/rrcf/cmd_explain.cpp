@@ -78,6 +78,7 @@ private:
                       spec_.space.size, spec_.actions.size(), watch.seconds());
         file_ = identify_policy_file(policy_.policy, policy_.policy_format);
         popt_ = policy_.options();
+        popt_.jobs = search_.jobs;  // materializing a network asks that many batches at once
         seed_ = parse_state(spec_.space, state_, "--state");
         if (auto why = invalid_reason(spec_.space, spec_.validity, seed_))
             throw Error("--state", "the seed state " + *why, "give a valid state");

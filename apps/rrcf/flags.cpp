@@ -68,6 +68,7 @@ public:
     }
     PolicyCounters counters() const override { return inner_->counters(); }
     bool answers_from_memory() const override { return inner_->answers_from_memory(); }
+    bool answers_concurrently() const override { return inner_->answers_concurrently(); }
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:

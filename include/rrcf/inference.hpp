@@ -18,7 +18,11 @@ public:
     virtual ~InferenceBackend() = default;
     // Runs rows x width float32 inputs (row-major) and returns the chosen output.
     // Throws rrcf::Error on a runtime failure.
+    // Not thread-safe: one thread runs a backend at a time.
     virtual Tensor run(const float* input, std::size_t rows, std::size_t width) = 0;
+    // Another runtime instance of the same model (the bytes read at load, not the
+    // file again), for a second thread; safe while another thread runs this one.
+    virtual std::unique_ptr<InferenceBackend> copy() const = 0;
 };
 
 // OpenCV DNN, CPU backend. `input`/`output` are graph tensor names.

@@ -45,6 +45,9 @@ public:
     // True when every answer is a memory read (a table, a materialized cache), so
     // asking a few states at a time costs no more than asking thousands.
     virtual bool answers_from_memory() const { return false; }
+    // True when act() may run on several threads at once, each call as fast as
+    // alone (a network with a runtime instance per call); false: one at a time.
+    virtual bool answers_concurrently() const { return false; }
     virtual std::vector<PolicySetting> settings() const { return {}; }
 };
 

@@ -24,6 +24,7 @@ struct PolicyOptions {
     std::size_t batch_size = 1024;  // states per network call
     Materialize materialize = Materialize::automatic;
     StateIndex materialize_threshold = 1'000'000;  // automatic: whole table when |S| <= this
+    unsigned jobs = 1;                             // materializing: network calls at once (the command's --jobs)
     std::string agent;                             // Markov games: whose decision (a name or index of spec.agents)
     std::optional<double> policy_timeout_s;        // programs: seconds to answer one call (default 60)
     const std::atomic<bool>* interrupt = nullptr;  // programs: stop waiting when it becomes true

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "batch/batch_files.hpp"
+#include "core/threads.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/render.hpp"
@@ -396,7 +397,7 @@ private:
         finished_ = result_.resumed;
         ProgressMeter meter(o_.progress, mine_.size());
         const unsigned jobs = o_.jobs ? o_.jobs : std::max(1u, std::thread::hardware_concurrency());
-        tbb::task_arena arena(static_cast<int>(jobs));
+        tbb::task_arena arena(arena_threads(jobs));
         arena.execute([&] {
             tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t p) {
                 if (stopping()) return;  // not started: the next --resume does it

@@ -11,6 +11,8 @@
 // of them, for every a, and the two of a union are among the two of its parts.
 #include "rrcf/atlas.hpp"
 
+#include "core/threads.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -237,7 +239,7 @@ private:
         std::vector<std::size_t> passes;
         for (std::size_t j = 0; j < space_.factors.size(); ++j)
             if (!space_.factors[j].frozen && space_.factors[j].size > 1) passes.push_back(j);
-        tbb::task_arena arena(static_cast<int>(std::max(1u, o_.jobs)));
+        tbb::task_arena arena(arena_threads(o_.jobs));
         for (std::size_t i = 0; i < passes.size(); ++i) {
             if (stop()) return false;
             const Lines L = lines_of(space_, passes[i]);

@@ -20,6 +20,7 @@
 
 #include "core/certify.hpp"
 #include "core/frontier.hpp"
+#include "core/threads.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -560,7 +561,7 @@ void RegionFill::start_from_seed() {
 Explanation RegionFill::run() {
     start_from_seed();
     if (opt_.jobs > 1) {
-        arena_.emplace(static_cast<int>(opt_.jobs));
+        arena_.emplace(arena_threads(opt_.jobs));
         outputs_.emplace();
     }
     for (bool ascending = true; std::find(flagged_.begin(), flagged_.end(), 1) != flagged_.end();

@@ -18,6 +18,7 @@
 #include "core/frontier.hpp"
 #include "core/metric_walk.hpp"
 #include "core/region_fill.hpp"
+#include "core/threads.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -74,7 +75,9 @@ public:
     Search(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt)
         : space_(space), policy_(policy), seed_(seed), opt_(opt),
           seed_pos_(positions_of(space, seed)), codec_{opt.max_depth.has_value()}, visited_(space.size, opt.max_memory),
-          queue_(std::max<Distance>(max_step(space), 1)), parallel_(opt.jobs > 1 && visited_.dense() && !opt.max_depth),
+          queue_(std::max<Distance>(max_step(space), 1)),
+          parallel_(opt.jobs > 1 && (policy.answers_from_memory() || policy.answers_concurrently()) &&
+                    visited_.dense() && !opt.max_depth),
           batch_(std::max<std::size_t>(opt.batch_size, 1)) {}
 
     // A fresh search from the seed, or one going on from `from`.
@@ -144,6 +147,9 @@ private:
     Distance current_ = 0;                // the distance being opened
     Distance settled_below_ = kInfinity;  // a stop or the cutoff: every state closer than this was opened
     bool budget_stopped_ = false;
+    // Layers in parallel only where calls do not wait for each other (a table, a
+    // network): threads waiting on a program, which answers one call at a time,
+    // only slow the search (docs/performance.md).
     const bool parallel_;
     const std::size_t batch_;
     LayerOutput out_;  // single-threaded layers
@@ -367,7 +373,7 @@ Explanation Search::run(const Continuation* from) {
     else
         open_seed();
     if (parallel_) {  // threads only when asked: even an idle arena costs a single-threaded search its start-up
-        arena_.emplace(static_cast<int>(opt_.jobs));
+        arena_.emplace(arena_threads(opt_.jobs));
         outputs_.emplace();
     }
     while (open_next_layer()) {}
@@ -460,10 +466,14 @@ bool Search::open_next_layer() {
 
 void Search::open_in_parallel(std::span<const std::uint64_t> todo, std::optional<Distance> nearest) {
     arena_->execute([&] {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), batch_), [&](const auto& r) {
+        // Whole batches (a network pads a partial one to a power of two).
+        const std::size_t batches = (todo.size() + batch_ - 1) / batch_;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches, 1), [&](const auto& r) {
             LayerOutput& local = outputs_->local();
             local.current = current_;
-            open<shared>(todo.subspan(r.begin(), r.size()), current_, nearest, local);
+            const std::size_t first = r.begin() * batch_;
+            open<shared>(todo.subspan(first, std::min(r.size() * batch_, todo.size() - first)), current_, nearest,
+                         local);
         });
     });
     for (LayerOutput& o : *outputs_) {

@@ -1,7 +1,15 @@
 #include "rrcf/cached_policy.hpp"
 
+#include "core/threads.hpp"
+
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <memory>
+
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 namespace rrcf {
 
@@ -33,40 +41,125 @@ std::uint64_t CachedPolicy::inner_queries() const {
     return inner_queries_;
 }
 
+bool CachedPolicy::in_flight(StateIndex s) const {
+    return dense_ ? dense_answers_[s] == kAsking : asking_.count(s) > 0;
+}
+
+void CachedPolicy::set_in_flight(StateIndex s, bool asking) {
+    if (dense_) {
+        if (asking || dense_answers_[s] == kAsking) dense_answers_[s] = asking ? kAsking : -1;
+    } else if (asking) {
+        asking_.insert(s);
+    } else {
+        asking_.erase(s);
+    }
+}
+
+// Asks `mine` (marked in flight by this call) with the lock released, stores
+// the answers and wakes the calls waiting for them; a failure unmarks them.
+void CachedPolicy::ask(std::unique_lock<std::mutex>& lock, const std::vector<StateIndex>& mine) {
+    std::vector<ActionId> answers(mine.size());
+    lock.unlock();
+    std::exception_ptr failure;
+    try {
+        std::unique_lock<std::mutex> one_at_a_time(inner_mutex_, std::defer_lock);
+        if (!inner_->answers_concurrently()) one_at_a_time.lock();
+        inner_->act(mine, answers);
+    } catch (...) {
+        failure = std::current_exception();
+    }
+    lock.lock();
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+        set_in_flight(mine[i], false);
+        if (!failure) store(mine[i], answers[i]);
+    }
+    if (!failure) inner_queries_ += mine.size();
+    answered_.notify_all();
+    if (failure) std::rethrow_exception(failure);
+}
+
+// Each state is asked once per process: a state another call is asking is
+// waited for, not asked again (and asked here if that call failed).
 void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> actions) {
     if (full_.load(std::memory_order_acquire)) {
         for (std::size_t i = 0; i < states.size(); ++i) lookup(states[i], actions[i]);
         return;
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    misses_.clear();
+    std::unique_lock<std::mutex> lock(mutex_);
+    std::vector<StateIndex> open, mine, others;
     for (std::size_t i = 0; i < states.size(); ++i)
-        if (!lookup(states[i], actions[i])) misses_.push_back(states[i]);
-    if (misses_.empty()) return;
-    // A state may repeat within one call; ask it once.
-    std::sort(misses_.begin(), misses_.end());
-    misses_.erase(std::unique(misses_.begin(), misses_.end()), misses_.end());
-    miss_actions_.assign(misses_.size(), 0);
-    inner_->act(misses_, miss_actions_);
-    inner_queries_ += misses_.size();
-    for (std::size_t i = 0; i < misses_.size(); ++i) store(misses_[i], miss_actions_[i]);
+        if (!lookup(states[i], actions[i])) open.push_back(states[i]);
+    std::sort(open.begin(), open.end());  // a state may repeat within one call; ask it once
+    open.erase(std::unique(open.begin(), open.end()), open.end());
+    while (!open.empty()) {
+        mine.clear();
+        others.clear();
+        for (StateIndex s : open) (in_flight(s) ? others : mine).push_back(s);
+        for (StateIndex s : mine) set_in_flight(s, true);
+        if (!mine.empty()) ask(lock, mine);
+        answered_.wait(lock, [&] {
+            return std::none_of(others.begin(), others.end(), [&](StateIndex s) { return in_flight(s); });
+        });
+        open.clear();
+        ActionId a;
+        for (StateIndex s : others)
+            if (!lookup(s, a)) open.push_back(s);
+    }
     for (std::size_t i = 0; i < states.size(); ++i) lookup(states[i], actions[i]);
 }
 
+// A pipeline: batches are formed in index order (serial), asked (in parallel
+// where the inner policy allows), and stored in order (serial), so a failure is
+// rethrown for the first failing batch, as a plain loop would.
 void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity,
-                            const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+                            const std::function<void(std::uint64_t, std::uint64_t)>& progress, unsigned jobs) {
     const auto started = std::chrono::steady_clock::now();
     batch = std::max<std::size_t>(batch, 1);
-    std::vector<StateIndex> states;
-    std::vector<ActionId> actions;
-    for (StateIndex next = 0; next < size_;) {
-        states.clear();
-        for (; next < size_ && states.size() < batch; ++next)
-            if (!validity || validity->valid(next)) states.push_back(next);
-        actions.resize(states.size());
-        act(states, actions);
-        if (progress) progress(next, size_);
-    }
+    jobs = inner_->answers_concurrently() ? static_cast<unsigned>(arena_threads(jobs)) : 1u;
+    struct Batch {
+        std::vector<StateIndex> states;
+        std::vector<ActionId> actions;
+        StateIndex next = 0;  // the first index after the batch
+        std::exception_ptr failure;
+    };
+    StateIndex next = 0;
+    const auto form = [&](tbb::flow_control& fc) -> std::shared_ptr<Batch> {
+        if (next >= size_) {
+            fc.stop();
+            return nullptr;
+        }
+        auto b = std::make_shared<Batch>();
+        std::lock_guard<std::mutex> lock(mutex_);  // against the storing stage
+        ActionId known;
+        for (; next < size_ && b->states.size() < batch; ++next)
+            if ((!validity || validity->valid(next)) && !lookup(next, known)) b->states.push_back(next);
+        b->next = next;
+        return b;
+    };
+    const auto ask = [&](std::shared_ptr<Batch> b) {
+        try {
+            b->actions.assign(b->states.size(), 0);
+            if (!b->states.empty()) inner_->act(b->states, b->actions);
+        } catch (...) {
+            b->failure = std::current_exception();
+        }
+        return b;
+    };
+    const auto store_all = [&](std::shared_ptr<Batch> b) {
+        if (b->failure) std::rethrow_exception(b->failure);
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (std::size_t i = 0; i < b->states.size(); ++i) store(b->states[i], b->actions[i]);
+        inner_queries_ += b->states.size();
+        if (progress) progress(b->next, size_);
+    };
+    tbb::task_arena arena(static_cast<int>(jobs));
+    arena.execute([&] {
+        tbb::parallel_pipeline(
+            2 * jobs, tbb::make_filter<void, std::shared_ptr<Batch>>(tbb::filter_mode::serial_in_order, form) &
+                          tbb::make_filter<std::shared_ptr<Batch>, std::shared_ptr<Batch>>(
+                              jobs > 1 ? tbb::filter_mode::parallel : tbb::filter_mode::serial_in_order, ask) &
+                          tbb::make_filter<std::shared_ptr<Batch>, void>(tbb::filter_mode::serial_in_order, store_all));
+    });
     full_.store(true, std::memory_order_release);
     fill_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }

@@ -124,6 +124,7 @@ public:
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override { inner_->act(states, actions); }
     PolicyCounters counters() const override { return inner_->counters(); }
     bool answers_from_memory() const override { return inner_->answers_from_memory(); }
+    bool answers_concurrently() const override { return inner_->answers_concurrently(); }
     std::vector<PolicySetting> settings() const override {
         std::vector<PolicySetting> out = inner_->settings();
         out.push_back({"agent", agent_, SettingSource::flag});
@@ -155,7 +156,8 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
     if (!format.network) return with_agent(std::move(policy), spec, agent);
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);
     if (materializes(spec.space.size, options, format.name))
-        cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get(), options.progress);
+        cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get(), options.progress,
+                         options.jobs);
     return with_agent(std::move(cached), spec, agent);
 }
 

@@ -24,6 +24,8 @@ public:
         calls += states.size();
     }
     std::atomic<std::uint64_t> calls = 0;  // concurrent searches (jobs > 1) call act() from many threads
+    bool concurrent = false;               // what answers_concurrently() says (f_ must then be thread-safe)
+    bool answers_concurrently() const override { return concurrent; }
 
 private:
     std::function<ActionId(StateIndex)> f_;

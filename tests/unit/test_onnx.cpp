@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <thread>
 
 #include "helpers.hpp"
 #include "rrcf/cached_policy.hpp"
@@ -9,6 +10,7 @@
 #include "rrcf/policy_file.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/state.hpp"
+#include "same_explanation.hpp"
 
 using namespace rrcf;
 using namespace rrcf::test;
@@ -149,6 +151,178 @@ TEST_CASE("the cache asks the network once per state", "[onnx]") {
     const Explanation ex = explain(taxi.space, *policy, parse_state(taxi.space, "1,1,1,2", "s"), {});
     CHECK(dynamic_cast<CachedPolicy&>(*policy).inner_queries() == ex.stats.opened);
     CHECK(ex.stats.policy_queries == ex.stats.opened);
+}
+
+TEST_CASE("materializing with several jobs asks the same batches and fails as with one", "[onnx]") {
+    // Invalid: every state divisible by 7. Failing (when asked to): 302 and from 500 on.
+    const auto run = [](unsigned jobs, std::optional<StateIndex> fails_from) {
+        auto inner = std::make_unique<FunctionPolicy>([=](StateIndex s) {
+            if (fails_from && (s >= *fails_from || s == 302))
+                throw Error("net.onnx", "no answer for state " + std::to_string(s));
+            return static_cast<ActionId>(s % 3);
+        });
+        inner->concurrent = true;
+        FunctionPolicy& counted = *inner;
+        CachedPolicy cache(std::move(inner), 1000);
+        struct NoSevens final : StateFilter {
+            bool valid(StateIndex s) const override { return s % 7 != 0; }
+        } sevens;
+        std::vector<std::uint64_t> told;
+        std::string failure;
+        try {
+            cache.fill_all(
+                13, &sevens, [&](std::uint64_t done, std::uint64_t) { told.push_back(done); }, jobs);
+        } catch (const Error& e) {
+            failure = e.what();
+        }
+        std::vector<ActionId> answers;
+        if (failure.empty()) {
+            CHECK(counted.calls == cache.inner_queries());
+            std::vector<StateIndex> valid;
+            for (StateIndex s = 0; s < 1000; ++s)
+                if (s % 7) valid.push_back(s);
+            answers.resize(valid.size());
+            cache.act(valid, answers);
+            CHECK(counted.calls == valid.size());  // nothing asked again
+        }
+        return std::tuple(answers, told, failure);
+    };
+    const auto [one, told_one, no_failure] = run(1, std::nullopt);
+    CHECK(no_failure.empty());
+    CHECK(told_one.back() == 1000);
+    CHECK(std::is_sorted(told_one.begin(), told_one.end()));
+    for (unsigned jobs : {2u, 4u}) {
+        const auto [answers, told, failure] = run(jobs, std::nullopt);
+        CHECK(failure.empty());
+        CHECK(answers == one);
+        CHECK(told == told_one);  // the same batches, told in order
+    }
+    // The first failing batch in index order wins, whichever thread failed first.
+    const std::string first_failure = std::get<2>(run(1, 500));
+    CHECK_THAT(first_failure, Catch::Contains("state 302"));
+    for (int repeat = 0; repeat < 20; ++repeat) CHECK(std::get<2>(run(4, 500)) == first_failure);
+}
+
+TEST_CASE("a network materialized with two jobs gives every state's action as with one", "[onnx]") {
+    const Spec taxi = taxi_spec();
+    const PolicyFile net = identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/mlp-50.onnx");
+    PolicyOptions o;
+    o.materialize = Materialize::always;
+    o.batch_size = 16;  // 32 batches: several in flight at once
+    const auto one = load_policy(taxi, net, o);
+    o.jobs = 2;
+    const auto two = load_policy(taxi, net, o);
+    CHECK(all_actions(taxi, *two) == all_actions(taxi, *one));
+    CHECK(two->counters().evaluations == std::optional<std::uint64_t>(500));
+    CHECK(two->answers_from_memory());
+}
+
+namespace {
+
+// Counts how often each state was asked and how many calls run at once.
+class CountingPolicy final : public Policy {
+public:
+    CountingPolicy(std::size_t states, bool concurrent, std::optional<StateIndex> fails)
+        : asked_(states), concurrent_(concurrent), fails_(fails) {}
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        const int now = ++running_;
+        int seen = most_at_once_.load();
+        while (now > seen && !most_at_once_.compare_exchange_weak(seen, now)) {}
+        std::this_thread::sleep_for(std::chrono::microseconds(200));  // let calls meet
+        for (std::size_t i = 0; i < states.size(); ++i) {
+            ++asked_[states[i]];
+            if (fails_ && states[i] == *fails_) {
+                --running_;
+                throw Error("net.onnx", "no answer for state " + std::to_string(states[i]));
+            }
+            actions[i] = static_cast<ActionId>(states[i] % 5);
+        }
+        --running_;
+    }
+    bool answers_concurrently() const override { return concurrent_; }
+    std::vector<std::atomic<int>> asked_;
+    std::atomic<int> running_{0}, most_at_once_{0};
+
+private:
+    bool concurrent_;
+    std::optional<StateIndex> fails_;
+};
+
+}  // namespace
+
+TEST_CASE("threads sharing the cache ask each state once, at once only where the network allows", "[onnx]") {
+    for (const bool concurrent : {false, true}) {
+        for (const StateIndex size : {StateIndex{2000}, (StateIndex{1} << 28) + 1}) {  // dense and hashed answers
+            auto inner = std::make_unique<CountingPolicy>(2000, concurrent, std::nullopt);
+            CountingPolicy& counted = *inner;
+            CachedPolicy cache(std::move(inner), size);
+            std::vector<std::thread> threads;
+            std::atomic<int> wrong{0};
+            for (int t = 0; t < 4; ++t)
+                threads.emplace_back([&, t] {
+                    for (int round = 0; round < 40; ++round) {  // overlapping windows, repeats inside a call
+                        std::vector<StateIndex> states;
+                        for (int k = 0; k < 64; ++k) states.push_back((round * 37 + t * 11 + k * 3) % 2000);
+                        states.push_back(states.front());
+                        std::vector<ActionId> actions(states.size());
+                        cache.act(states, actions);
+                        for (std::size_t i = 0; i < states.size(); ++i) wrong += actions[i] != ActionId(states[i] % 5);
+                    }
+                });
+            for (auto& th : threads) th.join();
+            CHECK(wrong == 0);
+            std::uint64_t distinct = 0;
+            for (auto& n : counted.asked_) {
+                CHECK(n.load() <= 1);
+                distinct += n.load();
+            }
+            CHECK(cache.inner_queries() == distinct);
+            if (!concurrent) CHECK(counted.most_at_once_ == 1);
+        }
+    }
+}
+
+TEST_CASE("a failing state fails every call that needs it, and nothing is half-stored", "[onnx]") {
+    auto inner = std::make_unique<CountingPolicy>(100, true, StateIndex{42});
+    CachedPolicy cache(std::move(inner), 100);
+    std::atomic<int> failures{0};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 3; ++t)
+        threads.emplace_back([&] {
+            std::vector<StateIndex> states{40, 41, 42, 43};
+            std::vector<ActionId> actions(states.size());
+            try {
+                cache.act(states, actions);
+            } catch (const Error& e) {
+                failures += std::string(e.what()).find("state 42") != std::string::npos;
+            }
+        });
+    for (auto& th : threads) th.join();
+    CHECK(failures == 3);
+    CHECK(cache.inner_queries() == 0);  // a failed call stores nothing
+    std::vector<StateIndex> fine{40, 41};
+    std::vector<ActionId> actions(2);
+    cache.act(fine, actions);
+    CHECK(actions == std::vector<ActionId>{0, 1});
+}
+
+TEST_CASE("a network searched with two jobs gives the one-job explanation and asks each state once", "[onnx]") {
+    const Spec taxi = taxi_spec();
+    const PolicyFile net = identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/mlp-50.onnx");
+    PolicyOptions never;
+    never.materialize = Materialize::never;
+    never.batch_size = 8;  // layers of many batches: opened in parallel
+    for (const char* seed : {"1,1,1,2", "0,1,2,1", "4,4,InTaxi,0"}) {
+        SearchOptions one;
+        one.batch_size = never.batch_size;
+        SearchOptions two = one;
+        two.jobs = 2;
+        const auto p1 = load_policy(taxi, net, never), p2 = load_policy(taxi, net, never);
+        const StateIndex s = parse_state(taxi.space, seed, "s");
+        const Explanation a = explain(taxi.space, *p1, s, one), b = explain(taxi.space, *p2, s, two);
+        require_same(a, b);
+        CHECK(p2->counters().evaluations == std::optional<std::uint64_t>(b.stats.opened));
+    }
 }
 
 TEST_CASE("the shipped networks: mlp-100 imitates the optimal table exactly, mlp-50 only partly", "[onnx]") {

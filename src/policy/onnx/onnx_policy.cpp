@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <mutex>
 #include <sstream>
 
 #include "policy/onnx/onnx_model.hpp"
@@ -189,35 +190,44 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
     return r;
 }
 
+// Thread-safe: each call runs on a runtime instance of its own, from a pool
+// grown by copying the first, so that several threads infer at once.
 class OnnxPolicy final : public Policy {
 public:
     OnnxPolicy(const Spec& spec, std::string path, Resolved r, std::size_t batch)
         : space_(spec.space), actions_(spec.actions.size()), path_(std::move(path)), r_(std::move(r)),
           // Keep one batch of encoded rows under 64 MiB (one-hot rows of big spaces are long).
           batch_(std::clamp<std::size_t>(
-              batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))),
-          backend_(open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1)) {}
+              batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))) {
+        idle_.push_back(std::make_unique<Worker>(
+            Worker{open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1), {}}));
+        first_ = idle_.back()->backend.get();
+    }
 
     // Sets the network up (OpenCV plans on the first run of each batch shape) at
     // load, not in the search: for `rows` at a time, and every smaller shape too
     // when the search will ask layers of any size.
     void warm_up(std::size_t rows, bool every_shape) {
+        Lease w(*this);
         rows = std::min(rows, batch_);
         for (std::size_t n = every_shape ? 1 : rows;; n = std::min(2 * n, rows)) {
-            rows_.assign(n * r_.width, 0.0f);
-            backend_->run(rows_.data(), n, r_.width);
+            w->rows.assign(n * r_.width, 0.0f);
+            w->backend->run(w->rows.data(), n, r_.width);
             if (n == rows) break;
         }
     }
 
     std::vector<PolicySetting> settings() const override { return r_.settings; }
+    bool answers_concurrently() const override { return true; }
 
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        Lease w(*this);
         for (std::size_t first = 0; first < states.size(); first += batch_) {
             const std::size_t n = std::min(batch_, states.size() - first);
-            rows_.resize(n * r_.width);
-            for (std::size_t i = 0; i < n; ++i) encode(r_.obs, space_, states[first + i], rows_.data() + i * r_.width);
-            const Tensor t = backend_->run(rows_.data(), n, r_.width);
+            w->rows.resize(n * r_.width);
+            for (std::size_t i = 0; i < n; ++i)
+                encode(r_.obs, space_, states[first + i], w->rows.data() + i * r_.width);
+            const Tensor t = w->backend->run(w->rows.data(), n, r_.width);
             read_actions(t, states.subspan(first, n), actions.subspan(first, n));
         }
     }
@@ -278,8 +288,34 @@ private:
     std::string path_;
     Resolved r_;
     std::size_t batch_;
-    std::unique_ptr<InferenceBackend> backend_;
-    std::vector<float> rows_;
+
+    // One runtime instance and its input rows, used by one call at a time.
+    struct Worker {
+        std::unique_ptr<InferenceBackend> backend;
+        std::vector<float> rows;
+    };
+    struct Lease {
+        explicit Lease(OnnxPolicy& p) : policy(p), worker(p.take_worker()) {}
+        ~Lease() { policy.give_back(std::move(worker)); }
+        Worker* operator->() const { return worker.get(); }
+        OnnxPolicy& policy;
+        std::unique_ptr<Worker> worker;
+    };
+    std::unique_ptr<Worker> take_worker() {
+        std::lock_guard<std::mutex> lock(pool_mutex_);
+        if (idle_.empty()) return std::make_unique<Worker>(Worker{first_->copy(), {}});
+        auto w = std::move(idle_.back());
+        idle_.pop_back();
+        return w;
+    }
+    void give_back(std::unique_ptr<Worker> w) {
+        std::lock_guard<std::mutex> lock(pool_mutex_);
+        idle_.push_back(std::move(w));
+    }
+
+    std::mutex pool_mutex_;
+    std::vector<std::unique_ptr<Worker>> idle_;
+    const InferenceBackend* first_ = nullptr;  // copied for each further worker
 };
 
 }  // namespace

@@ -33,6 +33,16 @@ public:
         net_for(1);  // imports now, so import errors come at load
     }
 
+    // A copy runs beside this one: from then on each run uses its caller's thread
+    // only, since OpenCV's own threads would compete with the other runs (measured:
+    // two one-thread runs at once do 1.6x the work of one run on OpenCV's threads).
+    std::unique_ptr<InferenceBackend> copy() const override {
+        cv::setNumThreads(1);
+        auto other = std::unique_ptr<OpenCvBackend>(new OpenCvBackend(*this, Copy{}));
+        other->net_for(1);
+        return other;
+    }
+
     Tensor run(const float* input, std::size_t rows, std::size_t width) override {
         std::size_t padded = 1;
         while (padded < rows) padded *= 2;
@@ -60,6 +70,10 @@ public:
     }
 
 private:
+    struct Copy {};
+    OpenCvBackend(const OpenCvBackend& from, Copy)
+        : path_(from.path_), input_(from.input_), output_(from.output_), model_(from.model_) {}
+
     cv::dnn::Net& net_for(std::size_t rows) {
         auto it = nets_.find(rows);
         if (it != nets_.end()) return it->second;
