@@ -278,8 +278,9 @@ def write(results):
     md += ["", f"Materializing with `--jobs 2`: **{m1['materialize_s'] / m2['materialize_s']:.2f}×** `--jobs 1` "
            "(two network instances, each on one thread). The queue without materializing: "
            f"{n1['search_s']:.3f} s, {n1['search_s'] / (per_state * n1['opened']):.2f}× pure inference of the states "
-           f"it opens (at the materialized rate); `--jobs 2` {n2['search_s']:.3f} s (a network is asked one call at "
-           "a time there; see docs/performance.md).", "",
+           f"it opens (at the materialized rate); with `--jobs 2` {n2['search_s']:.3f} s, "
+           f"**{n1['search_s'] / n2['search_s']:.2f}×** (layers opened in parallel, each thread on its own network "
+           "instance, each state asked once).", "",
            "## 3. Tabular scale (exact mode, `--region-output summary`, memory-mapped uint8 .npy)", "",
            "Both engines (`--engine queue`: metric order, `fill`: the bitset flood fill that `auto` picks here); "
            "medians of the runs, interleaved. opened = region + boundary states, the same for both.", "",

@@ -32,7 +32,9 @@ public:
             name_bars<ReportFormat>() + " (default: text on a terminal, else json; or from --output's extension)");
         cmd.add_option("--output,-o", output_, "write the report to FILE (atomically)")->check(kFileName);
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
-        cmd.add_option("--jobs,-j", search_.jobs, "threads expanding the search (default 1)")->check(kCount);
+        cmd.add_option("--jobs,-j", search_.jobs,
+                       "threads of the search, and network batches asked at once while materializing (default 1)")
+            ->check(kCount);
         cmd.add_option("--render", render_, "also draw the explanation: out.svg, out.html or out.png")
             ->check(kFileName);
         cmd.add_option("--checkpoint", checkpoint_,

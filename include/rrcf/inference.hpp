@@ -25,8 +25,11 @@ public:
     virtual std::unique_ptr<InferenceBackend> copy() const = 0;
 };
 
-// OpenCV DNN, CPU backend. `input`/`output` are graph tensor names.
+// OpenCV DNN, CPU backend. `input`/`output` are graph tensor names. With
+// `runs_at_once` > 1 (copies run on several threads), every OpenCV run in the
+// process uses its caller's thread only.
 std::unique_ptr<InferenceBackend> open_opencv_backend(const std::string& path, const std::string& input,
-                                                      const std::string& output, bool only_output);
+                                                      const std::string& output, bool only_output,
+                                                      unsigned runs_at_once = 1);
 
 }  // namespace rrcf

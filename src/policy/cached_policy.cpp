@@ -55,10 +55,20 @@ void CachedPolicy::set_in_flight(StateIndex s, bool asking) {
     }
 }
 
-// Asks `mine` (marked in flight by this call) with the lock released, stores
-// the answers and wakes the calls waiting for them; a failure unmarks them.
+// Marks `mine` in flight, asks it with the lock released, stores the answers
+// and wakes the calls waiting for them. Whatever happens (the policy fails,
+// memory runs out), no state stays marked and the waiters are woken.
 void CachedPolicy::ask(std::unique_lock<std::mutex>& lock, const std::vector<StateIndex>& mine) {
     std::vector<ActionId> answers(mine.size());
+    struct Unmark {  // unmarking cannot throw: an assignment, or an erase
+        CachedPolicy& cache;
+        const std::vector<StateIndex>& states;
+        ~Unmark() {
+            for (StateIndex s : states) cache.set_in_flight(s, false);
+            cache.answered_.notify_all();
+        }
+    } unmark{*this, mine};
+    for (StateIndex s : mine) set_in_flight(s, true);
     lock.unlock();
     std::exception_ptr failure;
     try {
@@ -69,13 +79,12 @@ void CachedPolicy::ask(std::unique_lock<std::mutex>& lock, const std::vector<Sta
         failure = std::current_exception();
     }
     lock.lock();
+    if (failure) std::rethrow_exception(failure);
     for (std::size_t i = 0; i < mine.size(); ++i) {
         set_in_flight(mine[i], false);
-        if (!failure) store(mine[i], answers[i]);
+        store(mine[i], answers[i]);
+        ++inner_queries_;
     }
-    if (!failure) inner_queries_ += mine.size();
-    answered_.notify_all();
-    if (failure) std::rethrow_exception(failure);
 }
 
 // Each state is asked once per process: a state another call is asking is
@@ -95,7 +104,6 @@ void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> a
         mine.clear();
         others.clear();
         for (StateIndex s : open) (in_flight(s) ? others : mine).push_back(s);
-        for (StateIndex s : mine) set_in_flight(s, true);
         if (!mine.empty()) ask(lock, mine);
         answered_.wait(lock, [&] {
             return std::none_of(others.begin(), others.end(), [&](StateIndex s) { return in_flight(s); });
@@ -147,9 +155,11 @@ void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity,
     };
     const auto store_all = [&](std::shared_ptr<Batch> b) {
         if (b->failure) std::rethrow_exception(b->failure);
-        std::lock_guard<std::mutex> lock(mutex_);
-        for (std::size_t i = 0; i < b->states.size(); ++i) store(b->states[i], b->actions[i]);
-        inner_queries_ += b->states.size();
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            for (std::size_t i = 0; i < b->states.size(); ++i) store(b->states[i], b->actions[i]);
+            inner_queries_ += b->states.size();
+        }
         if (progress) progress(b->next, size_);
     };
     tbb::task_arena arena(static_cast<int>(jobs));

@@ -24,7 +24,9 @@ public:
         calls += states.size();
     }
     std::atomic<std::uint64_t> calls = 0;  // concurrent searches (jobs > 1) call act() from many threads
-    bool concurrent = false;               // what answers_concurrently() says (f_ must then be thread-safe)
+    // What answers_concurrently() says: true, so that searches with jobs > 1
+    // open layers in parallel (f_ must then be thread-safe, as the tests' are).
+    bool concurrent = true;
     bool answers_concurrently() const override { return concurrent; }
 
 private:

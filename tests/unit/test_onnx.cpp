@@ -154,14 +154,17 @@ TEST_CASE("the cache asks the network once per state", "[onnx]") {
 }
 
 TEST_CASE("materializing with several jobs asks the same batches and fails as with one", "[onnx]") {
-    // Invalid: every state divisible by 7. Failing (when asked to): 302 and from 500 on.
+    // Invalid: every state divisible by 7. Failing (when asked to): 302, slowly,
+    // and every state from `fails_from` on (run(_, 305): the next batch too).
     const auto run = [](unsigned jobs, std::optional<StateIndex> fails_from) {
         auto inner = std::make_unique<FunctionPolicy>([=](StateIndex s) {
-            if (fails_from && (s >= *fails_from || s == 302))
+            if (fails_from && s == 302) {  // fails late: the next batch's failure comes first in time
+                std::this_thread::sleep_for(std::chrono::milliseconds(30));
                 throw Error("net.onnx", "no answer for state " + std::to_string(s));
+            }
+            if (fails_from && s >= *fails_from) throw Error("net.onnx", "no answer for state " + std::to_string(s));
             return static_cast<ActionId>(s % 3);
         });
-        inner->concurrent = true;
         FunctionPolicy& counted = *inner;
         CachedPolicy cache(std::move(inner), 1000);
         struct NoSevens final : StateFilter {
@@ -198,9 +201,9 @@ TEST_CASE("materializing with several jobs asks the same batches and fails as wi
         CHECK(told == told_one);  // the same batches, told in order
     }
     // The first failing batch in index order wins, whichever thread failed first.
-    const std::string first_failure = std::get<2>(run(1, 500));
+    const std::string first_failure = std::get<2>(run(1, 305));
     CHECK_THAT(first_failure, Catch::Contains("state 302"));
-    for (int repeat = 0; repeat < 20; ++repeat) CHECK(std::get<2>(run(4, 500)) == first_failure);
+    for (int repeat = 0; repeat < 5; ++repeat) CHECK(std::get<2>(run(4, 305)) == first_failure);
 }
 
 TEST_CASE("a network materialized with two jobs gives every state's action as with one", "[onnx]") {
@@ -277,7 +280,10 @@ TEST_CASE("threads sharing the cache ask each state once, at once only where the
                 distinct += n.load();
             }
             CHECK(cache.inner_queries() == distinct);
-            if (!concurrent) CHECK(counted.most_at_once_ == 1);
+            if (concurrent)
+                CHECK(counted.most_at_once_ > 1);
+            else
+                CHECK(counted.most_at_once_ == 1);
         }
     }
 }

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "core/threads.hpp"
 #include "policy/onnx/onnx_model.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/inference.hpp"
@@ -194,27 +195,31 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
 // grown by copying the first, so that several threads infer at once.
 class OnnxPolicy final : public Policy {
 public:
-    OnnxPolicy(const Spec& spec, std::string path, Resolved r, std::size_t batch)
+    // `workers`: the calls expected at once (--jobs), each given its runtime
+    // instance now, so that none is made (or planned) during the search.
+    OnnxPolicy(const Spec& spec, std::string path, Resolved r, std::size_t batch, unsigned workers)
         : space_(spec.space), actions_(spec.actions.size()), path_(std::move(path)), r_(std::move(r)),
           // Keep one batch of encoded rows under 64 MiB (one-hot rows of big spaces are long).
           batch_(std::clamp<std::size_t>(
               batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))) {
-        idle_.push_back(std::make_unique<Worker>(
-            Worker{open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1), {}}));
+        idle_.push_back(std::make_unique<Worker>(Worker{
+            open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1, workers), {}}));
         first_ = idle_.back()->backend.get();
+        while (idle_.size() < workers) idle_.push_back(std::make_unique<Worker>(Worker{first_->copy(), {}}));
+        workers_ = idle_.size();
     }
 
     // Sets the network up (OpenCV plans on the first run of each batch shape) at
     // load, not in the search: for `rows` at a time, and every smaller shape too
     // when the search will ask layers of any size.
     void warm_up(std::size_t rows, bool every_shape) {
-        Lease w(*this);
         rows = std::min(rows, batch_);
-        for (std::size_t n = every_shape ? 1 : rows;; n = std::min(2 * n, rows)) {
-            w->rows.assign(n * r_.width, 0.0f);
-            w->backend->run(w->rows.data(), n, r_.width);
-            if (n == rows) break;
-        }
+        for (const auto& w : idle_)  // at load: every worker is idle
+            for (std::size_t n = every_shape ? 1 : rows;; n = std::min(2 * n, rows)) {
+                w->rows.assign(n * r_.width, 0.0f);
+                w->backend->run(w->rows.data(), n, r_.width);
+                if (n == rows) break;
+            }
     }
 
     std::vector<PolicySetting> settings() const override { return r_.settings; }
@@ -303,7 +308,10 @@ private:
     };
     std::unique_ptr<Worker> take_worker() {
         std::lock_guard<std::mutex> lock(pool_mutex_);
-        if (idle_.empty()) return std::make_unique<Worker>(Worker{first_->copy(), {}});
+        if (idle_.empty()) {            // more calls at once than --jobs said: one more instance
+            idle_.reserve(++workers_);  // so that give_back never allocates
+            return std::make_unique<Worker>(Worker{first_->copy(), {}});
+        }
         auto w = std::move(idle_.back());
         idle_.pop_back();
         return w;
@@ -316,13 +324,15 @@ private:
     std::mutex pool_mutex_;
     std::vector<std::unique_ptr<Worker>> idle_;
     const InferenceBackend* first_ = nullptr;  // copied for each further worker
+    std::size_t workers_ = 0;                  // made so far
 };
 
 }  // namespace
 
 std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     Resolved r = resolve_network(spec, path, options);
-    auto policy = std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size);
+    auto policy = std::make_unique<OnnxPolicy>(spec, path, std::move(r), options.batch_size,
+                                               static_cast<unsigned>(arena_threads(options.jobs)));
     if (materializes(spec.space.size, options))
         policy->warm_up(static_cast<std::size_t>(std::min<StateIndex>(spec.space.size, options.batch_size)), false);
     else

@@ -33,11 +33,7 @@ public:
         net_for(1);  // imports now, so import errors come at load
     }
 
-    // A copy runs beside this one: from then on each run uses its caller's thread
-    // only, since OpenCV's own threads would compete with the other runs (measured:
-    // two one-thread runs at once do 1.6x the work of one run on OpenCV's threads).
     std::unique_ptr<InferenceBackend> copy() const override {
-        cv::setNumThreads(1);
         auto other = std::unique_ptr<OpenCvBackend>(new OpenCvBackend(*this, Copy{}));
         other->net_for(1);
         return other;
@@ -103,7 +99,13 @@ private:
 }  // namespace
 
 std::unique_ptr<InferenceBackend> open_opencv_backend(const std::string& path, const std::string& input,
-                                                      const std::string& output, bool only_output) {
+                                                      const std::string& output, bool only_output,
+                                                      unsigned runs_at_once) {
+    // Several runs at once: each on its caller's thread only, since OpenCV's own
+    // threads would compete with the other runs (measured: two one-thread runs
+    // at once do 1.6x the work of one run on OpenCV's threads). Set here, before
+    // any run: changing it while a run is under way is not safe.
+    if (runs_at_once > 1) cv::setNumThreads(1);
     return std::make_unique<OpenCvBackend>(path, input, output, only_output);
 }
 
