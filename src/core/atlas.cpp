@@ -11,6 +11,7 @@
 // of them, for every a, and the two of a union are among the two of its parts.
 #include "rrcf/atlas.hpp"
 
+#include "core/huge_pages.hpp"
 #include "core/threads.hpp"
 
 #include <tbb/blocked_range.h>
@@ -26,14 +27,19 @@ namespace rrcf {
 namespace {
 
 constexpr std::uint32_t kNone = Atlas::kNone;
-constexpr std::int16_t kNoAction = -2;  // an empty candidate (-1 marks invalid states)
+constexpr std::int16_t kNoAction = -2;   // an empty candidate (-1 marks invalid states)
+constexpr StateIndex kBlockLines = 256;  // lines swept together (their rows: 256 x 20 bytes each)
 
-struct Candidate {
+// Packed: 10 bytes, so a state's two cost 20 bytes, not 24 (the transform's
+// array is most of the atlas' memory, and its traffic; x86 loads unaligned
+// words at no cost).
+struct __attribute__((packed)) Candidate {
     std::uint32_t d = kNone;
     std::uint32_t state = kNone;
     std::int16_t action = kNoAction;
     bool operator<(const Candidate& o) const { return d != o.d ? d < o.d : state < o.state; }
 };
+static_assert(sizeof(Candidate) == 10);
 
 // The two nearest states of distinct actions, nearest first.
 struct Nearest {
@@ -64,9 +70,23 @@ struct Nearest {
 
 // The cells of factor j's lines: line `l` (0 <= l < size / n) holds states
 // base(l) + p * stride for p in 0..n-1.
+// They are swept in blocks of up to kBlockLines consecutive lines of one group
+// (the same l / stride), whose cells at position p are contiguous from
+// base(first) + p * stride: stepping p outside and the lines inside reads
+// memory in runs, not a cell a stride apart.
 struct Lines {
     StateIndex stride, n, count;
     StateIndex base(StateIndex l) const { return (l / stride) * n * stride + l % stride; }
+    StateIndex width() const { return std::min(stride, kBlockLines); }
+    StateIndex per_group() const { return (stride + width() - 1) / width(); }
+    StateIndex blocks() const { return count / stride * per_group(); }
+    struct Block {
+        StateIndex first, lines;
+    };
+    Block block(StateIndex b) const {
+        const StateIndex group = b / per_group(), first = group * stride + (b % per_group()) * width();
+        return {first, std::min(first + width(), (group + 1) * stride) - first};
+    }
 };
 
 Lines lines_of(const Space& space, std::size_t j) {
@@ -167,13 +187,20 @@ private:
         const FactorKind kind = space_.metric_kinds[j];
         std::vector<StateIndex> last_of_action;
         std::vector<std::int16_t> touched;
+        if (kind != FactorKind::categorical) {
+            for (StateIndex b = 0; b < L.blocks(); ++b) {
+                const auto [first, lines] = L.block(b);
+                const StateIndex start = L.base(first);
+                for (StateIndex p = 0; p + 1 < L.n; ++p)
+                    for (StateIndex i = 0; i < lines; ++i)
+                        join(start + p * L.stride + i, start + (p + 1) * L.stride + i);
+                if (kind == FactorKind::cyclic && L.n > 2)
+                    for (StateIndex i = 0; i < lines; ++i) join(start + (L.n - 1) * L.stride + i, start + i);
+            }
+            return;
+        }
         for (StateIndex l = 0; l < L.count; ++l) {
             const StateIndex base = L.base(l);
-            if (kind != FactorKind::categorical) {
-                for (StateIndex p = 0; p + 1 < L.n; ++p) join(base + p * L.stride, base + (p + 1) * L.stride);
-                if (kind == FactorKind::cyclic && L.n > 2) join(base + (L.n - 1) * L.stride, base);
-                continue;
-            }
             for (StateIndex p = 0; p < L.n; ++p) {
                 const StateIndex s = base + p * L.stride;
                 if (!valid(s)) continue;
@@ -210,25 +237,31 @@ private:
         }
     }
 
-    void sweep_line(std::size_t j, const Lines& L, StateIndex l) {
+    // Lines first, first + 1, ..., first + count - 1 of one block (see Lines).
+    void sweep_lines(std::size_t j, const Lines& L, StateIndex first, StateIndex count) {
         const std::uint32_t w = static_cast<std::uint32_t>(space_.factors[j].weight);
-        const StateIndex base = L.base(l);
-        auto cell = [&](StateIndex p) -> Nearest& { return nearest_[base + p * L.stride]; };
+        Nearest* const start = nearest_.data() + L.base(first);
+        const auto row = [&](StateIndex p) { return start + p * L.stride; };
+        const auto step = [&](StateIndex to, StateIndex from) {
+            Nearest *t = row(to), *f = row(from);
+            for (StateIndex i = 0; i < count; ++i) t[i].merge_shifted(f[i], w);
+        };
         switch (space_.metric_kinds[j]) {
             case FactorKind::numeric:
-                for (StateIndex p = 1; p < L.n; ++p) cell(p).merge_shifted(cell(p - 1), w);
-                for (StateIndex p = L.n - 1; p-- > 0;) cell(p).merge_shifted(cell(p + 1), w);
+                for (StateIndex p = 1; p < L.n; ++p) step(p, p - 1);
+                for (StateIndex p = L.n - 1; p-- > 0;) step(p, p + 1);
                 break;
             case FactorKind::cyclic:  // twice round each way reaches every cell by its shorter arc
-                for (StateIndex k = 1; k < 2 * L.n; ++k) cell(k % L.n).merge_shifted(cell((k - 1) % L.n), w);
-                for (StateIndex k = 2 * L.n - 1; k-- > 0;) cell(k % L.n).merge_shifted(cell((k + 1) % L.n), w);
+                for (StateIndex k = 1; k < 2 * L.n; ++k) step(k % L.n, (k - 1) % L.n);
+                for (StateIndex k = 2 * L.n - 1; k-- > 0;) step(k % L.n, (k + 1) % L.n);
                 break;
-            case FactorKind::categorical: {
-                Nearest line;  // any other value is one change away
-                for (StateIndex p = 0; p < L.n; ++p) line.merge_shifted(cell(p), 0);
-                for (StateIndex p = 0; p < L.n; ++p) cell(p).merge_shifted(line, w);
+            case FactorKind::categorical:  // any other value is one change away
+                for (StateIndex i = 0; i < count; ++i) {
+                    Nearest line;
+                    for (StateIndex p = 0; p < L.n; ++p) line.merge_shifted(row(p)[i], 0);
+                    for (StateIndex p = 0; p < L.n; ++p) row(p)[i].merge_shifted(line, w);
+                }
                 break;
-            }
         }
     }
 
@@ -243,10 +276,16 @@ private:
         for (std::size_t i = 0; i < passes.size(); ++i) {
             if (stop()) return false;
             const Lines L = lines_of(space_, passes[i]);
+            // A block's rows stay in cache between its forward and backward sweeps.
             arena.execute([&] {
-                tbb::parallel_for(tbb::blocked_range<StateIndex>(0, L.count, 4096), [&](const auto& r) {
-                    for (StateIndex l = r.begin(); l < r.end(); ++l) sweep_line(passes[i], L, l);
-                });
+                tbb::parallel_for(
+                    tbb::blocked_range<StateIndex>(0, L.blocks(), std::max<StateIndex>(1, 4096 / L.width())),
+                    [&](const auto& r) {
+                        for (StateIndex b = r.begin(); b < r.end(); ++b) {
+                            const auto [first, lines] = L.block(b);
+                            sweep_lines(passes[i], L, first, lines);
+                        }
+                    });
             });
             if (o_.progress) o_.progress("distance transform", i + 1, passes.size());
         }
@@ -266,14 +305,15 @@ private:
             AtlasRegion& r = atlas_.regions[atlas_.region[s]];
             if (!r.min_rho || other.d < *r.min_rho) r.min_rho = other.d;
         }
-        std::vector<Nearest>().swap(nearest_);
+        NearestArray().swap(nearest_);
     }
 
     const Space& space_;
     Policy& policy_;
     const AtlasOptions& o_;
     Atlas atlas_;
-    std::vector<Nearest> nearest_;
+    using NearestArray = std::vector<Nearest, HugePageAllocator<Nearest>>;
+    NearestArray nearest_;
 };
 
 }  // namespace

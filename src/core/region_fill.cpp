@@ -20,13 +20,12 @@
 
 #include "core/certify.hpp"
 #include "core/frontier.hpp"
+#include "core/huge_pages.hpp"
 #include "core/threads.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
-
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <array>
@@ -130,33 +129,6 @@ struct Axis {
     }
 };
 
-// Bitsets of a large space in transparent huge pages where the kernel allows:
-// their first touch then costs one fault per 2 MiB instead of one per 4 KiB,
-// which for 10^9 states is most of a second.
-template <class T>
-struct HugePageAllocator {
-    using value_type = T;
-    static constexpr std::size_t kHuge = std::size_t{1} << 21;
-    HugePageAllocator() = default;
-    template <class U>
-    HugePageAllocator(const HugePageAllocator<U>&) {}
-    T* allocate(std::size_t n) {
-        const std::size_t bytes = n * sizeof(T);
-        if (bytes < kHuge) return std::allocator<T>().allocate(n);
-        void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p == MAP_FAILED) throw std::bad_alloc();
-        ::madvise(p, bytes, MADV_HUGEPAGE);  // advice: without THP it is ignored
-        return static_cast<T*>(p);
-    }
-    void deallocate(T* p, std::size_t n) {
-        if (n * sizeof(T) < kHuge) return std::allocator<T>().deallocate(p, n);
-        ::munmap(p, n * sizeof(T));
-    }
-    template <class U>
-    bool operator==(const HugePageAllocator<U>&) const {
-        return true;
-    }
-};
 using Bits = std::vector<std::uint64_t, HugePageAllocator<std::uint64_t>>;
 
 // Plain or atomic access to a shared word, by whether other threads touch it.

@@ -131,11 +131,8 @@ void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity,
         std::exception_ptr failure;
     };
     StateIndex next = 0;
-    const auto form = [&](tbb::flow_control& fc) -> std::shared_ptr<Batch> {
-        if (next >= size_) {
-            fc.stop();
-            return nullptr;
-        }
+    const auto form = [&]() -> std::shared_ptr<Batch> {  // nullptr after the last
+        if (next >= size_) return nullptr;
         auto b = std::make_shared<Batch>();
         std::lock_guard<std::mutex> lock(mutex_);  // against the storing stage
         ActionId known;
@@ -162,14 +159,23 @@ void CachedPolicy::fill_all(std::size_t batch, const StateFilter* validity,
         }
         if (progress) progress(b->next, size_);
     };
-    tbb::task_arena arena(static_cast<int>(jobs));
-    arena.execute([&] {
-        tbb::parallel_pipeline(
-            2 * jobs, tbb::make_filter<void, std::shared_ptr<Batch>>(tbb::filter_mode::serial_in_order, form) &
-                          tbb::make_filter<std::shared_ptr<Batch>, std::shared_ptr<Batch>>(
-                              jobs > 1 ? tbb::filter_mode::parallel : tbb::filter_mode::serial_in_order, ask) &
-                          tbb::make_filter<std::shared_ptr<Batch>, void>(tbb::filter_mode::serial_in_order, store_all));
-    });
+    if (jobs == 1) {  // no threads to start: a small table takes less time than an arena
+        while (auto b = form()) store_all(ask(b));
+    } else {
+        const auto form_or_stop = [&](tbb::flow_control& fc) {
+            auto b = form();
+            if (!b) fc.stop();
+            return b;
+        };
+        using Step = std::shared_ptr<Batch>;
+        tbb::task_arena arena(static_cast<int>(jobs));
+        arena.execute([&] {
+            tbb::parallel_pipeline(2 * jobs,
+                                   tbb::make_filter<void, Step>(tbb::filter_mode::serial_in_order, form_or_stop) &
+                                       tbb::make_filter<Step, Step>(tbb::filter_mode::parallel, ask) &
+                                       tbb::make_filter<Step, void>(tbb::filter_mode::serial_in_order, store_all));
+        });
+    }
     full_.store(true, std::memory_order_release);
     fill_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }

@@ -93,6 +93,24 @@ TEST_CASE("under constraints the atlas equals explain --cf-search ball for every
     CHECK(n == 300);
 }
 
+// Strides above the transform's block of 256 lines, and not a multiple of it,
+// so that lines are swept in full and partial blocks.
+TEST_CASE("the atlas equals explain where a factor's stride spans several blocks of lines", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(7);
+    const std::vector<std::vector<Factor>> shapes = {
+        {numeric("a", 0, 2), numeric("b", 0, 269)},                                  // strides 270, 1
+        {cyclic("h", 3), categorical("c", {"r", "g"}, 2), numeric("b", 0, 289, 3)},  // 580, 290, 1
+        {cyclic("h", 5), numeric("b", 0, 299)}};                                     // 300, 1
+    for (const auto& shape : shapes)
+        for (int variant = 0; variant < 2; ++variant) {
+            Case c;
+            c.space = make_space(shape, variant ? Metric::hybrid : Metric::hamming);
+            c.actions = blobby_actions(c.space, rng, 3, 4, 3, 5);
+            INFO("space of " << c.space.size << " states, variant " << variant);
+            require_atlas_is_explain(c, nullptr, 1 + variant);
+        }
+}
+
 TEST_CASE("an atlas refuses what its arrays cannot hold", "[atlas]") {
     FunctionPolicy constant([](StateIndex) { return 0; });
     const Space wide = make_space({numeric("a", 0, 99999), numeric("b", 0, 99999)}, Metric::hybrid);
