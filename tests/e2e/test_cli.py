@@ -191,11 +191,15 @@ def content(report):
 def onnx_policies_match_tables():
     base = content(explain("--state", "0,1,2,1").stdout)
     for extra in ([], ["--batch-size", "1"], ["--batch-size", "7", "--materialize", "never"],
-                  ["--batch-size", "4096", "--materialize", "always"]):
+                  ["--batch-size", "4096", "--materialize", "always"],
+                  # two jobs: layers opened in parallel on two network instances; eight: as many as cores
+                  ["--batch-size", "7", "--materialize", "never", "--jobs", "2"],
+                  ["--batch-size", "16", "--materialize", "always", "--jobs", "8"]):
         r = rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/mlp-100.onnx", "--state", "0,1,2,1",
                  "--format", "json", *extra)
         check(r.returncode == 0, r.stderr)
         check(content(r.stdout) == base, f"mlp-100 {extra} differs from optimal.csv")
+        check("Warning" not in r.stderr, f"mlp-100 {extra} warned: {r.stderr}")  # oneTBB's, for more jobs than cores
 
 
 @conditional
