@@ -37,7 +37,7 @@ public:
     std::uint64_t inner_queries() const;
     PolicyCounters counters() const override { return {inner_queries(), fill_seconds_}; }
     bool answers_from_memory() const override { return full_.load() || inner_->answers_from_memory(); }
-    bool answers_concurrently() const override { return full_.load() || inner_->answers_concurrently(); }
+    bool answers_concurrently() const override { return answers_from_memory() || inner_->answers_concurrently(); }
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:

@@ -46,8 +46,9 @@ public:
     // asking a few states at a time costs no more than asking thousands.
     virtual bool answers_from_memory() const { return false; }
     // True when act() may run on several threads at once, each call as fast as
-    // alone (a network with a runtime instance per call); false: one at a time.
-    virtual bool answers_concurrently() const { return false; }
+    // alone: every policy answering from memory, and a network with a runtime
+    // instance per call; false: one call at a time (a program).
+    virtual bool answers_concurrently() const { return answers_from_memory(); }
     virtual std::vector<PolicySetting> settings() const { return {}; }
 };
 

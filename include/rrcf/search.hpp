@@ -200,8 +200,9 @@ struct Explanation {
 
 // Throws std::invalid_argument for inconsistent options (radius without a
 // max_distance, a seed outside the space, max_depth on a space of more than
-// 2^40 states, Engine::fill where it does not apply); policy errors propagate. With jobs > 1 the policy must accept
-// concurrent act() calls (tables do; CachedPolicy serializes a network).
+// 2^40 states, Engine::fill where it does not apply); policy errors propagate.
+// With jobs > 1, act() is called from several threads at once only when the
+// policy answers_concurrently(); otherwise the search runs on one thread.
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
 
 // Why Engine::fill cannot answer these options ("a count budget", "a time

@@ -76,8 +76,7 @@ public:
         : space_(space), policy_(policy), seed_(seed), opt_(opt),
           seed_pos_(positions_of(space, seed)), codec_{opt.max_depth.has_value()}, visited_(space.size, opt.max_memory),
           queue_(std::max<Distance>(max_step(space), 1)),
-          parallel_(opt.jobs > 1 && (policy.answers_from_memory() || policy.answers_concurrently()) &&
-                    visited_.dense() && !opt.max_depth),
+          parallel_(opt.jobs > 1 && policy.answers_concurrently() && visited_.dense() && !opt.max_depth),
           batch_(std::max<std::size_t>(opt.batch_size, 1)) {}
 
     // A fresh search from the seed, or one going on from `from`.
