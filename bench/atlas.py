@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """The atlas bench (issue 14), side by side in one run: rrcf atlas against one
 explain per state (batch --seeds all) on Taxi-v3, a table and a network; the
-atlas of the 10^8-state table of bench/make_space.py (wall time, phases, peak
-RSS); and what 10^9 states would need. Writes bench/atlas.md and bench/atlas.json.
+atlases of the 10^8- and 10^9-state tables of bench/make_space.py (wall time,
+phases, peak RSS; or rrcf's refusal where this machine's memory cannot hold
+one). Writes bench/atlas.md and bench/atlas.json.
 Usage: /usr/bin/python3 bench/atlas.py BUILD_DIR"""
 import datetime
 import json
@@ -23,9 +24,15 @@ TAXI = os.path.join(ROOT, "configs", "taxi-v3.yaml")
 RUNS = 5
 
 
+class Refused(Exception):
+    """rrcf said no (exit 2) before any work: its one line."""
+
+
 def timed(cmd):
     """(wall seconds, peak RSS in MB, stderr) of one run under /usr/bin/time -v."""
     r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT)
+    if r.returncode == 2 and r.stderr.startswith("rrcf: error:"):
+        raise Refused(r.stderr.splitlines()[0])
     if r.returncode != 0:
         raise SystemExit(f"failed: {' '.join(cmd)}\n{r.stderr[-2000:]}")
     wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([\d:.]+)", r.stderr).group(1)
@@ -53,8 +60,7 @@ def taxi_cases():
         # The work itself, without process start and files: the atlas' phases, the searches' own seconds.
         out = os.path.join(TMP, "work-" + os.path.basename(policy))
         err = timed([RRCF, "-v", "atlas", "--spec", TAXI, "--policy", policy, "--out", out + "-atlas"])[2]
-        phases = re.search(r"asking the policy ([\d.]+) s, labelling ([\d.]+) s, distance transform ([\d.]+) s", err)
-        atlas_work = sum(float(phases.group(i)) for i in (1, 2, 3))
+        atlas_work = sum(phases_of(err).values())
         timed([RRCF, "batch", "--spec", TAXI, "--policy", policy, "--seeds", "all", "--out", out + "-batch", "--quiet"])
         batch_work = 0.0
         for name in os.listdir(os.path.join(out + "-batch", "reports")):
@@ -66,37 +72,45 @@ def taxi_cases():
     return rows
 
 
-def scale_case():
-    spec, table = os.path.join(CACHE, "grid8.yaml"), os.path.join(CACHE, "grid8.npy")
+PHASES = re.compile(r"asking the policy ([\d.]+) s, distance transform ([\d.]+) s, labelling ([\d.]+) s")
+
+
+def phases_of(log):
+    """The atlas' phases from its -v log (to the microsecond)."""
+    m = PHASES.search(log)
+    return {"ask_s": float(m.group(1)), "transform_s": float(m.group(2)), "label_s": float(m.group(3))}
+
+
+def scale_case(digits):
+    """The atlas of bench/make_space.py's 10^digits-state table, --jobs 2: wall, phases, peak RSS (or why not)."""
+    spec, table = os.path.join(CACHE, f"grid{digits}.yaml"), os.path.join(CACHE, f"grid{digits}.npy")
     if not os.path.exists(table):
         os.makedirs(CACHE, exist_ok=True)
-        subprocess.run(["/usr/bin/python3", "bench/make_space.py", "8", CACHE], cwd=ROOT, check=True)
-    out = os.path.join(TMP, "atlas8")
-    wall, rss, err = timed([RRCF, "-v", "atlas", "--spec", spec, "--policy", table, "--out", out, "--jobs", "2"])
-    phases = re.search(r"asking the policy ([\d.]+) s, labelling ([\d.]+) s, distance transform ([\d.]+) s", err)
-    shutil.rmtree(out, ignore_errors=True)
+        subprocess.run(["/usr/bin/python3", "bench/make_space.py", str(digits), CACHE], cwd=ROOT, check=True)
+    out = os.path.join(TMP, f"atlas{digits}")
+    try:
+        wall, rss, err = timed([RRCF, "-v", "atlas", "--spec", spec, "--policy", table, "--out", out, "--jobs", "2"])
+    except Refused as e:
+        return {"states": 10 ** digits, "refused": str(e)}
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
     table_mb = os.path.getsize(table) / 2 ** 20
-    return {"states": 10 ** 8, "jobs": 2, "wall_s": wall, "peak_rss_mb": rss, "table_mb": table_mb,
-            "bytes_per_state_beyond_table": (rss - table_mb) * 2 ** 20 / 10 ** 8,
-            "ask_s": float(phases.group(1)), "label_s": float(phases.group(2)),
-            "transform_s": float(phases.group(3))}
+    return {"states": 10 ** digits, "jobs": 2, "wall_s": wall, "peak_rss_mb": rss, "table_mb": table_mb,
+            "bytes_per_state_beyond_table": (rss - table_mb) * 2 ** 20 / 10 ** digits, **phases_of(err)}
 
 
-def billion_case():
-    """10^9 states: the memory check's answer, without building the 954 MB table."""
-    spec = os.path.join(TMP, "grid9.yaml")
-    with open(spec, "w") as f:
-        f.write("name: grid9\nfactors:\n" + "".join(f"  - {{name: c{j}, kind: numeric, range: [0, 9]}}\n"
-                                                     for j in range(9)) + "actions: [A, B, C]\n")
-    r = subprocess.run([RRCF, "atlas", "--spec", spec, "--policy", "policies/taxi-v3/optimal.csv", "--out",
-                        os.path.join(TMP, "atlas9")], capture_output=True, text=True, cwd=ROOT)
-    return {"states": 10 ** 9, "exit": r.returncode, "message": r.stderr.strip()}
+def scale_row(s, target, met):
+    name = f"10^{len(str(s['states'])) - 1}-state table, `--jobs 2`"
+    if "refused" in s:
+        return f"| {name} | not run: {s['refused']} | | | | {target} (**missed**) |"
+    return (f"| {name} | {s['wall_s']:.1f} s | policy {s['ask_s']:.1f} s, transform {s['transform_s']:.1f} s, "
+            f"labels {s['label_s']:.1f} s | {s['peak_rss_mb']:.0f} MB | {s['bytes_per_state_beyond_table']:.1f} B/state "
+            f"| {target} ({'met' if met else '**missed**'}) |")
 
 
 def write(results):
     with open(os.path.join(ROOT, "bench", "atlas.json"), "w") as f:
         json.dump(results, f, indent=1)
-    s = results["scale"]
     lines = [f"# rrcf atlas — measured {results['date']} on {results['machine']} ({results['cores']} cores)", "",
              "Written by `bench/atlas.py` (`make bench`); every row of one run, medians of "
              f"{RUNS} runs for Taxi-v3.", "",
@@ -110,14 +124,14 @@ def write(results):
         ok = "met" if best >= 100 else "**missed**"
         work = f"{row['work_speedup']:.0f}×" if row["work_speedup"] else "—"
         lines.append(f"| Taxi-v3, `{row['policy']}` | {row['atlas_s']:.3f} s | {row['batch_all_s']:.3f} s | "
-                     f"{row['speedup']:.0f}× | {row['atlas_work_s'] * 1e3:.2f} ms | {row['batch_work_s'] * 1e3:.2f} ms | "
+                     f"{row['speedup']:.0f}× | {row['atlas_work_s'] * 1e3:.3f} ms | {row['batch_work_s'] * 1e3:.2f} ms | "
                      f"{work} | ≥ 100× ({ok}) |")
+    s8 = results["scale"]
     lines += ["", "| case | wall | phases | peak RSS | beyond the table | target |", "|---|---|---|---|---|---|",
-              f"| 10^8-state table, `--jobs 2` | {s['wall_s']:.1f} s | policy {s['ask_s']:.1f} s, labels "
-              f"{s['label_s']:.1f} s, transform {s['transform_s']:.1f} s | {s['peak_rss_mb']:.0f} MB | "
-              f"{s['bytes_per_state_beyond_table']:.1f} B/state | ≤ 15 s, ≤ 6 B/state "
-              f"({'met' if s['wall_s'] <= 15 and s['bytes_per_state_beyond_table'] <= 6 else '**missed**'}) |",
-              f"| 10^9 states | not run: {results['billion']['message']} | | | | measured and reported |", ""]
+              scale_row(s8, "≤ 15 s ({}), ≤ 6 B/state".format("met" if "refused" not in s8 and s8["wall_s"] <= 15
+                                                               else "**missed**"),
+                        "refused" not in s8 and s8["bytes_per_state_beyond_table"] <= 6),
+              scale_row(results["billion"], "measured and reported", True), ""]
     with open(os.path.join(ROOT, "bench", "atlas.md"), "w") as f:
         f.write("\n".join(lines))
 
@@ -133,7 +147,7 @@ if __name__ == "__main__":
     TMP = tempfile.mkdtemp(prefix="rrcf-bench-atlas-")
     started = time.perf_counter()
     res = {"date": datetime.date.today().isoformat(), "machine": machine(), "cores": os.cpu_count(),
-           "taxi": taxi_cases(), "scale": scale_case(), "billion": billion_case()}
+           "taxi": taxi_cases(), "scale": scale_case(8), "billion": scale_case(9)}
     res["total_s"] = time.perf_counter() - started
     write(res)
     shutil.rmtree(TMP, ignore_errors=True)

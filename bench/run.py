@@ -147,11 +147,12 @@ def peak_rss_kb(cmd):
 
 
 # Case 3's runs per size: (engine, jobs, runs). The queue is the engine before
-# the fill, kept side by side; at 10^9 it runs once, on one thread (a minute;
-# with two threads it was slower still, 80 s in the bench of 2026-12-14).
+# the fill, kept side by side up to 10^8; not at 10^9, where it took 53 s on one
+# thread and 80 s on two (the bench of 2026-12-14), which make bench now spends
+# on the 10^9-state atlas (bench/atlas.py) to stay within 15 minutes.
 SCALE_RUNS = {6: [("queue", 1, 5), ("fill", 1, 5)], 7: [("queue", 1, 5), ("fill", 1, 5)],
               8: [("queue", 1, 5), ("queue", 2, 3), ("fill", 1, 5), ("fill", 2, 5)],
-              9: [("queue", 1, 1), ("fill", 1, 3), ("fill", 2, 3)]}
+              9: [("fill", 1, 3), ("fill", 2, 3)]}
 
 
 def case_scale():

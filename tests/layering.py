@@ -13,7 +13,7 @@ SRC = sys.argv[1]
 
 # Public headers by layer.
 HEADERS = {
-    "core": "space state_set policy state_filter search names atlas",
+    "core": "space state_set state_array policy state_filter search names atlas",
     "util": "error output spelling version",
     "spec": "spec state validity observation render_layout",
     "policy": "policy_file policy_options cached_policy inference network check",

@@ -61,7 +61,7 @@ public:
             check_outside(render_, out_);
             check_output_path(render_, overwrite_);
         }
-        check_memory(spec.space);
+        check_atlas_memory(spec, 1, "--spec", "explain seeds with rrcf explain or rrcf batch instead");
         const auto validity = make_state_filter(spec.space, spec.validity);
         const auto policy = with_test_signal(load_policy(spec, file, popt));
         ProgressLine progress(quiet_);
@@ -87,9 +87,9 @@ public:
             return kExitInterrupted;
         }
         spdlog::debug(
-            "atlas of {} valid states, {} regions: asking the policy {:.3f} s, labelling {:.3f} s, "
-            "distance transform {:.3f} s",
-            atlas.valid_states, atlas.regions.size(), atlas.ask_s, atlas.label_s, atlas.transform_s);
+            "atlas of {} valid states, {} regions: asking the policy {:.6f} s, distance transform {:.6f} s, "
+            "labelling {:.6f} s",
+            atlas.valid_states, atlas.regions.size(), atlas.ask_s, atlas.transform_s, atlas.label_s);
         std::optional<PendingOutput> picture;
         if (!render_.empty())
             picture.emplace(render_, overwrite_,
@@ -111,25 +111,6 @@ private:
         if (end == d.end())
             throw Error("--render", "'" + file + "' is inside --out " + dir + ", which is written whole",
                         "put the picture beside the directory");
-    }
-
-    // The arrays live in memory whole: refused before any work when they cannot.
-    static void check_memory(const Space& space) {
-        if (space.size > kMaxAtlasStates)
-            throw Error("--spec",
-                        "the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
-                            std::to_string(kMaxAtlasStates),
-                        "explain seeds with rrcf explain or rrcf batch instead");
-        const double physical =
-            static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
-        const double needed = static_cast<double>(atlas_memory_bytes(space));
-        if (physical > 0 && needed > 0.8 * physical)
-            throw Error("--spec",
-                        "an atlas of " + std::to_string(space.size) + " states needs " +
-                            std::to_string(static_cast<std::uint64_t>(needed / (1 << 20))) +
-                            " MiB, more than 80% of this machine's " +
-                            std::to_string(static_cast<std::uint64_t>(physical / (1 << 20))) + " MiB",
-                        "run it on a machine with more memory, or explain seeds instead");
     }
 
     PolicyFlags policy_;

@@ -118,8 +118,7 @@ private:
         }
         if (seeds_list_.empty() && !all_)
             throw Error("compare", "nothing to compare", "give --state, --seeds or --all");
-        if (all_)
-            for (std::size_t i = 0; i < policies_.size(); ++i) check_atlas_fits();
+        if (all_) check_atlas_memory(spec_, policies_.size(), "--all", "compare seeds instead, with --state or --seeds");
         format_kind_ = comparison_format();
         if (!render_.empty() && std::filesystem::path(render_).extension() != ".html")
             throw Error("--render", "'" + render_ + "' is not an .html file",
@@ -139,14 +138,6 @@ private:
         if (auto why = invalid_reason(spec_.space, spec_.validity, s))
             throw Error("--state", "the seed state " + *why, "give a valid state");
         return s;
-    }
-
-    void check_atlas_fits() const {
-        if (spec_.space.size > kMaxAtlasStates)
-            throw Error("--all",
-                        "the space has " + std::to_string(spec_.space.size) + " states; an atlas holds at most " +
-                            std::to_string(kMaxAtlasStates),
-                        "compare seeds instead (--state, --seeds)");
     }
 
     // --format, else --output's extension, else text.

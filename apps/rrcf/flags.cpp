@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "rrcf/atlas.hpp"
 #include "rrcf/output.hpp"
 
 namespace rrcf::cli {
@@ -234,6 +235,26 @@ PendingOutput picture_output(const std::string& path, const std::string& flag, c
                              const std::string& report, const RenderOptions& o, const std::string& source,
                              bool overwrite) {
     return PendingOutput(path, overwrite, render_picture(picture_format_of(path, flag), spec, report, o, source));
+}
+
+void check_atlas_memory(const Spec& spec, std::size_t atlases, const char* flag, const char* hint) {
+    const Space& space = spec.space;
+    if (space.size > kMaxAtlasStates)
+        throw Error(flag,
+                    "the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
+                        std::to_string(kMaxAtlasStates),
+                    hint);
+    const double physical =
+        static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+    const double needed = static_cast<double>(atlas_memory_bytes(space, spec.actions.size(), atlases));
+    if (physical > 0 && needed > 0.8 * physical)
+        throw Error(flag,
+                    (atlases > 1 ? std::to_string(atlases) + " atlases of " : "an atlas of ") +
+                        std::to_string(space.size) + " states need" + (atlases > 1 ? " " : "s ") +
+                        std::to_string(static_cast<std::uint64_t>(needed / (1 << 20))) +
+                        " MiB, more than 80% of this machine's " +
+                        std::to_string(static_cast<std::uint64_t>(physical / (1 << 20))) + " MiB",
+                    std::string("run it on a machine with more memory, or ") + hint);
 }
 
 }  // namespace rrcf::cli

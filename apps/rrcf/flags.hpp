@@ -100,6 +100,11 @@ void check_distinct_outputs(const std::vector<std::pair<std::string, std::string
 // --engine fill where the fill cannot answer the options: an error naming why (exit 2).
 void check_engine(const Space& space, const SearchOptions& options);
 
+// `atlases` atlases of the spec's space, computed and kept, where their arrays
+// cannot hold it or they need more than 80% of this machine's memory: an error
+// naming `flag`, with `hint`, before any work.
+void check_atlas_memory(const Spec& spec, std::size_t atlases, const char* flag, const char* hint);
+
 // A picture file in the format its extension names (else rrcf::Error(flag)),
 // staged; commit() puts it in place.
 PendingOutput picture_output(const std::string& path, const std::string& flag, const Spec& spec,

@@ -10,9 +10,15 @@
 // transform (one pass per factor, carrying the two nearest states of distinct
 // actions), not by searching from each state.
 //
+// Memory: the transform runs before the labelling and is handed back to the
+// kernel as rho is read off it, so that at most 18 bytes a state are held at
+// once (the actions and the transform's 16; 22 where distances pass 2^24 - 2 or
+// more than 255 actions are answered), and 14 at the end (the arrays below).
+//
 // Part of the search core: it knows only the space, a policy and a filter.
 // compute_atlas is not thread-safe for one Atlas; the policy is asked from the
-// calling thread only.
+// calling thread only; with jobs > 1 the transform and the labelling run on a
+// oneTBB arena of that many threads (at most the machine's).
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -21,6 +27,7 @@
 
 #include "rrcf/policy.hpp"
 #include "rrcf/space.hpp"
+#include "rrcf/state_array.hpp"
 #include "rrcf/state_filter.hpp"
 
 namespace rrcf {
@@ -28,7 +35,7 @@ namespace rrcf {
 struct AtlasOptions {
     const StateFilter* validity = nullptr;  // which states exist (nullptr: all)
     std::size_t batch_size = 1 << 16;       // states per policy call
-    unsigned jobs = 1;                      // threads of the distance transform
+    unsigned jobs = 1;                      // threads of the distance transform and the labelling
     const std::atomic<bool>* interrupt = nullptr;
     // Told the states asked of the total while the policy is asked, then the
     // passes done of the total; from the calling thread.
@@ -44,20 +51,22 @@ struct AtlasRegion {
 
 struct Atlas {
     static constexpr std::uint32_t kNone = ~std::uint32_t{0};  // invalid state, or no counterfactual
-    std::vector<std::int16_t> action;                          // per state; -1 for an invalid state
-    std::vector<std::uint32_t> region;                         // per state: index into `regions`; kNone when invalid
-    std::vector<std::uint32_t> rho;      // per state; kNone when invalid or no other action in its slice
-    std::vector<std::uint32_t> nearest;  // per state: the lowest-indexed state at rho; kNone likewise
-    std::vector<AtlasRegion> regions;    // ordered by representative
+    StateArray<std::int16_t> action;                           // per state; -1 for an invalid state
+    StateArray<std::uint32_t> region;                          // per state: index into `regions`; kNone when invalid
+    StateArray<std::uint32_t> rho;      // per state; kNone when invalid or no other action in its slice
+    StateArray<std::uint32_t> nearest;  // per state: the lowest-indexed state at rho; kNone likewise
+    std::vector<AtlasRegion> regions;   // ordered by representative
     std::uint64_t valid_states = 0;
     bool interrupted = false;                        // stopped by `interrupt`: the arrays are incomplete
-    double ask_s = 0, label_s = 0, transform_s = 0;  // the phases' seconds
+    double ask_s = 0, transform_s = 0, label_s = 0;  // the phases' seconds, in that order
 };
 
 // The largest space an atlas holds (its arrays index states with 32 bits).
 inline constexpr StateIndex kMaxAtlasStates = (StateIndex{1} << 32) - 1;
-// Bytes an atlas of `space` needs while it is computed (the arrays and the transform's scratch).
-std::uint64_t atlas_memory_bytes(const Space& space);
+// The most bytes held at once while `atlases` atlases of `space` are computed
+// one after another and kept, for policies answering at most `actions`
+// distinct actions (the spec's).
+std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::size_t atlases = 1);
 
 // Throws std::invalid_argument when the space has more than kMaxAtlasStates
 // states, more than 32767 actions are answered, or distances pass 2^32 - 2;

@@ -1,7 +1,8 @@
-// The atlas in four steps: ask the policy every valid state; label the regions
-// with a union-find over the neighbour edges of equal action; a distance
+// The atlas in four steps: ask the policy every valid state; a distance
 // transform, factor by factor, carrying per state the two nearest states of
-// distinct actions; read rho and the nearest state off it.
+// distinct actions; read rho and the nearest state off it (handing its memory
+// back as it goes); label the regions with a union-find over the neighbour
+// edges of equal action.
 //
 // Why the transform is exact: every metric is a sum of per-factor terms, so the
 // nearest state differing in factors 0..j is the nearest, along factor j, of the
@@ -11,9 +12,6 @@
 // of them, for every a, and the two of a union are among the two of its parts.
 #include "rrcf/atlas.hpp"
 
-#include "core/huge_pages.hpp"
-#include "core/threads.hpp"
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -22,34 +20,66 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "core/threads.hpp"
+
 namespace rrcf {
 
 namespace {
 
 constexpr std::uint32_t kNone = Atlas::kNone;
-constexpr std::int16_t kNoAction = -2;   // an empty candidate (-1 marks invalid states)
-constexpr StateIndex kBlockLines = 256;  // lines swept together (their rows: 256 x 20 bytes each)
+constexpr StateIndex kBlockLines = 256;  // lines swept together
 
-// Packed: 10 bytes, so a state's two cost 20 bytes, not 24 (the transform's
-// array is most of the atlas' memory, and its traffic; x86 loads unaligned
-// words at no cost).
-struct __attribute__((packed)) Candidate {
-    std::uint32_t d = kNone;
-    std::uint32_t state = kNone;
-    std::int16_t action = kNoAction;
-    bool operator<(const Candidate& o) const { return d != o.d ? d < o.d : state < o.state; }
+// A candidate of the transform: a state, its action, and its distance from the
+// cell that holds it. Two layouts with one interface, ordered by (distance, index).
+//
+// Compact: the three in one word, compared as a number (the action follows from
+// the index, so it never decides). 8 bytes; for distances below 2^24 - 1 and
+// actions 0..254 (255 is the empty candidate's).
+struct CompactCandidate {
+    static constexpr std::uint64_t kMaxDistance = (std::uint64_t{1} << 24) - 2;
+    static constexpr std::int64_t kMaxAction = 254;
+    std::uint64_t v = ~std::uint64_t{0};
+
+    static CompactCandidate at(StateIndex state, std::int16_t action) {
+        return {(state << 8) | static_cast<std::uint64_t>(action)};
+    }
+    bool empty() const { return v == ~std::uint64_t{0}; }
+    std::uint32_t d() const { return static_cast<std::uint32_t>(v >> 40); }
+    std::uint32_t state() const { return static_cast<std::uint32_t>(v >> 8); }
+    std::int16_t action() const { return static_cast<std::int16_t>(v & 0xff); }
+    CompactCandidate plus(std::uint32_t w) const { return {v + (std::uint64_t{w} << 40)}; }
+    bool operator<(const CompactCandidate& o) const { return v < o.v; }
 };
-static_assert(sizeof(Candidate) == 10);
 
-// The two nearest states of distinct actions, nearest first.
+// Wide: every field whole, packed to 10 bytes (x86 loads unaligned words at no cost).
+struct __attribute__((packed)) WideCandidate {
+    static constexpr std::uint64_t kMaxDistance = kNone - 2;
+    static constexpr std::int64_t kMaxAction = 32767;
+    std::uint32_t d_ = kNone, state_ = kNone;
+    std::int16_t action_ = -2;  // never an action (-1 marks invalid states)
+
+    static WideCandidate at(StateIndex state, std::int16_t action) {
+        return {0, static_cast<std::uint32_t>(state), action};
+    }
+    bool empty() const { return d_ == kNone; }
+    std::uint32_t d() const { return d_; }
+    std::uint32_t state() const { return state_; }
+    std::int16_t action() const { return action_; }
+    WideCandidate plus(std::uint32_t w) const { return {d_ + w, state_, action_}; }
+    bool operator<(const WideCandidate& o) const { return d_ != o.d_ ? d_ < o.d_ : state_ < o.state_; }
+};
+static_assert(sizeof(CompactCandidate) == 8 && sizeof(WideCandidate) == 10);
+
+// The two nearest states of distinct actions, nearest first. An empty
+// candidate's action matches no real one, and it orders after every real one.
+template <class C>
 struct Nearest {
-    Candidate first, second;
+    C first, second;
 
-    void merge(const Candidate& c) {
-        if (c.d == kNone) return;
-        if (c.action == first.action) {
+    void merge(const C& c) {
+        if (c.action() == first.action()) {
             if (c < first) first = c;
-        } else if (c.action == second.action) {
+        } else if (c.action() == second.action()) {
             if (c < second) second = c;
             if (second < first) std::swap(first, second);
         } else if (c < first) {
@@ -60,26 +90,25 @@ struct Nearest {
         }
     }
     void merge_shifted(const Nearest& n, std::uint32_t w) {
-        for (Candidate c : {n.first, n.second})
-            if (c.d != kNone) {
-                c.d += w;
-                merge(c);
-            }
+        if (!n.first.empty()) merge(n.first.plus(w));
+        if (!n.second.empty()) merge(n.second.plus(w));
     }
 };
 
 // The cells of factor j's lines: line `l` (0 <= l < size / n) holds states
-// base(l) + p * stride for p in 0..n-1.
-// They are swept in blocks of up to kBlockLines consecutive lines of one group
-// (the same l / stride), whose cells at position p are contiguous from
-// base(first) + p * stride: stepping p outside and the lines inside reads
-// memory in runs, not a cell a stride apart.
+// base(l) + p * stride for p in 0..n-1. A group is the stride lines of one
+// value of the factors before j, over states [g * n * stride, (g + 1) * n * stride).
+// Lines are visited in blocks of up to kBlockLines consecutive lines of one
+// group, whose cells at position p are contiguous from base(first) + p * stride:
+// stepping p outside and the lines inside reads memory in runs, not a cell a
+// stride apart.
 struct Lines {
     StateIndex stride, n, count;
     StateIndex base(StateIndex l) const { return (l / stride) * n * stride + l % stride; }
+    StateIndex groups() const { return count / stride; }
     StateIndex width() const { return std::min(stride, kBlockLines); }
     StateIndex per_group() const { return (stride + width() - 1) / width(); }
-    StateIndex blocks() const { return count / stride * per_group(); }
+    StateIndex blocks() const { return groups() * per_group(); }
     struct Block {
         StateIndex first, lines;
     };
@@ -94,29 +123,55 @@ Lines lines_of(const Space& space, std::size_t j) {
     return {space.strides[j], n, space.size / n};
 }
 
-void check_fits(const Space& space) {
+bool perturbable(const Space& space, std::size_t j) { return !space.factors[j].frozen && space.factors[j].size > 1; }
+
+// The largest distance the transform computes; nullopt where it passes what
+// the wide candidates hold. Not only the largest in a slice: within a pass a
+// candidate is offered one step on from where it lies, and along a cyclic
+// factor it may lie the long way round (n - 1 steps) until the short way
+// arrives, so a pass adds up to n steps (one for a categorical factor) to the
+// largest distance of the passes before it.
+std::optional<std::uint64_t> widest_distance(const Space& space) {
+    std::uint64_t before = 0, widest = 0;
+    for (std::size_t j = 0; j < space.factors.size(); ++j) {
+        if (!perturbable(space, j)) continue;
+        const Factor& f = space.factors[j];
+        const FactorKind kind = space.metric_kinds[j];
+        const std::uint64_t far = kind == FactorKind::numeric       ? f.size - 1
+                                  : kind == FactorKind::categorical ? 1
+                                                                    : f.size / 2;
+        const std::uint64_t offered = kind == FactorKind::categorical ? 1 : f.size;
+        std::uint64_t in_pass = 0, after = 0;
+        if (__builtin_mul_overflow(offered, f.weight, &in_pass) || __builtin_add_overflow(before, in_pass, &in_pass) ||
+            __builtin_mul_overflow(far, f.weight, &after) || __builtin_add_overflow(before, after, &after))
+            return std::nullopt;
+        widest = std::max(widest, in_pass);
+        before = after;
+        if (widest > WideCandidate::kMaxDistance) return std::nullopt;
+    }
+    return widest;
+}
+
+std::uint64_t check_fits(const Space& space) {
     if (space.size > kMaxAtlasStates)
         throw std::invalid_argument("the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
                                     std::to_string(kMaxAtlasStates));
-    std::uint64_t widest = 0;  // the largest distance in a slice
-    for (std::size_t j = 0; j < space.factors.size(); ++j) {
-        const Factor& f = space.factors[j];
-        if (f.frozen || f.size < 2) continue;
-        std::uint64_t far = space.metric_kinds[j] == FactorKind::numeric       ? f.size - 1
-                            : space.metric_kinds[j] == FactorKind::categorical ? 1
-                                                                               : f.size / 2;
-        if (__builtin_mul_overflow(far, f.weight, &far) || __builtin_add_overflow(widest, far, &widest) ||
-            widest >= kNone - 1)
-            throw std::invalid_argument("distances in this space pass 2^32 - 2: too far for an atlas");
-    }
+    const auto widest = widest_distance(space);
+    if (!widest) throw std::invalid_argument("distances in this space pass 2^32 - 2: too far for an atlas");
+    return *widest;
+}
+
+bool compact_fits(std::uint64_t widest, std::int64_t actions) {
+    return widest <= CompactCandidate::kMaxDistance && actions - 1 <= CompactCandidate::kMaxAction;
 }
 
 class AtlasBuilder {
 public:
-    AtlasBuilder(const Space& space, Policy& policy, const AtlasOptions& o) : space_(space), policy_(policy), o_(o) {}
+    AtlasBuilder(const Space& space, Policy& policy, const AtlasOptions& o)
+        : space_(space), policy_(policy), o_(o), arena_(arena_threads(o.jobs)) {}
 
     Atlas build() {
-        check_fits(space_);
+        const std::uint64_t widest = check_fits(space_);
         auto started = std::chrono::steady_clock::now();
         const auto lap = [&started] {
             const auto now = std::chrono::steady_clock::now();
@@ -124,13 +179,14 @@ public:
             started = now;
             return s;
         };
-        if (!ask_policy()) return interrupted();
+        std::int16_t most = -1;
+        if (!ask_policy(most)) return interrupted();
         atlas_.ask_s = lap();
+        const bool done = compact_fits(widest, most + 1) ? transform<CompactCandidate>() : transform<WideCandidate>();
+        if (!done) return interrupted();
+        atlas_.transform_s = lap();
         label_regions();
         atlas_.label_s = lap();
-        if (!transform()) return interrupted();
-        read_rho();
-        atlas_.transform_s = lap();
         return std::move(atlas_);
     }
 
@@ -142,7 +198,18 @@ private:
     }
     bool valid(StateIndex s) const { return atlas_.action[s] >= 0; }
 
-    bool ask_policy() {
+    // body(begin, end) over [0, n) in pieces of `grain`: on the calling thread
+    // with one job (no arena to start: a small space is done in microseconds).
+    template <class Body>
+    void run(StateIndex n, StateIndex grain, Body&& body) {
+        if (o_.jobs <= 1) return body(StateIndex{0}, n);
+        arena_.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<StateIndex>(0, n, std::max<StateIndex>(grain, 1)),
+                              [&](const auto& r) { body(r.begin(), r.end()); });
+        });
+    }
+
+    bool ask_policy(std::int16_t& most) {
         atlas_.action.assign(space_.size, -1);
         std::vector<StateIndex> states;
         std::vector<ActionId> actions;
@@ -155,10 +222,12 @@ private:
             actions.resize(states.size());
             policy_.act(states, actions);
             for (std::size_t i = 0; i < states.size(); ++i) {
-                if (actions[i] < 0 || actions[i] > 32767)
+                if (actions[i] < 0 || actions[i] > WideCandidate::kMaxAction)
                     throw std::invalid_argument("the policy answered action " + std::to_string(actions[i]) +
                                                 "; an atlas holds actions 0..32767");
-                atlas_.action[states[i]] = static_cast<std::int16_t>(actions[i]);
+                const auto a = static_cast<std::int16_t>(actions[i]);
+                atlas_.action[states[i]] = a;
+                most = std::max(most, a);
             }
             atlas_.valid_states += states.size();
             if (o_.progress) o_.progress("asking the policy", next, space_.size);
@@ -166,10 +235,86 @@ private:
         return true;
     }
 
+    // --- the distance transform --------------------------------------------
+
+    // Lines first .. first + count - 1 of one block (see Lines).
+    template <class C>
+    void sweep_lines(StateArray<Nearest<C>>& nearest, std::size_t j, const Lines& L, StateIndex first,
+                     StateIndex count) const {
+        const std::uint32_t w = static_cast<std::uint32_t>(space_.factors[j].weight);
+        Nearest<C>* const start = nearest.data() + L.base(first);
+        const auto row = [&](StateIndex p) { return start + p * L.stride; };
+        const auto step = [&](StateIndex to, StateIndex from) {
+            Nearest<C>*t = row(to), *f = row(from);
+            for (StateIndex i = 0; i < count; ++i) t[i].merge_shifted(f[i], w);
+        };
+        switch (space_.metric_kinds[j]) {
+            case FactorKind::numeric:
+                for (StateIndex p = 1; p < L.n; ++p) step(p, p - 1);
+                for (StateIndex p = L.n - 1; p-- > 0;) step(p, p + 1);
+                break;
+            case FactorKind::cyclic:  // twice round each way reaches every cell by its shorter arc
+                for (StateIndex k = 1; k < 2 * L.n; ++k) step(k % L.n, (k - 1) % L.n);
+                for (StateIndex k = 2 * L.n - 1; k-- > 0;) step(k % L.n, (k + 1) % L.n);
+                break;
+            case FactorKind::categorical:  // any other value is one change away
+                for (StateIndex i = 0; i < count; ++i) {
+                    Nearest<C> line;
+                    for (StateIndex p = 0; p < L.n; ++p) line.merge_shifted(row(p)[i], 0);
+                    for (StateIndex p = 0; p < L.n; ++p) row(p)[i].merge_shifted(line, w);
+                }
+                break;
+        }
+    }
+
+    template <class C>
+    bool transform() {
+        StateArray<Nearest<C>> nearest;
+        nearest.reserve(space_.size);
+        for (StateIndex s = 0; s < space_.size; ++s)
+            nearest.push_back(valid(s) ? Nearest<C>{C::at(s, atlas_.action[s]), C{}} : Nearest<C>{});
+        std::vector<std::size_t> passes;
+        for (std::size_t j = 0; j < space_.factors.size(); ++j)
+            if (perturbable(space_, j)) passes.push_back(j);
+        for (std::size_t i = 0; i < passes.size(); ++i) {
+            if (stop()) return false;
+            const Lines L = lines_of(space_, passes[i]);
+            // A block's rows stay in cache between its forward and backward sweeps.
+            run(L.blocks(), 4096 / L.width(), [&](StateIndex begin, StateIndex end) {
+                for (StateIndex b = begin; b < end; ++b) {
+                    const auto [first, lines] = L.block(b);
+                    sweep_lines(nearest, passes[i], L, first, lines);
+                }
+            });
+            if (o_.progress) o_.progress("distance transform", i + 1, passes.size());
+        }
+        read_rho(nearest);
+        return true;
+    }
+
+    // The nearest other action of every state, from the front, handing the
+    // transform's pages back behind it: its memory falls as rho's grows.
+    template <class C>
+    void read_rho(StateArray<Nearest<C>>& nearest) {
+        constexpr StateIndex kReleaseEvery = StateIndex{1} << 18;
+        atlas_.rho.reserve(space_.size);
+        atlas_.nearest.reserve(space_.size);
+        for (StateIndex s = 0; s < space_.size; ++s) {
+            const Nearest<C>& n = nearest[s];
+            const C& other = n.first.action() != atlas_.action[s] ? n.first : n.second;
+            const bool found = valid(s) && !other.empty();
+            atlas_.rho.push_back(found ? other.d() : kNone);
+            atlas_.nearest.push_back(found ? other.state() : kNone);
+            if ((s + 1) % kReleaseEvery == 0) release_front(nearest, s + 1);
+        }
+    }
+
+    // --- the regions -------------------------------------------------------
+
     // Union-find with the smaller index as root, so that a root is its
     // component's lowest state and the labels follow the index.
     std::uint32_t find(std::uint32_t s) {
-        std::vector<std::uint32_t>& parent = atlas_.region;
+        StateArray<std::uint32_t>& parent = atlas_.region;
         while (parent[s] != s) s = parent[s] = parent[parent[s]];
         return s;
     }
@@ -179,27 +324,33 @@ private:
         if (ra != rb) atlas_.region[std::max(ra, rb)] = std::min(ra, rb);
     }
 
-    // The edges of factor j: numeric and cyclic neighbours in line order, and
-    // among a categorical factor's values a chain through those of one action
-    // (a clique and a chain connect the same states).
-    void join_along(std::size_t j) {
+    // Factor j's edges in the lines of groups [g0, g1) (see Lines): numeric and
+    // cyclic neighbours between positions p0..p1-1, and with `wrap` a cyclic
+    // factor's last value and its first; among a categorical factor's values
+    // (all of them) a chain through those of one action (a clique and a chain
+    // connect the same states).
+    struct Edges {
+        StateIndex g0, g1, p0, p1;
+        bool wrap;
+    };
+    void join_along(std::size_t j, const Edges& e) {
         const Lines L = lines_of(space_, j);
         const FactorKind kind = space_.metric_kinds[j];
-        std::vector<StateIndex> last_of_action;
-        std::vector<std::int16_t> touched;
         if (kind != FactorKind::categorical) {
-            for (StateIndex b = 0; b < L.blocks(); ++b) {
+            for (StateIndex b = e.g0 * L.per_group(); b < e.g1 * L.per_group(); ++b) {
                 const auto [first, lines] = L.block(b);
                 const StateIndex start = L.base(first);
-                for (StateIndex p = 0; p + 1 < L.n; ++p)
+                for (StateIndex p = e.p0; p + 1 < e.p1; ++p)
                     for (StateIndex i = 0; i < lines; ++i)
                         join(start + p * L.stride + i, start + (p + 1) * L.stride + i);
-                if (kind == FactorKind::cyclic && L.n > 2)
+                if (e.wrap && kind == FactorKind::cyclic && L.n > 2)
                     for (StateIndex i = 0; i < lines; ++i) join(start + (L.n - 1) * L.stride + i, start + i);
             }
             return;
         }
-        for (StateIndex l = 0; l < L.count; ++l) {
+        std::vector<StateIndex> last_of_action;
+        std::vector<std::int16_t> touched;
+        for (StateIndex l = e.g0 * L.stride; l < e.g1 * L.stride; ++l) {
             const StateIndex base = L.base(l);
             for (StateIndex p = 0; p < L.n; ++p) {
                 const StateIndex s = base + p * L.stride;
@@ -215,111 +366,76 @@ private:
         }
     }
 
+    // Threads label pieces of the outermost factor's values (contiguous ranges
+    // of states, within which every other factor's edges lie, and whose trees
+    // therefore never meet); its edges between pieces are joined after, on the
+    // calling thread.
+    void join_all() {
+        std::size_t k = 0;  // the outermost factor of more than one value
+        while (k < space_.factors.size() && space_.factors[k].size < 2) ++k;
+        if (k == space_.factors.size()) return;
+        const StateIndex n = space_.factors[k].size, slab = space_.strides[k];
+        const bool joins_k = perturbable(space_, k);
+        const bool split_k = joins_k && space_.metric_kinds[k] != FactorKind::categorical;
+        const StateIndex pieces = o_.jobs <= 1 ? 1 : std::min<StateIndex>(arena_threads(o_.jobs), n);
+        const auto cut = [&](StateIndex c) { return c * n / pieces; };
+        run(pieces, 1, [&](StateIndex begin, StateIndex end) {
+            for (StateIndex c = begin; c < end; ++c) {
+                const StateIndex v0 = cut(c), v1 = cut(c + 1);
+                for (std::size_t j = k + 1; j < space_.factors.size(); ++j) {
+                    if (!perturbable(space_, j)) continue;
+                    const StateIndex group = space_.factors[j].size * space_.strides[j];
+                    join_along(j, {v0 * slab / group, v1 * slab / group, 0, space_.factors[j].size, true});
+                }
+                if (split_k) join_along(k, {0, 1, v0, v1, false});
+            }
+        });
+        if (!joins_k) return;
+        if (!split_k) return join_along(k, {0, 1, 0, n, true});
+        for (StateIndex c = 1; c < pieces; ++c) join_along(k, {0, 1, cut(c) - 1, cut(c) + 1, false});
+        join_along(k, {0, 1, 0, 0, true});
+    }
+
+    // Numbers the roots in index order, in place, in one ascending pass: a
+    // state's parent is lower, so already holds its root's label.
     void label_regions() {
-        std::vector<std::uint32_t>& region = atlas_.region;
-        region.resize(space_.size);
-        for (StateIndex s = 0; s < space_.size; ++s) region[s] = static_cast<std::uint32_t>(s);
-        for (std::size_t j = 0; j < space_.factors.size(); ++j)
-            if (!space_.factors[j].frozen && space_.factors[j].size > 1) join_along(j);
-        // Roots are the lowest states: one ascending pass points every state at
-        // its root, a second numbers the roots in order (in place).
-        for (StateIndex s = 0; s < space_.size; ++s) region[s] = region[region[s]];
+        StateArray<std::uint32_t>& region = atlas_.region;
+        region.reserve(space_.size);
+        for (StateIndex s = 0; s < space_.size; ++s) region.push_back(static_cast<std::uint32_t>(s));
+        join_all();
         for (StateIndex s = 0; s < space_.size; ++s) {
             if (!valid(s)) {
                 region[s] = kNone;
-            } else if (region[s] == s) {
+                continue;
+            }
+            if (region[s] == s) {
                 region[s] = static_cast<std::uint32_t>(atlas_.regions.size());
                 atlas_.regions.push_back({s, atlas_.action[s], 0, std::nullopt});
             } else {
                 region[s] = region[region[s]];
             }
-            if (valid(s)) ++atlas_.regions[region[s]].size;
+            AtlasRegion& r = atlas_.regions[region[s]];
+            ++r.size;
+            if (atlas_.rho[s] != kNone && (!r.min_rho || atlas_.rho[s] < *r.min_rho)) r.min_rho = atlas_.rho[s];
         }
-    }
-
-    // Lines first, first + 1, ..., first + count - 1 of one block (see Lines).
-    void sweep_lines(std::size_t j, const Lines& L, StateIndex first, StateIndex count) {
-        const std::uint32_t w = static_cast<std::uint32_t>(space_.factors[j].weight);
-        Nearest* const start = nearest_.data() + L.base(first);
-        const auto row = [&](StateIndex p) { return start + p * L.stride; };
-        const auto step = [&](StateIndex to, StateIndex from) {
-            Nearest *t = row(to), *f = row(from);
-            for (StateIndex i = 0; i < count; ++i) t[i].merge_shifted(f[i], w);
-        };
-        switch (space_.metric_kinds[j]) {
-            case FactorKind::numeric:
-                for (StateIndex p = 1; p < L.n; ++p) step(p, p - 1);
-                for (StateIndex p = L.n - 1; p-- > 0;) step(p, p + 1);
-                break;
-            case FactorKind::cyclic:  // twice round each way reaches every cell by its shorter arc
-                for (StateIndex k = 1; k < 2 * L.n; ++k) step(k % L.n, (k - 1) % L.n);
-                for (StateIndex k = 2 * L.n - 1; k-- > 0;) step(k % L.n, (k + 1) % L.n);
-                break;
-            case FactorKind::categorical:  // any other value is one change away
-                for (StateIndex i = 0; i < count; ++i) {
-                    Nearest line;
-                    for (StateIndex p = 0; p < L.n; ++p) line.merge_shifted(row(p)[i], 0);
-                    for (StateIndex p = 0; p < L.n; ++p) row(p)[i].merge_shifted(line, w);
-                }
-                break;
-        }
-    }
-
-    bool transform() {
-        nearest_.assign(space_.size, Nearest{});
-        for (StateIndex s = 0; s < space_.size; ++s)
-            if (valid(s)) nearest_[s].first = {0, static_cast<std::uint32_t>(s), atlas_.action[s]};
-        std::vector<std::size_t> passes;
-        for (std::size_t j = 0; j < space_.factors.size(); ++j)
-            if (!space_.factors[j].frozen && space_.factors[j].size > 1) passes.push_back(j);
-        tbb::task_arena arena(arena_threads(o_.jobs));
-        for (std::size_t i = 0; i < passes.size(); ++i) {
-            if (stop()) return false;
-            const Lines L = lines_of(space_, passes[i]);
-            // A block's rows stay in cache between its forward and backward sweeps.
-            arena.execute([&] {
-                tbb::parallel_for(
-                    tbb::blocked_range<StateIndex>(0, L.blocks(), std::max<StateIndex>(1, 4096 / L.width())),
-                    [&](const auto& r) {
-                        for (StateIndex b = r.begin(); b < r.end(); ++b) {
-                            const auto [first, lines] = L.block(b);
-                            sweep_lines(passes[i], L, first, lines);
-                        }
-                    });
-            });
-            if (o_.progress) o_.progress("distance transform", i + 1, passes.size());
-        }
-        return true;
-    }
-
-    void read_rho() {
-        atlas_.rho.assign(space_.size, kNone);
-        atlas_.nearest.assign(space_.size, kNone);
-        for (StateIndex s = 0; s < space_.size; ++s) {
-            if (!valid(s)) continue;
-            const Nearest& n = nearest_[s];
-            const Candidate& other = n.first.action != atlas_.action[s] ? n.first : n.second;
-            if (other.d == kNone) continue;
-            atlas_.rho[s] = other.d;
-            atlas_.nearest[s] = other.state;
-            AtlasRegion& r = atlas_.regions[atlas_.region[s]];
-            if (!r.min_rho || other.d < *r.min_rho) r.min_rho = other.d;
-        }
-        NearestArray().swap(nearest_);
     }
 
     const Space& space_;
     Policy& policy_;
     const AtlasOptions& o_;
+    tbb::task_arena arena_;  // started at its first use: never with one job
     Atlas atlas_;
-    using NearestArray = std::vector<Nearest, HugePageAllocator<Nearest>>;
-    NearestArray nearest_;
 };
 
 }  // namespace
 
-std::uint64_t atlas_memory_bytes(const Space& space) {
-    return space.size * (sizeof(std::int16_t) + 3 * sizeof(std::uint32_t) + sizeof(Nearest));
+std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::size_t atlases) {
+    const auto widest = widest_distance(space);
+    const bool compact = widest && compact_fits(*widest, static_cast<std::int64_t>(actions));
+    const std::uint64_t transform = 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate));
+    const std::uint64_t arrays = sizeof(std::int16_t) + 3 * sizeof(std::uint32_t);
+    return space.size *
+           ((std::max<std::size_t>(atlases, 1) - 1) * arrays + std::max(sizeof(std::int16_t) + transform, arrays));
 }
 
 Atlas compute_atlas(const Space& space, Policy& policy, const AtlasOptions& options) {

@@ -20,8 +20,8 @@
 
 #include "core/certify.hpp"
 #include "core/frontier.hpp"
-#include "core/huge_pages.hpp"
 #include "core/threads.hpp"
+#include "rrcf/state_array.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -129,7 +129,7 @@ struct Axis {
     }
 };
 
-using Bits = std::vector<std::uint64_t, HugePageAllocator<std::uint64_t>>;
+using Bits = StateArray<std::uint64_t>;
 
 // Plain or atomic access to a shared word, by whether other threads touch it.
 template <bool Shared>

@@ -61,18 +61,27 @@ Json size_histogram(const Atlas& atlas) {
     return out;
 }
 
+// Counted in an array where the distances are few (one map insertion a state
+// costs most of a second at 10^8 states), in a map otherwise.
 Json rho_histogram(const Atlas& atlas, std::uint64_t& none) {
-    std::map<std::uint32_t, std::uint64_t> counts;
+    constexpr std::uint32_t kDense = 1 << 20;
+    std::vector<std::uint64_t> dense(kDense, 0);
+    std::map<std::uint32_t, std::uint64_t> sparse;
     none = 0;
     for (std::size_t s = 0; s < atlas.rho.size(); ++s) {
         if (atlas.action[s] < 0) continue;
-        if (atlas.rho[s] == kNone)
+        const std::uint32_t rho = atlas.rho[s];
+        if (rho == kNone)
             ++none;
+        else if (rho < kDense)
+            ++dense[rho];
         else
-            ++counts[atlas.rho[s]];
+            ++sparse[rho];
     }
     Json out = Json::array();
-    for (const auto& [rho, n] : counts) out.push_back({{"rho", rho}, {"states", n}});
+    for (std::uint32_t rho = 0; rho < kDense; ++rho)
+        if (dense[rho]) out.push_back({{"rho", rho}, {"states", dense[rho]}});
+    for (const auto& [rho, n] : sparse) out.push_back({{"rho", rho}, {"states", n}});
     return out;
 }
 

@@ -1,7 +1,10 @@
 #pragma once
 // NumPy (format 1.0) 1-D arrays written element by element (private to src/report/).
+#include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "rrcf/output.hpp"
 
@@ -20,20 +23,37 @@ IntType smallest_signed(std::int64_t lo, std::int64_t hi);
 
 // Writes `length` values value(i), as `type`, through `sink` (buffered).
 template <class Value>
+void write_ints(const ByteSink& sink, IntType type, std::uint64_t length, Value&& value);
+
+namespace detail {
+
+// The values as T, 64 Ki at a time. NumPy's '<' types are little-endian, as is
+// every machine rrcf builds for.
+template <class T, class Value>
+void write_as(const ByteSink& sink, std::uint64_t length, Value& value) {
+    static_assert(std::endian::native == std::endian::little);
+    constexpr std::uint64_t kChunk = 1 << 16;
+    std::vector<T> buffer(static_cast<std::size_t>(std::min(kChunk, length)));
+    for (std::uint64_t i = 0; i < length;) {
+        const std::uint64_t n = std::min(kChunk, length - i);
+        for (std::uint64_t k = 0; k < n; ++k) buffer[k] = static_cast<T>(value(i + k));
+        sink(reinterpret_cast<const char*>(buffer.data()), n * sizeof(T));
+        i += n;
+    }
+}
+
+}  // namespace detail
+
+template <class Value>
 void write_ints(const ByteSink& sink, IntType type, std::uint64_t length, Value&& value) {
     const std::string head = header(type.descr, length);
     sink(head.data(), head.size());
-    std::string buffer;
-    buffer.reserve(1 << 20);
-    for (std::uint64_t i = 0; i < length; ++i) {
-        const auto v = static_cast<std::uint64_t>(static_cast<std::int64_t>(value(i)));
-        for (int b = 0; b < type.bytes; ++b) buffer.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
-        if (buffer.size() + 8 > buffer.capacity()) {
-            sink(buffer.data(), buffer.size());
-            buffer.clear();
-        }
+    switch (type.bytes) {
+        case 1: return detail::write_as<std::int8_t>(sink, length, value);
+        case 2: return detail::write_as<std::int16_t>(sink, length, value);
+        case 4: return detail::write_as<std::int32_t>(sink, length, value);
+        default: return detail::write_as<std::int64_t>(sink, length, value);
     }
-    sink(buffer.data(), buffer.size());
 }
 
 }  // namespace rrcf::npy

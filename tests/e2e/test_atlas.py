@@ -157,6 +157,16 @@ def bad_atlas_setups_write_nothing():
                  if "file.txt" in args[-1] else "--quiet")
         check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
     check(not os.path.exists(os.path.join(TMP, "huge")), "a refused atlas left a directory")
+    # 250^4 states fit the arrays but not this machine (18 bytes a state at once).
+    physical_mib = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGESIZE") / 2 ** 20
+    if physical_mib * 0.8 < 67055:
+        big = os.path.join(TMP, "big.yaml")
+        with open(big, "w") as f:
+            f.write("name: big\nfactors:\n" + "".join(f"  - {{name: f{i}, kind: numeric, range: [0, 249]}}\n"
+                                                       for i in range(4)) + "actions: [a, b]\n")
+        r = rrcf("atlas", "--spec", big, "--policy", "policies/taxi-v3/optimal.csv", "--out", os.path.join(TMP, "big"))
+        check(r.returncode == 2 and "--spec: an atlas of 3906250000 states needs 67055 MiB, more than 80% of" in r.stderr
+              and len(r.stderr.splitlines()) == 1 and not os.path.exists(os.path.join(TMP, "big")), r.stderr)
     check({n: open(os.path.join(out, n), "rb").read() for n in os.listdir(out)} == before, "the existing atlas changed")
     for args, fragment in ((["--out", out, "--overwrite", "--render", os.path.join(out, "pic.svg")],
                             "is inside --out"),

@@ -24,6 +24,10 @@ POLICIES = ["policies/taxi-v3/optimal.csv", "policies/taxi-v3/mlp-50.onnx", "pol
 SEEDS = ["0,0,0,2", "0,1,2,1", "1,1,1,2"]
 
 
+def physical_mib():
+    return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGESIZE") / 2 ** 20
+
+
 def rrcf(*args):
     return subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=600)
 
@@ -137,6 +141,18 @@ def bad_comparisons_are_one_line_errors():
         check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
     r = rrcf("compare", "--spec", TAXI, "--policy", POLICIES[0], "--policy", POLICIES[1])
     check(r.returncode == 2 and "nothing to compare (give --state, --seeds or --all)" in r.stderr, r.stderr)
+    # --all on a space whose atlases cannot be held: refused before any policy is loaded.
+    for side, fragment in ((1000, "--all: the space has 1000000000000 states; an atlas holds at most 4294967295"),
+                           (250, "--all: 3 atlases of 3906250000 states need 171363 MiB, more than 80% of")):
+        spec = os.path.join(TMP, f"huge{side}.yaml")
+        with open(spec, "w") as f:
+            f.write("name: huge\nfactors:\n" + "".join(f"  - {{name: f{i}, kind: numeric, range: [0, {side - 1}]}}\n"
+                                                        for i in range(4)) + "actions: [a, b]\n")
+        if side == 250 and physical_mib() * 0.8 >= 171363:
+            continue  # this machine could hold them
+        r = rrcf("compare", "--spec", spec, "--policy", POLICIES[0], "--policy", POLICIES[1], "--policy", POLICIES[2],
+                 "--all", "--quiet")
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr)
     check(not os.path.exists(os.path.join(SRC, "c.pdf")), "a refused output was written")
     # An interrupt while the atlases are computed: exit 130, nothing written.
     out = os.path.join(TMP, "interrupted.json")

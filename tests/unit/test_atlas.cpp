@@ -111,6 +111,49 @@ TEST_CASE("the atlas equals explain where a factor's stride spans several blocks
         }
 }
 
+// Actions past 254 do not fit the transform's 8-byte candidates: the 10-byte
+// ones are used, with the same answers.
+TEST_CASE("the atlas equals explain with more actions than compact candidates hold", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(2024);
+    for (int iteration = 0; iteration < 40; ++iteration) {
+        Case c = random_case(rng);
+        c.actions = blobby_actions(c.space, rng, 300, 40, 3, 10);
+        for (StateIndex s = 0; s < c.space.size; s += 5) c.actions[s] = 255 + static_cast<ActionId>(s % 45);
+        INFO("iteration " << iteration << " size " << c.space.size);
+        REQUIRE(atlas_memory_bytes(c.space, 300) == c.space.size * 22);
+        require_atlas_is_explain(c, nullptr, 1 + iteration % 2);
+    }
+}
+
+// Far distances: every weight times K multiplies every distance by K and keeps
+// their order, so the atlas is the unscaled one's with rho times K (explain's
+// queue, whose layers are distances, is no check here). With K from 2^17 to
+// 2^22 the transform's distances come near and past the compact candidates'
+// 2^24 - 2, and the wide ones take over.
+TEST_CASE("with far distances the atlas is the unscaled one's, rho scaled", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(2025);
+    int wide = 0;
+    for (int iteration = 0; iteration < 120; ++iteration) {
+        const Case c = random_case(rng);
+        const std::uint64_t K = std::uint64_t{1} << (17 + iteration % 6);
+        std::vector<Factor> factors = c.space.factors;
+        for (Factor& f : factors) f.weight *= K;
+        const Space far = make_space(factors, c.space.metric);
+        INFO("iteration " << iteration << " size " << c.space.size << " K " << K);
+        FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
+        AtlasOptions ao;
+        ao.jobs = 1 + iteration % 2;
+        const Atlas near = compute_atlas(c.space, policy, ao), scaled = compute_atlas(far, policy, ao);
+        REQUIRE(scaled.region == near.region);
+        REQUIRE(scaled.nearest == near.nearest);
+        for (StateIndex s = 0; s < c.space.size; ++s)
+            REQUIRE(scaled.rho[s] == (near.rho[s] == Atlas::kNone ? Atlas::kNone : near.rho[s] * K));
+        wide += atlas_memory_bytes(far, 4) == far.size * 22;
+    }
+    CHECK(wide > 20);
+    CHECK(wide < 100);
+}
+
 TEST_CASE("an atlas refuses what its arrays cannot hold", "[atlas]") {
     FunctionPolicy constant([](StateIndex) { return 0; });
     const Space wide = make_space({numeric("a", 0, 99999), numeric("b", 0, 99999)}, Metric::hybrid);
