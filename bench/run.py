@@ -147,11 +147,11 @@ def peak_rss_kb(cmd):
 
 
 # Case 3's runs per size: (engine, jobs, runs). The queue is the engine before
-# the fill, kept side by side up to 10^8; not at 10^9, where it took 53 s on one
+# the fill, kept side by side up to 10^8 (fewer runs: it is no target); not at 10^9, where it took 53 s on one
 # thread and 80 s on two (the bench of 2026-12-14), which make bench now spends
 # on the 10^9-state atlas (bench/atlas.py) to stay within 15 minutes.
 SCALE_RUNS = {6: [("queue", 1, 5), ("fill", 1, 5)], 7: [("queue", 1, 5), ("fill", 1, 5)],
-              8: [("queue", 1, 5), ("queue", 2, 3), ("fill", 1, 5), ("fill", 2, 5)],
+              8: [("queue", 1, 3), ("queue", 2, 1), ("fill", 1, 5), ("fill", 2, 5)],
               9: [("fill", 1, 3), ("fill", 2, 3)]}
 
 
@@ -207,8 +207,13 @@ def case_two_at_once():
             "throughput_of_two": 2 * median(alone) / median(pair)}
 
 
+# Case 4's 500 processes take 40 s a run: medians of 3 of them keep make bench
+# within 15 minutes beside the 10^9-state atlas.
+PROCESS_RUNS = 3
+
+
 def case_batch():
-    """4: all 500 Taxi states with an ONNX policy: one batch vs one explain process per seed."""
+    """4: all 500 Taxi states with an ONNX policy: one batch (medians of 5) vs one explain process per seed (of 3)."""
     net = "policies/taxi-v3/mlp-50.onnx"
     seeds = [f"{x},{y},{p},{d}" for x in range(5) for y in range(5) for p in range(5) for d in range(4)]
     tmp = tempfile.mkdtemp()
@@ -221,6 +226,8 @@ def case_batch():
         t = time.perf_counter()
         run([RRCF, "batch", "--spec", SPEC, "--policy", net, "--seeds", os.path.join(tmp, "seeds.txt"), "--out", out, "--quiet"])
         batch_times.append(time.perf_counter() - t)
+        if i >= PROCESS_RUNS:
+            continue
         t = time.perf_counter()
         for s in seeds:
             run([RRCF, "explain", "--spec", SPEC, "--policy", net, "--state", s, "--format", "json",
@@ -314,7 +321,8 @@ def write(results):
            f"`--jobs 2` reaches {speedup2:.2f}×.", "",
            "## 4. Batch with a shared cache vs one process per seed", "",
            f"All {c4['seeds']} Taxi-v3 states with `{c4['policy']}`: `rrcf batch` {c4['batch_s']:.2f} s vs "
-           f"{c4['seeds']} `rrcf explain` processes {c4['per_seed_processes_s']:.2f} s: **{c4['speedup']:.0f}×**. "
+           f"{c4['seeds']} `rrcf explain` processes {c4['per_seed_processes_s']:.2f} s (medians of {RUNS} and "
+           f"{PROCESS_RUNS} runs): **{c4['speedup']:.0f}×**. "
            f"Target ≥ 10×: {verdict(c4['speedup'] >= 10)}.", ""]
     with open(os.path.join(ROOT, "bench", "results.md"), "w") as f:
         f.write("\n".join(md))

@@ -12,8 +12,9 @@
 //
 // Memory: the transform runs before the labelling and is handed back to the
 // kernel as rho is read off it, so that at most 18 bytes a state are held at
-// once (the actions and the transform's 16; 22 where distances pass 2^24 - 2 or
-// more than 255 actions are answered), and 14 at the end (the arrays below).
+// once (the actions and the transform's 16; 22 where the transform's distances
+// pass 2^24 - 2 or an action above 254 is answered), and 14 at the end (the
+// arrays below); besides, 40 bytes a region.
 //
 // Part of the search core: it knows only the space, a policy and a filter.
 // compute_atlas is not thread-safe for one Atlas; the policy is asked from the
@@ -23,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "rrcf/policy.hpp"
@@ -65,12 +67,21 @@ struct Atlas {
 inline constexpr StateIndex kMaxAtlasStates = (StateIndex{1} << 32) - 1;
 // The most bytes held at once while `atlases` atlases of `space` are computed
 // one after another and kept, for policies answering at most `actions`
-// distinct actions (the spec's).
+// distinct actions (the spec's); the regions' 40 bytes each are not counted
+// (how many there are is known only at the end).
 std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::size_t atlases = 1);
 
+// How many valid states have each rho, ascending; `none`: those with no other
+// action in their slice.
+struct RhoHistogram {
+    std::vector<std::pair<Distance, std::uint64_t>> counts;
+    std::uint64_t none = 0;
+};
+RhoHistogram rho_histogram(const Atlas& atlas);
+
 // Throws std::invalid_argument when the space has more than kMaxAtlasStates
-// states, more than 32767 actions are answered, or distances pass 2^32 - 2;
-// whatever the policy throws.
+// states, an action above 32767 is answered, or the transform's distances pass
+// 2^32 - 2; whatever the policy throws.
 Atlas compute_atlas(const Space& space, Policy& policy, const AtlasOptions& options);
 
 }  // namespace rrcf

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "rrcf/atlas.hpp"
+#include "rrcf/output.hpp"
 #include "rrcf/policy_file.hpp"
 #include "rrcf/spec.hpp"
 
@@ -24,7 +25,8 @@ struct AtlasInput {
 inline constexpr std::size_t kAtlasListed = 10;
 
 std::string atlas_json(const AtlasInput& in);
-std::string atlas_regions_csv(const AtlasInput& in);
+// regions.csv, a megabyte at a time through `sink`.
+void write_regions_csv(const ByteSink& sink, const AtlasInput& in);
 
 // Writes DIR whole: every file into a sibling staging directory, then one
 // rename (an existing DIR, with `overwrite`, is replaced only then). Throws

@@ -5,7 +5,9 @@
 // 4 KiB (for 10^9 states, most of a second; in a VM, more). Smaller blocks come
 // from std::allocator. Allocation throws std::bad_alloc when the mapping fails.
 #include <sys/mman.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -45,15 +47,18 @@ using StateArray = std::vector<T, HugePageAllocator<T>>;
 
 // For an array read once from the front: hands the pages wholly inside its
 // first `count` elements back to the kernel, so that the process' memory falls
-// as the array is read. Those elements read as zero bytes afterwards. Arrays
-// below 2 MiB (from std::allocator) are left as they are.
+// as the array is read. Those elements read as zero bytes afterwards; the rest
+// are untouched (madvise rounds the length up to a page, so the end is rounded
+// down to one, of the kernel's size: 4 KiB on x86, 16 or 64 KiB on some arm64).
+// Arrays below 2 MiB came from std::allocator (the allocator decides by the
+// size it was asked, which a vector's capacity is) and are left as they are.
 template <class T>
 void release_front(StateArray<T>& array, std::size_t count) {
     static_assert(std::is_trivially_copyable_v<T>);
     if (array.capacity() * sizeof(T) < HugePageAllocator<T>::kHuge) return;
-    constexpr std::uintptr_t kPage = 4096;
+    static const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
     const auto begin = reinterpret_cast<std::uintptr_t>(array.data());  // mmap's: page-aligned
-    const std::uintptr_t end = (begin + count * sizeof(T)) & ~(kPage - 1);
+    const std::uintptr_t end = (begin + std::min(count, array.size()) * sizeof(T)) & ~(page - 1);
     if (end > begin) ::madvise(array.data(), end - begin, MADV_DONTNEED);
 }
 

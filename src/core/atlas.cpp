@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <stdexcept>
 
 #include "core/threads.hpp"
@@ -157,7 +158,10 @@ std::uint64_t check_fits(const Space& space) {
         throw std::invalid_argument("the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
                                     std::to_string(kMaxAtlasStates));
     const auto widest = widest_distance(space);
-    if (!widest) throw std::invalid_argument("distances in this space pass 2^32 - 2: too far for an atlas");
+    if (!widest)
+        throw std::invalid_argument(
+            "distances in this space pass 2^32 - 2 (the largest in a slice, plus one round of a factor's values "
+            "that the transform may take): too far for an atlas");
     return *widest;
 }
 
@@ -377,7 +381,8 @@ private:
         const StateIndex n = space_.factors[k].size, slab = space_.strides[k];
         const bool joins_k = perturbable(space_, k);
         const bool split_k = joins_k && space_.metric_kinds[k] != FactorKind::categorical;
-        const StateIndex pieces = o_.jobs <= 1 ? 1 : std::min<StateIndex>(arena_threads(o_.jobs), n);
+        // Two pieces a thread: one that ends early takes another.
+        const StateIndex pieces = o_.jobs <= 1 ? 1 : std::min<StateIndex>(2 * arena_threads(o_.jobs), n);
         const auto cut = [&](StateIndex c) { return c * n / pieces; };
         run(pieces, 1, [&](StateIndex begin, StateIndex end) {
             for (StateIndex c = begin; c < end; ++c) {
@@ -393,7 +398,7 @@ private:
         if (!joins_k) return;
         if (!split_k) return join_along(k, {0, 1, 0, n, true});
         for (StateIndex c = 1; c < pieces; ++c) join_along(k, {0, 1, cut(c) - 1, cut(c) + 1, false});
-        join_along(k, {0, 1, 0, 0, true});
+        if (space_.metric_kinds[k] == FactorKind::cyclic && n > 2) join_along(k, {0, 1, 0, 0, true});
     }
 
     // Numbers the roots in index order, in place, in one ascending pass: a
@@ -403,6 +408,9 @@ private:
         region.reserve(space_.size);
         for (StateIndex s = 0; s < space_.size; ++s) region.push_back(static_cast<std::uint32_t>(s));
         join_all();
+        std::size_t roots = 0;  // counted first, so that the regions take no more than they need
+        for (StateIndex s = 0; s < space_.size; ++s) roots += valid(s) && region[s] == s;
+        atlas_.regions.reserve(roots);
         for (StateIndex s = 0; s < space_.size; ++s) {
             if (!valid(s)) {
                 region[s] = kNone;
@@ -436,6 +444,29 @@ std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::s
     const std::uint64_t arrays = sizeof(std::int16_t) + 3 * sizeof(std::uint32_t);
     return space.size *
            ((std::max<std::size_t>(atlases, 1) - 1) * arrays + std::max(sizeof(std::int16_t) + transform, arrays));
+}
+
+// Counted in an array where the distances are few (a map insertion a state
+// costs most of a second at 10^8 states), in a map past it.
+RhoHistogram rho_histogram(const Atlas& atlas) {
+    constexpr std::uint32_t kDense = 1 << 20;
+    std::vector<std::uint64_t> dense(kDense, 0);
+    std::map<std::uint32_t, std::uint64_t> sparse;
+    RhoHistogram h;
+    for (std::size_t s = 0; s < atlas.rho.size(); ++s) {
+        if (atlas.action[s] < 0) continue;
+        const std::uint32_t rho = atlas.rho[s];
+        if (rho == kNone)
+            ++h.none;
+        else if (rho < kDense)
+            ++dense[rho];
+        else
+            ++sparse[rho];
+    }
+    for (std::uint32_t rho = 0; rho < kDense; ++rho)
+        if (dense[rho]) h.counts.emplace_back(rho, dense[rho]);
+    h.counts.insert(h.counts.end(), sparse.begin(), sparse.end());
+    return h;
 }
 
 Atlas compute_atlas(const Space& space, Policy& policy, const AtlasOptions& options) {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
-#include <sstream>
 
 #include "report/json_text.hpp"
 #include "report/npy_writer.hpp"
@@ -61,30 +60,6 @@ Json size_histogram(const Atlas& atlas) {
     return out;
 }
 
-// Counted in an array where the distances are few (one map insertion a state
-// costs most of a second at 10^8 states), in a map otherwise.
-Json rho_histogram(const Atlas& atlas, std::uint64_t& none) {
-    constexpr std::uint32_t kDense = 1 << 20;
-    std::vector<std::uint64_t> dense(kDense, 0);
-    std::map<std::uint32_t, std::uint64_t> sparse;
-    none = 0;
-    for (std::size_t s = 0; s < atlas.rho.size(); ++s) {
-        if (atlas.action[s] < 0) continue;
-        const std::uint32_t rho = atlas.rho[s];
-        if (rho == kNone)
-            ++none;
-        else if (rho < kDense)
-            ++dense[rho];
-        else
-            ++sparse[rho];
-    }
-    Json out = Json::array();
-    for (std::uint32_t rho = 0; rho < kDense; ++rho)
-        if (dense[rho]) out.push_back({{"rho", rho}, {"states", dense[rho]}});
-    for (const auto& [rho, n] : sparse) out.push_back({{"rho", rho}, {"states", n}});
-    return out;
-}
-
 }  // namespace
 
 std::string atlas_json(const AtlasInput& in) {
@@ -98,8 +73,9 @@ std::string atlas_json(const AtlasInput& in) {
     Json actions = Json::array();
     for (std::size_t i = 0; i < per_action.size(); ++i)
         actions.push_back({{"action", i}, {"action_label", in.spec.actions[i]}, {"states", per_action[i]}});
-    std::uint64_t none = 0;
-    Json rho = rho_histogram(a, none);
+    const RhoHistogram histogram = rho_histogram(a);
+    Json rho = Json::array();
+    for (const auto& [d, n] : histogram.counts) rho.push_back({{"rho", d}, {"states", n}});
     // Fragile: the nearest other action, then the smallest region; robust: the reverse.
     const auto rho_of = [&](std::size_t r) { return a.regions[r].min_rho.value_or(~Distance{0}); };
     const auto fragile = [&](std::size_t x, std::size_t y) {
@@ -116,7 +92,7 @@ std::string atlas_json(const AtlasInput& in) {
               {"valid_states", a.valid_states},
               {"actions", actions},
               {"regions", {{"count", a.regions.size()}, {"sizes", size_histogram(a)}}},
-              {"rho", {{"histogram", rho}, {"none", none}}},
+              {"rho", {{"histogram", rho}, {"none", histogram.none}}},
               {"fragile", listed_regions(in, fragile, true)},
               {"robust", listed_regions(in, robust, false)},
               {"files",
@@ -130,16 +106,20 @@ std::string atlas_json(const AtlasInput& in) {
     return out + "\n";
 }
 
-std::string atlas_regions_csv(const AtlasInput& in) {
-    std::ostringstream out;
-    out << "region,action,action_label,size,representative_index,representative,min_rho\n";
+void write_regions_csv(const ByteSink& sink, const AtlasInput& in) {
+    std::string out = "region,action,action_label,size,representative_index,representative,min_rho\n";
     for (std::size_t r = 0; r < in.atlas.regions.size(); ++r) {
         const AtlasRegion& g = in.atlas.regions[r];
-        out << r << "," << g.action << "," << csv::cell(label(in.spec, g.action)) << "," << g.size << ","
-            << g.representative << "," << csv::cell(state_text(in.spec.space, g.representative)) << ","
-            << (g.min_rho ? std::to_string(*g.min_rho) : "") << "\n";
+        out += std::to_string(r) + "," + std::to_string(g.action) + "," + csv::cell(label(in.spec, g.action)) + "," +
+               std::to_string(g.size) + "," + std::to_string(g.representative) + "," +
+               csv::cell(state_text(in.spec.space, g.representative)) + "," +
+               (g.min_rho ? std::to_string(*g.min_rho) : "") + "\n";
+        if (out.size() >= (1 << 20)) {  // a region a state is possible: never the whole file in memory
+            sink(out.data(), out.size());
+            out.clear();
+        }
     }
-    return out.str();
+    sink(out.data(), out.size());
 }
 
 namespace {
@@ -165,7 +145,8 @@ void write_files(const fs::path& dir, const AtlasInput& in) {
     });
     write_array(dir / "nearest.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(n)), n,
                 [&](std::uint64_t s) { return a.nearest[s] == kNone ? -1 : static_cast<std::int64_t>(a.nearest[s]); });
-    write_output((dir / "regions.csv").string(), atlas_regions_csv(in), false);
+    write_output_streamed((dir / "regions.csv").string(), false,
+                          [&](const ByteSink& sink) { write_regions_csv(sink, in); });
     write_output((dir / "atlas.json").string(), atlas_json(in), false);
 }
 

@@ -37,15 +37,9 @@ GlobalComparison compare_atlases(const std::vector<const Atlas*>& atlases) {
             p.largest_region = std::max(p.largest_region, r.size);
             p.singleton_regions += r.size == 1;
         }
-        std::map<Distance, std::uint64_t> rho;
-        for (StateIndex s = 0; s < n; ++s) {
-            if (a->action[s] < 0) continue;
-            if (a->rho[s] == Atlas::kNone)
-                ++p.no_rho;
-            else
-                ++rho[a->rho[s]];
-        }
-        p.rho.assign(rho.begin(), rho.end());
+        RhoHistogram rho = rho_histogram(*a);
+        p.rho = std::move(rho.counts);
+        p.no_rho = rho.none;
         g.policies.push_back(std::move(p));
     }
     return g;

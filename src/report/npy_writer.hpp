@@ -1,5 +1,5 @@
 #pragma once
-// NumPy (format 1.0) 1-D arrays written element by element (private to src/report/).
+// NumPy (format 1.0) 1-D arrays of integers, written in chunks (private to src/report/).
 #include <algorithm>
 #include <bit>
 #include <cstdint>

@@ -3,11 +3,16 @@
 // constraints, its labels induce exactly explain's region of every valid state,
 // and rho and the nearest state equal explain's (--cf-search ball under
 // constraints, where the region's rho may differ from the metric one).
+#include <unistd.h>
 #include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstring>
 
 #include "helpers.hpp"
 #include "random_case.hpp"
 #include "random_validity.hpp"
+#include "report/npy_writer.hpp"
 #include "rrcf/atlas.hpp"
 #include "rrcf/search.hpp"
 
@@ -67,6 +72,44 @@ void require_atlas_is_explain(const Case& c, const StateFilter* validity, unsign
     REQUIRE(total == valid);
 }
 
+void check_large_atlas(const Space& sp, std::mt19937_64& rng) {
+    const std::vector<ActionId> actions = blobby_actions(sp, rng, 4, 12, 1, 2);
+    FunctionPolicy policy([&](StateIndex s) { return actions[s]; });
+    AtlasOptions one, two;
+    two.jobs = 2;
+    const Atlas atlas = compute_atlas(sp, policy, one), parallel = compute_atlas(sp, policy, two);
+    REQUIRE(parallel.region == atlas.region);
+    REQUIRE(parallel.rho == atlas.rho);
+    REQUIRE(parallel.nearest == atlas.nearest);
+    std::vector<StateIndex> samples = {0, sp.size - 1};
+    for (StateIndex edge = StateIndex{1} << 18; edge < sp.size; edge += StateIndex{1} << 18)
+        for (StateIndex s = edge - 3; s < edge + 3; ++s) samples.push_back(s);
+    for (int i = 0; i < 6; ++i) samples.push_back(std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng));
+    for (StateIndex s : samples) {
+        INFO("state " << s);
+        Distance best = ~Distance{0};
+        StateIndex at = 0;
+        for (StateIndex t = 0; t < sp.size; ++t)
+            if (actions[t] != actions[s] && distance(sp, s, t) < best) best = distance(sp, s, t), at = t;
+        REQUIRE(atlas.rho[s] == best);
+        REQUIRE(atlas.nearest[s] == at);
+        std::vector<bool> seen(sp.size);
+        std::vector<StateIndex> todo = {s};
+        seen[s] = true;
+        std::uint64_t size = 0;
+        while (!todo.empty()) {
+            const StateIndex u = todo.back();
+            todo.pop_back();
+            ++size;
+            REQUIRE(atlas.region[u] == atlas.region[s]);
+            for_each_neighbour(sp, u, [&](StateIndex v, std::size_t, std::uint64_t, std::uint64_t) {
+                if (!seen[v] && actions[v] == actions[s]) seen[v] = true, todo.push_back(v);
+            });
+        }
+        REQUIRE(atlas.regions[atlas.region[s]].size == size);
+    }
+}
+
 }  // namespace
 
 TEST_CASE("the atlas equals explain for every state of random spaces", "[atlas][crosscheck]") {
@@ -111,17 +154,80 @@ TEST_CASE("the atlas equals explain where a factor's stride spans several blocks
         }
 }
 
-// Actions past 254 do not fit the transform's 8-byte candidates: the 10-byte
-// ones are used, with the same answers.
-TEST_CASE("the atlas equals explain with more actions than compact candidates hold", "[atlas][crosscheck]") {
+// Action ids up to 254 fit the transform's 8-byte candidates (the empty one's
+// code is 255); past it the 10-byte ones are used, with the same answers.
+TEST_CASE("the atlas equals explain with actions up to and past what compact candidates hold", "[atlas][crosscheck]") {
     std::mt19937_64 rng(2024);
     for (int iteration = 0; iteration < 40; ++iteration) {
         Case c = random_case(rng);
-        c.actions = blobby_actions(c.space, rng, 300, 40, 3, 10);
-        for (StateIndex s = 0; s < c.space.size; s += 5) c.actions[s] = 255 + static_cast<ActionId>(s % 45);
+        const bool wide = iteration % 2 == 0;
+        const int actions = wide ? 300 : 255;
+        c.actions = blobby_actions(c.space, rng, actions, 40, 3, 10);
+        for (StateIndex s = 0; s < c.space.size; s += 5) c.actions[s] = actions - 45 + static_cast<ActionId>(s % 45);
         INFO("iteration " << iteration << " size " << c.space.size);
-        REQUIRE(atlas_memory_bytes(c.space, 300) == c.space.size * 22);
-        require_atlas_is_explain(c, nullptr, 1 + iteration % 2);
+        REQUIRE(atlas_memory_bytes(c.space, static_cast<std::size_t>(actions)) == c.space.size * (wide ? 22 : 18));
+        require_atlas_is_explain(c, nullptr, 1 + iteration / 2 % 2);
+    }
+}
+
+// Spaces of 54,000 to 307,200 states with a numeric, a categorical and a
+// cyclic outermost factor, which splits into four pieces for two jobs; one past
+// 2^18 states, where the transform's pages are handed back as rho is read
+// (release_front). Sampled states (around each 2^18, and the last) against the
+// definitions — rho and the lowest nearest state by a scan of every state, the
+// region by a walk of same-action neighbours — and two jobs against one.
+TEST_CASE("large atlases equal the definitions", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(99);
+    const std::vector<Space> spaces = {
+        make_space(
+            {numeric("a", 0, 63), cyclic("h", 8), categorical("c", {"p", "q", "r", "s"}, 4), numeric("b", 0, 149, 2)},
+            Metric::hybrid),
+        make_space({categorical("c", {"p", "q", "r", "s", "t", "u"}, 6), cyclic("h", 9), numeric("b", 0, 999)},
+                   Metric::hybrid),
+        make_space({cyclic("h", 12, 3), numeric("b", 0, 799)}, Metric::manhattan)};
+    REQUIRE(spaces[0].size == 307200);
+    for (const Space& sp : spaces) {
+        INFO("space of " << sp.size << " states");
+        check_large_atlas(sp, rng);
+    }
+}
+
+TEST_CASE("release_front hands back whole pages of the front and keeps the rest", "[atlas]") {
+    StateArray<std::uint64_t> a;
+    for (std::uint64_t i = 0; i < (1 << 20); ++i) a.push_back(i + 1);
+    const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+    const std::size_t count = 300001, released = count * 8 / page * page / 8;  // elements in whole pages
+    release_front(a, count);
+    for (std::uint64_t i = 0; i < a.size(); ++i) {
+        INFO("element " << i);
+        REQUIRE(a[i] == (i < released ? 0 : i + 1));
+    }
+    StateArray<std::uint64_t> small(1000, 7);  // std::allocator's: left alone
+    release_front(small, 1000);
+    REQUIRE(std::all_of(small.begin(), small.end(), [](std::uint64_t v) { return v == 7; }));
+}
+
+TEST_CASE("npy arrays are written whole across chunks, in every width", "[atlas]") {
+    for (const auto& [lo, hi] : std::vector<std::pair<std::int64_t, std::int64_t>>{
+             {-1, 100}, {-1, 30000}, {-2, 100000}, {-1, std::int64_t{1} << 40}}) {
+        const npy::IntType type = npy::smallest_signed(lo, hi);
+        const std::uint64_t n = 150001;  // two chunks of 65,536 and a partial one
+        const auto value = [&](std::uint64_t i) {
+            return i == 0 ? lo : i == n - 1 ? hi : static_cast<std::int64_t>(i % 97) - 1;
+        };
+        std::string bytes;
+        npy::write_ints([&](const char* p, std::size_t k) { bytes.append(p, k); }, type, n, value);
+        const std::string head = npy::header(type.descr, n);
+        REQUIRE(bytes.size() == head.size() + n * static_cast<std::size_t>(type.bytes));
+        REQUIRE(bytes.compare(0, head.size(), head) == 0);
+        for (std::uint64_t i = 0; i < n; ++i) {
+            std::int64_t v = 0;
+            std::memcpy(&v, bytes.data() + head.size() + i * static_cast<std::uint64_t>(type.bytes),
+                        static_cast<std::size_t>(type.bytes));
+            if (type.bytes < 8) v = (v << (64 - 8 * type.bytes)) >> (64 - 8 * type.bytes);  // sign-extend
+            INFO("width " << type.bytes << " element " << i);
+            REQUIRE(v == value(i));
+        }
     }
 }
 
