@@ -1,6 +1,5 @@
 // rrcf atlas: every valid state's action, region and rho in one pass (docs/atlas.md).
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>

@@ -1,6 +1,5 @@
 // rrcf compare: several policies explained side by side, per seed and over the
 // whole space (docs/atlas.md).
-#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
