@@ -43,9 +43,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)
 endif()
 
+# The backends are shared modules, which take the layers' code in (src/CMakeLists.txt).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(src)
 
-add_executable(rrcf
+# The binary; bench/ builds the same sources with the backends linked in, to time a start beside it.
+set(RRCF_APP_SOURCES
   apps/rrcf/main.cpp
   apps/rrcf/commands.cpp
   apps/rrcf/flags.cpp
@@ -59,7 +62,9 @@ add_executable(rrcf
   apps/rrcf/cmd_merge.cpp
   apps/rrcf/cmd_atlas.cpp
   apps/rrcf/cmd_compare.cpp)
-target_link_libraries(rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog fmt::fmt)
+add_executable(rrcf ${RRCF_APP_SOURCES})
+target_link_libraries(rrcf PRIVATE rrcf_layers rrcf_backend_loaders CLI11::CLI11 spdlog::spdlog fmt::fmt)
+add_dependencies(rrcf rrcf-onnx rrcf-png)  # loaded from lib/rrcf/ beside it
 
 if(RRCF_FUZZ)
   add_subdirectory(tests/fuzz)
@@ -94,6 +99,8 @@ add_custom_command(OUTPUT rrcf.1
 add_custom_target(rrcf_docs ALL DEPENDS rrcf.1 ${completion})
 
 install(TARGETS rrcf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Not CMAKE_INSTALL_LIBDIR (multiarch on Debian): the binary looks in ../lib/rrcf.
+install(TARGETS rrcf-onnx rrcf-png LIBRARY DESTINATION lib/rrcf)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rrcf.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME rrcf)
 install(DIRECTORY configs policies DESTINATION ${CMAKE_INSTALL_DATADIR}/rrcf)

@@ -70,16 +70,17 @@ fuzz: deps
 mutate: deps
 	@/usr/bin/python3 tools/mutate.py $(CURDIR)
 
-# Benchmarks (bench/run.py): writes bench/results.md and bench/results.json.
+# Benchmarks (bench/run.py and the others below): write bench/*.md and bench/*.json.
 # Only the binaries they run are built (not the tests).
 bench: deps
 	@scripts/install-deps.sh --with-bench
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
-	@cmake --build $(BUILD) --target rrcf rrcf_bench_inference rrcf_bench_protocol -j $(JOBS)
+	@cmake --build $(BUILD) --target rrcf rrcf_bench_inference rrcf_bench_protocol rrcf_bench_linked -j $(JOBS)
 	/usr/bin/python3 bench/run.py $(BUILD)
 	/usr/bin/python3 bench/constraints.py $(BUILD)
 	/usr/bin/python3 bench/protocol.py $(BUILD)
 	/usr/bin/python3 bench/atlas.py $(BUILD)
+	/usr/bin/python3 bench/start.py $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

@@ -6,6 +6,12 @@
 #
 # core (the search) links oneTBB and nothing else: an include of a file,
 # YAML or ONNX header there fails to link, and tests/layering.py fails.
+#
+# The two backends that need heavy libraries, ONNX (OpenCV DNN) and PNG
+# (librsvg), are reached through a table of functions (policy/onnx_backend.hpp,
+# render/png_backend.hpp): the tests link them (rrcf_lib), while the binary
+# loads them as the modules lib/rrcf/rrcf-onnx.so and rrcf-png.so on first use
+# (rrcf_layers and rrcf_backend_loaders), so that a start costs no OpenCV (util/plugin.hpp).
 
 add_library(rrcf_core
   core/space.cpp
@@ -23,8 +29,9 @@ add_library(rrcf_util
   util/csv.cpp
   util/spelling.cpp
   util/child_process.cpp
-  util/utf8.cpp)
-target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto)
+  util/utf8.cpp
+  util/plugin.cpp)
+target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto ${CMAKE_DL_LIBS})
 
 add_library(rrcf_spec
   spec/spec.cpp
@@ -39,7 +46,8 @@ target_link_libraries(rrcf_spec PUBLIC rrcf_core rrcf_util yaml-cpp PRIVATE mupa
 add_library(rrcf_policy_onnx
   policy/onnx/onnx_model.cpp
   policy/onnx/onnx_policy.cpp
-  policy/onnx/opencv_backend.cpp)
+  policy/onnx/opencv_backend.cpp
+  policy/onnx/onnx_backend.cpp)
 target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(rrcf_policy_onnx PUBLIC rrcf_spec PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB})
 
@@ -54,7 +62,7 @@ add_library(rrcf_policy
   policy/process_policy.cpp
   policy/process_protocol.cpp
   policy/check.cpp)
-target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE rrcf_policy_onnx nlohmann_json::nlohmann_json)
+target_link_libraries(rrcf_policy PUBLIC rrcf_spec PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(rrcf_report
   report/report.cpp
@@ -77,7 +85,10 @@ add_library(rrcf_render
   render/render_html.cpp
   render/render_png.cpp
   render/render_atlas.cpp)
-target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json PkgConfig::RSVG)
+target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json)
+
+add_library(rrcf_render_png render/png/rsvg_png.cpp)
+target_link_libraries(rrcf_render_png PUBLIC rrcf_util PRIVATE PkgConfig::RSVG)
 
 add_library(rrcf_batch
   batch/batch.cpp
@@ -92,10 +103,39 @@ add_library(rrcf_verify
   verify/verify.cpp)
 target_link_libraries(rrcf_verify PUBLIC rrcf_report)
 
-foreach(layer core util spec policy_onnx policy report render batch verify)
+# The backends loaded: the binary's alternatives to rrcf_policy_onnx and
+# rrcf_render_png. Objects, not an archive, so that they are linked wherever
+# the layers that call them stand on the link line.
+add_library(rrcf_backend_loaders OBJECT policy/onnx_module.cpp render/png_module.cpp)
+target_link_libraries(rrcf_backend_loaders PUBLIC rrcf_util)
+
+# The modules: each backend with what it uses of the layers below, which
+# --exclude-libs keeps to itself; only its entry is exported.
+foreach(module onnx png)
+  set(backend rrcf_policy_onnx)
+  set(entry policy/onnx/module.cpp)
+  if(module STREQUAL "png")
+    set(backend rrcf_render_png)
+    set(entry render/png/module.cpp)
+  endif()
+  add_library(rrcf-${module} MODULE ${entry})
+  target_link_libraries(rrcf-${module} PRIVATE ${backend})
+  target_include_directories(rrcf-${module} PRIVATE ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_options(rrcf-${module} PRIVATE -Wl,--exclude-libs,ALL)
+  if(NOT RRCF_SANITIZE AND NOT RRCF_FUZZ)
+    target_link_options(rrcf-${module} PRIVATE -Wl,--no-undefined)
+  endif()
+  set_target_properties(rrcf-${module} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/rrcf)
+endforeach()
+
+foreach(layer core util spec policy_onnx policy report render render_png batch verify backend_loaders)
   target_include_directories(rrcf_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 
-# Everything, for the binary, the tests and the fuzz targets.
+# Every layer, without a backend: with the loaders, the binary.
+add_library(rrcf_layers INTERFACE)
+target_link_libraries(rrcf_layers INTERFACE rrcf_verify rrcf_batch rrcf_render rrcf_report rrcf_policy rrcf_spec rrcf_core
+  rrcf_util)
+# Everything linked, for the tests, the fuzz targets and the benchmarks.
 add_library(rrcf_lib INTERFACE)
-target_link_libraries(rrcf_lib INTERFACE rrcf_verify rrcf_batch rrcf_render rrcf_report rrcf_policy rrcf_spec rrcf_core rrcf_util)
+target_link_libraries(rrcf_lib INTERFACE rrcf_layers rrcf_policy_onnx rrcf_render_png)

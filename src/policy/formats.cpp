@@ -2,6 +2,8 @@
 // declare it below, add its row, and list the file in src/CMakeLists.txt.
 #include "policy/formats.hpp"
 
+#include "policy/onnx_backend.hpp"
+
 namespace rrcf {
 
 std::unique_ptr<Policy> load_csv_policy(const Spec& spec, const std::string& path,
@@ -10,21 +12,26 @@ std::unique_ptr<Policy> load_index_map_policy(const Spec& spec, const std::strin
                                               const PolicyOptions&);  // index_map_policy.cpp
 std::unique_ptr<Policy> load_npy_policy(const Spec& spec, const std::string& path,
                                         const PolicyOptions&);  // npy_policy.cpp
-std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path,
-                                         const PolicyOptions& options);  // onnx/onnx_policy.cpp
 std::unique_ptr<Policy> load_process_policy(const Spec& spec, const std::string& path,
                                             const PolicyOptions& options);  // process_policy.cpp
 std::string process_policy_identity(const std::string& path);               // process_policy.cpp
-NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const PolicyOptions& options);
 
 namespace {
+
+// Through the backend's table: the binary loads OpenCV only here (policy/onnx_backend.hpp).
+std::unique_ptr<Policy> load_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
+    return onnx_backend().load(spec, path, options);
+}
+NetworkSummary describe_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
+    return onnx_backend().describe(spec, path, options);
+}
 
 const PolicyFormatInfo kFormats[] = {
     {"csv", "csv", load_csv_policy, false, nullptr, true},
     {"yaml", "yaml yml", load_index_map_policy},
     {"json", "json", load_index_map_policy},
     {"npy", "npy", load_npy_policy},
-    {"onnx", "onnx", load_onnx_policy, true, describe_onnx, true},
+    {"onnx", "onnx", load_network, true, describe_network, true},
     // A program (exec:CMD, or a file naming its command): answers cached like a network's.
     {"exec", "exec.yaml exec.yml", load_process_policy, true, nullptr, true, process_policy_identity},
 };

@@ -66,7 +66,8 @@ struct Frame {
 };
 Frame frame_of(const Spec& spec);
 
-// The SVG drawn as PNG by librsvg; throws rrcf::Error(source) as render_png.
+// The SVG drawn as PNG by the PNG backend (librsvg); throws rrcf::Error(source)
+// as render_png, and where the binary cannot load the module rrcf-png.
 std::string png_of_svg(const std::string& svg, const std::string& source);
 
 }  // namespace rrcf::picture

@@ -295,6 +295,80 @@ def version_and_help():
     check_error(rrcf("help", "explian"), "unknown command 'explian' (did you mean 'explain'?")
 
 
+NETWORK = os.path.join(SRC, "policies/taxi-v3/mlp-100.onnx")
+
+
+def libraries_started(*args):
+    """The shared objects whose initializers ran (LD_DEBUG=libs), after a successful run."""
+    r = subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ, LD_DEBUG="libs"))
+    check(r.returncode == 0, f"rrcf {' '.join(args)}: exit {r.returncode}: {r.stderr[-2000:]}")
+    return re.findall(r"calling init: (\S+)", r.stderr)
+
+
+@test
+def a_start_loads_no_opencv_nor_librsvg():
+    """ONNX and PNG are modules loaded on first use (src/util/plugin.hpp): a table
+    explain starts neither OpenCV nor librsvg; a network starts rrcf-onnx.so and
+    OpenCV, a PNG rrcf-png.so and librsvg."""
+    heavy = ("libopencv", "librsvg", "libcairo", "rrcf-onnx.so", "rrcf-png.so")
+    for args in (("--version",), ("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1")):
+        started = libraries_started(*args)
+        check(started and not [p for p in started if any(h in p for h in heavy)],
+              f"rrcf {args[0]} started {started}")
+    started = libraries_started("explain", "--spec", SPEC, "--policy", NETWORK, "--state", "0,1,2,1")
+    check(any(p.endswith("/lib/rrcf/rrcf-onnx.so") for p in started) and any("libopencv_dnn" in p for p in started),
+          f"a network started {started}")
+    with tempfile.TemporaryDirectory() as d:
+        with open(f"{d}/r.json", "w") as f:
+            f.write(explain("--state", "0,1,2,1", "--format", "json").stdout)
+        started = libraries_started("render", "--spec", SPEC, f"{d}/r.json", "-o", f"{d}/r.png")
+        check(any(p.endswith("/lib/rrcf/rrcf-png.so") for p in started) and any("librsvg" in p for p in started),
+              f"a PNG started {started}")
+
+
+@test
+def a_binary_without_its_modules_says_so():
+    """The binary looks for lib/rrcf/ beside it and one directory up; missing, broken
+    or foreign modules are one-line errors, and nothing is written."""
+    modules = os.path.join(os.path.dirname(os.path.abspath(RRCF)), "lib", "rrcf")
+    with tempfile.TemporaryDirectory() as d:
+        os.makedirs(f"{d}/bin")
+        binary = f"{d}/bin/rrcf"
+        subprocess.run(["cp", RRCF, binary], check=True)
+        with open(f"{d}/r.json", "w") as f:
+            f.write(explain("--state", "0,1,2,1", "--format", "json").stdout)
+
+        def run(*args):
+            return subprocess.run([binary, *args], cwd=SRC, capture_output=True, text=True, timeout=120)
+        network = ("explain", "--spec", SPEC, "--policy", NETWORK, "--state", "0,1,2,1", "--format", "text")
+        png = ("render", "--spec", SPEC, f"{d}/r.json", "-o", f"{d}/r.png")
+        r = run("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1", "--format", "text")
+        check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"a table needs no module: {r.stderr}")
+        check_error(run(*network), f"{d}/bin/lib/rrcf/rrcf-onnx.so: not found (nor {d}/lib/rrcf/rrcf-onnx.so)")
+        check_error(run(*png), "rrcf-png.so: not found")
+        check(not os.path.exists(f"{d}/r.png"), "a PNG was written without its module")
+        os.makedirs(f"{d}/lib/rrcf")
+        with open(f"{d}/lib/rrcf/rrcf-onnx.so", "w") as f:
+            f.write("not a shared object\n")
+        check_error(run(*network), f"{d}/lib/rrcf/rrcf-onnx.so: cannot load this module of rrcf")
+        # A module of another build: its header names another version.
+        with open(f"{d}/other.c", "w") as f:
+            f.write('struct h { const char* v; unsigned long n; };\n'
+                    'static const struct h api = {"0.0.0-other", 24};\n'
+                    'const void* rrcf_png_api(void) { return &api; }\n')
+        subprocess.run(["cc", "-shared", "-fPIC", "-o", f"{d}/lib/rrcf/rrcf-png.so", f"{d}/other.c"], check=True)
+        check_error(run(*png), "rrcf-png.so: comes from another build of rrcf (0.0.0-other)")
+        check(not os.path.exists(f"{d}/r.png"), "a PNG was written with a foreign module")
+        # The build's own modules, one directory up from the binary.
+        for name in ("rrcf-onnx.so", "rrcf-png.so"):
+            subprocess.run(["cp", os.path.join(modules, name), f"{d}/lib/rrcf/{name}"], check=True)
+        r = run(*network)
+        check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"with its modules: {r.stderr}")
+        r = run(*png)
+        check(r.returncode == 0 and open(f"{d}/r.png", "rb").read(8) == b"\x89PNG\r\n\x1a\n", r.stderr)
+
+
 @test
 def command_line_mistakes_are_named():
     check_error(rrcf("explian"), "command line: unknown command 'explian' (did you mean 'explain'?")

@@ -85,7 +85,8 @@ def complete(*words):
 def installed_files():
     install()
     for path in (BIN, MAN, COMPLETION, f"{DATA}/configs/taxi-v3.yaml", f"{DATA}/policies/taxi-v3/optimal.csv",
-                 f"{DATA}/policies/taxi-v3/mlp-50.onnx.yaml"):
+                 f"{DATA}/policies/taxi-v3/mlp-50.onnx.yaml", f"{PREFIX}/lib/rrcf/rrcf-onnx.so",
+                 f"{PREFIX}/lib/rrcf/rrcf-png.so"):
         check(os.path.isfile(path), f"{path} not installed")
     check(os.access(BIN, os.X_OK), "bin/rrcf is not executable")
     size = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(DATA) for f in fs)
@@ -105,6 +106,12 @@ def installed_binary_explains_installed_examples():
     r = run(BIN, "explain", "--spec", f"{DATA}/configs/taxi-v3.yaml", "--policy", f"{DATA}/policies/taxi-v3/mlp-50.onnx",
             "--state", "x=0,y=0,P=R,D=Y", "--format", "text")
     check(r.returncode == 0 and r.stdout.startswith("NORTH at "), f"explain with a network: {r.stdout}{r.stderr}")
+    # A PNG, through the installed module lib/rrcf/rrcf-png.so.
+    r = run(BIN, "explain", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv",
+            "--state", "0,1,2,1", "--output", f"{TMP}/r.json", cwd=DATA)
+    check(r.returncode == 0, f"explain --output: {r.stderr}")
+    r = run(BIN, "render", "--spec", f"{DATA}/configs/taxi-v3.yaml", f"{TMP}/r.json", "-o", f"{TMP}/r.png")
+    check(r.returncode == 0 and open(f"{TMP}/r.png", "rb").read(4) == b"\x89PNG", f"render a PNG: {r.stderr}")
 
 
 @test
