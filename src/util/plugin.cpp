@@ -1,6 +1,7 @@
 #include "util/plugin.hpp"
 
 #include <dlfcn.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -18,21 +19,48 @@ namespace fs = std::filesystem;
 namespace {
 
 // lib/rrcf/ beside the binary, then one directory up: the build tree and an install.
-std::vector<fs::path> places_of(const std::string& file) {
-    std::error_code ec;
-    const fs::path binary = fs::read_symlink("/proc/self/exe", ec);
-    const fs::path dir = ec ? fs::current_path(ec) : binary.parent_path();
+std::vector<fs::path> places_of(const fs::path& binary, const std::string& file) {
+    const fs::path dir = binary.parent_path();
     return {dir / "lib" / "rrcf" / file, (dir / ".." / "lib" / "rrcf" / file).lexically_normal()};
 }
 
+fs::path own_binary() {
+    std::error_code ec;
+    fs::path binary = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) throw Error("/proc/self/exe", "cannot be read, so rrcf cannot find its modules", "mount /proc");
+    return binary;
+}
+
+// Code rrcf runs must be as safe from other users as the binary: a module, and
+// its directory, owned by root or by the binary's owner and not writable by
+// everyone (a copy of the binary in /tmp/x would otherwise run /tmp/lib/rrcf/).
+void check_trusted(const fs::path& path, const fs::path& binary) {
+    const auto stat_of = [&](const fs::path& p, struct stat& st) {
+        if (::stat(p.c_str(), &st) != 0) throw Error(p.string(), "cannot be examined", "check its permissions");
+    };
+    struct stat own = {}, file = {}, dir = {};
+    stat_of(binary, own);
+    stat_of(path, file);
+    stat_of(path.parent_path(), dir);
+    for (const struct stat* st : {&file, &dir})
+        if ((st->st_uid != 0 && st->st_uid != own.st_uid) || (st->st_mode & S_IWOTH))
+            throw Error(path.string(),
+                        std::string(st == &file ? "this module" : "its directory") +
+                            " is owned by a user other than root and rrcf's owner, or writable by everyone, so "
+                            "rrcf does not load it",
+                        "reinstall rrcf, or chmod o-w it");
+}
+
 const void* open_plugin(const std::string& name, const char* entry, const std::string& what, std::size_t api_size) {
-    const std::vector<fs::path> places = places_of(name + ".so");
+    const fs::path binary = own_binary();
+    const std::vector<fs::path> places = places_of(binary, name + ".so");
     std::error_code ec;
     const auto found = std::find_if(places.begin(), places.end(), [&](const fs::path& p) { return fs::exists(p, ec); });
     if (found == places.end())
         throw Error(places.front().string(),
                     "not found (nor " + places.back().string() + "): " + what + " need this module of rrcf",
                     "rebuild rrcf (make), or reinstall it with its lib/rrcf directory");
+    check_trusted(*found, binary);
     const std::string path = found->string();
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {

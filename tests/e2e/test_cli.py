@@ -329,8 +329,8 @@ def a_start_loads_no_opencv_nor_librsvg():
 
 @test
 def a_binary_without_its_modules_says_so():
-    """The binary looks for lib/rrcf/ beside it and one directory up; missing, broken
-    or foreign modules are one-line errors, and nothing is written."""
+    """The binary looks for lib/rrcf/ beside it and one directory up; missing, broken,
+    foreign or unsafe modules are one-line errors, and nothing is written."""
     modules = os.path.join(os.path.dirname(os.path.abspath(RRCF)), "lib", "rrcf")
     with tempfile.TemporaryDirectory() as d:
         os.makedirs(f"{d}/bin")
@@ -363,6 +363,13 @@ def a_binary_without_its_modules_says_so():
         # The build's own modules, one directory up from the binary.
         for name in ("rrcf-onnx.so", "rrcf-png.so"):
             subprocess.run(["cp", os.path.join(modules, name), f"{d}/lib/rrcf/{name}"], check=True)
+        # Writable by everyone, the module or its directory: code another user could have put there.
+        for path in (f"{d}/lib/rrcf/rrcf-onnx.so", f"{d}/lib/rrcf"):
+            mode = os.stat(path).st_mode
+            os.chmod(path, mode | 0o002)
+            check_error(run(*network), f"{d}/lib/rrcf/rrcf-onnx.so: " +
+                        ("this module" if path.endswith(".so") else "its directory") + " is owned by a user other")
+            os.chmod(path, mode)
         r = run(*network)
         check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"with its modules: {r.stderr}")
         r = run(*png)
