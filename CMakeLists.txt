@@ -44,7 +44,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 # The backends are shared modules, which take the layers' code in (src/CMakeLists.txt).
+# No symbol of ours is ever interposed: inlining stays as in a PIE build.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 add_subdirectory(src)
 
 # The binary; bench/ builds the same sources with the backends linked in, to time a start beside it.
@@ -99,8 +101,8 @@ add_custom_command(OUTPUT rrcf.1
 add_custom_target(rrcf_docs ALL DEPENDS rrcf.1 ${completion})
 
 install(TARGETS rrcf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# Not CMAKE_INSTALL_LIBDIR (multiarch on Debian): the binary looks in ../lib/rrcf.
-install(TARGETS rrcf-onnx rrcf-png LIBRARY DESTINATION lib/rrcf)
+# Not CMAKE_INSTALL_LIBDIR (multiarch on Debian): the binary looks in ../lib/rrcf from its own directory.
+install(TARGETS rrcf-onnx rrcf-png LIBRARY DESTINATION ${CMAKE_INSTALL_BINDIR}/../lib/rrcf)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rrcf.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME rrcf)
 install(DIRECTORY configs policies DESTINATION ${CMAKE_INSTALL_DATADIR}/rrcf)

@@ -9,5 +9,5 @@ target_link_libraries(rrcf_bench_protocol PRIVATE rrcf_lib)
 # The binary as it was before its backends became modules: OpenCV and librsvg
 # linked in (bench/start.py times a start of each).
 list(TRANSFORM RRCF_APP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE linked_sources)
-add_executable(rrcf_bench_linked ${linked_sources})
+add_executable(rrcf_bench_linked EXCLUDE_FROM_ALL ${linked_sources})  # make bench builds it
 target_link_libraries(rrcf_bench_linked PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog fmt::fmt)

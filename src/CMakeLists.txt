@@ -22,6 +22,18 @@ add_library(rrcf_core
   core/metric_walk.cpp)
 target_link_libraries(rrcf_core PUBLIC TBB::tbb)
 
+# The build's identity, which the binary and its modules compare (util/plugin.hpp).
+file(GLOB_RECURSE project_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.hpp)
+set(build_id ${PROJECT_BINARY_DIR}/generated/util/build_id.hpp)
+set(build_settings "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS}")
+string(APPEND build_settings " sanitize=${RRCF_SANITIZE} fuzz=${RRCF_FUZZ}")
+add_custom_command(OUTPUT ${build_id}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} "-DSETTINGS=${build_settings}" -DOUT=${build_id}
+    -P ${PROJECT_SOURCE_DIR}/scripts/build-id.cmake
+  DEPENDS ${project_headers} ${PROJECT_SOURCE_DIR}/scripts/build-id.cmake
+  COMMENT "Hashing the headers into the build's identity")
+add_custom_target(rrcf_build_id DEPENDS ${build_id})
+
 add_library(rrcf_util
   util/error.cpp
   util/files.cpp
@@ -32,6 +44,8 @@ add_library(rrcf_util
   util/utf8.cpp
   util/plugin.cpp)
 target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto ${CMAKE_DL_LIBS})
+target_include_directories(rrcf_util PUBLIC ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(rrcf_util rrcf_build_id)
 
 add_library(rrcf_spec
   spec/spec.cpp
@@ -125,7 +139,8 @@ foreach(module onnx png)
   if(NOT RRCF_SANITIZE AND NOT RRCF_FUZZ)
     target_link_options(rrcf-${module} PRIVATE -Wl,--no-undefined)
   endif()
-  set_target_properties(rrcf-${module} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/rrcf)
+  # $<0:> keeps multi-config generators from adding a directory per configuration.
+  set_target_properties(rrcf-${module} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/rrcf$<0:>)
 endforeach()
 
 foreach(layer core util spec policy_onnx policy report render render_png batch verify backend_loaders)

@@ -47,6 +47,9 @@ PACKAGES = {
     "verify": set(),
     "apps": {"CLI", "spdlog"},
 }
+# Packages only a backend built as a module may use (src/util/plugin.hpp): the
+# binary must not link them, so they stay in these folders.
+MODULE_PACKAGES = {"opencv2": "src/policy/onnx/", "librsvg": "src/render/png/", "cairo": "src/render/png/"}
 KNOWN_PACKAGES = {"tbb", "openssl", "yaml-cpp", "muParser", "opencv2", "nlohmann", "spdlog", "CLI", "catch2", "librsvg",
                   "cairo"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
@@ -86,6 +89,8 @@ def problems_of(path):
             package = name.split("/")[0].split(".")[0]
             if package in KNOWN_PACKAGES and package not in PACKAGES[layer]:
                 out.append(f"{path}:{n}: the {layer} layer must not use {package} ({name})")
+            elif package in MODULE_PACKAGES and not os.path.relpath(path, SRC).startswith(MODULE_PACKAGES[package]):
+                out.append(f"{path}:{n}: {package} is for the module in {MODULE_PACKAGES[package]} only ({name})")
     return out
 
 

@@ -28,7 +28,9 @@ inline constexpr Named<PictureFormat> kPictureFormatNames[] = {
 constexpr NameTable<PictureFormat> names_of(PictureFormat) { return {"picture format", kPictureFormatNames}; }
 
 // The format `path`'s extension names (.svg, .html, .png); else throws
-// rrcf::Error(flag) naming the accepted extensions.
+// rrcf::Error(flag) naming the accepted extensions. For .png it loads the PNG
+// backend first, so that the binary without its module rrcf-png fails here,
+// before any work, with rrcf::Error naming the module.
 PictureFormat picture_format_of(const std::string& path, const std::string& flag);
 
 struct RenderOptions {

@@ -30,7 +30,10 @@ std::string render_picture(PictureFormat format, const Spec& spec, const std::st
 
 PictureFormat picture_format_of(const std::string& path, const std::string& flag) {
     const std::string ext = std::filesystem::path(path).extension().string();
-    if (const auto f = from_name<PictureFormat>(ext.empty() ? ext : ext.substr(1))) return *f;
+    if (const auto f = from_name<PictureFormat>(ext.empty() ? ext : ext.substr(1))) {
+        if (*f == PictureFormat::png) png_backend();  // a missing module stops the command before its work
+        return *f;
+    }
     throw Error(flag,
                 "'" + path + "' has " + (ext.empty() ? "no extension" : "the extension " + ext) + ", not a picture's",
                 "name it .svg, .html or .png");

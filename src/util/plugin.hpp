@@ -11,17 +11,30 @@
 #include <cstddef>
 #include <string>
 
+#include "rrcf/version.hpp"
+#include "util/build_id.hpp"
+
 namespace rrcf {
 
 struct PluginHeader {
     const char* version;  // kVersion of the build the module comes from
+    const char* build;    // its kBuildId: a hash of the headers and compiler settings (scripts/build-id.cmake)
     std::size_t size;     // sizeof its API struct
 };
 
+// The header of this build's API struct Api.
+template <class Api>
+constexpr PluginHeader plugin_header() {
+    return {kVersion, kBuildId, sizeof(Api)};
+}
+
 // The API of module `name`, loaded once and never unloaded; thread-safe.
-// Throws rrcf::Error naming the module's path when it is missing, does not
-// load (a library of its own is missing), lacks `entry`, or comes from another
-// build of rrcf; `what` says what needs it ("ONNX networks").
+// Throws rrcf::Error naming the module's path when it is missing, is not a
+// regular file, could have been put there by another user (it or a directory
+// on its way from the binary's is owned by someone other than root and the
+// binary's owner, or writable by everyone), does not load (a library of its
+// own is missing), lacks `entry`, or comes from another build of rrcf; `what`
+// says what needs it ("ONNX networks").
 const void* load_plugin(const std::string& name, const char* entry, const std::string& what, std::size_t api_size);
 
 template <class Api>

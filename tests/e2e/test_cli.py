@@ -309,29 +309,49 @@ def libraries_started(*args):
 @test
 def a_start_loads_no_opencv_nor_librsvg():
     """ONNX and PNG are modules loaded on first use (src/util/plugin.hpp): a table
-    explain starts neither OpenCV nor librsvg; a network starts rrcf-onnx.so and
-    OpenCV, a PNG rrcf-png.so and librsvg."""
-    heavy = ("libopencv", "librsvg", "libcairo", "rrcf-onnx.so", "rrcf-png.so")
+    explain starts neither OpenCV nor librsvg; a network starts a module (loaded
+    by its descriptor, /proc/self/fd/N) and OpenCV, a PNG a module and librsvg."""
+    heavy = ("libopencv", "librsvg", "libcairo", "/proc/self/fd/")
     for args in (("--version",), ("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1")):
         started = libraries_started(*args)
         check(started and not [p for p in started if any(h in p for h in heavy)],
               f"rrcf {args[0]} started {started}")
     started = libraries_started("explain", "--spec", SPEC, "--policy", NETWORK, "--state", "0,1,2,1")
-    check(any(p.endswith("/lib/rrcf/rrcf-onnx.so") for p in started) and any("libopencv_dnn" in p for p in started),
+    check(any(p.startswith("/proc/self/fd/") for p in started) and any("libopencv_dnn" in p for p in started),
           f"a network started {started}")
     with tempfile.TemporaryDirectory() as d:
         with open(f"{d}/r.json", "w") as f:
             f.write(explain("--state", "0,1,2,1", "--format", "json").stdout)
         started = libraries_started("render", "--spec", SPEC, f"{d}/r.json", "-o", f"{d}/r.png")
-        check(any(p.endswith("/lib/rrcf/rrcf-png.so") for p in started) and any("librsvg" in p for p in started),
+        check(any(p.startswith("/proc/self/fd/") for p in started) and any("librsvg" in p for p in started),
               f"a PNG started {started}")
+
+
+def stub_module(path, header=None, marker=None):
+    """A shared object at `path`: rrcf_png_api returning {version, build, size} when
+    `header` is given, and a constructor that creates `marker` when it is."""
+    code = ""
+    if marker:
+        code += ('#include <stdio.h>\n__attribute__((constructor)) static void loaded(void) '
+                 f'{{ fclose(fopen("{marker}", "w")); }}\n')
+    if header:
+        version, build, size = header
+        code += ('struct h { const char* v; const char* b; unsigned long n; };\n'
+                 f'static const struct h api = {{"{version}", "{build}", {size}}};\n'
+                 'const void* rrcf_png_api(void) { return &api; }\n')
+    with open(path + ".c", "w") as f:
+        f.write(code or "int nothing;\n")
+    subprocess.run(["cc", "-shared", "-fPIC", "-o", path, path + ".c"], check=True)
+    os.remove(path + ".c")
 
 
 @test
 def a_binary_without_its_modules_says_so():
     """The binary looks for lib/rrcf/ beside it and one directory up; missing, broken,
-    foreign or unsafe modules are one-line errors, and nothing is written."""
+    foreign or unsafe modules are one-line errors, checked before any is loaded, and
+    nothing is written."""
     modules = os.path.join(os.path.dirname(os.path.abspath(RRCF)), "lib", "rrcf")
+    version = rrcf("--version").stdout.split()[1]
     with tempfile.TemporaryDirectory() as d:
         os.makedirs(f"{d}/bin")
         binary = f"{d}/bin/rrcf"
@@ -345,31 +365,43 @@ def a_binary_without_its_modules_says_so():
         png = ("render", "--spec", SPEC, f"{d}/r.json", "-o", f"{d}/r.png")
         r = run("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1", "--format", "text")
         check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"a table needs no module: {r.stderr}")
-        check_error(run(*network), f"{d}/bin/lib/rrcf/rrcf-onnx.so: not found (nor {d}/lib/rrcf/rrcf-onnx.so)")
+        check_error(run(*network), f"{d}/bin/lib/rrcf/rrcf-onnx.so: not found, nor {d}/lib/rrcf/rrcf-onnx.so")
         check_error(run(*png), "rrcf-png.so: not found")
-        check(not os.path.exists(f"{d}/r.png"), "a PNG was written without its module")
+        # Before the work: the module is loaded as the picture's name is checked.
+        check_error(run("atlas", "--spec", SPEC, "--policy", OPTIMAL, "--out", f"{d}/atlas", "--render", f"{d}/a.png"),
+                    "rrcf-png.so: not found")
+        check_error(run("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1", "--render", f"{d}/e.png"),
+                    "rrcf-png.so: not found")
+        check(not [f for f in os.listdir(d) if f not in ("bin", "r.json")], f"written: {os.listdir(d)}")
         os.makedirs(f"{d}/lib/rrcf")
-        with open(f"{d}/lib/rrcf/rrcf-onnx.so", "w") as f:
+        onnx, module = f"{d}/lib/rrcf/rrcf-onnx.so", f"{d}/lib/rrcf/rrcf-png.so"
+        with open(onnx, "w") as f:
             f.write("not a shared object\n")
-        check_error(run(*network), f"{d}/lib/rrcf/rrcf-onnx.so: cannot load this module of rrcf")
-        # A module of another build: its header names another version.
-        with open(f"{d}/other.c", "w") as f:
-            f.write('struct h { const char* v; unsigned long n; };\n'
-                    'static const struct h api = {"0.0.0-other", 24};\n'
-                    'const void* rrcf_png_api(void) { return &api; }\n')
-        subprocess.run(["cc", "-shared", "-fPIC", "-o", f"{d}/lib/rrcf/rrcf-png.so", f"{d}/other.c"], check=True)
-        check_error(run(*png), "rrcf-png.so: comes from another build of rrcf (0.0.0-other)")
-        check(not os.path.exists(f"{d}/r.png"), "a PNG was written with a foreign module")
+        check_error(run(*network), f"{onnx}: cannot be loaded (")
+        os.mkfifo(module)  # opened without waiting for a writer
+        check_error(run(*png), f"{module}: is not a regular file")
+        os.remove(module)
+        marker = f"{d}/loaded"
+        for header, message in (
+                (None, "is not rrcf's module: it has no rrcf_png_api"),
+                (("0.0.0-other", "x", 24), f"comes from rrcf 0.0.0-other, the binary is rrcf {version}"),
+                ((version, "0000000000000000", 24), f"comes from another build of rrcf {version}")):
+            stub_module(module, header, marker)
+            check_error(run(*png), f"{module}: {message}")
+            check(os.path.exists(marker), f"the stub was not loaded: the test proves nothing ({message})")
+            os.remove(marker)
+        # Writable by everyone, the module or its directory: refused before it is loaded.
+        for path, which in ((module, "this module"), (f"{d}/lib/rrcf", "its directory rrcf"),
+                            (f"{d}/lib", "its directory lib")):
+            mode = os.stat(path).st_mode
+            os.chmod(path, mode | 0o002)
+            check_error(run(*png), f"{module}: {which} is writable by everyone: rrcf does not load it")
+            check(not os.path.exists(marker), f"a world-writable {which} was loaded")
+            os.chmod(path, mode)
+        check(not os.path.exists(f"{d}/r.png"), "a PNG was written without its module")
         # The build's own modules, one directory up from the binary.
         for name in ("rrcf-onnx.so", "rrcf-png.so"):
             subprocess.run(["cp", os.path.join(modules, name), f"{d}/lib/rrcf/{name}"], check=True)
-        # Writable by everyone, the module or its directory: code another user could have put there.
-        for path in (f"{d}/lib/rrcf/rrcf-onnx.so", f"{d}/lib/rrcf"):
-            mode = os.stat(path).st_mode
-            os.chmod(path, mode | 0o002)
-            check_error(run(*network), f"{d}/lib/rrcf/rrcf-onnx.so: " +
-                        ("this module" if path.endswith(".so") else "its directory") + " is owned by a user other")
-            os.chmod(path, mode)
         r = run(*network)
         check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"with its modules: {r.stderr}")
         r = run(*png)

@@ -1,7 +1,6 @@
 // The ONNX backend linked in: the tests', and the rrcf-onnx module's own.
 #include "policy/onnx_backend.hpp"
 
-#include "rrcf/version.hpp"
 
 namespace rrcf {
 
@@ -11,7 +10,7 @@ NetworkSummary describe_onnx(const Spec& spec, const std::string& path,
                              const PolicyOptions& options);  // onnx_policy.cpp
 
 const OnnxBackend& onnx_backend() {
-    static const OnnxBackend backend{{kVersion, sizeof(OnnxBackend)}, load_onnx_policy, describe_onnx};
+    static const OnnxBackend backend{plugin_header<OnnxBackend>(), load_onnx_policy, describe_onnx};
     return backend;
 }
 

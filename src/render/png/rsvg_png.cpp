@@ -9,7 +9,6 @@
 #include "render/png_backend.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/render.hpp"
-#include "rrcf/version.hpp"
 
 namespace rrcf {
 
@@ -62,7 +61,7 @@ std::string png_of_svg(const std::string& svg, const std::string& source) {
 }  // namespace
 
 const PngBackend& png_backend() {
-    static const PngBackend backend{{kVersion, sizeof(PngBackend)}, png_of_svg};
+    static const PngBackend backend{plugin_header<PngBackend>(), png_of_svg};
     return backend;
 }
 
