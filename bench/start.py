@@ -7,12 +7,13 @@ Usage: /usr/bin/python3 bench/start.py BUILD_DIR"""
 import datetime
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+
+from run import machine  # bench/run.py: the processor's name
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BUILD = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build"))
@@ -52,16 +53,6 @@ def measure():
                 times[(case, kind)].append(seconds_of([binary, *args]))
             times[(case, "floor")].append(seconds_of(["/bin/true"]))
     return {case: {kind: statistics.median(times[(case, kind)]) for kind in [*BINARIES, "floor"]} for case, _ in CASES}
-
-
-def machine():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def loaded_libraries(binary):

@@ -1,7 +1,6 @@
 // The ONNX backend linked in: the tests', and the rrcf-onnx module's own.
 #include "policy/onnx_backend.hpp"
 
-
 namespace rrcf {
 
 std::unique_ptr<Policy> load_onnx_policy(const Spec& spec, const std::string& path,
