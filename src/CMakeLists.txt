@@ -123,25 +123,21 @@ target_link_libraries(rrcf_verify PUBLIC rrcf_report)
 add_library(rrcf_backend_loaders OBJECT policy/onnx_module.cpp render/png_module.cpp)
 target_link_libraries(rrcf_backend_loaders PUBLIC rrcf_util)
 
-# The modules: each backend with what it uses of the layers below, which
-# --exclude-libs keeps to itself; only its entry is exported.
-foreach(module onnx png)
-  set(backend rrcf_policy_onnx)
-  set(entry policy/onnx/module.cpp)
-  if(module STREQUAL "png")
-    set(backend rrcf_render_png)
-    set(entry render/png/module.cpp)
-  endif()
-  add_library(rrcf-${module} MODULE ${entry})
-  target_link_libraries(rrcf-${module} PRIVATE ${backend})
-  target_include_directories(rrcf-${module} PRIVATE ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_options(rrcf-${module} PRIVATE -Wl,--exclude-libs,ALL)
-  if(NOT RRCF_SANITIZE AND NOT RRCF_FUZZ)
-    target_link_options(rrcf-${module} PRIVATE -Wl,--no-undefined)
+# A module: a backend with what it uses of the layers below, which
+# --exclude-libs keeps to itself; only its entry (in `entry`) is exported.
+function(rrcf_module name backend entry)
+  add_library(${name} MODULE ${entry})
+  target_link_libraries(${name} PRIVATE ${backend})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_options(${name} PRIVATE -Wl,--exclude-libs,ALL)
+  if(NOT RRCF_SANITIZE AND NOT RRCF_FUZZ)  # the sanitizers' runtimes are the binary's
+    target_link_options(${name} PRIVATE -Wl,--no-undefined)
   endif()
   # $<0:> keeps multi-config generators from adding a directory per configuration.
-  set_target_properties(rrcf-${module} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/rrcf$<0:>)
-endforeach()
+  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/rrcf$<0:>)
+endfunction()
+rrcf_module(rrcf-onnx rrcf_policy_onnx policy/onnx/module.cpp)
+rrcf_module(rrcf-png rrcf_render_png render/png/module.cpp)
 
 foreach(layer core util spec policy_onnx policy report render render_png batch verify backend_loaders)
   target_include_directories(rrcf_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
