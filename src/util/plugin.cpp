@@ -39,7 +39,7 @@ void check_owner(const fs::path& shown, const std::string& which, const fs::path
                  uid_t binary_owner) {
     if (st.st_uid != 0 && st.st_uid != binary_owner)
         throw Error(shown.string(),
-                    which + " is owned by another user than root and rrcf's owner: rrcf does not load it",
+                    which + " is owned by a user other than root and rrcf's owner: rrcf does not load it",
                     "reinstall rrcf as its owner or as root");
     if (st.st_mode & S_IWOTH)
         throw Error(shown.string(), which + " is writable by everyone: rrcf does not load it",

@@ -398,6 +398,12 @@ def a_binary_without_its_modules_says_so():
             check_error(run(*png), f"{module}: {which} is writable by everyone: rrcf does not load it")
             check(not os.path.exists(marker), f"a world-writable {which} was loaded")
             os.chmod(path, mode)
+        # Owned by another user (only root can give a file away: CI runs as root).
+        if os.geteuid() == 0:
+            os.chown(module, 12345, -1)
+            check_error(run(*png), f"{module}: this module is owned by a user other than root and rrcf's owner")
+            check(not os.path.exists(marker), "a module of another user was loaded")
+            os.chown(module, 0, -1)
         check(not os.path.exists(f"{d}/r.png"), "a PNG was written without its module")
         # The build's own modules, one directory up from the binary.
         for name in ("rrcf-onnx.so", "rrcf-png.so"):
