@@ -24,7 +24,8 @@ struct AtlasInput {
 // How many regions atlas.json lists as the most fragile and the most robust.
 inline constexpr std::size_t kAtlasListed = 10;
 
-std::string atlas_json(const AtlasInput& in);
+// `rho`: rho_histogram(in.atlas), which the writer counts once for this and rho.npy's type.
+std::string atlas_json(const AtlasInput& in, const RhoHistogram& rho);
 // regions.csv, a megabyte at a time through `sink`.
 void write_regions_csv(const ByteSink& sink, const AtlasInput& in);
 

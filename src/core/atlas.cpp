@@ -447,24 +447,27 @@ std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::s
 }
 
 // Counted in an array where the distances are few (a map insertion a state
-// costs most of a second at 10^8 states), in a map past it.
+// costs most of a second at 10^8 states), in a map past it. The array grows to
+// the largest distance met: a small space neither clears nor scans 2^20 counts.
 RhoHistogram rho_histogram(const Atlas& atlas) {
-    constexpr std::uint32_t kDense = 1 << 20;
-    std::vector<std::uint64_t> dense(kDense, 0);
+    constexpr std::size_t kDense = 1 << 20;
+    std::vector<std::uint64_t> dense;
     std::map<std::uint32_t, std::uint64_t> sparse;
     RhoHistogram h;
     for (std::size_t s = 0; s < atlas.rho.size(); ++s) {
         if (atlas.action[s] < 0) continue;
         const std::uint32_t rho = atlas.rho[s];
-        if (rho == kNone)
+        if (rho == kNone) {
             ++h.none;
-        else if (rho < kDense)
+        } else if (rho < kDense) {
+            if (rho >= dense.size()) dense.resize(std::min(kDense, std::max<std::size_t>(rho + 1, 2 * dense.size())));
             ++dense[rho];
-        else
+        } else {
             ++sparse[rho];
+        }
     }
-    for (std::uint32_t rho = 0; rho < kDense; ++rho)
-        if (dense[rho]) h.counts.emplace_back(rho, dense[rho]);
+    for (std::size_t rho = 0; rho < dense.size(); ++rho)
+        if (dense[rho]) h.counts.emplace_back(static_cast<Distance>(rho), dense[rho]);
     h.counts.insert(h.counts.end(), sparse.begin(), sparse.end());
     return h;
 }

@@ -62,7 +62,7 @@ Json size_histogram(const Atlas& atlas) {
 
 }  // namespace
 
-std::string atlas_json(const AtlasInput& in) {
+std::string atlas_json(const AtlasInput& in, const RhoHistogram& histogram) {
     const Atlas& a = in.atlas;
     Json policy = {{"path", in.policy.path}, {"format", in.policy.format}, {"sha256", in.policy.sha256}};
     for (const PolicySetting& s : in.settings)
@@ -73,7 +73,6 @@ std::string atlas_json(const AtlasInput& in) {
     Json actions = Json::array();
     for (std::size_t i = 0; i < per_action.size(); ++i)
         actions.push_back({{"action", i}, {"action_label", in.spec.actions[i]}, {"states", per_action[i]}});
-    const RhoHistogram histogram = rho_histogram(a);
     Json rho = Json::array();
     for (const auto& [d, n] : histogram.counts) rho.push_back({{"rho", d}, {"states", n}});
     // Fragile: the nearest other action, then the smallest region; robust: the reverse.
@@ -133,9 +132,8 @@ void write_array(const fs::path& path, npy::IntType type, std::uint64_t n, Value
 void write_files(const fs::path& dir, const AtlasInput& in) {
     const Atlas& a = in.atlas;
     const std::uint64_t n = a.action.size();
-    std::int64_t max_rho = 0;
-    for (std::uint32_t r : a.rho)
-        if (r != kNone) max_rho = std::max<std::int64_t>(max_rho, r);
+    const RhoHistogram histogram = rho_histogram(a);  // ascending: its last is the largest rho
+    const std::int64_t max_rho = histogram.counts.empty() ? 0 : histogram.counts.back().first;
     write_array(dir / "action.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(in.spec.actions.size())), n,
                 [&](std::uint64_t s) { return a.action[s]; });
     write_array(dir / "region.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(a.regions.size())), n,
@@ -147,7 +145,7 @@ void write_files(const fs::path& dir, const AtlasInput& in) {
                 [&](std::uint64_t s) { return a.nearest[s] == kNone ? -1 : static_cast<std::int64_t>(a.nearest[s]); });
     write_output_streamed((dir / "regions.csv").string(), false,
                           [&](const ByteSink& sink) { write_regions_csv(sink, in); });
-    write_output((dir / "atlas.json").string(), atlas_json(in), false);
+    write_output((dir / "atlas.json").string(), atlas_json(in, histogram), false);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 
 #include "helpers.hpp"
 #include "random_case.hpp"
@@ -271,4 +272,25 @@ TEST_CASE("an atlas refuses what its arrays cannot hold", "[atlas]") {
     FunctionPolicy many([](StateIndex) { return 40000; });
     const Space small = make_space({numeric("x", 0, 3)}, Metric::hybrid);
     CHECK_THROWS_WITH(compute_atlas(small, many, {}), Catch::Contains("0..32767"));
+}
+
+TEST_CASE("the rho histogram counts every valid state's rho, dense and sparse", "[atlas]") {
+    constexpr std::uint32_t kNone = Atlas::kNone, kDense = 1u << 20;
+    const std::vector<std::uint32_t> rhos = {3,         0,         kDense - 1, 1,     3,     kDense, kDense + 7,
+                                             kNone,     1000,      kDense + 7, 12345, kNone, 1,      kDense - 1,
+                                             kNone - 1, 200000000, 7};
+    Atlas a;
+    for (std::size_t i = 0; i < rhos.size(); ++i) {
+        a.action.push_back(static_cast<std::int16_t>(i % 3));
+        a.rho.push_back(rhos[i]);
+    }
+    a.action.push_back(-1);  // an invalid state, skipped whatever its cell holds
+    a.rho.push_back(5);
+    std::map<std::uint32_t, std::uint64_t> expected;
+    std::uint64_t none = 0;
+    for (std::uint32_t r : rhos) r == kNone ? ++none : ++expected[r];
+    const RhoHistogram h = rho_histogram(a);
+    CHECK(h.none == none);
+    CHECK(h.counts == std::vector<std::pair<Distance, std::uint64_t>>(expected.begin(), expected.end()));
+    CHECK(rho_histogram(Atlas{}).counts.empty());
 }
