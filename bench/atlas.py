@@ -28,25 +28,31 @@ class Refused(Exception):
     """rrcf said no (exit 2) before any work: its one line."""
 
 
-def timed(cmd):
-    """(wall seconds, peak RSS in MB, stderr) of one run under /usr/bin/time -v."""
-    r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True, cwd=ROOT)
+def run(cmd, under_time=False):
+    """(wall seconds, the completed process) of one run; refusals raise Refused."""
+    started = time.perf_counter()
+    r = subprocess.run(["/usr/bin/time", "-v", *cmd] if under_time else cmd, capture_output=True, text=True, cwd=ROOT)
+    wall = time.perf_counter() - started
     if r.returncode == 2 and r.stderr.startswith("rrcf: error:"):
         raise Refused(r.stderr.splitlines()[0])
     if r.returncode != 0:
         raise SystemExit(f"failed: {' '.join(cmd)}\n{r.stderr[-2000:]}")
-    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([\d:.]+)", r.stderr).group(1)
-    parts = [float(p) for p in wall.split(":")]
-    seconds = parts[-1] + 60 * (parts[-2] if len(parts) > 1 else 0)
+    return wall, r
+
+
+def timed(cmd):
+    """(wall seconds, peak RSS in MB, stderr) of one run under /usr/bin/time -v (its
+    wall clock has 10 ms steps: the wall is timed here, with time's own start in it)."""
+    wall, r = run(cmd, under_time=True)
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr).group(1)) / 1024
-    return seconds, rss, r.stderr
+    return wall, rss, r.stderr
 
 
 def median_of(make_cmd, runs=RUNS):
     walls = []
     for i in range(runs):
         out = os.path.join(TMP, f"run{i}")
-        walls.append(timed(make_cmd(out))[0])
+        walls.append(run(make_cmd(out))[0])
         shutil.rmtree(out, ignore_errors=True)
     return statistics.median(walls)
 

@@ -16,6 +16,7 @@
 add_library(rrcf_core
   core/space.cpp
   core/atlas.cpp
+  core/slab_plan.cpp
   core/search.cpp
   core/certify.cpp
   core/region_fill.cpp

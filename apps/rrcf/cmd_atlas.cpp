@@ -60,47 +60,72 @@ public:
             check_outside(render_, out_);
             check_output_path(render_, overwrite_);
         }
-        check_atlas_memory(spec, 1, "--spec", "explain seeds with rrcf explain or rrcf batch instead");
+        AtlasOptions o;
+        o.jobs = jobs_ ? jobs_ : 1;
+        // Streamed to the files unless a picture needs the arrays kept.
+        const bool streamed = render_.empty();
+        if (streamed) {
+            o.slab_bytes = kSlabBytes;
+            o.actions = spec.actions.size();
+        }
+        check_atlas_memory(spec,
+                           streamed ? streamed_atlas_memory_bytes(spec.space, spec.actions.size(), o.slab_bytes, o.jobs)
+                                    : atlas_memory_bytes(spec.space, spec.actions.size()),
+                           1, "--spec", "explain seeds with rrcf explain or rrcf batch instead");
         const auto validity = make_state_filter(spec.space, spec.validity);
         const auto policy = with_test_signal(load_policy(spec, file, popt));
         ProgressLine progress(quiet_);
-        AtlasOptions o;
         o.validity = validity.get();
         // A table answers from memory: large calls; a network or program as --batch-size says.
         o.batch_size = is_network(file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
-        o.jobs = jobs_ ? jobs_ : 1;
         o.interrupt = &g_interrupted;
         if (progress.on())
             o.progress = [&progress](const char* phase, std::uint64_t done, std::uint64_t total) {
                 progress.states(phase, done, total);
             };
+        const auto compute = [&](AtlasStream* stream) {
+            o.stream = stream;
+            try {
+                return compute_atlas(spec.space, *policy, o);
+            } catch (const std::invalid_argument& e) {
+                throw Error(spec.path, e.what(), "an atlas needs a smaller space");
+            }
+        };
         Atlas atlas;
-        try {
-            atlas = compute_atlas(spec.space, *policy, o);
-        } catch (const std::invalid_argument& e) {
-            throw Error(spec.path, e.what(), "an atlas needs a smaller space");
-        }
-        progress.clear();
-        if (atlas.interrupted || g_interrupted.load()) {
-            std::cerr << "rrcf: error: atlas: interrupted; nothing written\n";
-            return kExitInterrupted;
+        if (streamed) {
+            atlas = write_streamed_atlas_dir(out_, {spec, file, policy->settings()}, overwrite_,
+                                             [&](AtlasStream& stream) { return compute(&stream); });
+            progress.clear();
+            if (atlas.interrupted) return interrupted();
+        } else {
+            atlas = compute(nullptr);
+            progress.clear();
+            if (atlas.interrupted || g_interrupted.load()) return interrupted();
+            PendingOutput picture(
+                render_, overwrite_,
+                render_atlas(picture_format_of(render_, "--render"), spec, atlas, view, at, file.path));
+            write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_);
+            picture.commit();
         }
         spdlog::debug(
             "atlas of {} valid states, {} regions: asking the policy {:.6f} s, distance transform {:.6f} s, "
             "labelling {:.6f} s",
             atlas.valid_states, atlas.regions.size(), atlas.ask_s, atlas.transform_s, atlas.label_s);
-        std::optional<PendingOutput> picture;
-        if (!render_.empty())
-            picture.emplace(render_, overwrite_,
-                            render_atlas(picture_format_of(render_, "--render"), spec, atlas, view, at, file.path));
-        write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_);
-        if (picture) picture->commit();
         spdlog::info("{}: {} valid states, {} regions ({:.2f} s)", out_, atlas.valid_states, atlas.regions.size(),
                      watch.seconds());
         return 0;
     }
 
 private:
+    // The transform's cells a thread holds at once while the atlas streams to
+    // its files (docs/atlas.md, "Memory"): above it, slab by slab.
+    static constexpr std::uint64_t kSlabBytes = std::uint64_t{32} << 20;
+
+    static int interrupted() {
+        std::cerr << "rrcf: error: atlas: interrupted; nothing written\n";
+        return kExitInterrupted;
+    }
+
     // DIR is replaced whole: a picture inside it would go with the old one.
     static void check_outside(const std::string& file, const std::string& dir) {
         std::error_code ec;

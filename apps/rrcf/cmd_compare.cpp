@@ -117,7 +117,9 @@ private:
         }
         if (seeds_list_.empty() && !all_)
             throw Error("compare", "nothing to compare", "give --state, --seeds or --all");
-        if (all_) check_atlas_memory(spec_, policies_.size(), "--all", "compare seeds instead, with --state or --seeds");
+        if (all_)
+            check_atlas_memory(spec_, atlas_memory_bytes(spec_.space, spec_.actions.size(), policies_.size()),
+                               policies_.size(), "--all", "compare seeds instead, with --state or --seeds");
         format_kind_ = comparison_format();
         if (!render_.empty() && std::filesystem::path(render_).extension() != ".html")
             throw Error("--render", "'" + render_ + "' is not an .html file",

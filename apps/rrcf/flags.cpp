@@ -237,7 +237,8 @@ PendingOutput picture_output(const std::string& path, const std::string& flag, c
     return PendingOutput(path, overwrite, render_picture(picture_format_of(path, flag), spec, report, o, source));
 }
 
-void check_atlas_memory(const Spec& spec, std::size_t atlases, const char* flag, const char* hint) {
+void check_atlas_memory(const Spec& spec, std::uint64_t bytes, std::size_t atlases, const char* flag,
+                        const char* hint) {
     const Space& space = spec.space;
     if (space.size > kMaxAtlasStates)
         throw Error(flag,
@@ -246,7 +247,7 @@ void check_atlas_memory(const Spec& spec, std::size_t atlases, const char* flag,
                     hint);
     const double physical =
         static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
-    const double needed = static_cast<double>(atlas_memory_bytes(space, spec.actions.size(), atlases));
+    const auto needed = static_cast<double>(bytes);
     if (physical > 0 && needed > 0.8 * physical)
         throw Error(flag,
                     (atlases > 1 ? std::to_string(atlases) + " atlases of " : "an atlas of ") +

@@ -100,10 +100,11 @@ void check_distinct_outputs(const std::vector<std::pair<std::string, std::string
 // --engine fill where the fill cannot answer the options: an error naming why (exit 2).
 void check_engine(const Space& space, const SearchOptions& options);
 
-// `atlases` atlases of the spec's space, computed and kept, where their arrays
+// `atlases` atlases of the spec's space, holding `bytes` at once (atlas_memory_bytes,
+// streamed_atlas_memory_bytes), where their arrays
 // cannot hold it or they need more than 80% of this machine's memory: an error
 // naming `flag`, with `hint`, before any work.
-void check_atlas_memory(const Spec& spec, std::size_t atlases, const char* flag, const char* hint);
+void check_atlas_memory(const Spec& spec, std::uint64_t bytes, std::size_t atlases, const char* flag, const char* hint);
 
 // A picture file in the format its extension names (else rrcf::Error(flag)),
 // staged; commit() puts it in place.

@@ -4,6 +4,7 @@
 // signed integer type that fits, -1 for an invalid state, rho -2 and nearest -1
 // where no other action lies in the slice), regions.csv, and atlas.json
 // (schema rrcf.atlas/1).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,16 +25,27 @@ struct AtlasInput {
 // How many regions atlas.json lists as the most fragile and the most robust.
 inline constexpr std::size_t kAtlasListed = 10;
 
-// `rho`: rho_histogram(in.atlas), which the writer counts once for this and rho.npy's type.
-std::string atlas_json(const AtlasInput& in, const RhoHistogram& rho);
-// regions.csv, a megabyte at a time through `sink`.
-void write_regions_csv(const ByteSink& sink, const AtlasInput& in);
-
-// Writes DIR whole: every file into a sibling staging directory, then one
-// rename (an existing DIR, with `overwrite`, is replaced only then). Throws
-// OutputError (DIR exists without `overwrite`, a full disk, a permission);
-// nothing is left at DIR on failure.
+// Writes DIR whole from an atlas kept in memory: every file into a sibling
+// staging directory, then one rename (an existing DIR, with `overwrite`, is
+// replaced only then). Throws OutputError (DIR exists without `overwrite`, a
+// full disk, a permission); nothing is left at DIR on failure.
 void write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite);
+
+// What an atlas' files say of where it came from.
+struct AtlasSource {
+    const Spec& spec;
+    const PolicyFile& policy;
+    std::vector<PolicySetting> settings;
+};
+// Computes and writes DIR at once, as write_atlas_dir: compute(stream) is to
+// run compute_atlas with `stream` as its AtlasOptions::stream, whose arrays go
+// to DIR's staging directory as they come (the transform's scratch too, 16 or
+// 20 bytes a state, removed when done). The same bytes as write_atlas_dir.
+// Returns the atlas (regions and labels, min_rho filled); an interrupted one
+// puts nothing in place. Throws as write_atlas_dir, and what compute throws.
+Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source, bool overwrite,
+                               const std::function<Atlas(AtlasStream&)>& compute);
+
 // The check made before any work: throws as write_atlas_dir would for DIR itself.
 void check_atlas_dir(const std::string& dir, bool overwrite);
 

@@ -13,14 +13,19 @@
 #include "rrcf/atlas.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstring>
 #include <map>
 #include <stdexcept>
+#include <type_traits>
 
+#include "core/slab_plan.hpp"
 #include "core/threads.hpp"
 
 namespace rrcf {
@@ -169,6 +174,12 @@ bool compact_fits(std::uint64_t widest, std::int64_t actions) {
     return widest <= CompactCandidate::kMaxDistance && actions - 1 <= CompactCandidate::kMaxAction;
 }
 
+// An action as the atlas holds it: 1 byte where at most 255 are answered
+// (255: invalid), else 2 (-1: invalid).
+template <class A>
+constexpr A kInvalid = std::is_same_v<A, std::uint8_t> ? A(255) : A(-1);
+
+template <class A>
 class AtlasBuilder {
 public:
     AtlasBuilder(const Space& space, Policy& policy, const AtlasOptions& o)
@@ -191,16 +202,22 @@ public:
         atlas_.transform_s = lap();
         label_regions();
         atlas_.label_s = lap();
+        if constexpr (std::is_same_v<A, std::int16_t>)
+            if (!o_.stream) atlas_.action = std::move(action_);
         return std::move(atlas_);
     }
 
 private:
+    using RhoOut = std::function<void(StateIndex first, const std::uint32_t* rho, const std::uint32_t* nearest,
+                                      std::size_t count)>;
+
     bool stop() const { return o_.interrupt && o_.interrupt->load(std::memory_order_relaxed); }
     Atlas interrupted() {
         atlas_.interrupted = true;
         return std::move(atlas_);
     }
-    bool valid(StateIndex s) const { return atlas_.action[s] >= 0; }
+    bool valid(StateIndex s) const { return action_[s] != kInvalid<A>; }
+    std::int16_t action(StateIndex s) const { return valid(s) ? static_cast<std::int16_t>(action_[s]) : -1; }
 
     // body(begin, end) over [0, n) in pieces of `grain`: on the calling thread
     // with one job (no arena to start: a small space is done in microseconds).
@@ -213,27 +230,37 @@ private:
         });
     }
 
+    std::int64_t most_actions() const { return o_.actions > 0 ? static_cast<std::int64_t>(o_.actions) : 32768; }
+
     bool ask_policy(std::int16_t& most) {
-        atlas_.action.assign(space_.size, -1);
+        action_.assign(space_.size, kInvalid<A>);
         std::vector<StateIndex> states;
         std::vector<ActionId> actions;
+        std::vector<std::int16_t> streamed;
         const std::size_t batch = std::max<std::size_t>(o_.batch_size, 1);
+        const std::int64_t limit =
+            std::min<std::int64_t>(most_actions(), std::is_same_v<A, std::uint8_t> ? 255 : 32768);
         for (StateIndex next = 0; next < space_.size;) {
             if (stop()) return false;
+            const StateIndex first = next;
             states.clear();
             for (; next < space_.size && states.size() < batch; ++next)
                 if (!o_.validity || o_.validity->valid(next)) states.push_back(next);
             actions.resize(states.size());
             policy_.act(states, actions);
             for (std::size_t i = 0; i < states.size(); ++i) {
-                if (actions[i] < 0 || actions[i] > WideCandidate::kMaxAction)
+                if (actions[i] < 0 || actions[i] >= limit)
                     throw std::invalid_argument("the policy answered action " + std::to_string(actions[i]) +
-                                                "; an atlas holds actions 0..32767");
-                const auto a = static_cast<std::int16_t>(actions[i]);
-                atlas_.action[states[i]] = a;
-                most = std::max(most, a);
+                                                "; an atlas holds actions 0.." + std::to_string(limit - 1));
+                action_[states[i]] = static_cast<A>(actions[i]);
+                most = std::max(most, static_cast<std::int16_t>(actions[i]));
             }
             atlas_.valid_states += states.size();
+            if (o_.stream) {
+                streamed.resize(next - first);
+                for (StateIndex s = first; s < next; ++s) streamed[s - first] = action(s);
+                o_.stream->actions(first, streamed.data(), streamed.size());
+            }
             if (o_.progress) o_.progress("asking the policy", next, space_.size);
         }
         return true;
@@ -241,18 +268,18 @@ private:
 
     // --- the distance transform --------------------------------------------
 
-    // Lines first .. first + count - 1 of one block (see Lines).
+    // Lines first .. first + count - 1 of one block (see Lines) of cells laid
+    // out from `cells`, along a factor of weight w and kind `kind`.
     template <class C>
-    void sweep_lines(StateArray<Nearest<C>>& nearest, std::size_t j, const Lines& L, StateIndex first,
-                     StateIndex count) const {
-        const std::uint32_t w = static_cast<std::uint32_t>(space_.factors[j].weight);
-        Nearest<C>* const start = nearest.data() + L.base(first);
+    static void sweep_lines(Nearest<C>* cells, std::uint32_t w, FactorKind kind, const Lines& L, StateIndex first,
+                            StateIndex count) {
+        Nearest<C>* const start = cells + L.base(first);
         const auto row = [&](StateIndex p) { return start + p * L.stride; };
         const auto step = [&](StateIndex to, StateIndex from) {
             Nearest<C>*t = row(to), *f = row(from);
             for (StateIndex i = 0; i < count; ++i) t[i].merge_shifted(f[i], w);
         };
-        switch (space_.metric_kinds[j]) {
+        switch (kind) {
             case FactorKind::numeric:
                 for (StateIndex p = 1; p < L.n; ++p) step(p, p - 1);
                 for (StateIndex p = L.n - 1; p-- > 0;) step(p, p + 1);
@@ -271,46 +298,164 @@ private:
         }
     }
 
+    // Factor j's pass over `cells`, laid out as the states of a space whose
+    // factor j has stride `stride` and whose cells number `size`; its blocks on
+    // the arena with `parallel` (a block's rows stay in cache between its
+    // forward and backward sweeps).
+    template <class C>
+    void pass(Nearest<C>* cells, std::size_t j, StateIndex stride, StateIndex size, bool parallel) {
+        const Factor& f = space_.factors[j];
+        const Lines L{stride, f.size, size / f.size};
+        const auto w = static_cast<std::uint32_t>(f.weight);
+        const FactorKind kind = space_.metric_kinds[j];
+        const auto blocks = [&](StateIndex begin, StateIndex end) {
+            for (StateIndex b = begin; b < end; ++b) {
+                const auto [first, lines] = L.block(b);
+                sweep_lines(cells, w, kind, L, first, lines);
+            }
+        };
+        if (parallel) return run(L.blocks(), 4096 / L.width(), blocks);
+        blocks(0, L.blocks());
+    }
+
+    template <class C>
+    void seed(Nearest<C>* cells, StateIndex first, StateIndex count) const {
+        for (StateIndex i = 0; i < count; ++i) {
+            const StateIndex s = first + i;
+            cells[i] = valid(s) ? Nearest<C>{C::at(s, action(s)), C{}} : Nearest<C>{};
+        }
+    }
+
+    // rho and the nearest state of states first .. first + count - 1, whose
+    // transformed cells start at `cells`, to `out`, 64 Ki at a time.
+    template <class C>
+    void read_off(const Nearest<C>* cells, StateIndex first, StateIndex count, const RhoOut& out) const {
+        constexpr StateIndex kChunk = StateIndex{1} << 16;
+        std::vector<std::uint32_t> rho(std::min(count, kChunk)), nearest(rho.size());
+        for (StateIndex i = 0; i < count; i += kChunk) {
+            const StateIndex n = std::min(kChunk, count - i);
+            for (StateIndex k = 0; k < n; ++k) {
+                const StateIndex s = first + i + k;
+                const Nearest<C>& c = cells[i + k];
+                const C& other = c.first.action() != action(s) ? c.first : c.second;
+                const bool found = valid(s) && !other.empty();
+                rho[k] = found ? other.d() : kNone;
+                nearest[k] = found ? other.state() : kNone;
+            }
+            out(first + i, rho.data(), nearest.data(), n);
+        }
+    }
+
+    std::vector<std::size_t> passes(std::size_t from, std::size_t to) const {
+        std::vector<std::size_t> out;
+        for (std::size_t j = from; j < to; ++j)
+            if (perturbable(space_, j)) out.push_back(j);
+        return out;
+    }
+
     template <class C>
     bool transform() {
-        StateArray<Nearest<C>> nearest;
-        nearest.reserve(space_.size);
-        for (StateIndex s = 0; s < space_.size; ++s)
-            nearest.push_back(valid(s) ? Nearest<C>{C::at(s, atlas_.action[s]), C{}} : Nearest<C>{});
-        std::vector<std::size_t> passes;
-        for (std::size_t j = 0; j < space_.factors.size(); ++j)
-            if (perturbable(space_, j)) passes.push_back(j);
-        for (std::size_t i = 0; i < passes.size(); ++i) {
-            if (stop()) return false;
-            const Lines L = lines_of(space_, passes[i]);
-            // A block's rows stay in cache between its forward and backward sweeps.
-            run(L.blocks(), 4096 / L.width(), [&](StateIndex begin, StateIndex end) {
-                for (StateIndex b = begin; b < end; ++b) {
-                    const auto [first, lines] = L.block(b);
-                    sweep_lines(nearest, passes[i], L, first, lines);
-                }
-            });
-            if (o_.progress) o_.progress("distance transform", i + 1, passes.size());
+        const SlabPlan plan = plan_slabs(space_, sizeof(Nearest<C>), o_.slab_bytes);
+        const RhoOut out = rho_out(plan);
+        if (plan.slabs == 1) return transform_whole<C>(out);
+        return transform_slabs<C>(plan, out);
+    }
+
+    // Where rho goes: the stream; else the kept arrays, appended in order from
+    // one slab, written in place from several.
+    RhoOut rho_out(const SlabPlan& plan) {
+        if (o_.stream)
+            return [this](StateIndex first, const std::uint32_t* rho, const std::uint32_t* nearest, std::size_t n) {
+                o_.stream->rho(first, rho, nearest, n);
+            };
+        if (plan.slabs == 1) {
+            atlas_.rho.reserve(space_.size);
+            atlas_.nearest.reserve(space_.size);
+            return [this](StateIndex, const std::uint32_t* rho, const std::uint32_t* nearest, std::size_t n) {
+                atlas_.rho.insert(atlas_.rho.end(), rho, rho + n);
+                atlas_.nearest.insert(atlas_.nearest.end(), nearest, nearest + n);
+            };
         }
-        read_rho(nearest);
+        atlas_.rho.assign(space_.size, kNone);
+        atlas_.nearest.assign(space_.size, kNone);
+        return [this](StateIndex first, const std::uint32_t* rho, const std::uint32_t* nearest, std::size_t n) {
+            std::copy(rho, rho + n, atlas_.rho.begin() + static_cast<std::ptrdiff_t>(first));
+            std::copy(nearest, nearest + n, atlas_.nearest.begin() + static_cast<std::ptrdiff_t>(first));
+        };
+    }
+
+    // Every pass over every state at once; rho read off from the front, the
+    // transform's pages handed back behind it, so that its memory falls as
+    // rho's grows.
+    template <class C>
+    bool transform_whole(const RhoOut& out) {
+        StateArray<Nearest<C>> cells;
+        cells.reserve(space_.size);  // filled once (a sized vector would write every cell twice)
+        for (StateIndex s = 0; s < space_.size; ++s)
+            cells.push_back(valid(s) ? Nearest<C>{C::at(s, action(s)), C{}} : Nearest<C>{});
+        const std::vector<std::size_t> all = passes(0, space_.factors.size());
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            if (stop()) return false;
+            pass(cells.data(), all[i], space_.strides[all[i]], space_.size, true);
+            if (o_.progress) o_.progress("distance transform", i + 1, all.size());
+        }
+        constexpr StateIndex kReleaseEvery = StateIndex{1} << 18;
+        for (StateIndex s = 0; s < space_.size; s += kReleaseEvery) {
+            read_off(cells.data() + s, s, std::min(kReleaseEvery, space_.size - s), out);
+            release_front(cells, s + kReleaseEvery);
+        }
         return true;
     }
 
-    // The nearest other action of every state, from the front, handing the
-    // transform's pages back behind it: its memory falls as rho's grows.
+    // The inner factors' passes slab by slab into the scratch, then the outer
+    // factors' on blocks of columns read back from it (the order of the passes
+    // does not change the transform: each is a min-plus convolution along one
+    // factor, and they commute).
     template <class C>
-    void read_rho(StateArray<Nearest<C>>& nearest) {
-        constexpr StateIndex kReleaseEvery = StateIndex{1} << 18;
-        atlas_.rho.reserve(space_.size);
-        atlas_.nearest.reserve(space_.size);
-        for (StateIndex s = 0; s < space_.size; ++s) {
-            const Nearest<C>& n = nearest[s];
-            const C& other = n.first.action() != atlas_.action[s] ? n.first : n.second;
-            const bool found = valid(s) && !other.empty();
-            atlas_.rho.push_back(found ? other.d() : kNone);
-            atlas_.nearest.push_back(found ? other.state() : kNone);
-            if ((s + 1) % kReleaseEvery == 0) release_front(nearest, s + 1);
-        }
+    bool transform_slabs(const SlabPlan& plan, const RhoOut& out) {
+        constexpr std::uint64_t cell = sizeof(Nearest<C>);
+        std::vector<unsigned char> memory;  // the scratch without a stream (tests)
+        if (!o_.stream) memory.resize(space_.size * cell);
+        const auto write = [&](std::uint64_t at, const void* data, std::size_t bytes) {
+            if (o_.stream) return o_.stream->write_scratch(at, data, bytes);
+            std::memcpy(memory.data() + at, data, bytes);
+        };
+        const auto read = [&](std::uint64_t at, void* data, std::size_t bytes) {
+            if (o_.stream) return o_.stream->read_scratch(at, data, bytes);
+            std::memcpy(data, memory.data() + at, bytes);
+        };
+        const std::vector<std::size_t> inner = passes(plan.inner, space_.factors.size());
+        tbb::enumerable_thread_specific<std::vector<Nearest<C>>> buffers;
+        std::atomic<bool> stopped{false};
+        run(plan.slabs, 1, [&](StateIndex begin, StateIndex end) {
+            std::vector<Nearest<C>>& cells = buffers.local();
+            cells.resize(plan.slab);
+            for (StateIndex t = begin; t < end && !(stopped = stop()); ++t) {
+                seed(cells.data(), t * plan.slab, plan.slab);
+                for (std::size_t j : inner) pass(cells.data(), j, space_.strides[j], plan.slab, false);
+                write(t * plan.slab * cell, cells.data(), plan.slab * cell);
+            }
+        });
+        if (stopped || stop()) return false;
+        if (o_.progress) o_.progress("distance transform", 1, 2);
+        const std::vector<std::size_t> outer = passes(0, plan.inner);
+        const StateIndex columns = (plan.slab + plan.width - 1) / plan.width;
+        run(columns, 1, [&](StateIndex begin, StateIndex end) {
+            std::vector<Nearest<C>>& cells = buffers.local();
+            for (StateIndex c = begin; c < end && !(stopped = stop()); ++c) {
+                const StateIndex from = c * plan.width, width = std::min(plan.width, plan.slab - from);
+                cells.resize(plan.slabs * width);
+                for (StateIndex t = 0; t < plan.slabs; ++t)
+                    read((t * plan.slab + from) * cell, cells.data() + t * width, width * cell);
+                for (std::size_t j : outer)
+                    pass(cells.data(), j, space_.strides[j] / plan.slab * width, cells.size(), false);
+                for (StateIndex t = 0; t < plan.slabs; ++t)
+                    read_off(cells.data() + t * width, t * plan.slab + from, width, out);
+            }
+        });
+        if (stopped || stop()) return false;
+        if (o_.progress) o_.progress("distance transform", 2, 2);
+        return true;
     }
 
     // --- the regions -------------------------------------------------------
@@ -323,7 +468,7 @@ private:
         return s;
     }
     void join(StateIndex a, StateIndex b) {
-        if (!valid(a) || !valid(b) || atlas_.action[a] != atlas_.action[b]) return;
+        if (!valid(a) || !valid(b) || action_[a] != action_[b]) return;
         const std::uint32_t ra = find(static_cast<std::uint32_t>(a)), rb = find(static_cast<std::uint32_t>(b));
         if (ra != rb) atlas_.region[std::max(ra, rb)] = std::min(ra, rb);
     }
@@ -359,7 +504,7 @@ private:
             for (StateIndex p = 0; p < L.n; ++p) {
                 const StateIndex s = base + p * L.stride;
                 if (!valid(s)) continue;
-                const auto a = static_cast<std::size_t>(atlas_.action[s]);
+                const auto a = static_cast<std::size_t>(action_[s]);
                 if (a >= last_of_action.size()) last_of_action.resize(a + 1, kNone);
                 if (last_of_action[a] != kNone) join(last_of_action[a], s);
                 if (last_of_action[a] == kNone) touched.push_back(static_cast<std::int16_t>(a));
@@ -418,13 +563,13 @@ private:
             }
             if (region[s] == s) {
                 region[s] = static_cast<std::uint32_t>(atlas_.regions.size());
-                atlas_.regions.push_back({s, atlas_.action[s], 0, std::nullopt});
+                atlas_.regions.push_back({s, action(s), 0, std::nullopt});
             } else {
                 region[s] = region[region[s]];
             }
             AtlasRegion& r = atlas_.regions[region[s]];
             ++r.size;
-            if (atlas_.rho[s] != kNone && (!r.min_rho || atlas_.rho[s] < *r.min_rho)) r.min_rho = atlas_.rho[s];
+            if (!o_.stream) r.offer_rho(atlas_.rho[s]);
         }
     }
 
@@ -432,48 +577,74 @@ private:
     Policy& policy_;
     const AtlasOptions& o_;
     tbb::task_arena arena_;  // started at its first use: never with one job
+    StateArray<A> action_;
     Atlas atlas_;
 };
 
 }  // namespace
 
-std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::size_t atlases) {
+namespace {
+
+std::uint64_t cell_bytes(const Space& space, std::size_t actions) {
     const auto widest = widest_distance(space);
     const bool compact = widest && compact_fits(*widest, static_cast<std::int64_t>(actions));
-    const std::uint64_t transform = 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate));
+    return 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate));
+}
+
+}  // namespace
+
+std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::size_t atlases) {
+    const std::uint64_t transform = cell_bytes(space, actions);
     const std::uint64_t arrays = sizeof(std::int16_t) + 3 * sizeof(std::uint32_t);
     return space.size *
            ((std::max<std::size_t>(atlases, 1) - 1) * arrays + std::max(sizeof(std::int16_t) + transform, arrays));
 }
 
+std::uint64_t streamed_atlas_memory_bytes(const Space& space, std::size_t actions, std::uint64_t slab_bytes,
+                                          unsigned jobs) {
+    const std::uint64_t action = actions > 0 && actions <= 255 ? 1 : 2, cell = cell_bytes(space, actions);
+    const SlabPlan plan = plan_slabs(space, cell, slab_bytes);
+    const std::uint64_t held = plan.slabs == 1 ? space.size * cell
+                                               : static_cast<std::uint64_t>(arena_threads(jobs)) * cell *
+                                                     std::max(plan.slab, plan.slabs * plan.width);
+    return space.size * action + std::max<std::uint64_t>(held, space.size * sizeof(std::uint32_t));
+}
+
 // Counted in an array where the distances are few (a map insertion a state
 // costs most of a second at 10^8 states), in a map past it. The array grows to
 // the largest distance met: a small space neither clears nor scans 2^20 counts.
-RhoHistogram rho_histogram(const Atlas& atlas) {
+void RhoCounter::add(std::uint32_t rho) {
     constexpr std::size_t kDense = 1 << 20;
-    std::vector<std::uint64_t> dense;
-    std::map<std::uint32_t, std::uint64_t> sparse;
-    RhoHistogram h;
-    for (std::size_t s = 0; s < atlas.rho.size(); ++s) {
-        if (atlas.action[s] < 0) continue;
-        const std::uint32_t rho = atlas.rho[s];
-        if (rho == kNone) {
-            ++h.none;
-        } else if (rho < kDense) {
-            if (rho >= dense.size()) dense.resize(std::min(kDense, std::max<std::size_t>(rho + 1, 2 * dense.size())));
-            ++dense[rho];
-        } else {
-            ++sparse[rho];
-        }
+    if (rho == kNone) {
+        ++none_;
+    } else if (rho < kDense) {
+        if (rho >= dense_.size()) dense_.resize(std::min(kDense, std::max<std::size_t>(rho + 1, 2 * dense_.size())));
+        ++dense_[rho];
+    } else {
+        ++sparse_[rho];
     }
-    for (std::size_t rho = 0; rho < dense.size(); ++rho)
-        if (dense[rho]) h.counts.emplace_back(static_cast<Distance>(rho), dense[rho]);
-    h.counts.insert(h.counts.end(), sparse.begin(), sparse.end());
+}
+
+RhoHistogram RhoCounter::histogram() const {
+    RhoHistogram h;
+    for (std::size_t rho = 0; rho < dense_.size(); ++rho)
+        if (dense_[rho]) h.counts.emplace_back(static_cast<Distance>(rho), dense_[rho]);
+    h.counts.insert(h.counts.end(), sparse_.begin(), sparse_.end());
+    h.none = none_;
     return h;
 }
 
+RhoHistogram rho_histogram(const Atlas& atlas) {
+    RhoCounter counter;
+    for (std::size_t s = 0; s < atlas.rho.size(); ++s)
+        if (atlas.action[s] >= 0) counter.add(atlas.rho[s]);
+    return counter.histogram();
+}
+
 Atlas compute_atlas(const Space& space, Policy& policy, const AtlasOptions& options) {
-    return AtlasBuilder(space, policy, options).build();
+    if (options.stream && options.actions > 0 && options.actions <= 255)
+        return AtlasBuilder<std::uint8_t>(space, policy, options).build();
+    return AtlasBuilder<std::int16_t>(space, policy, options).build();
 }
 
 }  // namespace rrcf

@@ -1,8 +1,11 @@
 #include "rrcf/atlas_files.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -20,6 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::uint32_t kNone = Atlas::kNone;
+
+struct Interrupted {};  // an interrupted atlas: its staging directory goes
 
 std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
 
@@ -60,16 +65,19 @@ Json size_histogram(const Atlas& atlas) {
     return out;
 }
 
-}  // namespace
+// What the writer counts as the per-state arrays pass through it.
+struct AtlasTotals {
+    std::vector<std::uint64_t> per_action;  // valid states of each action
+    RhoHistogram rho;
+};
 
-std::string atlas_json(const AtlasInput& in, const RhoHistogram& histogram) {
+std::string atlas_json(const AtlasInput& in, const AtlasTotals& totals) {
     const Atlas& a = in.atlas;
+    const RhoHistogram& histogram = totals.rho;
+    const std::vector<std::uint64_t>& per_action = totals.per_action;
     Json policy = {{"path", in.policy.path}, {"format", in.policy.format}, {"sha256", in.policy.sha256}};
     for (const PolicySetting& s : in.settings)
         policy["settings"].push_back({{"key", s.key}, {"value", s.value}, {"from", to_string(s.source)}});
-    std::vector<std::uint64_t> per_action(in.spec.actions.size(), 0);
-    for (std::int16_t act : a.action)
-        if (act >= 0) ++per_action[static_cast<std::size_t>(act)];
     Json actions = Json::array();
     for (std::size_t i = 0; i < per_action.size(); ++i)
         actions.push_back({{"action", i}, {"action_label", in.spec.actions[i]}, {"states", per_action[i]}});
@@ -121,31 +129,193 @@ void write_regions_csv(const ByteSink& sink, const AtlasInput& in) {
     sink(out.data(), out.size());
 }
 
-namespace {
+// A file of the staging directory written (and read) at offsets, by several
+// threads at once; `shown` names it in errors (the user's --out). With
+// `scratch` it is unlinked at once: it never outlives the process.
+class OffsetFile {
+public:
+    OffsetFile(const fs::path& path, std::string shown, bool scratch) : shown_(std::move(shown)) {
+        fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+        if (fd_ < 0) fail(errno);
+        if (scratch) ::unlink(path.c_str());
+    }
+    ~OffsetFile() {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    OffsetFile(const OffsetFile&) = delete;
+    OffsetFile& operator=(const OffsetFile&) = delete;
 
-// One array file: value(s) for every state.
+    void write(std::uint64_t at, const void* data, std::size_t bytes) const {
+        for (std::size_t done = 0; done < bytes;) {
+            const ssize_t n =
+                ::pwrite(fd_, static_cast<const char*>(data) + done, bytes - done, static_cast<off_t>(at + done));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+            done += static_cast<std::size_t>(n);
+        }
+    }
+    void read(std::uint64_t at, void* data, std::size_t bytes) const {
+        for (std::size_t done = 0; done < bytes;) {
+            const ssize_t n =
+                ::pread(fd_, static_cast<char*>(data) + done, bytes - done, static_cast<off_t>(at + done));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) fail(n < 0 ? errno : EIO);  // short: the scratch lost bytes
+            done += static_cast<std::size_t>(n);
+        }
+    }
+    void close() {
+        const int failure = ::fsync(fd_) != 0 ? errno : 0;
+        if (::close(fd_) != 0 && !failure) fail(errno);
+        fd_ = -1;
+        if (failure) fail(failure);
+    }
+
+private:
+    [[noreturn]] void fail(int error) const {
+        throw OutputError(shown_, std::string("cannot write: ") + std::strerror(error),
+                          "check free disk space and permissions");
+    }
+
+    std::string shown_;
+    int fd_ = -1;
+};
+
+// The values value(0), value(1), ... of `type`, 64 Ki at a time, at `at` onwards.
 template <class Value>
-void write_array(const fs::path& path, npy::IntType type, std::uint64_t n, Value&& value) {
-    write_output_streamed(path.string(), false, [&](const ByteSink& sink) { npy::write_ints(sink, type, n, value); });
+void write_ints_at(const OffsetFile& file, std::uint64_t at, npy::IntType type, std::uint64_t count, Value&& value) {
+    std::string bytes;
+    constexpr std::uint64_t kChunk = 1 << 16;
+    for (std::uint64_t i = 0; i < count; i += kChunk) {
+        const std::uint64_t n = std::min(kChunk, count - i);
+        bytes.clear();
+        npy::append_ints(bytes, type, n, [&](std::uint64_t k) { return value(i + k); });
+        file.write(at + i * static_cast<std::uint64_t>(type.bytes), bytes.data(), bytes.size());
+    }
 }
 
-void write_files(const fs::path& dir, const AtlasInput& in) {
-    const Atlas& a = in.atlas;
-    const std::uint64_t n = a.action.size();
-    const RhoHistogram histogram = rho_histogram(a);  // ascending: its last is the largest rho
-    const std::int64_t max_rho = histogram.counts.empty() ? 0 : histogram.counts.back().first;
-    write_array(dir / "action.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(in.spec.actions.size())), n,
-                [&](std::uint64_t s) { return a.action[s]; });
-    write_array(dir / "region.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(a.regions.size())), n,
-                [&](std::uint64_t s) { return a.region[s] == kNone ? -1 : static_cast<std::int64_t>(a.region[s]); });
-    write_array(dir / "rho.npy", npy::smallest_signed(-2, max_rho), n, [&](std::uint64_t s) -> std::int64_t {
-        return a.action[s] < 0 ? -1 : a.rho[s] == kNone ? -2 : a.rho[s];
-    });
-    write_array(dir / "nearest.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(n)), n,
-                [&](std::uint64_t s) { return a.nearest[s] == kNone ? -1 : static_cast<std::int64_t>(a.nearest[s]); });
-    write_output_streamed((dir / "regions.csv").string(), false,
-                          [&](const ByteSink& sink) { write_regions_csv(sink, in); });
-    write_output((dir / "atlas.json").string(), atlas_json(in, histogram), false);
+// The atlas' files as its arrays come: action.npy and nearest.npy in place,
+// rho to a scratch file until its type is known (the largest rho), the
+// transform's cells to another; the rest at finish().
+class AtlasFilesWriter final : public AtlasStream {
+public:
+    AtlasFilesWriter(const fs::path& dir, const std::string& shown, const Spec& spec)
+        : dir_(dir), n_(spec.space.size),
+          action_type_(npy::smallest_signed(-1, static_cast<std::int64_t>(spec.actions.size()))),
+          nearest_type_(npy::smallest_signed(-1, static_cast<std::int64_t>(n_))),
+          action_file_(dir / "action.npy", shown, false), nearest_file_(dir / "nearest.npy", shown, false),
+          rho_file_(dir / ".rho.scratch", shown, true), transform_file_(dir / ".transform.scratch", shown, true),
+          per_action_(spec.actions.size(), 0) {
+        const std::string a = npy::header(action_type_.descr, n_), b = npy::header(nearest_type_.descr, n_);
+        action_file_.write(0, a.data(), a.size());
+        nearest_file_.write(0, b.data(), b.size());
+        action_at_ = a.size();
+        nearest_at_ = b.size();
+    }
+
+    void actions(StateIndex first, const std::int16_t* action, std::size_t count) override {
+        for (std::size_t i = 0; i < count; ++i)
+            if (action[i] >= 0 && static_cast<std::size_t>(action[i]) < per_action_.size())
+                ++per_action_[static_cast<std::size_t>(action[i])];
+        write_ints_at(action_file_, action_at_ + first * static_cast<std::uint64_t>(action_type_.bytes), action_type_,
+                      count, [&](std::uint64_t i) { return action[i]; });
+    }
+    void rho(StateIndex first, const std::uint32_t* rho, const std::uint32_t* nearest, std::size_t count) override {
+        write_ints_at(
+            nearest_file_, nearest_at_ + first * static_cast<std::uint64_t>(nearest_type_.bytes), nearest_type_, count,
+            [&](std::uint64_t i) { return nearest[i] == kNone ? -1 : static_cast<std::int64_t>(nearest[i]); });
+        rho_file_.write(first * sizeof(std::uint32_t), rho, count * sizeof(std::uint32_t));
+    }
+    void write_scratch(std::uint64_t offset, const void* data, std::size_t bytes) override {
+        transform_file_.write(offset, data, bytes);
+    }
+    void read_scratch(std::uint64_t offset, void* data, std::size_t bytes) override {
+        transform_file_.read(offset, data, bytes);
+    }
+
+    // The rest, once the regions are labelled: region.npy, rho.npy,
+    // regions.csv, atlas.json; with `regions_rho`, the regions' min_rho first.
+    void finish(const AtlasInput& in, std::vector<AtlasRegion>* regions_rho) {
+        const Atlas& a = in.atlas;
+        write_array(
+            dir_ / "region.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(a.regions.size())),
+            [&](std::uint64_t s) { return a.region[s] == kNone ? -1 : static_cast<std::int64_t>(a.region[s]); });
+        RhoCounter counter;
+        for_each_rho([&](std::uint64_t s, std::uint32_t rho) {
+            if (a.region[s] == kNone) return;
+            counter.add(rho);
+            if (regions_rho) (*regions_rho)[a.region[s]].offer_rho(rho);
+        });
+        const AtlasTotals totals{per_action_, counter.histogram()};
+        const std::int64_t max_rho = totals.rho.counts.empty() ? 0 : totals.rho.counts.back().first;
+        std::vector<std::uint32_t> buffer;
+        std::uint64_t buffered = 0;  // the first state in `buffer`
+        write_array(dir_ / "rho.npy", npy::smallest_signed(-2, max_rho), [&](std::uint64_t s) -> std::int64_t {
+            if (s >= buffered + buffer.size()) read_rho(buffered = s, buffer);
+            const std::uint32_t rho = buffer[s - buffered];
+            return a.region[s] == kNone ? -1 : rho == kNone ? -2 : rho;
+        });
+        write_output_streamed((dir_ / "regions.csv").string(), false,
+                              [&](const ByteSink& sink) { write_regions_csv(sink, in); });
+        write_output((dir_ / "atlas.json").string(), atlas_json(in, totals), false);
+        action_file_.close();
+        nearest_file_.close();
+    }
+
+private:
+    // One array file: value(s) for every state, s ascending.
+    template <class Value>
+    void write_array(const fs::path& path, npy::IntType type, Value&& value) const {
+        write_output_streamed(path.string(), false,
+                              [&](const ByteSink& sink) { npy::write_ints(sink, type, n_, value); });
+    }
+    // rho of states from `first`, a megabyte's worth, into `buffer`.
+    void read_rho(std::uint64_t first, std::vector<std::uint32_t>& buffer) const {
+        buffer.resize(std::min<std::uint64_t>(1 << 18, n_ - first));
+        rho_file_.read(first * sizeof(std::uint32_t), buffer.data(), buffer.size() * sizeof(std::uint32_t));
+    }
+    template <class Body>
+    void for_each_rho(Body&& body) const {
+        std::vector<std::uint32_t> buffer;
+        for (std::uint64_t s = 0; s < n_; s += buffer.size()) {
+            read_rho(s, buffer);
+            for (std::size_t i = 0; i < buffer.size(); ++i) body(s + i, buffer[i]);
+        }
+    }
+
+    fs::path dir_;
+    std::uint64_t n_;
+    npy::IntType action_type_, nearest_type_;
+    OffsetFile action_file_, nearest_file_, rho_file_, transform_file_;
+    std::uint64_t action_at_ = 0, nearest_at_ = 0;
+    std::vector<std::uint64_t> per_action_;
+};
+
+// Runs fill(staging) on a sibling of DIR, then puts it in DIR's place.
+void write_in_staging(const std::string& dir, bool overwrite, const std::function<void(const fs::path&)>& fill) {
+    check_atlas_dir(dir, overwrite);
+    const fs::path target = fs::path(dir).lexically_normal();
+    std::error_code ec;
+    const bool exists = fs::exists(fs::symlink_status(target, ec));
+    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    const std::string tag = "." + target.filename().string() + ".rrcf-" + std::to_string(::getpid());
+    const fs::path staging = parent / (tag + ".partial"), old = parent / (tag + ".old");
+    fs::remove_all(staging, ec);
+    if (!fs::create_directory(staging, ec))
+        throw OutputError(dir, "cannot create a directory beside it (" + ec.message() + ")",
+                          "check that its parent exists and is writable");
+    try {
+        fill(staging);
+        if (exists) fs::rename(target, old);
+        fs::rename(staging, target);
+    } catch (const fs::filesystem_error& e) {
+        fs::remove_all(staging, ec);
+        throw OutputError(dir, std::string("cannot put the atlas in place (") + e.code().message() + ")",
+                          "check the permissions of its directory");
+    } catch (...) {
+        fs::remove_all(staging, ec);
+        throw;
+    }
+    fs::remove_all(old, ec);
 }
 
 }  // namespace
@@ -166,30 +336,29 @@ void check_atlas_dir(const std::string& dir, bool overwrite) {
 }
 
 void write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite) {
-    check_atlas_dir(dir, overwrite);
-    const fs::path target = fs::path(dir).lexically_normal();
-    std::error_code ec;
-    const bool exists = fs::exists(fs::symlink_status(target, ec));
-    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    const std::string tag = "." + target.filename().string() + ".rrcf-" + std::to_string(::getpid());
-    const fs::path staging = parent / (tag + ".partial"), old = parent / (tag + ".old");
-    fs::remove_all(staging, ec);
-    if (!fs::create_directory(staging, ec))
-        throw OutputError(dir, "cannot create a directory beside it (" + ec.message() + ")",
-                          "check that its parent exists and is writable");
+    write_in_staging(dir, overwrite, [&](const fs::path& staging) {
+        const Atlas& a = in.atlas;
+        AtlasFilesWriter writer(staging, dir, in.spec);
+        writer.actions(0, a.action.data(), a.action.size());
+        writer.rho(0, a.rho.data(), a.nearest.data(), a.rho.size());
+        writer.finish(in, nullptr);
+    });
+}
+
+Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source, bool overwrite,
+                               const std::function<Atlas(AtlasStream&)>& compute) {
+    Atlas atlas;
     try {
-        write_files(staging, in);
-        if (exists) fs::rename(target, old);
-        fs::rename(staging, target);
-    } catch (const fs::filesystem_error& e) {
-        fs::remove_all(staging, ec);
-        throw OutputError(dir, std::string("cannot put the atlas in place (") + e.code().message() + ")",
-                          "check the permissions of its directory");
-    } catch (...) {
-        fs::remove_all(staging, ec);
-        throw;
+        write_in_staging(dir, overwrite, [&](const fs::path& staging) {
+            AtlasFilesWriter writer(staging, dir, source.spec);
+            atlas = compute(writer);
+            if (atlas.interrupted) throw Interrupted{};
+            writer.finish({source.spec, source.policy, source.settings, atlas}, &atlas.regions);
+        });
+    } catch (const Interrupted&) {
+        // nothing was put in place
     }
-    fs::remove_all(old, ec);
+    return atlas;
 }
 
 }  // namespace rrcf

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ struct IntType {
     int bytes;
 };
 IntType smallest_signed(std::int64_t lo, std::int64_t hi);
+
+// Appends `length` values value(i), as `type`, to `out` (no header).
+template <class Value>
+void append_ints(std::string& out, IntType type, std::uint64_t length, Value&& value);
 
 // Writes `length` values value(i), as `type`, through `sink` (buffered).
 template <class Value>
@@ -42,7 +47,28 @@ void write_as(const ByteSink& sink, std::uint64_t length, Value& value) {
     }
 }
 
+template <class T, class Value>
+void append_as(std::string& out, std::uint64_t length, Value& value) {
+    static_assert(std::endian::native == std::endian::little);
+    const std::size_t at = out.size();
+    out.resize(at + length * sizeof(T));
+    for (std::uint64_t k = 0; k < length; ++k) {
+        const T v = static_cast<T>(value(k));
+        std::memcpy(out.data() + at + k * sizeof(T), &v, sizeof(T));
+    }
+}
+
 }  // namespace detail
+
+template <class Value>
+void append_ints(std::string& out, IntType type, std::uint64_t length, Value&& value) {
+    switch (type.bytes) {
+        case 1: return detail::append_as<std::int8_t>(out, length, value);
+        case 2: return detail::append_as<std::int16_t>(out, length, value);
+        case 4: return detail::append_as<std::int32_t>(out, length, value);
+        default: return detail::append_as<std::int64_t>(out, length, value);
+    }
+}
 
 template <class Value>
 void write_ints(const ByteSink& sink, IntType type, std::uint64_t length, Value&& value) {

@@ -134,6 +134,42 @@ def atlas_files_are_consistent():
     atlas(TAXI, "policies/taxi-v3/optimal.csv", again)
     for name in ("action.npy", "region.npy", "rho.npy", "nearest.npy", "regions.csv", "atlas.json"):
         check(open(os.path.join(out, name), "rb").read() == open(os.path.join(again, name), "rb").read(), name)
+    # --render keeps the arrays in memory instead of streaming them: the same bytes
+    kept = os.path.join(TMP, "atlas-kept")
+    atlas(TAXI, "policies/taxi-v3/optimal.csv", kept, "--render", os.path.join(TMP, "atlas-kept.svg"))
+    check(sorted(os.listdir(kept)) == sorted(os.listdir(out)), os.listdir(kept))
+    for name in os.listdir(out):
+        check(open(os.path.join(out, name), "rb").read() == open(os.path.join(kept, name), "rb").read(), name)
+
+
+def limited_file_size(limit):
+    """For subprocess' preexec_fn: files of at most `limit` bytes (a full disk, as
+    write(2) sees it: EFBIG), SIGXFSZ ignored so that the write fails, not the process."""
+    def apply():
+        import resource
+        import signal
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
+
+
+@test
+def a_full_disk_writes_nothing():
+    """Each file of the atlas in turn cannot be written whole: one line naming
+    --out, exit 2, no DIR and no staging directory beside it. With --render the
+    picture, staged first, is what fails (and names itself)."""
+    parent = os.path.join(TMP, "full")
+    os.makedirs(parent)
+    for limit in (100, 700, 1100):  # inside the headers, action.npy's body, nearest.npy's
+        for extra in ([], ["--render", os.path.join(TMP, f"full-{limit}.svg")]):
+            out = os.path.join(parent, "atlas")
+            r = subprocess.run([RRCF, "atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--out",
+                                out, "--quiet", *extra], cwd=SRC, capture_output=True, text=True, timeout=60,
+                               preexec_fn=limited_file_size(limit))
+            named = extra[1] if extra else out
+            check(r.returncode == 2 and r.stderr.startswith(f"rrcf: error: {named}: cannot write: File too large")
+                  and len(r.stderr.splitlines()) == 1, (limit, extra, r.returncode, r.stderr))
+            check(os.listdir(parent) == [], (limit, extra, os.listdir(parent)))
 
 
 @test
@@ -157,15 +193,15 @@ def bad_atlas_setups_write_nothing():
                  if "file.txt" in args[-1] else "--quiet")
         check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (args, r.stderr))
     check(not os.path.exists(os.path.join(TMP, "huge")), "a refused atlas left a directory")
-    # 250^4 states fit the arrays but not this machine (18 bytes a state at once).
+    # 2^32 - 1 states fit the arrays but not this machine: one factor cannot be
+    # split into slabs, so the transform holds its 20 bytes a state at once.
     physical_mib = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGESIZE") / 2 ** 20
-    if physical_mib * 0.8 < 67055:
+    if physical_mib * 0.8 < 86015:
         big = os.path.join(TMP, "big.yaml")
         with open(big, "w") as f:
-            f.write("name: big\nfactors:\n" + "".join(f"  - {{name: f{i}, kind: numeric, range: [0, 249]}}\n"
-                                                       for i in range(4)) + "actions: [a, b]\n")
+            f.write("name: big\nfactors:\n  - {name: f0, kind: numeric, range: [0, 4294967294]}\nactions: [a, b]\n")
         r = rrcf("atlas", "--spec", big, "--policy", "policies/taxi-v3/optimal.csv", "--out", os.path.join(TMP, "big"))
-        check(r.returncode == 2 and "--spec: an atlas of 3906250000 states needs 67055 MiB, more than 80% of" in r.stderr
+        check(r.returncode == 2 and "--spec: an atlas of 4294967295 states needs 86015 MiB, more than 80% of" in r.stderr
               and len(r.stderr.splitlines()) == 1 and not os.path.exists(os.path.join(TMP, "big")), r.stderr)
     check({n: open(os.path.join(out, n), "rb").read() for n in os.listdir(out)} == before, "the existing atlas changed")
     for args, fragment in ((["--out", out, "--overwrite", "--render", os.path.join(out, "pic.svg")],

@@ -7,14 +7,21 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <mutex>
 
+#include "core/slab_plan.hpp"
 #include "helpers.hpp"
 #include "random_case.hpp"
 #include "random_validity.hpp"
 #include "report/npy_writer.hpp"
 #include "rrcf/atlas.hpp"
+#include "rrcf/atlas_files.hpp"
+#include "rrcf/policy_file.hpp"
 #include "rrcf/search.hpp"
 
 using namespace rrcf;
@@ -22,12 +29,22 @@ using namespace rrcf::test;
 
 namespace {
 
-void require_atlas_is_explain(const Case& c, const StateFilter* validity, unsigned jobs) {
+// A transform budget that splits `space` into slabs where a split exists (the
+// slabs and a column of every slab within it: about the square root of the
+// states, in cells of 16 bytes); `variant` varies the blocks of columns.
+std::uint64_t split_budget(const Space& space, int variant) {
+    const auto root = static_cast<std::uint64_t>(std::ceil(std::sqrt(static_cast<double>(space.size))));
+    return 16 * (root + static_cast<std::uint64_t>(variant % 5) * root / 2);
+}
+bool splits(const Space& space, std::uint64_t budget) { return plan_slabs(space, 16, budget).slabs > 1; }
+
+void require_atlas_is_explain(const Case& c, const StateFilter* validity, unsigned jobs, std::uint64_t slab_bytes = 0) {
     FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
     AtlasOptions ao;
     ao.validity = validity;
     ao.jobs = jobs;
     ao.batch_size = 7;
+    ao.slab_bytes = slab_bytes;
     const Atlas atlas = compute_atlas(c.space, policy, ao);
     REQUIRE(!atlas.interrupted);
     std::uint64_t valid = 0;
@@ -113,28 +130,37 @@ void check_large_atlas(const Space& sp, std::mt19937_64& rng) {
 
 }  // namespace
 
+// Every other space through the transform's slabs (AtlasOptions::slab_bytes),
+// where its factors allow a split.
 TEST_CASE("the atlas equals explain for every state of random spaces", "[atlas][crosscheck]") {
     std::mt19937_64 rng(20261214);
+    int split = 0;
     for (int iteration = 0; iteration < 300; ++iteration) {
         const Case c = random_case(rng);
-        INFO("iteration " << iteration << " size " << c.space.size);
-        require_atlas_is_explain(c, nullptr, 1 + iteration % 2);
+        const std::uint64_t budget = iteration % 2 ? split_budget(c.space, iteration / 2) : 0;
+        split += splits(c.space, budget);
+        INFO("iteration " << iteration << " size " << c.space.size << " slab budget " << budget);
+        require_atlas_is_explain(c, nullptr, 1 + iteration / 2 % 2, budget);
     }
+    CHECK(split > 50);
 }
 
 TEST_CASE("under constraints the atlas equals explain --cf-search ball for every valid state", "[atlas][crosscheck]") {
     std::mt19937_64 rng(1412);
-    int n = 0;
+    int n = 0, split = 0;
     for (int iteration = 0; iteration < 400 && n < 300; ++iteration) {
         Case c;
         RandomValidity v;
         if (!constrained_case(rng, c, v)) continue;
         ++n;
         const auto filter = make_state_filter(c.space, v.validity);
-        INFO("iteration " << iteration << " size " << c.space.size);
-        require_atlas_is_explain(c, filter.get(), 1 + iteration % 2);
+        const std::uint64_t budget = n % 2 ? split_budget(c.space, n / 2) : 0;
+        split += splits(c.space, budget);
+        INFO("iteration " << iteration << " size " << c.space.size << " slab budget " << budget);
+        require_atlas_is_explain(c, filter.get(), 1 + n / 2 % 2, budget);
     }
     CHECK(n == 300);
+    CHECK(split > 50);
 }
 
 // Strides above the transform's block of 256 lines, and not a multiple of it,
@@ -276,9 +302,9 @@ TEST_CASE("an atlas refuses what its arrays cannot hold", "[atlas]") {
 
 TEST_CASE("the rho histogram counts every valid state's rho, dense and sparse", "[atlas]") {
     constexpr std::uint32_t kNone = Atlas::kNone, kDense = 1u << 20;
-    const std::vector<std::uint32_t> rhos = {3,         0,         kDense - 1, 1,     3,     kDense, kDense + 7,
-                                             kNone,     1000,      kDense + 7, 12345, kNone, 1,      kDense - 1,
-                                             kNone - 1, 200000000, 7};
+    const std::vector<std::uint32_t> rhos = {3,          0,          kDense - 1, 1,          3,     kDense,
+                                             kDense + 7, kNone,      1000,       kDense + 7, 12345, kNone,
+                                             1,          kDense - 1, kNone - 1,  200000000,  7};
     Atlas a;
     for (std::size_t i = 0; i < rhos.size(); ++i) {
         a.action.push_back(static_cast<std::int16_t>(i % 3));
@@ -293,4 +319,181 @@ TEST_CASE("the rho histogram counts every valid state's rho, dense and sparse", 
     CHECK(h.none == none);
     CHECK(h.counts == std::vector<std::pair<Distance, std::uint64_t>>(expected.begin(), expected.end()));
     CHECK(rho_histogram(Atlas{}).counts.empty());
+}
+
+namespace {
+
+// An AtlasStream into memory that notes what a stream may not see: actions out
+// of order, a state's rho twice, a scratch byte read before it was written.
+// (Catch2's REQUIRE is for the calling thread: the arena's calls only note.)
+class RecordingStream final : public AtlasStream {
+public:
+    explicit RecordingStream(StateIndex n) : rho_(n, 0), nearest_(n, 0), told_(n, 0) {}
+    void actions(StateIndex first, const std::int16_t* action, std::size_t count) override {
+        ordered_ = ordered_ && first == action_.size();
+        action_.insert(action_.end(), action, action + count);
+    }
+    void rho(StateIndex first, const std::uint32_t* rho, const std::uint32_t* nearest, std::size_t count) override {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        for (std::size_t i = 0; i < count; ++i) {
+            rho_.at(first + i) = rho[i];
+            nearest_.at(first + i) = nearest[i];
+            ++told_.at(first + i);
+        }
+    }
+    void write_scratch(std::uint64_t offset, const void* data, std::size_t bytes) override {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        if (scratch_.size() < offset + bytes) scratch_.resize(offset + bytes), written_.resize(offset + bytes);
+        std::memcpy(scratch_.data() + offset, data, bytes);
+        std::fill_n(written_.begin() + static_cast<std::ptrdiff_t>(offset), bytes, true);
+    }
+    void read_scratch(std::uint64_t offset, void* data, std::size_t bytes) override {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        unwritten_read_ =
+            unwritten_read_ || offset + bytes > written_.size() ||
+            !std::all_of(written_.begin() + static_cast<std::ptrdiff_t>(offset),
+                         written_.begin() + static_cast<std::ptrdiff_t>(offset + bytes), [](bool w) { return w; });
+        if (!unwritten_read_) std::memcpy(data, scratch_.data() + offset, bytes);
+    }
+
+    std::vector<std::int16_t> action_;
+    std::vector<std::uint32_t> rho_, nearest_;
+    std::vector<int> told_;
+    std::vector<unsigned char> scratch_;
+    bool ordered_ = true, unwritten_read_ = false;
+
+private:
+    std::mutex mutex_;
+    std::vector<bool> written_;
+};
+
+// Streamed with `actions` (1-byte actions where at most 255) and `budget`
+// against kept: the same arrays, every rho told once, the same regions.
+void require_streamed_is_kept(const Space& sp, const std::vector<ActionId>& actions, std::size_t n_actions,
+                              std::uint64_t budget, unsigned jobs) {
+    FunctionPolicy policy([&](StateIndex s) { return actions[s]; });
+    AtlasOptions kept_options;
+    kept_options.jobs = jobs;
+    const Atlas kept = compute_atlas(sp, policy, kept_options);
+    RecordingStream stream(sp.size);
+    AtlasOptions o = kept_options;
+    o.stream = &stream;
+    o.slab_bytes = budget;
+    o.actions = n_actions;
+    const Atlas streamed = compute_atlas(sp, policy, o);
+    REQUIRE(stream.ordered_);
+    REQUIRE(!stream.unwritten_read_);
+    REQUIRE(std::all_of(stream.told_.begin(), stream.told_.end(), [](int n) { return n == 1; }));
+    REQUIRE(streamed.action.empty());
+    REQUIRE(streamed.rho.empty());
+    REQUIRE(std::equal(stream.action_.begin(), stream.action_.end(), kept.action.begin(), kept.action.end()));
+    REQUIRE(std::equal(stream.rho_.begin(), stream.rho_.end(), kept.rho.begin(), kept.rho.end()));
+    REQUIRE(std::equal(stream.nearest_.begin(), stream.nearest_.end(), kept.nearest.begin(), kept.nearest.end()));
+    REQUIRE(streamed.region == kept.region);
+    REQUIRE(streamed.regions.size() == kept.regions.size());
+    for (std::size_t r = 0; r < kept.regions.size(); ++r) {
+        REQUIRE(streamed.regions[r].representative == kept.regions[r].representative);
+        REQUIRE(streamed.regions[r].action == kept.regions[r].action);
+        REQUIRE(streamed.regions[r].size == kept.regions[r].size);
+        REQUIRE(!streamed.regions[r].min_rho);  // the stream saw rho, not the atlas
+    }
+    const std::uint64_t cell = *std::max_element(actions.begin(), actions.end()) > 254 ? 20 : 16;  // wide candidates
+    const bool scratched = plan_slabs(sp, cell, budget).slabs > 1;
+    REQUIRE(stream.scratch_.empty() != scratched);
+}
+
+}  // namespace
+
+// Random spaces with 1-byte actions (up to 255: the spec's count given) and
+// 2-byte ones (300, or no count), one slab and several; and spaces of up to
+// 307,200 states split into slabs for two jobs.
+TEST_CASE("a streamed atlas streams the kept one's arrays, slab by slab", "[atlas][crosscheck]") {
+    std::mt19937_64 rng(1213);
+    int split = 0;
+    for (int iteration = 0; iteration < 120; ++iteration) {
+        Case c = random_case(rng);
+        const std::size_t n_actions = iteration % 3 == 0 ? 255 : iteration % 3 == 1 ? 300 : 0;
+        if (n_actions) c.actions = blobby_actions(c.space, rng, static_cast<int>(n_actions), 20, 3, 10);
+        const std::uint64_t budget = iteration % 4 == 3 ? 0 : split_budget(c.space, iteration);
+        split += splits(c.space, budget);
+        INFO("iteration " << iteration << " size " << c.space.size << " actions " << n_actions << " budget " << budget);
+        require_streamed_is_kept(c.space, c.actions, n_actions, budget, 1 + iteration % 2);
+    }
+    CHECK(split > 40);
+    const Space large = make_space(
+        {numeric("a", 0, 63), cyclic("h", 8), categorical("c", {"p", "q", "r", "s"}, 4), numeric("b", 0, 149, 2)},
+        Metric::hybrid);
+    const std::vector<ActionId> actions = blobby_actions(large, rng, 4, 12, 1, 2);
+    for (const std::uint64_t budget : {std::uint64_t{1} << 16, std::uint64_t{1} << 18}) {
+        INFO("large space, budget " << budget);
+        REQUIRE(splits(large, budget));
+        require_streamed_is_kept(large, actions, 4, budget, 2);
+    }
+}
+
+TEST_CASE("a streamed atlas answers actions in the width it holds them", "[atlas]") {
+    const Space sp = make_space({numeric("x", 0, 3)}, Metric::hybrid);
+    FunctionPolicy answers_255([](StateIndex) { return 255; });
+    RecordingStream stream(sp.size);
+    AtlasOptions o;
+    o.stream = &stream;
+    o.actions = 255;  // 1-byte actions: 255 is not one of them
+    CHECK_THROWS_WITH(compute_atlas(sp, answers_255, o), Catch::Contains("0..254"));
+    o.actions = 256;  // 2-byte actions
+    RecordingStream wide(sp.size);
+    o.stream = &wide;
+    CHECK(compute_atlas(sp, answers_255, o).regions.size() == 1);
+    CHECK(wide.action_ == std::vector<std::int16_t>(4, 255));
+}
+
+namespace {
+
+std::map<std::string, std::string> files_in(const std::string& dir) {
+    std::map<std::string, std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        std::ifstream in(e.path(), std::ios::binary);
+        files[e.path().filename().string()] = std::string(std::istreambuf_iterator<char>(in), {});
+    }
+    return files;
+}
+
+}  // namespace
+
+// rrcf atlas streams its files unless --render keeps the arrays: both ways
+// must give the same bytes, through the transform's scratch file too.
+TEST_CASE("a streamed atlas directory holds the kept one's bytes", "[atlas]") {
+    const Spec spec = taxi_spec();
+    const PolicyFile file = identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/optimal.csv");
+    std::mt19937_64 rng(5);
+    const std::vector<ActionId> actions = blobby_actions(spec.space, rng, 6, 30, 3, 5);
+    FunctionPolicy policy([&](StateIndex s) { return actions[s]; });
+    const std::string root = temp_dir();
+    const Atlas kept = compute_atlas(spec.space, policy, {});
+    write_atlas_dir(root + "/kept", {spec, file, {}, kept}, false);
+    for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{800}}) {
+        INFO("budget " << budget);
+        REQUIRE(splits(spec.space, budget) == (budget > 0));
+        const std::string dir = root + "/streamed" + std::to_string(budget);
+        const Atlas streamed = write_streamed_atlas_dir(dir, {spec, file, {}}, false, [&](AtlasStream& stream) {
+            AtlasOptions o;
+            o.stream = &stream;
+            o.slab_bytes = budget;
+            o.actions = spec.actions.size();
+            return compute_atlas(spec.space, policy, o);
+        });
+        REQUIRE(files_in(dir) == files_in(root + "/kept"));  // no scratch left either
+        REQUIRE(files_in(dir).size() == 6);
+        for (std::size_t r = 0; r < kept.regions.size(); ++r)
+            REQUIRE(streamed.regions[r].min_rho == kept.regions[r].min_rho);
+    }
+    const std::atomic<bool> stop{true};
+    const Atlas interrupted = write_streamed_atlas_dir(root + "/stopped", {spec, file, {}}, false, [&](AtlasStream& s) {
+        AtlasOptions o;
+        o.stream = &s;
+        o.interrupt = &stop;
+        return compute_atlas(spec.space, policy, o);
+    });
+    CHECK(interrupted.interrupted);
+    CHECK(std::distance(std::filesystem::directory_iterator(root), {}) == 3);  // kept, streamed0, streamed800
+    std::filesystem::remove_all(root);
 }
