@@ -370,10 +370,11 @@ private:
 // Streamed with `actions` (1-byte actions where at most 255) and `budget`
 // against kept: the same arrays, every rho told once, the same regions.
 void require_streamed_is_kept(const Space& sp, const std::vector<ActionId>& actions, std::size_t n_actions,
-                              std::uint64_t budget, unsigned jobs) {
+                              std::uint64_t budget, unsigned jobs, const StateFilter* validity = nullptr) {
     FunctionPolicy policy([&](StateIndex s) { return actions[s]; });
     AtlasOptions kept_options;
     kept_options.jobs = jobs;
+    kept_options.validity = validity;
     const Atlas kept = compute_atlas(sp, policy, kept_options);
     RecordingStream stream(sp.size);
     AtlasOptions o = kept_options;
@@ -405,8 +406,9 @@ void require_streamed_is_kept(const Space& sp, const std::vector<ActionId>& acti
 }  // namespace
 
 // Random spaces with 1-byte actions (up to 255: the spec's count given) and
-// 2-byte ones (300, or no count), one slab and several; and spaces of up to
-// 307,200 states split into slabs for two jobs.
+// 2-byte ones (300, or no count), one slab and several, with and without
+// constraints (invalid states); and a space of 307,200 states split into
+// slabs for two jobs.
 TEST_CASE("a streamed atlas streams the kept one's arrays, slab by slab", "[atlas][crosscheck]") {
     std::mt19937_64 rng(1213);
     int split = 0;
@@ -420,6 +422,20 @@ TEST_CASE("a streamed atlas streams the kept one's arrays, slab by slab", "[atla
         require_streamed_is_kept(c.space, c.actions, n_actions, budget, 1 + iteration % 2);
     }
     CHECK(split > 40);
+    int constrained = 0;
+    for (int iteration = 0; iteration < 200 && constrained < 60; ++iteration) {
+        Case c;
+        RandomValidity v;
+        if (!constrained_case(rng, c, v)) continue;
+        const auto filter = make_state_filter(c.space, v.validity);
+        const std::uint64_t budget = split_budget(c.space, constrained);
+        split += splits(c.space, budget);
+        INFO("constrained " << constrained << " size " << c.space.size << " budget " << budget);
+        require_streamed_is_kept(c.space, c.actions, constrained % 2 ? 255 : 0, budget, 1 + constrained % 2,
+                                 filter.get());
+        ++constrained;
+    }
+    CHECK(constrained == 60);
     const Space large = make_space(
         {numeric("a", 0, 63), cyclic("h", 8), categorical("c", {"p", "q", "r", "s"}, 4), numeric("b", 0, 149, 2)},
         Metric::hybrid);
