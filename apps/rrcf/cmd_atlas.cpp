@@ -93,8 +93,9 @@ public:
         };
         Atlas atlas;
         if (streamed) {
-            atlas = write_streamed_atlas_dir(out_, {spec, file, policy->settings()}, overwrite_,
-                                             [&](AtlasStream& stream) { return compute(&stream); });
+            atlas = write_streamed_atlas_dir(
+                out_, {spec, file, policy->settings()}, overwrite_,
+                [&](AtlasStream& stream) { return compute(&stream); }, &g_interrupted);
             progress.clear();
             if (atlas.interrupted) return interrupted();
         } else {

@@ -20,7 +20,9 @@
 // actions, rho and nearest go to the stream as they are computed, the
 // transform works slab by slab (AtlasOptions::slab_bytes) through the
 // stream's scratch, and the atlas holds only the actions (1 byte a state for
-// at most 255 actions, else 2) and the regions' labels (4).
+// at most 255 actions, else 2) and the regions' labels (4); besides, a slab or
+// a block of columns a thread. Where the space does not split (see
+// core/slab_plan.hpp), the transform holds its 16 or 20 bytes a state at once.
 //
 // Part of the search core: it knows only the space, a policy, a filter and a
 // stream (an interface; the files behind it are the report layer's).
@@ -73,7 +75,7 @@ struct AtlasOptions {
     // Otherwise the passes of the inner factors run slab by slab (a slab: one
     // value of the outer factors), then the outer ones a block of columns at a
     // time, through the stream's scratch (an in-memory one without a stream).
-    // One slab where no split keeps a column of every slab within it.
+    // One slab where no split keeps a wide enough block of every slab within it (core/slab_plan.hpp).
     std::uint64_t slab_bytes = 0;
     // How many actions the policy may answer (the spec's); 0: up to 32768.
     std::size_t actions = 0;

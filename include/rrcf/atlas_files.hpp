@@ -4,6 +4,7 @@
 // signed integer type that fits, -1 for an invalid state, rho -2 and nearest -1
 // where no other action lies in the slice), regions.csv, and atlas.json
 // (schema rrcf.atlas/1).
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -41,10 +42,13 @@ struct AtlasSource {
 // run compute_atlas with `stream` as its AtlasOptions::stream, whose arrays go
 // to DIR's staging directory as they come (the transform's scratch too, 16 or
 // 20 bytes a state, removed when done). The same bytes as write_atlas_dir.
-// Returns the atlas (regions and labels, min_rho filled); an interrupted one
-// puts nothing in place. Throws as write_atlas_dir, and what compute throws.
+// Returns the atlas (regions and labels, min_rho filled). Interrupted (the
+// atlas says so, or `interrupt` is set once it is computed or its files
+// written), it puts nothing in place and says so in the atlas it returns.
+// Throws as write_atlas_dir, and what compute throws.
 Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source, bool overwrite,
-                               const std::function<Atlas(AtlasStream&)>& compute);
+                               const std::function<Atlas(AtlasStream&)>& compute,
+                               const std::atomic<bool>* interrupt = nullptr);
 
 // The check made before any work: throws as write_atlas_dir would for DIR itself.
 void check_atlas_dir(const std::string& dir, bool overwrite);

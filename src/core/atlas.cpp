@@ -131,16 +131,27 @@ Lines lines_of(const Space& space, std::size_t j) {
 
 bool perturbable(const Space& space, std::size_t j) { return !space.factors[j].frozen && space.factors[j].size > 1; }
 
-// The largest distance the transform computes; nullopt where it passes what
-// the wide candidates hold. Not only the largest in a slice: within a pass a
-// candidate is offered one step on from where it lies, and along a cyclic
-// factor it may lie the long way round (n - 1 steps) until the short way
+// The factors' passes in the order the transform runs them under `plan`: in
+// index order for one slab; the inner factors', then the outer ones' for several.
+std::vector<std::size_t> pass_order(const Space& space, const SlabPlan& plan) {
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < space.factors.size(); ++i) {
+        const std::size_t j = (plan.inner + i) % space.factors.size();
+        if (perturbable(space, j)) order.push_back(j);
+    }
+    return order;
+}
+
+// The largest distance the transform computes in that order; nullopt where it
+// passes what the wide candidates hold. Not only the largest in a slice: within
+// a pass a candidate is offered one step on from where it lies, and along a
+// cyclic factor it may lie the long way round (n - 1 steps) until the short way
 // arrives, so a pass adds up to n steps (one for a categorical factor) to the
-// largest distance of the passes before it.
-std::optional<std::uint64_t> widest_distance(const Space& space) {
+// largest distance of the passes before it. The order changes the bound, not
+// the answer.
+std::optional<std::uint64_t> widest_distance(const Space& space, const std::vector<std::size_t>& order) {
     std::uint64_t before = 0, widest = 0;
-    for (std::size_t j = 0; j < space.factors.size(); ++j) {
-        if (!perturbable(space, j)) continue;
+    for (std::size_t j : order) {
         const Factor& f = space.factors[j];
         const FactorKind kind = space.metric_kinds[j];
         const std::uint64_t far = kind == FactorKind::numeric       ? f.size - 1
@@ -158,20 +169,37 @@ std::optional<std::uint64_t> widest_distance(const Space& space) {
     return widest;
 }
 
-std::uint64_t check_fits(const Space& space) {
+void check_fits(const Space& space) {
     if (space.size > kMaxAtlasStates)
         throw std::invalid_argument("the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
                                     std::to_string(kMaxAtlasStates));
-    const auto widest = widest_distance(space);
-    if (!widest)
+    if (!widest_distance(space, pass_order(space, {})))
         throw std::invalid_argument(
             "distances in this space pass 2^32 - 2 (the largest in a slice, plus one round of a factor's values "
             "that the transform may take): too far for an atlas");
-    return *widest;
 }
 
-bool compact_fits(std::uint64_t widest, std::int64_t actions) {
-    return widest <= CompactCandidate::kMaxDistance && actions - 1 <= CompactCandidate::kMaxAction;
+// The transform's candidates and slabs: the first of compact in slabs, wide in
+// slabs, compact in one, wide in one whose distances (in its order) and
+// actions (`actions` of them) its candidates hold. Wide in one holds whatever
+// check_fits let through.
+struct TransformChoice {
+    bool compact = false;
+    SlabPlan plan;
+};
+
+TransformChoice choose_transform(const Space& space, std::int64_t actions, std::uint64_t budget) {
+    for (const std::uint64_t b : {budget, std::uint64_t{0}}) {
+        for (const bool compact : {true, false}) {
+            if (compact && actions - 1 > CompactCandidate::kMaxAction) continue;
+            const std::uint64_t cell = 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate));
+            const SlabPlan plan = plan_slabs(space, cell, b);
+            const auto widest = widest_distance(space, pass_order(space, plan));
+            if (widest && *widest <= (compact ? CompactCandidate::kMaxDistance : WideCandidate::kMaxDistance))
+                return {compact, plan};
+        }
+    }
+    return {false, plan_slabs(space, 2 * sizeof(WideCandidate), 0)};
 }
 
 // An action as the atlas holds it: 1 byte where at most 255 are answered
@@ -186,7 +214,7 @@ public:
         : space_(space), policy_(policy), o_(o), arena_(arena_threads(o.jobs)) {}
 
     Atlas build() {
-        const std::uint64_t widest = check_fits(space_);
+        check_fits(space_);
         auto started = std::chrono::steady_clock::now();
         const auto lap = [&started] {
             const auto now = std::chrono::steady_clock::now();
@@ -197,10 +225,13 @@ public:
         std::int16_t most = -1;
         if (!ask_policy(most)) return interrupted();
         atlas_.ask_s = lap();
-        const bool done = compact_fits(widest, most + 1) ? transform<CompactCandidate>() : transform<WideCandidate>();
+        const TransformChoice choice = choose_transform(space_, most + 1, o_.slab_bytes);
+        const bool done =
+            choice.compact ? transform<CompactCandidate>(choice.plan) : transform<WideCandidate>(choice.plan);
         if (!done) return interrupted();
         atlas_.transform_s = lap();
         label_regions();
+        if (stop()) return interrupted();
         atlas_.label_s = lap();
         if constexpr (std::is_same_v<A, std::int16_t>)
             if (!o_.stream) atlas_.action = std::move(action_);
@@ -328,10 +359,16 @@ private:
 
     // rho and the nearest state of states first .. first + count - 1, whose
     // transformed cells start at `cells`, to `out`, 64 Ki at a time.
+    struct RhoBuffers {
+        std::vector<std::uint32_t> rho, nearest;
+    };
     template <class C>
-    void read_off(const Nearest<C>* cells, StateIndex first, StateIndex count, const RhoOut& out) const {
+    void read_off(const Nearest<C>* cells, StateIndex first, StateIndex count, const RhoOut& out,
+                  RhoBuffers& buffers) const {
         constexpr StateIndex kChunk = StateIndex{1} << 16;
-        std::vector<std::uint32_t> rho(std::min(count, kChunk)), nearest(rho.size());
+        std::vector<std::uint32_t>&rho = buffers.rho, &nearest = buffers.nearest;
+        rho.resize(std::min(count, kChunk));
+        nearest.resize(rho.size());
         for (StateIndex i = 0; i < count; i += kChunk) {
             const StateIndex n = std::min(kChunk, count - i);
             for (StateIndex k = 0; k < n; ++k) {
@@ -354,8 +391,7 @@ private:
     }
 
     template <class C>
-    bool transform() {
-        const SlabPlan plan = plan_slabs(space_, sizeof(Nearest<C>), o_.slab_bytes);
+    bool transform(const SlabPlan& plan) {
         const RhoOut out = rho_out(plan);
         if (plan.slabs == 1) return transform_whole<C>(out);
         return transform_slabs<C>(plan, out);
@@ -400,8 +436,9 @@ private:
             if (o_.progress) o_.progress("distance transform", i + 1, all.size());
         }
         constexpr StateIndex kReleaseEvery = StateIndex{1} << 18;
+        RhoBuffers buffers;
         for (StateIndex s = 0; s < space_.size; s += kReleaseEvery) {
-            read_off(cells.data() + s, s, std::min(kReleaseEvery, space_.size - s), out);
+            read_off(cells.data() + s, s, std::min(kReleaseEvery, space_.size - s), out, buffers);
             release_front(cells, s + kReleaseEvery);
         }
         return true;
@@ -425,10 +462,14 @@ private:
             std::memcpy(data, memory.data() + at, bytes);
         };
         const std::vector<std::size_t> inner = passes(plan.inner, space_.factors.size());
-        tbb::enumerable_thread_specific<std::vector<Nearest<C>>> buffers;
+        struct Buffers {
+            StateArray<Nearest<C>> cells;  // a slab, then a block of columns
+            RhoBuffers rho;
+        };
+        tbb::enumerable_thread_specific<Buffers> buffers;
         std::atomic<bool> stopped{false};
         run(plan.slabs, 1, [&](StateIndex begin, StateIndex end) {
-            std::vector<Nearest<C>>& cells = buffers.local();
+            StateArray<Nearest<C>>& cells = buffers.local().cells;
             cells.resize(plan.slab);
             for (StateIndex t = begin; t < end && !(stopped = stop()); ++t) {
                 seed(cells.data(), t * plan.slab, plan.slab);
@@ -441,7 +482,7 @@ private:
         const std::vector<std::size_t> outer = passes(0, plan.inner);
         const StateIndex columns = (plan.slab + plan.width - 1) / plan.width;
         run(columns, 1, [&](StateIndex begin, StateIndex end) {
-            std::vector<Nearest<C>>& cells = buffers.local();
+            auto& [cells, rho] = buffers.local();
             for (StateIndex c = begin; c < end && !(stopped = stop()); ++c) {
                 const StateIndex from = c * plan.width, width = std::min(plan.width, plan.slab - from);
                 cells.resize(plan.slabs * width);
@@ -450,7 +491,7 @@ private:
                 for (std::size_t j : outer)
                     pass(cells.data(), j, space_.strides[j] / plan.slab * width, cells.size(), false);
                 for (StateIndex t = 0; t < plan.slabs; ++t)
-                    read_off(cells.data() + t * width, t * plan.slab + from, width, out);
+                    read_off(cells.data() + t * width, t * plan.slab + from, width, out, rho);
             }
         });
         if (stopped || stop()) return false;
@@ -585,16 +626,12 @@ private:
 
 namespace {
 
-std::uint64_t cell_bytes(const Space& space, std::size_t actions) {
-    const auto widest = widest_distance(space);
-    const bool compact = widest && compact_fits(*widest, static_cast<std::int64_t>(actions));
-    return 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate));
-}
+std::uint64_t cell_bytes(bool compact) { return 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate)); }
 
 }  // namespace
 
 std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::size_t atlases) {
-    const std::uint64_t transform = cell_bytes(space, actions);
+    const std::uint64_t transform = cell_bytes(choose_transform(space, static_cast<std::int64_t>(actions), 0).compact);
     const std::uint64_t arrays = sizeof(std::int16_t) + 3 * sizeof(std::uint32_t);
     return space.size *
            ((std::max<std::size_t>(atlases, 1) - 1) * arrays + std::max(sizeof(std::int16_t) + transform, arrays));
@@ -602,8 +639,9 @@ std::uint64_t atlas_memory_bytes(const Space& space, std::size_t actions, std::s
 
 std::uint64_t streamed_atlas_memory_bytes(const Space& space, std::size_t actions, std::uint64_t slab_bytes,
                                           unsigned jobs) {
-    const std::uint64_t action = actions > 0 && actions <= 255 ? 1 : 2, cell = cell_bytes(space, actions);
-    const SlabPlan plan = plan_slabs(space, cell, slab_bytes);
+    const TransformChoice t = choose_transform(space, static_cast<std::int64_t>(actions), slab_bytes);
+    const std::uint64_t action = actions > 0 && actions <= 255 ? 1 : 2, cell = cell_bytes(t.compact);
+    const SlabPlan& plan = t.plan;
     const std::uint64_t held = plan.slabs == 1 ? space.size * cell
                                                : static_cast<std::uint64_t>(arena_threads(jobs)) * cell *
                                                      std::max(plan.slab, plan.slabs * plan.width);

@@ -11,7 +11,11 @@ namespace rrcf {
 // consecutive states (one value of the factors before `inner`), then those of
 // the factors before it on blocks of `width` columns (the same offset in every
 // slab). One slab (inner 0) where the whole space fits `budget`, the budget is
-// 0, or no split keeps a column of every slab within it.
+// 0, or no split keeps a block of every slab within it whose rows take at
+// least budget / kReadsPerBudget bytes (8 KiB of a 32 MiB budget: a narrower
+// block is read back a few bytes a call).
+inline constexpr std::uint64_t kReadsPerBudget = 4096;
+
 struct SlabPlan {
     std::size_t inner = 0;
     StateIndex slab = 0, slabs = 1, width = 0;

@@ -1,9 +1,11 @@
 #include "rrcf/atlas_files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -130,14 +132,16 @@ void write_regions_csv(const ByteSink& sink, const AtlasInput& in) {
 }
 
 // A file of the staging directory written (and read) at offsets, by several
-// threads at once; `shown` names it in errors (the user's --out). With
-// `scratch` it is unlinked at once: it never outlives the process.
+// threads at once, or appended to by one; `shown` names it in errors (the
+// user's --out). With `scratch` it is unlinked at once: it never outlives the
+// process. Mode 0644, as every output of rrcf.
 class OffsetFile {
 public:
     OffsetFile(const fs::path& path, std::string shown, bool scratch) : shown_(std::move(shown)) {
         fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-        if (fd_ < 0) fail(errno);
+        if (fd_ < 0) fail(errno, "write");
         if (scratch) ::unlink(path.c_str());
+        ::fchmod(fd_, 0644);
     }
     ~OffsetFile() {
         if (fd_ >= 0) ::close(fd_);
@@ -150,7 +154,7 @@ public:
             const ssize_t n =
                 ::pwrite(fd_, static_cast<const char*>(data) + done, bytes - done, static_cast<off_t>(at + done));
             if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+            if (n <= 0) fail(n < 0 ? errno : ENOSPC, "write");
             done += static_cast<std::size_t>(n);
         }
     }
@@ -159,25 +163,32 @@ public:
             const ssize_t n =
                 ::pread(fd_, static_cast<char*>(data) + done, bytes - done, static_cast<off_t>(at + done));
             if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) fail(n < 0 ? errno : EIO);  // short: the scratch lost bytes
+            if (n <= 0) fail(n < 0 ? errno : EIO, "read back its scratch");  // short: bytes were lost
             done += static_cast<std::size_t>(n);
         }
     }
+    // Appends at the end of what append wrote (one thread).
+    ByteSink appender() {
+        return [this](const char* data, std::size_t bytes) {
+            write(appended_, data, bytes);
+            appended_ += bytes;
+        };
+    }
     void close() {
-        const int failure = ::fsync(fd_) != 0 ? errno : 0;
-        if (::close(fd_) != 0 && !failure) fail(errno);
+        const int synced = ::fsync(fd_) != 0 ? errno : 0, closed = ::close(fd_) != 0 ? errno : 0;
         fd_ = -1;
-        if (failure) fail(failure);
+        if (synced || closed) fail(synced ? synced : closed, "write");
     }
 
 private:
-    [[noreturn]] void fail(int error) const {
-        throw OutputError(shown_, std::string("cannot write: ") + std::strerror(error),
+    [[noreturn]] void fail(int error, const char* doing) const {
+        throw OutputError(shown_, std::string("cannot ") + doing + ": " + std::strerror(error),
                           "check free disk space and permissions");
     }
 
     std::string shown_;
     int fd_ = -1;
+    std::uint64_t appended_ = 0;
 };
 
 // The values value(0), value(1), ... of `type`, 64 Ki at a time, at `at` onwards.
@@ -199,7 +210,7 @@ void write_ints_at(const OffsetFile& file, std::uint64_t at, npy::IntType type, 
 class AtlasFilesWriter final : public AtlasStream {
 public:
     AtlasFilesWriter(const fs::path& dir, const std::string& shown, const Spec& spec)
-        : dir_(dir), n_(spec.space.size),
+        : dir_(dir), shown_(shown), n_(spec.space.size),
           action_type_(npy::smallest_signed(-1, static_cast<std::int64_t>(spec.actions.size()))),
           nearest_type_(npy::smallest_signed(-1, static_cast<std::int64_t>(n_))),
           action_file_(dir / "action.npy", shown, false), nearest_file_(dir / "nearest.npy", shown, false),
@@ -237,7 +248,7 @@ public:
     void finish(const AtlasInput& in, std::vector<AtlasRegion>* regions_rho) {
         const Atlas& a = in.atlas;
         write_array(
-            dir_ / "region.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(a.regions.size())),
+            "region.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(a.regions.size())),
             [&](std::uint64_t s) { return a.region[s] == kNone ? -1 : static_cast<std::int64_t>(a.region[s]); });
         RhoCounter counter;
         for_each_rho([&](std::uint64_t s, std::uint32_t rho) {
@@ -249,24 +260,30 @@ public:
         const std::int64_t max_rho = totals.rho.counts.empty() ? 0 : totals.rho.counts.back().first;
         std::vector<std::uint32_t> buffer;
         std::uint64_t buffered = 0;  // the first state in `buffer`
-        write_array(dir_ / "rho.npy", npy::smallest_signed(-2, max_rho), [&](std::uint64_t s) -> std::int64_t {
+        write_array("rho.npy", npy::smallest_signed(-2, max_rho), [&](std::uint64_t s) -> std::int64_t {
             if (s >= buffered + buffer.size()) read_rho(buffered = s, buffer);
             const std::uint32_t rho = buffer[s - buffered];
             return a.region[s] == kNone ? -1 : rho == kNone ? -2 : rho;
         });
-        write_output_streamed((dir_ / "regions.csv").string(), false,
-                              [&](const ByteSink& sink) { write_regions_csv(sink, in); });
-        write_output((dir_ / "atlas.json").string(), atlas_json(in, totals), false);
+        write_file("regions.csv", [&](const ByteSink& sink) { write_regions_csv(sink, in); });
+        const std::string json = atlas_json(in, totals);
+        write_file("atlas.json", [&](const ByteSink& sink) { sink(json.data(), json.size()); });
         action_file_.close();
         nearest_file_.close();
     }
 
 private:
+    // One file of the directory, whole: produce(sink) writes its bytes.
+    template <class Produce>
+    void write_file(const char* name, Produce&& produce) const {
+        OffsetFile file(dir_ / name, shown_, false);
+        produce(file.appender());
+        file.close();
+    }
     // One array file: value(s) for every state, s ascending.
     template <class Value>
-    void write_array(const fs::path& path, npy::IntType type, Value&& value) const {
-        write_output_streamed(path.string(), false,
-                              [&](const ByteSink& sink) { npy::write_ints(sink, type, n_, value); });
+    void write_array(const char* name, npy::IntType type, Value&& value) const {
+        write_file(name, [&](const ByteSink& sink) { npy::write_ints(sink, type, n_, value); });
     }
     // rho of states from `first`, a megabyte's worth, into `buffer`.
     void read_rho(std::uint64_t first, std::vector<std::uint32_t>& buffer) const {
@@ -283,6 +300,7 @@ private:
     }
 
     fs::path dir_;
+    std::string shown_;
     std::uint64_t n_;
     npy::IntType action_type_, nearest_type_;
     OffsetFile action_file_, nearest_file_, rho_file_, transform_file_;
@@ -346,17 +364,19 @@ void write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrit
 }
 
 Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source, bool overwrite,
-                               const std::function<Atlas(AtlasStream&)>& compute) {
+                               const std::function<Atlas(AtlasStream&)>& compute, const std::atomic<bool>* interrupt) {
     Atlas atlas;
+    const auto stop = [&] { return atlas.interrupted || (interrupt && interrupt->load()); };
     try {
         write_in_staging(dir, overwrite, [&](const fs::path& staging) {
             AtlasFilesWriter writer(staging, dir, source.spec);
             atlas = compute(writer);
-            if (atlas.interrupted) throw Interrupted{};
+            if (stop()) throw Interrupted{};
             writer.finish({source.spec, source.policy, source.settings, atlas}, &atlas.regions);
+            if (stop()) throw Interrupted{};  // the last moment before DIR is put in place
         });
     } catch (const Interrupted&) {
-        // nothing was put in place
+        atlas.interrupted = true;  // nothing was put in place
     }
     return atlas;
 }

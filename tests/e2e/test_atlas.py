@@ -160,7 +160,10 @@ def a_full_disk_writes_nothing():
     picture, staged first, is what fails (and names itself)."""
     parent = os.path.join(TMP, "full")
     os.makedirs(parent)
-    for limit in (100, 700, 1100):  # inside the headers, action.npy's body, nearest.npy's
+    # Taxi-v3's files: action.npy 628 bytes, nearest.npy 1128, rho's scratch 2000 (all three
+    # written as the atlas is computed), region.npy, rho.npy and regions.csv under 700, atlas.json
+    # about 4800 (written last). Each limit cuts the first of them it is below.
+    for limit in (100, 600, 1100, 1500, 4000):
         for extra in ([], ["--render", os.path.join(TMP, f"full-{limit}.svg")]):
             out = os.path.join(parent, "atlas")
             r = subprocess.run([RRCF, "atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--out",

@@ -21,8 +21,10 @@
 #include "report/npy_writer.hpp"
 #include "rrcf/atlas.hpp"
 #include "rrcf/atlas_files.hpp"
+#include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
 #include "rrcf/search.hpp"
+#include "rrcf/validity.hpp"
 
 using namespace rrcf;
 using namespace rrcf::test;
@@ -276,7 +278,9 @@ TEST_CASE("with far distances the atlas is the unscaled one's, rho scaled", "[at
         FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
         AtlasOptions ao;
         ao.jobs = 1 + iteration % 2;
-        const Atlas near = compute_atlas(c.space, policy, ao), scaled = compute_atlas(far, policy, ao);
+        const Atlas near = compute_atlas(c.space, policy, ao);
+        ao.slab_bytes = iteration % 3 ? split_budget(c.space, iteration) : 0;  // the slabs' pass order
+        const Atlas scaled = compute_atlas(far, policy, ao);
         REQUIRE(scaled.region == near.region);
         REQUIRE(scaled.nearest == near.nearest);
         for (StateIndex s = 0; s < c.space.size; ++s)
@@ -285,6 +289,28 @@ TEST_CASE("with far distances the atlas is the unscaled one's, rho scaled", "[at
     }
     CHECK(wide > 20);
     CHECK(wide < 100);
+}
+
+// The order of the passes bounds the distances a pass offers: slabs run the
+// inner factor first, so a candidate crosses the whole numeric factor before
+// it goes round the heavy cyclic one (17,048,575, past the compact candidates'
+// 2^24 - 2, where index order stays at 16,000,000). The transform must pick
+// candidates for the order it runs.
+TEST_CASE("slabs pick the candidates their pass order needs", "[atlas][crosscheck]") {
+    const Space sp = make_space({cyclic("h", 4, 4000000), numeric("x", 0, (1 << 20) - 1)}, Metric::hybrid);
+    FunctionPolicy policy([](StateIndex s) { return s == 0 ? 1 : 0; });
+    const Atlas whole = compute_atlas(sp, policy, {});
+    AtlasOptions o;
+    o.slab_bytes = std::uint64_t{32} << 20;  // rrcf atlas': 4 slabs of 2^20 states in compact cells
+    REQUIRE(plan_slabs(sp, 16, o.slab_bytes).slabs == 4);
+    const Atlas slabbed = compute_atlas(sp, policy, o);
+    std::uint64_t differ = 0;  // counted: Catch2 would print two arrays of 4 Mi values
+    for (StateIndex s = 0; s < sp.size; ++s)
+        differ += slabbed.rho[s] != whole.rho[s] || slabbed.nearest[s] != whole.nearest[s];
+    REQUIRE(differ == 0);
+    const StateIndex far_end = 2 * sp.strides[0] + sp.strides[0] - 1;  // h = 2, x = 2^20 - 1
+    CHECK(whole.rho[far_end] == 2 * 4000000 + (1 << 20) - 1);
+    CHECK(whole.nearest[far_end] == 0);
 }
 
 TEST_CASE("an atlas refuses what its arrays cannot hold", "[atlas]") {
@@ -476,40 +502,118 @@ std::map<std::string, std::string> files_in(const std::string& dir) {
 }  // namespace
 
 // rrcf atlas streams its files unless --render keeps the arrays: both ways
-// must give the same bytes, through the transform's scratch file too.
+// must give the same bytes, through the transform's scratch file too, with one
+// job and two, with and without constraints (invalid states).
 TEST_CASE("a streamed atlas directory holds the kept one's bytes", "[atlas]") {
+    const PolicyFile file = identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/optimal.csv");
+    const std::string root = temp_dir();
+    std::mt19937_64 rng(5);
+    for (const char* name : {"taxi-v3.yaml", "taxi-v3-valid.yaml"}) {
+        const Spec spec = load_spec(std::string(RRCF_SOURCE_DIR) + "/configs/" + name);
+        const auto validity = make_state_filter(spec.space, spec.validity);
+        const std::vector<ActionId> actions = blobby_actions(spec.space, rng, 6, 30, 3, 5);
+        FunctionPolicy policy([&](StateIndex s) { return actions[s]; });
+        AtlasOptions kept_options;
+        kept_options.validity = validity.get();
+        const Atlas kept = compute_atlas(spec.space, policy, kept_options);
+        const std::string kept_dir = root + "/kept-" + name;
+        write_atlas_dir(kept_dir, {spec, file, {}, kept}, false);
+        for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{800}})
+            for (const unsigned jobs : {1u, 2u}) {
+                INFO(name << ", budget " << budget << ", jobs " << jobs);
+                REQUIRE(splits(spec.space, budget) == (budget > 0));
+                const std::string dir = root + "/streamed";
+                const Atlas streamed = write_streamed_atlas_dir(dir, {spec, file, {}}, false, [&](AtlasStream& stream) {
+                    AtlasOptions o = kept_options;
+                    o.stream = &stream;
+                    o.slab_bytes = budget;
+                    o.jobs = jobs;
+                    o.actions = spec.actions.size();
+                    return compute_atlas(spec.space, policy, o);
+                });
+                REQUIRE(!streamed.interrupted);
+                REQUIRE(files_in(dir) == files_in(kept_dir));  // no scratch left either
+                REQUIRE(files_in(dir).size() == 6);
+                for (std::size_t r = 0; r < kept.regions.size(); ++r)
+                    REQUIRE(streamed.regions[r].min_rho == kept.regions[r].min_rho);
+                std::filesystem::remove_all(dir);
+            }
+    }
+    std::filesystem::remove_all(root);
+}
+
+namespace {
+
+// Passes everything on to `to`, and throws what a full disk throws at the
+// `fail_at`-th scratch write (from whichever thread makes it).
+class FailingStream final : public AtlasStream {
+public:
+    FailingStream(AtlasStream& to, int fail_at) : to_(to), left_(fail_at) {}
+    void actions(StateIndex f, const std::int16_t* a, std::size_t n) override { to_.actions(f, a, n); }
+    void rho(StateIndex f, const std::uint32_t* r, const std::uint32_t* n, std::size_t c) override {
+        to_.rho(f, r, n, c);
+    }
+    void write_scratch(std::uint64_t offset, const void* data, std::size_t bytes) override {
+        if (--left_ == 0) throw OutputError("DIR", "cannot write: No space left on device");
+        to_.write_scratch(offset, data, bytes);
+    }
+    void read_scratch(std::uint64_t offset, void* data, std::size_t bytes) override {
+        to_.read_scratch(offset, data, bytes);
+    }
+
+private:
+    AtlasStream& to_;
+    std::atomic<int> left_;
+};
+
+}  // namespace
+
+// A disk that fills while the transform's threads write their slabs, and an
+// interrupt while the policy is asked, at the transform or after the files are
+// written: nothing at DIR, nothing beside it.
+TEST_CASE("a streamed atlas that fails or is interrupted leaves nothing", "[atlas]") {
     const Spec spec = taxi_spec();
     const PolicyFile file = identify_policy_file(std::string(RRCF_SOURCE_DIR) + "/policies/taxi-v3/optimal.csv");
-    std::mt19937_64 rng(5);
-    const std::vector<ActionId> actions = blobby_actions(spec.space, rng, 6, 30, 3, 5);
-    FunctionPolicy policy([&](StateIndex s) { return actions[s]; });
-    const std::string root = temp_dir();
-    const Atlas kept = compute_atlas(spec.space, policy, {});
-    write_atlas_dir(root + "/kept", {spec, file, {}, kept}, false);
-    for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{800}}) {
-        INFO("budget " << budget);
-        REQUIRE(splits(spec.space, budget) == (budget > 0));
-        const std::string dir = root + "/streamed" + std::to_string(budget);
-        const Atlas streamed = write_streamed_atlas_dir(dir, {spec, file, {}}, false, [&](AtlasStream& stream) {
-            AtlasOptions o;
-            o.stream = &stream;
-            o.slab_bytes = budget;
-            o.actions = spec.actions.size();
-            return compute_atlas(spec.space, policy, o);
-        });
-        REQUIRE(files_in(dir) == files_in(root + "/kept"));  // no scratch left either
-        REQUIRE(files_in(dir).size() == 6);
-        for (std::size_t r = 0; r < kept.regions.size(); ++r)
-            REQUIRE(streamed.regions[r].min_rho == kept.regions[r].min_rho);
-    }
-    const std::atomic<bool> stop{true};
-    const Atlas interrupted = write_streamed_atlas_dir(root + "/stopped", {spec, file, {}}, false, [&](AtlasStream& s) {
-        AtlasOptions o;
-        o.stream = &s;
-        o.interrupt = &stop;
-        return compute_atlas(spec.space, policy, o);
+    const std::string root = temp_dir(), dir = root + "/atlas";
+    std::atomic<bool> stop{false};
+    StateIndex stop_at = ~StateIndex{0};
+    FunctionPolicy policy([&](StateIndex s) {
+        if (s == stop_at) stop = true;
+        return static_cast<ActionId>(s % 7 % 6);
     });
-    CHECK(interrupted.interrupted);
-    CHECK(std::distance(std::filesystem::directory_iterator(root), {}) == 3);  // kept, streamed0, streamed800
+    const auto streamed = [&](int fail_at, const std::atomic<bool>* after) {
+        return write_streamed_atlas_dir(
+            dir, {spec, file, {}}, false,
+            [&](AtlasStream& stream) {
+                FailingStream failing(stream, fail_at);
+                AtlasOptions o;
+                o.stream = &failing;
+                o.slab_bytes = 800;
+                o.jobs = 2;
+                o.batch_size = 100;
+                o.interrupt = &stop;
+                return compute_atlas(spec.space, policy, o);
+            },
+            after);
+    };
+    for (const int fail_at : {1, 7, 25}) {  // 25 slabs
+        INFO("failing at scratch write " << fail_at);
+        CHECK_THROWS_WITH(streamed(fail_at, nullptr), Catch::Contains("No space left"));
+        REQUIRE(std::filesystem::is_empty(root));
+    }
+    for (const StateIndex at : {StateIndex{250}, StateIndex{499}}) {  // while asking; at the transform
+        INFO("interrupted at state " << at);
+        stop = false;
+        stop_at = at;
+        CHECK(streamed(0, nullptr).interrupted);
+        REQUIRE(std::filesystem::is_empty(root));
+    }
+    stop = false;
+    stop_at = ~StateIndex{0};
+    const std::atomic<bool> late{true};  // set while the files were written
+    CHECK(streamed(0, &late).interrupted);
+    REQUIRE(std::filesystem::is_empty(root));
+    CHECK(!streamed(0, nullptr).interrupted);
+    CHECK(files_in(dir).size() == 6);
     std::filesystem::remove_all(root);
 }
