@@ -105,7 +105,8 @@ public:
             PendingOutput picture(
                 render_, overwrite_,
                 render_atlas(picture_format_of(render_, "--render"), spec, atlas, view, at, file.path));
-            write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_);
+            if (!write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_, &g_interrupted))
+                return interrupted();
             picture.commit();
         }
         spdlog::debug(

@@ -29,8 +29,11 @@ inline constexpr std::size_t kAtlasListed = 10;
 // Writes DIR whole from an atlas kept in memory: every file into a sibling
 // staging directory, then one rename (an existing DIR, with `overwrite`, is
 // replaced only then). Throws OutputError (DIR exists without `overwrite`, a
-// full disk, a permission); nothing is left at DIR on failure.
-void write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite);
+// full disk, a permission); nothing is left at DIR on failure. False, and
+// nothing put in place, where `interrupt` is set before the rename (it is
+// checked between files).
+bool write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite,
+                     const std::atomic<bool>* interrupt = nullptr);
 
 // What an atlas' files say of where it came from.
 struct AtlasSource {
@@ -43,8 +46,9 @@ struct AtlasSource {
 // to DIR's staging directory as they come (the transform's scratch too, 16 or
 // 20 bytes a state, removed when done). The same bytes as write_atlas_dir.
 // Returns the atlas (regions and labels, min_rho filled). Interrupted (the
-// atlas says so, or `interrupt` is set once it is computed or its files
-// written), it puts nothing in place and says so in the atlas it returns.
+// atlas says so, or `interrupt` is set once it is computed, between its files
+// or before the rename), it puts nothing in place and says so in the atlas it
+// returns.
 // Throws as write_atlas_dir, and what compute throws.
 Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source, bool overwrite,
                                const std::function<Atlas(AtlasStream&)>& compute,

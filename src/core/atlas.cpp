@@ -470,6 +470,7 @@ private:
         std::atomic<bool> stopped{false};
         run(plan.slabs, 1, [&](StateIndex begin, StateIndex end) {
             StateArray<Nearest<C>>& cells = buffers.local().cells;
+            cells.reserve(std::max(plan.slab, plan.slabs * plan.width));  // once: a slab, then a block
             cells.resize(plan.slab);
             for (StateIndex t = begin; t < end && !(stopped = stop()); ++t) {
                 seed(cells.data(), t * plan.slab, plan.slab);

@@ -12,9 +12,9 @@ namespace rrcf {
 // the factors before it on blocks of `width` columns (the same offset in every
 // slab). One slab (inner 0) where the whole space fits `budget`, the budget is
 // 0, or no split keeps a block of every slab within it whose rows take at
-// least budget / kReadsPerBudget bytes (8 KiB of a 32 MiB budget: a narrower
+// least budget / kReadsPerBudget bytes (512 of a 32 MiB budget: a narrower
 // block is read back a few bytes a call).
-inline constexpr std::uint64_t kReadsPerBudget = 4096;
+inline constexpr std::uint64_t kReadsPerBudget = 1 << 16;
 
 struct SlabPlan {
     std::size_t inner = 0;

@@ -28,6 +28,13 @@ constexpr std::uint32_t kNone = Atlas::kNone;
 
 struct Interrupted {};  // an interrupted atlas: its staging directory goes
 
+// DIR as a path whose last part names it ("atlas/" is "atlas").
+fs::path directory_path(const std::string& dir) {
+    fs::path p = fs::path(dir).lexically_normal();
+    if (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+    return p;
+}
+
 std::string label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
 
 Json optional_distance(const std::optional<Distance>& d) { return d ? Json(*d) : Json(nullptr); }
@@ -175,6 +182,7 @@ public:
         };
     }
     void close() {
+        if (fd_ < 0) return;
         const int synced = ::fsync(fd_) != 0 ? errno : 0, closed = ::close(fd_) != 0 ? errno : 0;
         fd_ = -1;
         if (synced || closed) fail(synced ? synced : closed, "write");
@@ -245,11 +253,15 @@ public:
 
     // The rest, once the regions are labelled: region.npy, rho.npy,
     // regions.csv, atlas.json; with `regions_rho`, the regions' min_rho first.
-    void finish(const AtlasInput& in, std::vector<AtlasRegion>* regions_rho) {
+    void finish(const AtlasInput& in, std::vector<AtlasRegion>* regions_rho, const std::function<bool()>& stop) {
+        const auto check = [&] {
+            if (stop()) throw Interrupted{};
+        };
         const Atlas& a = in.atlas;
         write_array(
             "region.npy", npy::smallest_signed(-1, static_cast<std::int64_t>(a.regions.size())),
             [&](std::uint64_t s) { return a.region[s] == kNone ? -1 : static_cast<std::int64_t>(a.region[s]); });
+        check();
         RhoCounter counter;
         for_each_rho([&](std::uint64_t s, std::uint32_t rho) {
             if (a.region[s] == kNone) return;
@@ -258,6 +270,7 @@ public:
         });
         const AtlasTotals totals{per_action_, counter.histogram()};
         const std::int64_t max_rho = totals.rho.counts.empty() ? 0 : totals.rho.counts.back().first;
+        check();
         std::vector<std::uint32_t> buffer;
         std::uint64_t buffered = 0;  // the first state in `buffer`
         write_array("rho.npy", npy::smallest_signed(-2, max_rho), [&](std::uint64_t s) -> std::int64_t {
@@ -265,6 +278,7 @@ public:
             const std::uint32_t rho = buffer[s - buffered];
             return a.region[s] == kNone ? -1 : rho == kNone ? -2 : rho;
         });
+        check();
         write_file("regions.csv", [&](const ByteSink& sink) { write_regions_csv(sink, in); });
         const std::string json = atlas_json(in, totals);
         write_file("atlas.json", [&](const ByteSink& sink) { sink(json.data(), json.size()); });
@@ -308,10 +322,11 @@ private:
     std::vector<std::uint64_t> per_action_;
 };
 
-// Runs fill(staging) on a sibling of DIR, then puts it in DIR's place.
+// Runs fill(staging) on a sibling of DIR, then puts it in DIR's place (an
+// existing DIR moved aside first, and back where the second rename fails).
 void write_in_staging(const std::string& dir, bool overwrite, const std::function<void(const fs::path&)>& fill) {
     check_atlas_dir(dir, overwrite);
-    const fs::path target = fs::path(dir).lexically_normal();
+    const fs::path target = directory_path(dir);
     std::error_code ec;
     const bool exists = fs::exists(fs::symlink_status(target, ec));
     const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -324,7 +339,11 @@ void write_in_staging(const std::string& dir, bool overwrite, const std::functio
     try {
         fill(staging);
         if (exists) fs::rename(target, old);
-        fs::rename(staging, target);
+        fs::rename(staging, target, ec);
+        if (ec) {
+            if (exists) fs::rename(old, target);
+            throw fs::filesystem_error("rename", staging, target, ec);
+        }
     } catch (const fs::filesystem_error& e) {
         fs::remove_all(staging, ec);
         throw OutputError(dir, std::string("cannot put the atlas in place (") + e.code().message() + ")",
@@ -339,7 +358,7 @@ void write_in_staging(const std::string& dir, bool overwrite, const std::functio
 }  // namespace
 
 void check_atlas_dir(const std::string& dir, bool overwrite) {
-    const fs::path target = fs::path(dir).lexically_normal();
+    const fs::path target = directory_path(dir);
     std::error_code ec;
     const auto status = fs::symlink_status(target, ec);
     if (fs::exists(status) && !overwrite)
@@ -353,14 +372,21 @@ void check_atlas_dir(const std::string& dir, bool overwrite) {
         throw OutputError(dir, "its parent directory is not writable", "choose another --out");
 }
 
-void write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite) {
-    write_in_staging(dir, overwrite, [&](const fs::path& staging) {
-        const Atlas& a = in.atlas;
-        AtlasFilesWriter writer(staging, dir, in.spec);
-        writer.actions(0, a.action.data(), a.action.size());
-        writer.rho(0, a.rho.data(), a.nearest.data(), a.rho.size());
-        writer.finish(in, nullptr);
-    });
+bool write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite, const std::atomic<bool>* interrupt) {
+    const auto stop = [&] { return interrupt && interrupt->load(); };
+    try {
+        write_in_staging(dir, overwrite, [&](const fs::path& staging) {
+            const Atlas& a = in.atlas;
+            AtlasFilesWriter writer(staging, dir, in.spec);
+            writer.actions(0, a.action.data(), a.action.size());
+            writer.rho(0, a.rho.data(), a.nearest.data(), a.rho.size());
+            writer.finish(in, nullptr, stop);
+            if (stop()) throw Interrupted{};  // the last moment before DIR is put in place
+        });
+    } catch (const Interrupted&) {
+        return false;
+    }
+    return true;
 }
 
 Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source, bool overwrite,
@@ -372,8 +398,8 @@ Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source
             AtlasFilesWriter writer(staging, dir, source.spec);
             atlas = compute(writer);
             if (stop()) throw Interrupted{};
-            writer.finish({source.spec, source.policy, source.settings, atlas}, &atlas.regions);
-            if (stop()) throw Interrupted{};  // the last moment before DIR is put in place
+            writer.finish({source.spec, source.policy, source.settings, atlas}, &atlas.regions, stop);
+            if (stop()) throw Interrupted{};
         });
     } catch (const Interrupted&) {
         atlas.interrupted = true;  // nothing was put in place

@@ -134,6 +134,13 @@ def atlas_files_are_consistent():
     atlas(TAXI, "policies/taxi-v3/optimal.csv", again)
     for name in ("action.npy", "region.npy", "rho.npy", "nearest.npy", "regions.csv", "atlas.json"):
         check(open(os.path.join(out, name), "rb").read() == open(os.path.join(again, name), "rb").read(), name)
+    # "DIR/" names DIR: written, then replaced with --overwrite, nothing left beside it
+    parent = os.path.join(TMP, "slash")
+    os.makedirs(parent)
+    for extra in ([], ["--overwrite"]):
+        atlas(TAXI, "policies/taxi-v3/optimal.csv", os.path.join(parent, "atlas") + "/", *extra)
+        check(os.listdir(parent) == ["atlas"] and len(os.listdir(os.path.join(parent, "atlas"))) == 6,
+              (extra, os.listdir(parent)))
     # --render keeps the arrays in memory instead of streaming them: the same bytes
     kept = os.path.join(TMP, "atlas-kept")
     atlas(TAXI, "policies/taxi-v3/optimal.csv", kept, "--render", os.path.join(TMP, "atlas-kept.svg"))
@@ -162,7 +169,9 @@ def a_full_disk_writes_nothing():
     os.makedirs(parent)
     # Taxi-v3's files: action.npy 628 bytes, nearest.npy 1128, rho's scratch 2000 (all three
     # written as the atlas is computed), region.npy, rho.npy and regions.csv under 700, atlas.json
-    # about 4800 (written last). Each limit cuts the first of them it is below.
+    # about 4800 (written last). Each limit cuts the first of them it is below: action.npy's
+    # header and body, nearest.npy, the scratch, atlas.json (the three under 700 are never the
+    # first; they are written as atlas.json is). The message names --out whichever it is.
     for limit in (100, 600, 1100, 1500, 4000):
         for extra in ([], ["--render", os.path.join(TMP, f"full-{limit}.svg")]):
             out = os.path.join(parent, "atlas")

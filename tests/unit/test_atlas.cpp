@@ -301,8 +301,8 @@ TEST_CASE("slabs pick the candidates their pass order needs", "[atlas][crosschec
     FunctionPolicy policy([](StateIndex s) { return s == 0 ? 1 : 0; });
     const Atlas whole = compute_atlas(sp, policy, {});
     AtlasOptions o;
-    o.slab_bytes = std::uint64_t{32} << 20;  // rrcf atlas': 4 slabs of 2^20 states in compact cells
-    REQUIRE(plan_slabs(sp, 16, o.slab_bytes).slabs == 4);
+    o.slab_bytes = std::uint64_t{32} << 20;                // rrcf atlas': 4 slabs of 2^20 states in compact cells
+    REQUIRE(plan_slabs(sp, 16, o.slab_bytes).slabs == 4);  // (which cannot hold the distances: wide ones can)
     const Atlas slabbed = compute_atlas(sp, policy, o);
     std::uint64_t differ = 0;  // counted: Catch2 would print two arrays of 4 Mi values
     for (StateIndex s = 0; s < sp.size; ++s)
@@ -610,10 +610,29 @@ TEST_CASE("a streamed atlas that fails or is interrupted leaves nothing", "[atla
     }
     stop = false;
     stop_at = ~StateIndex{0};
-    const std::atomic<bool> late{true};  // set while the files were written
+    const std::atomic<bool> late{true};  // set once the atlas is computed
     CHECK(streamed(0, &late).interrupted);
     REQUIRE(std::filesystem::is_empty(root));
     CHECK(!streamed(0, nullptr).interrupted);
     CHECK(files_in(dir).size() == 6);
     std::filesystem::remove_all(root);
+}
+
+// Blocks of columns whose rows take at least budget / 2^16 bytes (32 compact
+// cells of a 32 MiB budget), else one slab; the largest slab that fits.
+TEST_CASE("slab plans keep blocks wide enough to read back", "[atlas]") {
+    constexpr std::uint64_t kBudget = std::uint64_t{32} << 20;
+    const Space narrow = make_space({numeric("a", 0, 999999), numeric("b", 0, 63)}, Metric::hybrid);
+    CHECK(plan_slabs(narrow, 16, kBudget).slabs == 1);  // 10^6 slabs of 64: blocks of 2 columns
+    const Space wide = make_space({numeric("a", 0, 9999), numeric("b", 0, 99999)}, Metric::hybrid);
+    const SlabPlan w = plan_slabs(wide, 16, kBudget);
+    CHECK((w.inner == 1 && w.slab == 100000 && w.slabs == 10000 && w.width == 209));
+    std::vector<Factor> eight;
+    for (int i = 0; i < 8; ++i) eight.push_back(numeric("c" + std::to_string(i), 0, 9));
+    const Space grid = make_space(eight, Metric::hybrid);
+    const SlabPlan g = plan_slabs(grid, 16, kBudget);  // bench/atlas.py's 10^8 states
+    CHECK((g.inner == 2 && g.slab == 1000000 && g.slabs == 100 && g.width == 20971));
+    CHECK(plan_slabs(grid, 16, 0).slabs == 1);
+    CHECK(plan_slabs(grid, 16, 8).slabs == 1);                                                 // not one cell
+    CHECK(plan_slabs(make_space({numeric("a", 0, 99)}, Metric::hybrid), 16, 800).slabs == 1);  // one factor
 }
