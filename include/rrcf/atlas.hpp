@@ -58,6 +58,8 @@ public:
     // written before; several at once, for disjoint bytes.
     virtual void write_scratch(std::uint64_t offset, const void* data, std::size_t bytes) = 0;
     virtual void read_scratch(std::uint64_t offset, void* data, std::size_t bytes) = 0;
+    // The scratch is read no more (its space may go back), from the calling thread.
+    virtual void drop_scratch() = 0;
 };
 
 struct AtlasOptions {

@@ -495,6 +495,7 @@ private:
                     read_off(cells.data() + t * width, t * plan.slab + from, width, out, rho);
             }
         });
+        if (o_.stream) o_.stream->drop_scratch();
         if (stopped || stop()) return false;
         if (o_.progress) o_.progress("distance transform", 2, 2);
         return true;

@@ -174,6 +174,9 @@ public:
             done += static_cast<std::size_t>(n);
         }
     }
+    void truncate() const {
+        if (::ftruncate(fd_, 0) != 0) fail(errno, "write");
+    }
     // Appends at the end of what append wrote (one thread).
     ByteSink appender() {
         return [this](const char* data, std::size_t bytes) {
@@ -250,6 +253,8 @@ public:
     void read_scratch(std::uint64_t offset, void* data, std::size_t bytes) override {
         transform_file_.read(offset, data, bytes);
     }
+    // Its pages leave the page cache now, never written back to the disk.
+    void drop_scratch() override { transform_file_.truncate(); }
 
     // The rest, once the regions are labelled: region.npy, rho.npy,
     // regions.csv, atlas.json; with `regions_rho`, the regions' min_rho first.

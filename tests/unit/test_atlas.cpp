@@ -380,13 +380,15 @@ public:
             !std::all_of(written_.begin() + static_cast<std::ptrdiff_t>(offset),
                          written_.begin() + static_cast<std::ptrdiff_t>(offset + bytes), [](bool w) { return w; });
         if (!unwritten_read_) std::memcpy(data, scratch_.data() + offset, bytes);
+        read_after_drop_ = read_after_drop_ || dropped_;
     }
+    void drop_scratch() override { dropped_ = true; }
 
     std::vector<std::int16_t> action_;
     std::vector<std::uint32_t> rho_, nearest_;
     std::vector<int> told_;
     std::vector<unsigned char> scratch_;
-    bool ordered_ = true, unwritten_read_ = false;
+    bool ordered_ = true, unwritten_read_ = false, dropped_ = false, read_after_drop_ = false;
 
 private:
     std::mutex mutex_;
@@ -410,6 +412,7 @@ void require_streamed_is_kept(const Space& sp, const std::vector<ActionId>& acti
     const Atlas streamed = compute_atlas(sp, policy, o);
     REQUIRE(stream.ordered_);
     REQUIRE(!stream.unwritten_read_);
+    REQUIRE(!stream.read_after_drop_);
     REQUIRE(std::all_of(stream.told_.begin(), stream.told_.end(), [](int n) { return n == 1; }));
     REQUIRE(streamed.action.empty());
     REQUIRE(streamed.rho.empty());
@@ -427,6 +430,7 @@ void require_streamed_is_kept(const Space& sp, const std::vector<ActionId>& acti
     const std::uint64_t cell = *std::max_element(actions.begin(), actions.end()) > 254 ? 20 : 16;  // wide candidates
     const bool scratched = plan_slabs(sp, cell, budget).slabs > 1;
     REQUIRE(stream.scratch_.empty() != scratched);
+    REQUIRE(stream.dropped_ == scratched);
 }
 
 }  // namespace
@@ -560,6 +564,7 @@ public:
     void read_scratch(std::uint64_t offset, void* data, std::size_t bytes) override {
         to_.read_scratch(offset, data, bytes);
     }
+    void drop_scratch() override { to_.drop_scratch(); }
 
 private:
     AtlasStream& to_;
