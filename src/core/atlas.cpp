@@ -350,11 +350,8 @@ private:
     }
 
     template <class C>
-    void seed(Nearest<C>* cells, StateIndex first, StateIndex count) const {
-        for (StateIndex i = 0; i < count; ++i) {
-            const StateIndex s = first + i;
-            cells[i] = valid(s) ? Nearest<C>{C::at(s, action(s)), C{}} : Nearest<C>{};
-        }
+    Nearest<C> seed(StateIndex s) const {  // a state's cell before the passes: itself, where valid
+        return valid(s) ? Nearest<C>{C::at(s, action(s)), C{}} : Nearest<C>{};
     }
 
     // rho and the nearest state of states first .. first + count - 1, whose
@@ -427,8 +424,7 @@ private:
     bool transform_whole(const RhoOut& out) {
         StateArray<Nearest<C>> cells;
         cells.reserve(space_.size);  // filled once (a sized vector would write every cell twice)
-        for (StateIndex s = 0; s < space_.size; ++s)
-            cells.push_back(valid(s) ? Nearest<C>{C::at(s, action(s)), C{}} : Nearest<C>{});
+        for (StateIndex s = 0; s < space_.size; ++s) cells.push_back(seed<C>(s));
         const std::vector<std::size_t> all = passes(0, space_.factors.size());
         for (std::size_t i = 0; i < all.size(); ++i) {
             if (stop()) return false;
@@ -473,7 +469,7 @@ private:
             cells.reserve(std::max(plan.slab, plan.slabs * plan.width));  // once: a slab, then a block
             cells.resize(plan.slab);
             for (StateIndex t = begin; t < end && !(stopped = stop()); ++t) {
-                seed(cells.data(), t * plan.slab, plan.slab);
+                for (StateIndex i = 0; i < plan.slab; ++i) cells[i] = seed<C>(t * plan.slab + i);
                 for (std::size_t j : inner) pass(cells.data(), j, space_.strides[j], plan.slab, false);
                 write(t * plan.slab * cell, cells.data(), plan.slab * cell);
             }

@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
-#include <vector>
 
 #include "rrcf/output.hpp"
 
@@ -32,21 +31,8 @@ void write_ints(const ByteSink& sink, IntType type, std::uint64_t length, Value&
 
 namespace detail {
 
-// The values as T, 64 Ki at a time. NumPy's '<' types are little-endian, as is
-// every machine rrcf builds for.
-template <class T, class Value>
-void write_as(const ByteSink& sink, std::uint64_t length, Value& value) {
-    static_assert(std::endian::native == std::endian::little);
-    constexpr std::uint64_t kChunk = 1 << 16;
-    std::vector<T> buffer(static_cast<std::size_t>(std::min(kChunk, length)));
-    for (std::uint64_t i = 0; i < length;) {
-        const std::uint64_t n = std::min(kChunk, length - i);
-        for (std::uint64_t k = 0; k < n; ++k) buffer[k] = static_cast<T>(value(i + k));
-        sink(reinterpret_cast<const char*>(buffer.data()), n * sizeof(T));
-        i += n;
-    }
-}
-
+// The values as T. NumPy's '<' types are little-endian, as is every machine
+// rrcf builds for.
 template <class T, class Value>
 void append_as(std::string& out, std::uint64_t length, Value& value) {
     static_assert(std::endian::native == std::endian::little);
@@ -70,15 +56,16 @@ void append_ints(std::string& out, IntType type, std::uint64_t length, Value&& v
     }
 }
 
+// The header, then the values 64 Ki at a time.
 template <class Value>
 void write_ints(const ByteSink& sink, IntType type, std::uint64_t length, Value&& value) {
-    const std::string head = header(type.descr, length);
-    sink(head.data(), head.size());
-    switch (type.bytes) {
-        case 1: return detail::write_as<std::int8_t>(sink, length, value);
-        case 2: return detail::write_as<std::int16_t>(sink, length, value);
-        case 4: return detail::write_as<std::int32_t>(sink, length, value);
-        default: return detail::write_as<std::int64_t>(sink, length, value);
+    constexpr std::uint64_t kChunk = 1 << 16;
+    std::string bytes = header(type.descr, length);
+    for (std::uint64_t i = 0; i < length || !bytes.empty(); i += kChunk) {
+        if (i < length)
+            append_ints(bytes, type, std::min(kChunk, length - i), [&](std::uint64_t k) { return value(i + k); });
+        sink(bytes.data(), bytes.size());
+        bytes.clear();
     }
 }
 
