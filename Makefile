@@ -66,9 +66,11 @@ fuzz: deps
 	done
 
 # The mutation score (tools/mutate.py): a list of one-line bugs, each built in a
-# scratch copy (build-mutate/) and run against the suite. Slow; not part of make test.
+# scratch copy (build-mutate/) and run against the suite. Slow; not part of make test
+# (its list is: ctest's mutants_apply). FAST=1 runs per mutant only the unit tests
+# and its layer's entries; ONLY='a|b' picks mutants by file or description.
 mutate: deps
-	@/usr/bin/python3 tools/mutate.py $(CURDIR)
+	@/usr/bin/python3 tools/mutate.py $(CURDIR) $(if $(filter 1,$(FAST)),--fast) $(if $(ONLY),--only '$(ONLY)')
 
 # Benchmarks (bench/run.py and the others below): write bench/*.md and bench/*.json.
 # Only the binaries they run are built (not the tests).

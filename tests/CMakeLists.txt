@@ -113,3 +113,6 @@ add_test(NAME cli_install
 # examples/ci-regression/check.sh's UPDATE=1 and the freshness of its golden directory.
 add_test(NAME cli_ci_regression_update
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_ci_regression.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+
+# Every mutant of tools/mutate.py still applies exactly once (make mutate cannot rot).
+add_test(NAME mutants_apply COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mutants_apply.py ${PROJECT_SOURCE_DIR})

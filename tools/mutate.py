@@ -3,12 +3,19 @@
 
 Each mutant below replaces one snippet of the source (which must occur exactly
 once) in a scratch copy of the tree (build-mutate/tree), rebuilds it
-incrementally and runs ctest; the mutant is killed when a test fails (or the
-build breaks at a test), and survives when every test passes. Prints
-killed/total, the survivors, and writes build-mutate/result.md.
-Not part of `make test`: it rebuilds once per mutant (about a minute each here).
-Usage: mutate.py [SOURCE_DIR] [--only 'SUBSTRING|SUBSTRING...'] (mutants whose file or description contains one)"""
+incrementally and runs the tests; the mutant is killed when a test fails (or the
+build breaks), and survives when every test passes. Prints killed/total, the
+survivors, and writes build-mutate/result.md.
+Not part of `make test` (it rebuilds once per mutant), but its list is: the ctest
+entry `mutants_apply` runs `--check`, so a change that moves a snippet updates
+its mutant in the same commit.
+
+Usage: mutate.py [SOURCE_DIR] [--only 'SUBSTRING|SUBSTRING...'] [--fast] [--check]
+  --only   mutants whose file or description contains one of the substrings
+  --fast   per mutant, only the unit tests and the ctest entries of its layer (LAYER_TESTS)
+  --check  only check that every mutant applies exactly once to SOURCE_DIR; exit 1 naming those that do not"""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -17,12 +24,12 @@ import time
 # (file, original, mutant, what the mistake would be)
 MUTANTS = [
     # the search
-    ("src/core/search.cpp", "if (cut_short && nearest_invalid_ < *nearest_) ex_.complete",
-     "if (nearest_invalid_ < *nearest_) ex_.complete", "constraints: a found rho certified as unknown"),
-    ("src/core/search.cpp", "ex_.complete.tied_minima = *nearest_ < settled_below;",
-     "ex_.complete.tied_minima = *nearest_ <= settled_below;", "ties claimed complete one layer early"),
-    ("src/core/search.cpp", "ex_.complete.radius = *nearest_ <= settled_below;",
-     "ex_.complete.radius = *nearest_ < settled_below;", "rho not claimed when it is proven"),
+    ("src/core/certify.cpp", "if (end.cut_short && nearest_invalid < nearest) ex.complete",
+     "if (nearest_invalid < nearest) ex.complete", "constraints: a found rho certified as unknown"),
+    ("src/core/certify.cpp", "ex.complete.tied_minima = nearest < end.settled_below;",
+     "ex.complete.tied_minima = nearest <= end.settled_below;", "ties claimed complete one layer early"),
+    ("src/core/certify.cpp", "ex.complete.radius = nearest <= end.settled_below;",
+     "ex.complete.radius = nearest < end.settled_below;", "rho not claimed when it is proven"),
     ("src/core/search.cpp", "if (!nearest_ || c.distance < *nearest_) {",
      "if (!nearest_ || c.distance <= *nearest_) {", "ties dropped from the minimal set"),
     ("src/core/search.cpp", "if (budget && *budget - used < allowed) {",
@@ -33,8 +40,8 @@ MUTANTS = [
      "if (false && opt_.validity && !opt_.validity->valid(t)) {", "invalid states asked"),
     ("src/core/search.cpp", "if (opt_.mode == Mode::cutoff && nearest_ && current_ > *nearest_) {",
      "if (opt_.mode == Mode::cutoff && nearest_ && current_ > *nearest_ + 1) {", "cutoff stops one layer late"),
-    ("src/core/search.cpp", "ex_.metric_minimal = ex_.status == CounterfactualStatus::found && nearest_invalid_ >= *nearest_;",
-     "ex_.metric_minimal = ex_.status == CounterfactualStatus::found;", "metric minimality claimed past an invalid state"),
+    ("src/core/certify.cpp", "ex.metric_minimal = ex.status == CounterfactualStatus::found && nearest_invalid >= nearest;",
+     "ex.metric_minimal = ex.status == CounterfactualStatus::found;", "metric minimality claimed past an invalid state"),
     # the metric walk
     ("src/core/metric_walk.cpp", "ex.complete.radius = g.nearest ? *g.nearest <= settled_below_",
      "ex.complete.radius = g.nearest ? *g.nearest < settled_below_", "ball: rho not claimed when proven"),
@@ -73,7 +80,7 @@ MUTANTS = [
      "big-endian NPY read as little-endian"),
     ("src/policy/csv_policy.cpp", "if (cells.size() != header.size())", "if (cells.size() > header.size())",
      "short CSV rows accepted"),
-    ("src/policy/cached_policy.cpp", "misses_.erase(std::unique(misses_.begin(), misses_.end()), misses_.end());",
+    ("src/policy/cached_policy.cpp", "open.erase(std::unique(open.begin(), open.end()), open.end());",
      "", "the cache asks a repeated state twice"),
     # reports
     ("src/report/json_report.cpp", '{"tied_minima", ex_.complete.tied_minima}', '{"tied_minima", ex_.complete.radius}',
@@ -83,16 +90,31 @@ MUTANTS = [
      "for (; next + 1 < space.size; ++next) put(0);", "the region mask one byte short"),
     ("src/report/report_reader.cpp", "if (index.count() != s)", "if (false)", "a report's index not checked"),
     # batch, merge, checkpoint, verify
-    ("src/batch/batch_files.cpp", 'if (a.targets != b.targets) return "targets";', "",
+    ("src/batch/batch_files.cpp", 'if (a.targets != b.targets) return "its targets differ";', "",
      "resume and merge ignore --target"),
     ("src/batch/merge.cpp", "if (row.position % first.shard.count != shard.manifest.shard.index)", "if (false)",
      "merge takes seeds of another shard"),
-    ("src/batch/checkpoint.cpp", 'head.at("body_bytes").get<std::uint64_t>() != body.size() ||', "false &&",
+    ("src/batch/checkpoint.cpp", "if (sum.substr(7) != files::sha256_of_bytes(rest))", "if (false)",
      "checkpoint body not checksummed"),
     ("src/batch/checkpoint.cpp", '{"seed", "it is for another seed state", true},', "",
      "a checkpoint of another seed accepted"),
     ("src/verify/verify.cpp", "        if (a == r_.seed_action) fail(where + \": takes the seed action \" + label(a));\n", "",
      "verify accepts a counterfactual with the seed action"),
+]
+
+
+# --fast: the ctest entries besides the unit tests (rrcf_tests, always run) that
+# exercise each part of the tree; the first matching prefix wins, and a file no
+# prefix matches runs every entry.
+LAYER_TESTS = [
+    ("src/core/", ["cli_end_to_end", "cli_atlas", "cli_constraints_targets", "conformance_taxi_reference"]),
+    ("include/rrcf/space.hpp", ["cli_end_to_end", "cli_atlas", "cli_constraints_targets"]),
+    ("src/spec/", ["cli_end_to_end", "cli_constraints_targets", "cli_bad_inputs", "fuzz_corpus_replay"]),
+    ("src/policy/", ["cli_end_to_end", "cli_policies", "cli_bad_inputs", "fuzz_corpus_replay"]),
+    ("src/report/", ["cli_end_to_end", "cli_atlas", "cli_verify", "cli_bad_inputs", "cli_first_hour"]),
+    ("src/batch/", ["cli_batch_merge_diff", "cli_bad_inputs", "fuzz_corpus_replay"]),
+    ("src/verify/", ["cli_verify"]),
+    ("src/render/", ["cli_render", "cli_first_hour"]),
 ]
 
 
@@ -103,17 +125,60 @@ def run(cmd, cwd, timeout, env=None):
         return -1
 
 
-def main():
-    src = os.path.abspath(next((a for a in sys.argv[1:] if not a.startswith("--")), "."))
-    only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
-    work = os.path.join(src, "build-mutate")
-    tree, build = os.path.join(work, "tree"), os.path.join(work, "build")
+def stale(tree, mutants=None):
+    """The mutants whose snippet does not occur exactly once in `tree`, as messages."""
+    found = []
+    for path, original, _, what in mutants or MUTANTS:
+        full = os.path.join(tree, path)
+        count = open(full).read().count(original) if os.path.isfile(full) else 0
+        if count != 1:
+            where = "is missing" if not os.path.isfile(full) else f"holds its snippet {count} times"
+            found.append(f"{path} {where}: mutant '{what}'")
+    return found
+
+
+def layer_entries(path):
+    return next((entries for prefix, entries in LAYER_TESTS if path.startswith(prefix)), None)
+
+
+def passes(path, build, tree, jobs, env, fast):
+    """Whether the tests pass on the mutated, rebuilt tree."""
+    entries = layer_entries(path) if fast else None
+    if entries is None:
+        return run(["ctest", "--test-dir", build, "-j", jobs, "--stop-on-failure"], tree, 1800, env) == 0
+    unit = os.path.join(build, "tests", "rrcf_tests")
+    if run([unit], tree, 1800, env) != 0:
+        return False
+    regex = "^(" + "|".join(re.escape(e) for e in entries) + ")$"
+    return run(["ctest", "--test-dir", build, "-j", jobs, "--stop-on-failure", "-R", regex], tree, 1800, env) == 0
+
+
+def copy_tree(src, tree):
     files = subprocess.run(["git", "ls-files"], cwd=src, capture_output=True, text=True, check=True).stdout.split()
     for f in files:  # the scratch copy: tracked files only, refreshed each run
         target = os.path.join(tree, f)
         os.makedirs(os.path.dirname(target), exist_ok=True)
         if not os.path.exists(target) or open(target, "rb").read() != open(os.path.join(src, f), "rb").read():
             shutil.copy2(os.path.join(src, f), target)
+
+
+def main():
+    args = sys.argv[1:]
+    src = os.path.abspath(next((a for i, a in enumerate(args)
+                                if not a.startswith("--") and (i == 0 or args[i - 1] != "--only")), "."))
+    if "--check" in args:
+        problems = stale(src)
+        for p in problems:
+            print("mutate: stale:", p, "(update its row in tools/mutate.py)")
+        print(f"{len(MUTANTS) - len(problems)} of {len(MUTANTS)} mutants apply exactly once")
+        sys.exit(1 if problems else 0)
+    only = args[args.index("--only") + 1] if "--only" in args else None
+    fast = "--fast" in args or os.environ.get("FAST") == "1"
+    if stale(src):
+        sys.exit("mutate: " + "; ".join(stale(src)) + " (run tools/mutate.py --check)")
+    work = os.path.join(src, "build-mutate")
+    tree, build = os.path.join(work, "tree"), os.path.join(work, "build")
+    copy_tree(src, tree)
     env = dict(os.environ, RRCF_SHARED=os.path.abspath(os.path.join(src, "..", "shared")))
     jobs = str(os.cpu_count() or 2)
     if run(["cmake", "-S", tree, "-B", build, "-DCMAKE_BUILD_TYPE=Release"], tree, 600) != 0 or \
@@ -127,13 +192,11 @@ def main():
     for i, (path, original, mutant, what) in enumerate(chosen, 1):
         full = os.path.join(tree, path)
         text = open(full).read()
-        if text.count(original) != 1:
-            sys.exit(f"mutate: {path}: the snippet for '{what}' occurs {text.count(original)} times")
         started = time.time()
         open(full, "w").write(text.replace(original, mutant))
         try:
             built = run(["cmake", "--build", build, "-j", jobs], tree, 1800) == 0
-            passed = built and run(["ctest", "--test-dir", build, "-j", jobs, "--stop-on-failure"], tree, 1800, env) == 0
+            passed = built and passes(path, build, tree, jobs, env, fast)
         finally:
             open(full, "w").write(text)
         status = "survived" if passed else "killed" if built else "killed (does not build)"
@@ -144,13 +207,14 @@ def main():
         lines.append(line)
         print(line, flush=True)
     run(["cmake", "--build", build, "-j", jobs], tree, 1800)  # leave the scratch build unmutated
-    summary = f"{killed}/{len(chosen)} mutants killed ({100 * killed / max(len(chosen), 1):.0f}%)"
+    summary = f"{killed}/{len(chosen)} mutants killed ({100 * killed / max(len(chosen), 1):.0f}%)" + \
+        (" (--fast: unit tests and each layer's entries)" if fast else "")
     print(summary)
     for s in survivors:
         print("survivor:", s)
     with open(os.path.join(work, "result.md"), "w") as f:
         f.write("# make mutate\n\n" + summary + "\n\n" + "\n".join(f"- {l}" for l in lines) + "\n")
-    sys.exit(0 if killed == len(chosen) or killed >= 0.9 * len(chosen) else 1)
+    sys.exit(0 if killed >= 0.9 * len(chosen) else 1)
 
 
 if __name__ == "__main__":
