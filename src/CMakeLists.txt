@@ -43,6 +43,7 @@ add_library(rrcf_util
   util/spelling.cpp
   util/child_process.cpp
   util/utf8.cpp
+  util/json_input.cpp
   util/plugin.cpp)
 target_link_libraries(rrcf_util PRIVATE OpenSSL::Crypto ${CMAKE_DL_LIBS})
 target_include_directories(rrcf_util PUBLIC ${PROJECT_BINARY_DIR}/generated)

@@ -28,6 +28,7 @@ add_executable(rrcf_tests
   unit/test_pictures.cpp
   unit/test_atlas.cpp
   unit/test_fill.cpp
+  unit/test_inputs.cpp
 )
 target_link_libraries(rrcf_tests PRIVATE rrcf_lib Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -51,6 +52,7 @@ foreach(check
     "cli_policy_pytorch_cnn:test_policies.py:a_pytorch_cnn_program_explains_as_its_table"
     "cli_sb3_reference_models:test_policies.py:sb3_models_convert_to_their_reference_maps"
     "cli_sb3_converter:test_policies.py:sb3_actor_critic_and_refusals"
+    "cli_sb3_converter_hostile:test_policies.py:sb3_converter_refuses_hostile_files_and_links"
     "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
@@ -116,3 +118,12 @@ add_test(NAME cli_ci_regression_update
 
 # Every mutant of tools/mutate.py still applies exactly once (make mutate cannot rot).
 add_test(NAME mutants_apply COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mutants_apply.py ${PROJECT_SOURCE_DIR})
+
+# Hostile inputs beyond the case files: planted links in a resumed batch, endless stdin, failing renames
+# (the LD_PRELOAD shim below), a program's processes after rrcf is SIGKILLed, terminal escapes.
+add_library(rrcf_fault_shim MODULE fault/fault_shim.cpp)
+target_link_libraries(rrcf_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(rrcf_fault_shim PROPERTIES PREFIX "")
+add_test(NAME cli_hostile
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_hostile.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR}
+    $<TARGET_FILE:rrcf_fault_shim>)

@@ -38,7 +38,7 @@ BELOW = {
 }
 PACKAGES = {
     "core": {"tbb"},
-    "util": {"openssl"},
+    "util": {"openssl", "nlohmann"},
     "spec": {"yaml-cpp", "muParser", "tbb"},
     "policy": {"yaml-cpp", "opencv2", "nlohmann", "tbb"},
     "report": {"nlohmann"},

@@ -100,6 +100,49 @@ MUTANTS = [
      "a checkpoint of another seed accepted"),
     ("src/verify/verify.cpp", "        if (a == r_.seed_action) fail(where + \": takes the seed action \" + label(a));\n", "",
      "verify accepts a counterfactual with the seed action"),
+    # hostile inputs, round three: the readers every input goes through
+    ("src/util/json_input.cpp", "if (depth >= max_depth_)", "if (depth > max_depth_)", "JSON one level deeper than allowed"),
+    ("src/util/json_input.cpp", "if (!open_.empty() && !open_.back().insert(parsed.get<std::string>()).second)",
+     "if (false)", "JSON duplicate keys accepted"),
+    ("src/spec/yaml_util.cpp", "                    if (!fresh)\n", "                    if (false)\n",
+     "YAML duplicate keys accepted"),
+    ("src/spec/yaml_util.cpp", "        } else if (node.IsMap()) {", "        } else if (node.IsMap() && false) {",
+     "YAML duplicates looked for only in sequences"),
+    ("src/util/utf8.cpp", "return (c >= 0x80 && c <= 0x9f) ||", "return false ||", "C1 controls printed raw"),
+    ("src/util/utf8.cpp", "if (n == 0 || ((u < 0x20 || u == 0x7f) && kept.find(text[i]) == std::string_view::npos)) {",
+     "if (n == 0 || (u < 0x20 && kept.find(text[i]) == std::string_view::npos)) {", "DEL printed raw"),
+    ("src/report/text_report.cpp", 'return utf8::printable(out.str(), "\\n");', "return out.str();",
+     "the text report prints labels raw"),
+    ("src/policy/process_protocol.cpp", "if (utf8::printable(hello.name) != hello.name)", "if (false)",
+     "a program's name with control characters accepted"),
+    ("src/spec/spec.cpp", "if (actions.size() > kMaxActions)", "if (actions.size() > 2 * kMaxActions)",
+     "more actions than the cache holds"),
+    ("src/spec/spec.cpp", "if (factors.size() > kMaxFactors)", "if (false)", "factors without a bound"),
+    ("src/batch/seeds.cpp", "if (l.size() > kMaxLine)", "if (false)", "seed lines without a bound"),
+    ("src/util/files.cpp", "(S_ISCHR(st.st_mode) && !::isatty(STDIN_FILENO))", "false",
+     "a device on stdin read until the cap"),
+    # outputs: links, all or nothing
+    ("src/util/output.cpp", "        if (S_ISLNK(st.st_mode))\n", "        if (false)\n", "outputs written through links"),
+    ("src/util/output.cpp", "            undo(placed);\n", "", "a failed rename leaves the outputs renamed before it"),
+    ("src/util/output.cpp", "if (::lstat(o.path_.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {",
+     "if (false) {", "a failed rename loses the files --overwrite replaced"),
+    ("src/report/atlas_files.cpp", "if (!known || !e.is_regular_file() || e.is_symlink())", "if (false)",
+     "atlas --overwrite removes a directory of other files"),
+    ("src/batch/batch.cpp", "O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644", "O_RDWR | O_CREAT | O_CLOEXEC, 0644",
+     "the batch lock follows a planted link"),
+    ("src/batch/batch.cpp", "            if (fs::is_symlink(fs::symlink_status(dir_ / sub, ec)))",
+     "            if (false)", "batch writes reports through a planted reports/ link"),
+    ("src/batch/batch.cpp", "O_WRONLY | O_APPEND | O_CLOEXEC | O_NOFOLLOW", "O_WRONLY | O_APPEND | O_CLOEXEC",
+     "the summary appended through a planted link"),
+    # modules and programs
+    ("src/util/plugin.cpp", "    module.fd = -1;\n    return api;", "    return api;",
+     "a second module taken for the first (ONNX + PNG in one process)"),
+    ("src/util/plugin.cpp", "if (size < sizeof eh || ::pread(fd, &eh, sizeof eh, 0) != static_cast<ssize_t>(sizeof eh))",
+     "if (false)", "a module shorter than its ELF header mapped"),
+    ("src/util/child_process.cpp", "    warden_ = start_warden(pid_, lifeline_);\n", "",
+     "a program's processes outlive rrcf killed by SIGKILL"),
+    ("tools/sb3_to_onnx.py", "    if len(names) != len(listed):", "    if False:", "the converter takes one of two entries"),
+    ("tools/sb3_to_onnx.py", "        if os.path.islink(target):", "        if False:", "the converter writes through links"),
 ]
 
 
@@ -115,6 +158,7 @@ LAYER_TESTS = [
     ("src/batch/", ["cli_batch_merge_diff", "cli_bad_inputs", "fuzz_corpus_replay"]),
     ("src/verify/", ["cli_verify"]),
     ("src/render/", ["cli_render", "cli_first_hour"]),
+    ("tools/sb3_to_onnx.py", ["cli_sb3_converter", "cli_sb3_converter_hostile", "cli_sb3_reference_models"]),
 ]
 
 

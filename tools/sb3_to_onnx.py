@@ -19,8 +19,12 @@ process policy instead (docs/policies.md#process-policies).
 Model files are untrusted. The weights are read with
 torch.load(..., weights_only=True); of `data`, only plain JSON fields are read,
 and the one pickled field consulted (the policy class's name) is disassembled
-with pickletools, never unpickled. Usage errors and refusals exit 2 with one
-line on stderr. OUT.onnx and OUT.onnx.yaml are overwritten when they exist.
+with pickletools, never unpickled. A zip with an entry twice, or an entry an SB3
+file does not have, is refused (which copy would be converted is not clear).
+Every failure (usage, refusal, a damaged or malformed file) exits 2 with one line
+on stderr and writes nothing. OUT.onnx and OUT.onnx.yaml are written to
+temporary files beside them and renamed into place together (the first put back
+when the second cannot be); existing files are replaced, symbolic links refused.
 """
 import argparse
 import base64
@@ -31,12 +35,16 @@ import os
 import pickletools
 import re
 import sys
+import tempfile
 import zipfile
 
 MAX_DATA = 64 << 20      # the `data` JSON
 MAX_WEIGHTS = 4 << 30    # policy.pth
 ACTIVATIONS = {"ReLU", "Tanh", "ELU", "LeakyReLU", "Sigmoid", "SiLU", "GELU", "Softplus", "Identity"}
 PROCESS_HINT = "run it as a process policy instead (docs/policies.md#process-policies)"
+# What Stable-Baselines3 2.x writes into a model file; anything else is refused.
+SB3_ENTRIES = {"data", "policy.pth", "pytorch_variables.pth", "policy.optimizer.pth", "_stable_baselines3_version",
+               "system_info.txt"}
 
 
 class Refused(Exception):
@@ -69,7 +77,15 @@ def read_zip(path):
         z = zipfile.ZipFile(path)
     except (OSError, zipfile.BadZipFile) as e:
         raise Refused(f"{path}: not a Stable-Baselines3 model file ({e})")
-    names = set(z.namelist())
+    listed = z.namelist()
+    names = set(listed)
+    if len(names) != len(listed):
+        twice = sorted({n for n in listed if listed.count(n) > 1})
+        raise Refused(f"{path}: the entry '{twice[0]}' is in the zip twice; which one is the model is not clear")
+    unexpected = sorted(names - SB3_ENTRIES)
+    if unexpected:
+        raise Refused(f"{path}: the entry '{unexpected[0]}' is not in Stable-Baselines3 model files "
+                      f"(they hold {', '.join(sorted(SB3_ENTRIES))})")
     for needed in ("data", "policy.pth"):
         if needed not in names:
             raise Refused(f"{path}: no '{needed}' entry; an SB3 .zip holds data and policy.pth")
@@ -77,12 +93,35 @@ def read_zip(path):
         if z.getinfo(name).file_size > limit:
             raise Refused(f"{path}: '{name}' is {z.getinfo(name).file_size} bytes, more than {limit}")
     try:
-        data = json.loads(z.read("data"))
-    except (ValueError, zipfile.BadZipFile) as e:
-        raise Refused(f"{path}: 'data' is not JSON ({e})")
+        data = json.loads(read_entry(z, "data", path))
+    except RecursionError:
+        raise Refused(f"{path}: 'data' is nested too deeply to be an SB3 file")
+    except ValueError as e:
+        raise Refused(f"{path}: 'data' is not JSON ({str(e)[:200]})")
     if not isinstance(data, dict):
         raise Refused(f"{path}: 'data' is not a JSON object")
     return z, data
+
+
+def read_entry(z, name, path):
+    """The bytes of one entry; a damaged or encrypted entry is a refusal."""
+    try:
+        return z.read(name)
+    except RuntimeError as e:  # zipfile: "File ... is encrypted, password required"
+        raise Refused(f"{path}: '{name}' cannot be read ({str(e)[:200]})")
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as e:
+        raise Refused(f"{path}: '{name}' is damaged ({str(e)[:200]})")
+    except Exception as e:  # noqa: BLE001 - zlib.error and the like, from a damaged deflate stream
+        raise Refused(f"{path}: '{name}' is damaged ({type(e).__name__}: {str(e)[:200]})")
+
+
+def whole_number(value, what, path):
+    """A non-negative integer read from `data`, or a refusal naming it."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        if isinstance(value, str) and value.isdigit():
+            return int(value)
+        raise Refused(f"{path}: {what} is {json.dumps(value)[:60]}, not a whole number")
+    return value
 
 
 def space_kind(space):
@@ -95,16 +134,18 @@ def observation_encoding(space, path):
     """(encoding, width or None) as SB3 preprocesses the observation space."""
     kind = space_kind(space)
     if kind == "Discrete":
-        return "one_hot_index", int(space["n"])
+        return "one_hot_index", whole_number(space.get("n"), "the observation space's n", path)
     if kind == "MultiDiscrete":
         return "one_hot_factors", None
     if kind == "Box":
         shape = space.get("_shape")
         if not isinstance(shape, list) or len(shape) != 1:
-            raise Refused(f"{path}: a Box observation of shape {shape}, not a flat vector (an image?); {PROCESS_HINT}")
+            raise Refused(f"{path}: a Box observation of shape {json.dumps(shape)[:60]}, not a flat vector "
+                          f"(an image?); {PROCESS_HINT}")
+        width = whole_number(shape[0], "the Box observation's width", path)
         if space.get("low_repr") == "0.0" and space.get("high_repr") == "1.0":
-            return "one_hot_index", int(shape[0])
-        return "factors", int(shape[0])
+            return "one_hot_index", width
+        return "factors", width
     raise Refused(f"{path}: a {kind or 'unknown'} observation space is not supported; {PROCESS_HINT}")
 
 
@@ -130,10 +171,26 @@ def linear_layers(weights, prefix, path):
     layers = []
     for i in index:
         w, b = weights[f"{prefix}.{i}.weight"], weights.get(f"{prefix}.{i}.bias")
-        if w.dim() != 2 or b is None:
-            raise Refused(f"{path}: {prefix}.{i} is not a linear layer with a bias")
+        check_linear(w, b, f"{prefix}.{i}", path)
         layers.append((w, b))
     return layers
+
+
+def check_linear(w, b, name, path):
+    if b is None or w.dim() != 2 or b.dim() != 1:
+        raise Refused(f"{path}: {name} is not a linear layer with a bias")
+    if b.shape[0] != w.shape[0]:
+        raise Refused(f"{path}: {name}'s bias has {b.shape[0]} values for {w.shape[0]} outputs")
+    if not w.is_floating_point() or not b.is_floating_point():
+        raise Refused(f"{path}: {name} holds {w.dtype} weights, not floating-point ones")
+
+
+def check_chain(layers, path):
+    """Each linear layer takes what the one before it gives."""
+    for (name_a, a), (name_b, b) in zip(layers, layers[1:]):
+        if b.in_features != a.out_features:
+            raise Refused(f"{path}: {name_b} takes {b.in_features} inputs but {name_a} gives {a.out_features}; "
+                          "the layers do not chain")
 
 
 def build(weights, data, path):
@@ -166,11 +223,13 @@ def build(weights, data, path):
         fn = activation(data, "Tanh", path)
         for w, b in linear_layers(weights, "mlp_extractor.policy_net", path):
             modules += [linear(w, b), act(fn)]
+        check_linear(weights["action_net.weight"], weights.get("action_net.bias"), "action_net", path)
         modules.append(linear(weights["action_net.weight"], weights["action_net.bias"]))
     else:
         raise Refused(f"{path}: neither a DQN q_net nor an actor-critic action_net in policy.pth")
     if not any(isinstance(m, nn.Linear) for m in modules):
         raise Refused(f"{path}: no linear layers in policy.pth")
+    check_chain([(f"layer {i}", m) for i, m in enumerate(m for m in modules if isinstance(m, nn.Linear))], path)
     return nn.Sequential(*modules).eval().to(torch.float32), algo, output
 
 
@@ -195,9 +254,7 @@ def convert(zip_path, out, encoding_override=None):
     except ImportError:
         raise Refused("PyTorch is not importable by this python; install Debian's python3-torch and run "
                       "/usr/bin/python3 tools/sb3_to_onnx.py")
-    out_dir = os.path.dirname(os.path.abspath(out))
-    if not os.path.isdir(out_dir):
-        raise Refused(f"{out}: the directory {out_dir} does not exist")
+    out_dir = check_outputs(out)
     z, data = read_zip(zip_path)
     cls = policy_class_name(data)
     if re.search(r"Cnn|MultiInput", cls):
@@ -205,10 +262,12 @@ def convert(zip_path, out, encoding_override=None):
     if space_kind(data.get("action_space")) != "Discrete":
         raise Refused(f"{zip_path}: a {space_kind(data.get('action_space')) or 'unknown'} action space; "
                       "rrcf explains discrete actions")
-    n_actions = int(data["action_space"]["n"])
+    n_actions = whole_number(data["action_space"].get("n"), "the action space's n", zip_path)
     encoding, width = observation_encoding(data.get("observation_space"), zip_path)
     try:
-        weights = torch.load(io.BytesIO(z.read("policy.pth")), map_location="cpu", weights_only=True)
+        weights = torch.load(io.BytesIO(read_entry(z, "policy.pth", zip_path)), map_location="cpu", weights_only=True)
+    except Refused:
+        raise
     except Exception as e:  # noqa: BLE001 - any failure of an untrusted file is a refusal
         raise Refused(f"{zip_path}: policy.pth is not a plain state dict ({str(e).splitlines()[0][:200]})")
     if not isinstance(weights, dict) or not all(torch.is_tensor(v) for v in weights.values()):
@@ -220,9 +279,6 @@ def convert(zip_path, out, encoding_override=None):
         raise Refused(f"{zip_path}: the network takes {first.in_features} inputs, the observation space gives {width}")
     if last.out_features != n_actions:
         raise Refused(f"{zip_path}: the network gives {last.out_features} outputs for {n_actions} actions")
-    dummy = torch.zeros(2, first.in_features)
-    torch.onnx.export(model, dummy, out, input_names=["obs"], output_names=[output],
-                      dynamic_axes={"obs": {0: "N"}, output: {0: "N"}}, opset_version=13)
     encoding = encoding_override or encoding
     digest = hashlib.sha256(open(zip_path, "rb").read()).hexdigest()
     lines = [f"# Converted by tools/sb3_to_onnx.py from {os.path.basename(zip_path)} (sha256 {digest[:16]}),",
@@ -231,9 +287,73 @@ def convert(zip_path, out, encoding_override=None):
     if encoding in ("factors", "template"):
         lines += ["# SB3 feeds the raw observation: one number per factor, as given; check scale and offset.",
                   "scale: 1", "offset: 0"]
-    with open(out + ".yaml", "w") as f:
-        f.write("\n".join(lines) + "\n")
+    dummy = torch.zeros(2, first.in_features)
+    with staged(out, out_dir) as onnx_tmp, staged(out + ".yaml", out_dir) as yaml_tmp:
+        torch.onnx.export(model, dummy, onnx_tmp, input_names=["obs"], output_names=[output],
+                          dynamic_axes={"obs": {0: "N"}, output: {0: "N"}}, opset_version=13)
+        with open(yaml_tmp, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        put_in_place([(onnx_tmp, out), (yaml_tmp, out + ".yaml")])
     return algo, cls, encoding, first.in_features, n_actions
+
+
+def check_outputs(out):
+    """The directory OUT goes in; refuses a directory, a link or a missing directory at OUT or OUT.yaml."""
+    out_dir = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(out_dir):
+        raise Refused(f"{out}: the directory {out_dir} does not exist")
+    for target in (out, out + ".yaml"):
+        if os.path.islink(target):
+            raise Refused(f"{target}: is a symbolic link; remove it, or give the path of the file it names")
+        if os.path.exists(target) and not os.path.isfile(target):
+            raise Refused(f"{target}: exists and is not a file")
+    return out_dir
+
+
+class staged:
+    """A temporary file beside `target`, removed on leaving unless put in place."""
+    def __init__(self, target, out_dir):
+        fd, self.path = tempfile.mkstemp(prefix="." + os.path.basename(target) + ".", suffix=".tmp", dir=out_dir)
+        os.close(fd)
+
+    def __enter__(self):
+        return self.path
+
+    def __exit__(self, *exc):
+        if os.path.exists(self.path):
+            os.unlink(self.path)
+
+
+def put_in_place(pairs):
+    """Renames each (temporary, target); when one fails, those renamed before are undone."""
+    done = []
+    try:
+        for tmp, target in pairs:
+            backup = None
+            if os.path.isfile(target) and not os.path.islink(target):
+                backup = tmp + ".old"
+                os.link(target, backup)
+            try:
+                os.replace(tmp, target)
+            except OSError:
+                if backup:
+                    os.unlink(backup)
+                raise
+            done.append((target, backup))
+    except OSError as e:
+        for target, backup in reversed(done):
+            os.replace(backup, target) if backup else os.unlink(target)
+        raise Refused(f"{e.filename or pairs[0][1]}: cannot be written ({e.strerror})")
+    for _, backup in done:
+        if backup:
+            os.unlink(backup)
+
+
+def fail(message):
+    """One line on stderr (control characters shown as escapes), exit 2."""
+    shown = "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in message)
+    print(f"sb3_to_onnx: error: {shown}", file=sys.stderr)
+    sys.exit(2)
 
 
 def main():
@@ -246,8 +366,11 @@ def main():
     try:
         algo, cls, encoding, width, actions = convert(args.model, args.out, args.encoding)
     except Refused as e:
-        print(f"sb3_to_onnx: error: {e}", file=sys.stderr)
-        sys.exit(2)
+        fail(str(e))
+    except RecursionError:
+        fail(f"{args.model}: nested too deeply to be an SB3 model file")
+    except Exception as e:  # noqa: BLE001 - a malformed file must not end in a traceback
+        fail(f"{args.model}: cannot be converted ({type(e).__name__}: {str(e).splitlines()[0][:200] if str(e) else ''})")
     print(f"{args.out}: {algo} ({cls}), {width} inputs -> {actions} actions, encoding {encoding}; "
           f"side-car {args.out}.yaml")
 

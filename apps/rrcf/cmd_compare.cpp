@@ -74,7 +74,7 @@ public:
         const std::string text = write_comparison(format_kind_, c);
         const bool to_stdout = output_.empty() || output_ == "-";
         if (!to_stdout) staged.emplace_back(output_, overwrite_, text);
-        for (PendingOutput& p : staged) p.commit();
+        commit_all(staged);
         if (to_stdout) std::cout << text << std::flush;
         return 0;
     }

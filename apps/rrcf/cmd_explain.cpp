@@ -198,7 +198,7 @@ private:
         }
         if (!to_stdout) staged.emplace_back(output_, overwrite_, report);
         if (g_interrupted.load() && !partial_on_interrupt_) throw Interrupted{};
-        for (PendingOutput& p : staged) p.commit();
+        commit_all(staged);
         if (to_stdout) std::cout << report << std::flush;
         const std::size_t others = staged.size() - (to_stdout ? 0 : 1);
         spdlog::debug("{} report of {} bytes written{}", to_string(format_kind_), report.size(),

@@ -6,12 +6,13 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace rrcf {
 
 // Throws rrcf::Error (an OutputError) when `path` exists and !overwrite, is a
-// directory, or its directory is missing or not writable: the check a command
-// makes before any work.
+// directory or a symbolic link (rrcf never writes through one), or its
+// directory is missing or not writable: the check a command makes before any work.
 void check_output_path(const std::string& path, bool overwrite);
 
 // An rrcf::Error raised by writing, not by the input: a full disk, a missing
@@ -34,8 +35,14 @@ public:
     void commit();
 
 private:
+    friend void commit_all(std::vector<PendingOutput>& outputs);
     std::string path_, tmp_;
 };
+
+// Puts every staged output in place, in order. When one cannot be, those put
+// before it are undone (a file one replaced is restored) and the rest removed,
+// so a failure leaves the outputs as they were and a rerun can write them.
+void commit_all(std::vector<PendingOutput>& outputs);
 
 // One output, staged and committed at once.
 void write_output(const std::string& path, const std::string& content, bool overwrite);

@@ -5,6 +5,7 @@
 // A state is addressed by its row-major mixed-radix index over the factors in
 // declared order (the last factor varies fastest); a factor's value inside a
 // state is its *position* 0..size-1 in the factor's domain.
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -17,6 +18,13 @@ namespace rrcf {
 using StateIndex = std::uint64_t;
 using Distance = std::uint64_t;
 using ActionId = std::int32_t;
+// The most actions a spec may declare: the answer cache keeps each answer in 16
+// bits beside its two negative marks (not asked, being asked), and a space of
+// more discrete actions than this is no policy anyone explains state by state.
+inline constexpr std::size_t kMaxActions = 32767;
+// The most factors: every factor worth perturbing has two values or more, so a
+// space of 2^63 states has at most 63 of them.
+inline constexpr std::size_t kMaxFactors = 64;
 using Positions = std::vector<std::uint64_t>;  // one position per factor
 
 enum class FactorKind { numeric, categorical, cyclic };

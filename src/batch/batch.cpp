@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
@@ -138,7 +139,9 @@ void remove_stale_temporaries(const fs::path& dir) {
 class AppendFile {
 public:
     explicit AppendFile(const std::string& path)
-        : fd_(::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC)), path_(path) {
+        : fd_(::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC | O_NOFOLLOW)), path_(path) {
+        if (fd_ < 0 && errno == ELOOP)
+            throw OutputError(path, "is a symbolic link", "remove it; rrcf writes a batch's files only inside --out");
         if (fd_ < 0) throw OutputError(path, "cannot append to the summary", "check the directory is writable");
     }
     ~AppendFile() { ::close(fd_); }
@@ -168,7 +171,16 @@ private:
 class DirectoryLock {
 public:
     explicit DirectoryLock(const fs::path& dir) : path_((dir / ".lock").string()) {
-        fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        // O_NOFOLLOW: a planted link (dangling or not) must not make rrcf create
+        // or truncate the file it names.
+        fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+        if (fd_ < 0 && errno == ELOOP)
+            throw OutputError(path_, "is a symbolic link", "remove it; rrcf writes a batch's files only inside --out");
+        struct stat st {};
+        if (fd_ >= 0 && (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
+            ::close(fd_);
+            throw OutputError(path_, "is not a regular file", "remove it; it is the batch's lock file");
+        }
         if (fd_ < 0)
             throw OutputError(dir.string(), std::string("cannot create its lock file: ") + std::strerror(errno),
                               "check the directory is writable");
@@ -232,7 +244,7 @@ private:
         // A directory that holds files but no batch is refused before the lock
         // file would be written into it.
         if (fs::is_directory(dir_) && !fs::is_empty(dir_, ec) && !fs::exists(manifest_path) &&
-            !fs::exists(dir_ / ".lock"))
+            !fs::exists(fs::symlink_status(dir_ / ".lock", ec)))  // a planted link is refused by the lock itself
             throw Error(
                 o_.out_dir, o_.resume ? "is not a batch directory (no readable batch.json)" : "already exists",
                 o_.resume ? "choose another --out" : "pass --resume to continue that batch, or choose another --out");
@@ -255,11 +267,17 @@ private:
                     "resume with the same spec, policy, --agent, seeds, mode, --cf-search, --target and shard, or "
                     "choose another --out");
         }
-        fs::create_directories(dir_ / "reports", ec);
-        fs::create_directories(dir_ / "errors", ec);
-        if (ec)
-            throw OutputError(o_.out_dir, "cannot create the output directory: " + ec.message(),
-                              "check the path is writable");
+        for (const char* sub : {"reports", "errors"}) {
+            // A planted link would send every report into the directory it names.
+            if (fs::is_symlink(fs::symlink_status(dir_ / sub, ec)))
+                throw OutputError((dir_ / sub).string(), "is a symbolic link, not the batch's own directory",
+                                  "remove the link; rrcf writes a batch's files only inside --out");
+            fs::create_directories(dir_ / sub, ec);
+            if (ec || !fs::is_directory(fs::symlink_status(dir_ / sub)))
+                throw OutputError((dir_ / sub).string(),
+                                  "cannot create the output directory" + (ec ? ": " + ec.message() : std::string()),
+                                  "check the path is writable");
+        }
         // No other batch holds the lock: what temporary files there are, a crash left.
         for (const char* sub : {"", "reports", "errors"}) remove_stale_temporaries(dir_ / sub);
         write_output(manifest_path, batch_files::manifest_text(manifest_), true);

@@ -14,6 +14,7 @@
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
 #include "util/files.hpp"
+#include "util/json_input.hpp"
 
 namespace rrcf {
 
@@ -281,7 +282,7 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
     c.max_distance = expected.max_distance;
     c.max_depth = expected.max_depth;
     try {
-        const Json head = Json::parse(header);
+        const Json head = json_input::parse(header);
         if (head.at("body_bytes").get<std::uint64_t>() != body.size())
             throw Error(path, "damaged checkpoint: its body is not of the size its header gives", kHint);
         if (auto differs = key_difference(head.at("key"), expected))
@@ -291,6 +292,8 @@ Continuation read_checkpoint(const std::string& path, const CheckpointKey& expec
         read_body(body, head, path, c);
     } catch (const std::invalid_argument& e) {
         throw Error(path, std::string("damaged checkpoint: ") + e.what(), kHint);
+    } catch (const json_input::Refused& e) {
+        throw Error(path, std::string("damaged checkpoint header: ") + e.what(), kHint);
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("damaged checkpoint header: ") + e.what(), kHint);
     }

@@ -13,6 +13,7 @@
 #include "rrcf/state.hpp"
 #include "util/csv.hpp"
 #include "util/files.hpp"
+#include "util/json_input.hpp"
 
 namespace rrcf {
 
@@ -34,7 +35,7 @@ void resolve_state(Seed& seed, Parse&& parse) {
     }
 }
 
-std::string json_token(const nlohmann::json& v, const std::string& source, int line) {
+std::string json_token(const nlohmann::ordered_json& v, const std::string& source, int line) {
     if (v.is_string()) return v.get<std::string>();
     if (v.is_number_integer()) return v.dump();
     throw Error(source, line, "seed values must be integers or labels, got " + v.dump(), "e.g. [0, 1, \"Y\", \"G\"]");
@@ -52,12 +53,18 @@ bool is_safe_seed_id(const std::string& id) {
 namespace {
 
 // The lines of a seed list, CRs dropped; comments and blank lines are not content.
+// A line longer than kMaxLine (no seed of 64 factors needs a tenth of it) is refused.
 struct Lines {
+    static constexpr std::size_t kMaxLine = std::size_t{1} << 20;
     std::vector<std::string> text;
-    explicit Lines(const std::string& all) {
+    Lines(const std::string& all, const std::string& source) {
         std::istringstream in(all);
-        for (std::string l; std::getline(in, l);)
+        for (std::string l; std::getline(in, l);) {
+            if (l.size() > kMaxLine)
+                throw Error(source, static_cast<int>(text.size() + 1),
+                            "line is longer than " + std::to_string(kMaxLine >> 20) + " MiB", "one seed per line");
             text.push_back(l.empty() || l.back() != '\r' ? l : l.substr(0, l.size() - 1));
+        }
     }
     bool content(std::size_t i) const {
         const std::string t = trim(text[i]);
@@ -121,11 +128,13 @@ void read_csv_row(const Space& space, const CsvColumns& columns, const std::vect
 // {"x": 0, ..., "id": "a"} or [0, 0, "R", "Y"].
 void read_json_row(const Space& space, const std::string& line, Seed& seed, const std::string& source) {
     const int lineno = seed.line;
-    nlohmann::json v;
+    nlohmann::ordered_json v;
     try {
-        v = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception&) {  // parse errors, and numbers out of range
-        throw Error(source, lineno, "not a JSON value", "one JSON object or array per line");
+        v = json_input::parse(line);
+    } catch (const json_input::Refused& e) {
+        if (e.kind == json_input::Refused::Kind::syntax)
+            throw Error(source, lineno, "not a JSON value", "one JSON object or array per line");
+        throw Error(source, lineno, e.what(), "one flat JSON object or array per line, each key once");
     }
     std::vector<std::string> tokens, names;
     if (v.is_array()) {
@@ -193,7 +202,7 @@ void check_ids(const std::vector<Seed>& seeds, const std::string& source) {
 
 std::vector<Seed> parse_seeds(const Space& space, const std::string& text, const std::string& source,
                               std::optional<SeedFormat> format) {
-    const Lines lines(csv::without_bom(text));
+    const Lines lines(csv::without_bom(text), source);
     std::size_t first = 0;
     while (first < lines.text.size() && !lines.content(first)) ++first;
     if (first == lines.text.size()) throw Error(source, "the seed list is empty", "one seed per line");
@@ -276,8 +285,7 @@ std::vector<Seed> all_seeds(const Space& space, const StateFilter* valid) {
 
 std::vector<Seed> read_seeds(const Space& space, const std::string& path) {
     if (path == "-") {
-        const std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-        return parse_seeds(space, text, "<stdin>");
+        return parse_seeds(space, files::read_stdin("give the seeds as a file, a pipe or --seeds all"), "<stdin>");
     }
     std::string ext = std::filesystem::path(path).extension().string();
     std::optional<SeedFormat> format;

@@ -13,6 +13,8 @@
 
 namespace rrcf {
 
+static_assert(kMaxActions - 1 <= INT16_MAX, "the dense cache holds every action index and its marks in 16 bits");
+
 CachedPolicy::CachedPolicy(std::unique_ptr<Policy> inner, StateIndex space_size)
     : inner_(std::move(inner)), size_(space_size), dense_(space_size <= (StateIndex{1} << 28)) {
     if (dense_) dense_answers_.assign(space_size, -1);

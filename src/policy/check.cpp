@@ -4,6 +4,7 @@
 
 #include "policy/formats.hpp"
 #include "rrcf/error.hpp"
+#include "util/utf8.hpp"
 
 namespace rrcf {
 
@@ -115,7 +116,7 @@ std::string check_spec_text(const Spec& spec, const SpecCheck& check) {
         out << "  valid states: " << *check.valid_states << " of " << sp.size << "\n";
     else
         out << "  valid states: not counted (more than " << kCountValidLimit << " states)\n";
-    return out.str();
+    return utf8::printable(out.str(), "\n");  // names and labels from the spec: no terminal escapes
 }
 
 CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
@@ -168,7 +169,7 @@ std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResu
     else
         out << "actions: not counted (a network or program is asked every state only up to "
                "--materialize-threshold; raise it to count them)\n";
-    return out.str();
+    return utf8::printable(out.str(), "\n");
 }
 
 }  // namespace rrcf

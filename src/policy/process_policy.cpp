@@ -38,16 +38,20 @@ Program program_from_text(const std::string& path) {
     p.shown = path.substr(std::strlen(kExecPrefix));
     if (p.shown.find_first_not_of(" \t\r\n") == std::string::npos)
         throw Error(path, "the command is empty", "e.g. --policy 'exec:python3 my_policy.py'");
-    // A simple command (no shell syntax) replaces the shell, so that the child
-    // rrcf watches is the program itself and its exit status and signal are its own.
-    // (A shell builtin or keyword first is no program to exec.)
+    // A simple command (one program, its arguments quoted, expanded or
+    // redirected as the shell does) replaces the shell, so that the child rrcf
+    // watches is the program itself and its exit status and signal are its own.
+    // A list, pipeline or group, an assignment or a builtin first cannot be
+    // exec'd: the shell stays, and the warden (util/child_process.hpp) still
+    // ends the program with rrcf.
     static const std::set<std::string> kShellWords = {
         ".",      "alias",  "break", "case",  "cd",       "continue", "eval",  "exec",  "exit",
         "export", "for",    "if",    "read",  "readonly", "return",   "set",   "shift", "times",
         "trap",   "ulimit", "umask", "unset", "until",    "wait",     "while", "source"};
     const std::string first = p.shown.substr(p.shown.find_first_not_of(" \t"));
-    const bool simple = p.shown.find_first_of(";&|<>()$`\\\"'\n\r*?[]{}~#=!") == std::string::npos &&
-                        !kShellWords.count(first.substr(0, first.find_first_of(" \t")));
+    const std::string first_word = first.substr(0, first.find_first_of(" \t"));
+    const bool simple = p.shown.find_first_of(";&|()`\n\r{}!") == std::string::npos &&
+                        first_word.find_first_of("=\"'\\$") == std::string::npos && !kShellWords.count(first_word);
     p.argv = {"/bin/sh", "-c", (simple ? "exec " : "") + p.shown};
     std::string word;
     for (char c : p.shown + " ") {  // whitespace-separated, quotes dropped: a guess at the files it names

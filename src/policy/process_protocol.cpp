@@ -2,6 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "util/json_input.hpp"
+#include "util/utf8.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cstring>
@@ -10,35 +13,12 @@ namespace rrcf::protocol {
 
 namespace {
 
-using Json = nlohmann::json;
+using Json = nlohmann::ordered_json;  // what json_input reads
 
 std::string shown(std::string_view text) {
     std::string out = "'";
     for (unsigned char c : text.substr(0, 60)) out += c < 0x20 || c >= 0x7f ? '?' : static_cast<char>(c);
     return out + (text.size() > 60 ? "...'" : "'");
-}
-
-// The nesting depth of a JSON text, outside strings (before parsing it: a
-// deeply nested value would exhaust the stack when printed or freed).
-int nesting(std::string_view text) {
-    int depth = 0, deepest = 0;
-    bool in_string = false;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-        const char c = text[i];
-        if (in_string) {
-            if (c == '\\')
-                ++i;
-            else if (c == '"')
-                in_string = false;
-        } else if (c == '"') {
-            in_string = true;
-        } else if (c == '[' || c == '{') {
-            deepest = std::max(deepest, ++depth);
-        } else if (c == ']' || c == '}') {
-            --depth;
-        }
-    }
-    return deepest;
 }
 
 // The one JSON line of a reply: nothing after it, no NUL, shallow, a JSON value.
@@ -51,12 +31,13 @@ Json json_line(std::string_view reply, const char* what, std::size_t limit) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.find('\0') != std::string_view::npos)
         throw ProtocolError{"wrote a NUL byte in its " + std::string(what) + " line"};
-    if (nesting(line) > kMaxDepth)
-        throw ProtocolError{"wrote a " + std::string(what) + " nested more than " + std::to_string(kMaxDepth) +
-                            " deep"};
-    Json j = Json::parse(line.begin(), line.end(), nullptr, false);
-    if (j.is_discarded()) throw ProtocolError{"wrote " + shown(line) + " as its " + what + ", not JSON"};
-    return j;
+    try {
+        return json_input::parse(line, kMaxDepth);
+    } catch (const json_input::Refused& e) {
+        if (e.kind == json_input::Refused::Kind::syntax)
+            throw ProtocolError{"wrote " + shown(line) + " as its " + what + ", not JSON"};
+        throw ProtocolError{"wrote a " + std::string(what) + " " + e.what()};
+    }
 }
 
 // The longest JSON answer to n states: each action a label (escaped, up to 6
@@ -158,10 +139,11 @@ void decode_json(const Spec& spec, std::string_view reply, std::uint32_t id, std
 }  // namespace
 
 std::string handshake(const Spec& spec, std::optional<std::size_t> agent) {
-    Json factors = Json::array();
+    using HelloJson = nlohmann::json;  // keys in sorted order, as programs have always been sent them
+    HelloJson factors = HelloJson::array();
     for (std::size_t j = 0; j < spec.space.factors.size(); ++j) {
         const Factor& f = spec.space.factors[j];
-        Json factor = {{"name", f.name},
+        HelloJson factor = {{"name", f.name},
                        {"kind", to_string(f.kind)},
                        {"size", f.size},
                        {"stride", spec.space.strides[j]},
@@ -170,12 +152,12 @@ std::string handshake(const Spec& spec, std::optional<std::size_t> agent) {
         if (!f.labels.empty()) factor["labels"] = f.labels;
         factors.push_back(std::move(factor));
     }
-    Json hello = {{"protocol", kName},  {"spec", spec.name},       {"states", spec.space.size},
+    HelloJson hello = {{"protocol", kName},  {"spec", spec.name},       {"states", spec.space.size},
                   {"factors", factors}, {"actions", spec.actions}, {"framings", {"binary", "json"}},
                   {"agent", nullptr}};
     if (agent && !spec.agents.empty()) hello["agent"] = {{"index", *agent}, {"name", spec.agents[*agent]}};
     // Labels the spec holds are UTF-8 (the spec reader checks); replace guards the rest.
-    return hello.dump(-1, ' ', false, Json::error_handler_t::replace) + "\n";
+    return hello.dump(-1, ' ', false, HelloJson::error_handler_t::replace) + "\n";
 }
 
 bool hello_complete(std::string_view reply) {
@@ -200,9 +182,8 @@ Hello read_hello(std::string_view reply) {
         if (hello.name.size() > kMaxName)
             throw ProtocolError{"gave a name of " + std::to_string(hello.name.size()) + " bytes, more than " +
                                 std::to_string(kMaxName)};
-        for (unsigned char c : hello.name)
-            if (c < 0x20 || c == 0x7f)
-                throw ProtocolError{"gave a name with control characters: " + shown(std::string_view(hello.name))};
+        if (utf8::printable(hello.name) != hello.name)  // C0, C1 (U+009B), DEL, bidi overrides, non-UTF-8
+            throw ProtocolError{"gave a name with control characters: " + shown(std::string_view(hello.name))};
     }
     return hello;
 }

@@ -17,6 +17,8 @@
 #include "rrcf/output.hpp"
 #include "rrcf/version.hpp"
 #include "util/csv.hpp"
+#include "util/files.hpp"
+#include "util/json_input.hpp"
 
 namespace rrcf {
 
@@ -362,6 +364,37 @@ void write_in_staging(const std::string& dir, bool overwrite, const std::functio
 
 }  // namespace
 
+namespace {
+
+// What an atlas directory holds (rrcf.atlas/1); --overwrite replaces nothing else.
+constexpr const char* kAtlasFileNames[] = {"atlas.json", "action.npy", "region.npy", "rho.npy", "nearest.npy",
+                                           "regions.csv"};
+
+// Why DIR is not an atlas that --overwrite may replace (empty when it is one,
+// or empty): a directory of other files is never removed.
+std::string not_an_atlas(const fs::path& dir) {
+    std::error_code ec;
+    bool any = false;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+        any = true;
+        const std::string name = e.path().filename().string();
+        const bool known = std::any_of(std::begin(kAtlasFileNames), std::end(kAtlasFileNames),
+                                       [&](const char* n) { return name == n; });
+        if (!known || !e.is_regular_file() || e.is_symlink()) return "it holds '" + name + "', which no atlas has";
+    }
+    if (ec) return "it cannot be listed (" + ec.message() + ")";
+    if (!any) return {};
+    try {
+        const Json j = json_input::parse(files::read((dir / "atlas.json").string(), "", std::uint64_t{64} << 20));
+        if (!j.is_object() || j.value("schema", "") != "rrcf.atlas/1") return "its atlas.json is not an rrcf atlas's";
+    } catch (const std::exception&) {
+        return "it has no readable atlas.json";
+    }
+    return {};
+}
+
+}  // namespace
+
 void check_atlas_dir(const std::string& dir, bool overwrite) {
     const fs::path target = directory_path(dir);
     std::error_code ec;
@@ -369,7 +402,12 @@ void check_atlas_dir(const std::string& dir, bool overwrite) {
     if (fs::exists(status) && !overwrite)
         throw OutputError(dir, "already exists", "pass --overwrite to replace it, or choose another --out");
     if (fs::exists(status) && !fs::is_directory(status))
-        throw OutputError(dir, "exists and is not a directory", "choose another --out");
+        throw OutputError(dir, fs::is_symlink(status) ? "is a symbolic link" : "exists and is not a directory",
+                          "choose another --out");
+    if (fs::exists(status))
+        if (const std::string why = not_an_atlas(target); !why.empty())
+            throw OutputError(dir, "is not an atlas rrcf wrote (" + why + "), so --overwrite will not remove it",
+                              "choose another --out, or remove it yourself");
     const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
     if (!fs::is_directory(parent, ec))
         throw OutputError(dir, "its parent directory does not exist", "create it first, or choose another --out");

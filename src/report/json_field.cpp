@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "rrcf/error.hpp"
+#include "util/json_input.hpp"
 
 namespace rrcf {
 
@@ -22,9 +23,9 @@ Field::Field(const Json& value, std::string where, const JsonDocument& doc)
 
 Json Field::parse(const std::string& text, const std::string& source, const std::string& hint) {
     try {
-        return Json::parse(text);
-    } catch (const Json::exception&) {  // syntax errors, truncation, numbers out of range
-        throw Error(source, "not valid JSON (truncated or damaged)", hint);
+        return json_input::parse(text);
+    } catch (const json_input::Refused& e) {
+        throw Error(source, e.what(), hint);
     }
 }
 

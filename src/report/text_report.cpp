@@ -2,6 +2,7 @@
 #include <sstream>
 
 #include "report/listing.hpp"
+#include "util/utf8.hpp"
 #include "rrcf/report.hpp"
 
 namespace rrcf {
@@ -87,7 +88,7 @@ std::string text_report(const ReportInput& in) {
     out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size
         << (ex.boundary_size == 1 ? " boundary counterfactual" : " boundary counterfactuals") << "; visited "
         << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries << "\n";
-    return out.str();
+    return utf8::printable(out.str(), "\n");  // labels and names come from the spec: no terminal escapes
 }
 
 }  // namespace rrcf

@@ -159,6 +159,9 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     if (!factors) r.fail(root, "the spec has no 'factors'");
     r.require_sequence(factors, "factors");
     if (factors.size() == 0) r.fail(factors, "factors is empty", "declare at least one factor");
+    if (factors.size() > kMaxFactors)
+        r.fail(factors, "declares " + std::to_string(factors.size()) + " factors, more than rrcf takes",
+               "at most " + std::to_string(kMaxFactors) + "; freeze or drop the factors that cannot change");
     std::vector<Factor> list;
     std::set<std::string> names;
     for (std::size_t i = 0; i < factors.size(); ++i) {
@@ -171,6 +174,9 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     if (!actions) r.fail(root, "the spec has no 'actions'");
     r.require_sequence(actions, "actions");
     if (actions.size() == 0) r.fail(actions, "actions is empty", "declare at least one action");
+    if (actions.size() > kMaxActions)
+        r.fail(actions, "declares " + std::to_string(actions.size()) + " actions, more than rrcf takes",
+               "at most " + std::to_string(kMaxActions));
     std::set<std::string> seen;
     for (const YAML::Node& a : actions) {
         std::string label = r.string(a, "each action");

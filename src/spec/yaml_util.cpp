@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <map>
 
 #include "util/utf8.hpp"
 
@@ -12,6 +13,46 @@ int line_of(const YAML::Node& node) {
     return m.line >= 0 ? m.line + 1 : 0;
 }
 
+namespace {
+
+// Refuses a mapping that names a key twice (yaml-cpp keeps both and finds the
+// first; PyYAML and most other readers take the last), in the whole document.
+// Aliases make the tree a graph that can be exponentially larger than the
+// text, so the walk is bounded too.
+class DuplicateKeys {
+public:
+    explicit DuplicateKeys(const std::string& source) : source_(source) {}
+
+    void walk(const YAML::Node& node) {
+        if (++visited_ > kMaxVisits)
+            throw Error(source_, line_of(node), "too large once its aliases (*name) are expanded",
+                        "write the values out instead of repeating aliases of aliases");
+        if (node.IsSequence()) {
+            for (const YAML::Node& item : node) walk(item);
+        } else if (node.IsMap()) {
+            std::map<std::string, int> first_line;
+            for (const auto& kv : node) {
+                if (kv.first.IsScalar()) {
+                    const auto [it, fresh] = first_line.emplace(kv.first.Scalar(), line_of(kv.first));
+                    if (!fresh)
+                        throw Error(source_, line_of(kv.first),
+                                    "key '" + kv.first.Scalar() + "' twice in one mapping (first on line " +
+                                        std::to_string(it->second) + ")",
+                                    "keep one of them: other readers take the other");
+                }
+                walk(kv.second);
+            }
+        }
+    }
+
+private:
+    static constexpr std::uint64_t kMaxVisits = 50'000'000;
+    const std::string& source_;
+    std::uint64_t visited_ = 0;
+};
+
+}  // namespace
+
 YAML::Node parse(const std::string& text, const std::string& source) {
     // YAML is UTF-8 here (reports, pictures and policy programs get these strings).
     if (const std::size_t bad = utf8::first_invalid(text); bad != text.size()) {
@@ -20,7 +61,9 @@ YAML::Node parse(const std::string& text, const std::string& source) {
         throw Error(source, line, "byte " + std::to_string(bad) + " is not valid UTF-8", "save the file as UTF-8");
     }
     try {
-        return YAML::Load(text);
+        YAML::Node root = YAML::Load(text);
+        DuplicateKeys(source).walk(root);
+        return root;
     } catch (const YAML::Exception& e) {
         const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
         throw Error(source, line, "YAML syntax error: " + e.msg, "check indentation, colons and brackets");

@@ -67,6 +67,42 @@ bool write_some(int fd, std::string_view& rest) {
     return !(n < 0 && err == EPIPE);
 }
 
+// The warden: a process forked from rrcf that waits on a pipe only rrcf holds
+// open and, when that pipe reaches EOF (rrcf died, even by SIGKILL), kills the
+// program's whole process group. PR_SET_PDEATHSIG reaches only the direct
+// child, not a shell's program nor the program's own children. Async-signal-
+// safe calls only (rrcf has threads); every other descriptor is closed, so the
+// warden holds none of the program's pipes. Returns its pid, or -1 (then only
+// PR_SET_PDEATHSIG guards).
+pid_t start_warden(pid_t group, int& lifeline) {
+    int life[2];
+    if (::pipe2(life, O_CLOEXEC) != 0) return -1;
+    const pid_t warden = ::fork();
+    if (warden == 0) {
+        ::setpgid(0, 0);  // a terminal's ^C or a scheduler's group signal must not end it first
+        struct sigaction ignore {};
+        ignore.sa_handler = SIG_IGN;
+        for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) ::sigaction(sig, &ignore, nullptr);
+        sigset_t none;
+        sigemptyset(&none);
+        ::sigprocmask(SIG_SETMASK, &none, nullptr);
+        const unsigned keep = static_cast<unsigned>(life[0]);
+        if (keep > 0) ::close_range(0, keep - 1, 0);
+        ::close_range(keep + 1, ~0U, 0);
+        char c;
+        while (::read(life[0], &c, 1) != 0 && errno == EINTR) {}
+        ::kill(-group, SIGKILL);
+        ::_exit(0);
+    }
+    ::close(life[0]);
+    if (warden < 0) {
+        ::close(life[1]);
+        return -1;
+    }
+    lifeline = life[1];
+    return warden;
+}
+
 }  // namespace
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& cwd,
@@ -120,6 +156,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
         ::_exit(127);
     }
     ::setpgid(pid_, pid_);  // also here, so the group exists before any signal is sent
+    warden_ = start_warden(pid_, lifeline_);
     ::close(in[0]);
     ::close(out[1]);
     ::close(err[1]);
@@ -250,6 +287,12 @@ void ChildProcess::exchange(std::string_view request, std::string& reply,
 
 void ChildProcess::end() {
     if (pid_ <= 0) return;
+    if (warden_ > 0) {  // rrcf ends the group itself below; the warden is for rrcf's own death
+        ::kill(warden_, SIGKILL);
+        while (::waitpid(warden_, nullptr, 0) < 0 && errno == EINTR) {}
+        warden_ = -1;
+    }
+    close_fd(lifeline_);
     close_fd(to_child_);  // EOF on its stdin: a well-behaved child exits now
     auto wait_for = [this](std::chrono::milliseconds limit) {
         const auto until = std::chrono::steady_clock::now() + limit;

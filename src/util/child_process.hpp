@@ -2,7 +2,8 @@
 // A program rrcf talks to over pipes (a process policy): started once, fed on
 // its stdin, read on its stdout, its stderr kept for error messages, and ended
 // with its whole process group when this object goes away, so no child outlives
-// rrcf (nor, on Linux, rrcf's own death: the child gets SIGKILL then).
+// rrcf; nor rrcf's own death, even by SIGKILL: a small warden process then
+// kills the group (the program, a shell's children, the program's own children).
 // Not thread-safe: one caller at a time (CachedPolicy serializes them).
 #include <sys/types.h>
 
@@ -52,6 +53,8 @@ private:
     void end();
 
     pid_t pid_ = -1;
+    pid_t warden_ = -1;  // kills the child's group if rrcf dies (start_warden in the .cpp)
+    int lifeline_ = -1;  // the warden's pipe: EOF when rrcf dies
     int to_child_ = -1, from_child_ = -1, child_err_ = -1;
     std::string stderr_;   // the last few KiB
     bool failed_ = false;  // an exchange failed: end() stops the child without waiting for it

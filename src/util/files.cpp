@@ -36,19 +36,14 @@ Kind require_input(const std::string& path, const std::string& hint, bool pipe_o
 std::string too_large(std::uint64_t bytes, std::uint64_t max_bytes) {
     return "is larger than " + std::to_string(max_bytes >> 20) + " MiB (" + std::to_string(bytes) + " bytes or more)";
 }
-}  // namespace
 
-std::string read(const std::string& path, const std::string& hint, std::uint64_t max_bytes) {
-    const Kind kind = require_input(path, hint, true);
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw Error(path, std::string("cannot open the file: ") + std::strerror(errno), hint);
+// Reads fd to its end, at most max_bytes; `path` names it in errors. Does not close fd.
+std::string read_all(int fd, const std::string& path, const std::string& hint, std::uint64_t max_bytes) {
     std::string text;
     struct stat st {};
-    if (kind == Kind::regular && ::fstat(fd, &st) == 0) {
-        if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
-            ::close(fd);
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+        if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
             throw Error(path, too_large(static_cast<std::uint64_t>(st.st_size), max_bytes), hint);
-        }
         text.reserve(static_cast<std::size_t>(st.st_size));
     }
     char buf[1 << 16];
@@ -57,18 +52,34 @@ std::string read(const std::string& path, const std::string& hint, std::uint64_t
         if (n == 0) break;
         if (n < 0) {
             if (errno == EINTR) continue;
-            const int err = errno;
-            ::close(fd);
-            throw Error(path, std::string("cannot read the file: ") + std::strerror(err), hint);
+            throw Error(path, std::string("cannot read the file: ") + std::strerror(errno), hint);
         }
-        if (text.size() + static_cast<std::size_t>(n) > max_bytes) {
-            ::close(fd);
+        if (text.size() + static_cast<std::size_t>(n) > max_bytes)
             throw Error(path, too_large(text.size() + static_cast<std::size_t>(n), max_bytes), hint);
-        }
         text.append(buf, static_cast<std::size_t>(n));
     }
-    ::close(fd);
     return text;
+}
+}  // namespace
+
+std::string read(const std::string& path, const std::string& hint, std::uint64_t max_bytes) {
+    require_input(path, hint, true);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw Error(path, std::string("cannot open the file: ") + std::strerror(errno), hint);
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    return read_all(fd, path, hint, max_bytes);
+}
+
+std::string read_stdin(const std::string& hint, std::uint64_t max_bytes) {
+    struct stat st {};
+    if (::fstat(STDIN_FILENO, &st) != 0) throw Error("<stdin>", "is closed", hint);
+    // A terminal is typed into and ends with Ctrl-D; any other device (/dev/zero) never ends.
+    if (S_ISDIR(st.st_mode) || (S_ISCHR(st.st_mode) && !::isatty(STDIN_FILENO)) || S_ISBLK(st.st_mode))
+        throw Error("<stdin>", "is a device or directory, not a file, pipe or terminal", hint);
+    return read_all(STDIN_FILENO, "<stdin>", hint, max_bytes);
 }
 
 MappedFile::MappedFile(const std::string& path, const std::string& hint) {

@@ -13,6 +13,9 @@ namespace rrcf::files {
 // (/dev/zero), larger than that or unreadable.
 inline constexpr std::uint64_t kMaxReadBytes = std::uint64_t{1} << 30;
 std::string read(const std::string& path, const std::string& hint, std::uint64_t max_bytes = kMaxReadBytes);
+// The same of standard input ("<stdin>" in errors): a file, a pipe or a
+// terminal; a device such as /dev/zero is refused rather than read for ever.
+std::string read_stdin(const std::string& hint, std::uint64_t max_bytes = kMaxReadBytes);
 
 // A read-only memory map of a whole regular file (never a pipe or a device);
 // unmapped on destruction.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "rrcf/error.hpp"
 #include "util/files.hpp"
@@ -25,7 +26,11 @@ std::string directory_of(const std::string& path) {
 
 void check_output_path(const std::string& path, bool overwrite) {
     struct stat st {};
-    if (::stat(path.c_str(), &st) == 0) {
+    if (::lstat(path.c_str(), &st) == 0) {
+        // rrcf replaces files and never writes through a link: a planted link
+        // must not decide where the bytes go, nor be silently replaced.
+        if (S_ISLNK(st.st_mode))
+            throw OutputError(path, "is a symbolic link", "remove the link, or give the path of the file it names");
         if (S_ISDIR(st.st_mode)) throw OutputError(path, "is a directory", "give a file name for the output");
         if (!overwrite) throw OutputError(path, "already exists", "pass --overwrite to replace it");
     }
@@ -88,15 +93,54 @@ PendingOutput::~PendingOutput() {
 }
 
 void PendingOutput::commit() {
-    if (tmp_.empty()) return;
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
-        const int err = errno;
-        ::unlink(tmp_.c_str());
-        tmp_.clear();
-        throw OutputError(path_, std::string("cannot write: ") + std::strerror(err),
-                          "check free disk space and permissions");
+    std::vector<PendingOutput> one;
+    one.push_back(std::move(*this));
+    commit_all(one);
+}
+
+namespace {
+
+// One output put in place, undoably: a file it replaces is kept under a
+// hard link until the whole set is in place.
+struct Placed {
+    std::string path, backup;  // backup empty: there was no file before
+};
+
+void undo(const std::vector<Placed>& placed) {
+    for (auto p = placed.rbegin(); p != placed.rend(); ++p) {
+        if (p->backup.empty())
+            ::unlink(p->path.c_str());
+        else
+            ::rename(p->backup.c_str(), p->path.c_str());
     }
-    tmp_.clear();
+}
+
+}  // namespace
+
+void commit_all(std::vector<PendingOutput>& outputs) {
+    std::vector<Placed> placed;
+    for (PendingOutput& o : outputs) {
+        if (o.tmp_.empty()) continue;
+        Placed p{o.path_, {}};
+        struct stat st {};
+        if (::lstat(o.path_.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
+            p.backup = o.tmp_ + ".old";
+            if (::link(o.path_.c_str(), p.backup.c_str()) != 0) p.backup.clear();
+        }
+        if (::rename(o.tmp_.c_str(), o.path_.c_str()) != 0) {
+            const int err = errno;
+            if (!p.backup.empty()) ::unlink(p.backup.c_str());
+            undo(placed);
+            for (PendingOutput& left : outputs)
+                if (!left.tmp_.empty()) ::unlink(left.tmp_.c_str()), left.tmp_.clear();
+            throw OutputError(o.path_, std::string("cannot write: ") + std::strerror(err),
+                              "check free disk space and permissions");
+        }
+        o.tmp_.clear();
+        placed.push_back(std::move(p));
+    }
+    for (const Placed& p : placed)
+        if (!p.backup.empty()) ::unlink(p.backup.c_str());
 }
 
 void write_output_streamed(const std::string& path, bool overwrite,

@@ -1,6 +1,7 @@
 #include "util/plugin.hpp"
 
 #include <dlfcn.h>
+#include <elf.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -125,9 +126,40 @@ void check_header(const void* api, std::size_t api_size, Fail&& fail) {
              ")");
 }
 
+// A truncated or damaged module would be mapped past its end by the loader
+// and kill rrcf with SIGBUS: its ELF header, program headers and every loaded
+// segment must lie inside the file, and it must be a 64-bit shared object of
+// this machine.
+void check_elf(int fd, const std::string& path) {
+    struct stat st = {};
+    if (::fstat(fd, &st) != 0) throw Error(path, "cannot be read", kReinstall);
+    const std::uint64_t size = static_cast<std::uint64_t>(st.st_size);
+    const auto damaged = [&](const std::string& why) { throw Error(path, "is damaged: " + why, kReinstall); };
+    Elf64_Ehdr eh = {};
+    if (size < sizeof eh || ::pread(fd, &eh, sizeof eh, 0) != static_cast<ssize_t>(sizeof eh))
+        damaged("shorter than an ELF header");
+    if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0) damaged("not an ELF file");
+    if (eh.e_ident[EI_CLASS] != ELFCLASS64 || eh.e_type != ET_DYN || eh.e_phentsize != sizeof(Elf64_Phdr))
+        damaged("not a 64-bit shared object");
+    const auto inside = [&](std::uint64_t offset, std::uint64_t bytes) {
+        return offset <= size && bytes <= size - offset;
+    };
+    if (!inside(eh.e_phoff, std::uint64_t{eh.e_phnum} * sizeof(Elf64_Phdr))) damaged("its program headers run past its end");
+    if (eh.e_shnum && !inside(eh.e_shoff, std::uint64_t{eh.e_shnum} * eh.e_shentsize))
+        damaged("its section headers run past its end (truncated?)");
+    for (std::uint16_t i = 0; i < eh.e_phnum; ++i) {
+        Elf64_Phdr ph = {};
+        const auto at = static_cast<off_t>(eh.e_phoff + i * sizeof ph);
+        if (::pread(fd, &ph, sizeof ph, at) != static_cast<ssize_t>(sizeof ph)) damaged("cannot read a program header");
+        if (ph.p_type == PT_LOAD && !inside(ph.p_offset, ph.p_filesz))
+            damaged("a segment runs past its end (truncated?)");
+    }
+}
+
 const void* open_plugin(const std::string& name, const char* entry, const std::string& what, std::size_t api_size) {
     const Found found = find_module(name, what);
-    const Fd module(found.fd);
+    Fd module(found.fd);
+    check_elf(module.fd, found.path);
     // The descriptor is what was checked: load it, not the path again.
     const std::string by_fd = "/proc/self/fd/" + std::to_string(module.fd);
     void* handle = ::dlopen(by_fd.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -142,6 +174,10 @@ const void* open_plugin(const std::string& name, const char* entry, const std::s
     if (!api_of) fail(std::string("is not rrcf's module: it has no ") + entry);
     const void* api = api_of();
     check_header(api, api_size, fail);
+    // Kept open while the module stays loaded: the loader knows it by the name
+    // /proc/self/fd/N, and a second module opened on a reused N would be taken
+    // for this one.
+    module.fd = -1;
     return api;
 }
 

@@ -10,9 +10,13 @@ then files, each after a line `--- NAME [directive]` where the directive is
 `npy-header:VERSION:HEADER [pad:N] [data:N]` (a raw header, `~` for a space,
 padded with N spaces, then N zero bytes),
 `json:PATH EDIT...` (a JSON file with each EDIT applied: `/json/pointer=VALUE`,
-VALUE in JSON, or `/json/pointer=!delete`) or `tree:DIR` (a copy of a whole
-directory; later files replace files in it), and without one the lines below
-are the file. Paths in directives are relative to the source directory.
+VALUE in JSON, or `/json/pointer=!delete`), `tree:DIR` (a copy of a whole
+directory; later files replace files in it), `symlink:TARGET` (a symbolic link
+to TARGET, as written: a planted link) or `generate:EXPRESSION` (a Python
+expression giving the content as str or bytes: inputs too large to write out),
+and without one the lines below are the file. Every regular file the case
+writes must be unchanged afterwards (links are not followed for that: what they
+name is checked as a file of its own). Paths in directives are relative to the source directory.
 Usage: test_bad_inputs.py RRCF_BINARY SOURCE_DIR"""
 import glob
 import json
@@ -66,6 +70,9 @@ def materialize(directive, lines):
             if not edit.startswith("truncate:"):
                 edit_json(data, edit)
         data = json.dumps(data, ensure_ascii=False).encode()
+    elif words[0].startswith("generate:"):
+        data = eval(directive[len("generate:"):], {})  # noqa: S307 - the case files are the project's own
+        data = data.encode() if isinstance(data, str) else data
     elif words[0].startswith("escaped:"):
         data = directive[8:].encode("latin-1").decode("unicode_escape").encode("latin-1")
     elif words[0].startswith("npy-header:"):
@@ -115,11 +122,15 @@ def run_case(path):
                 shutil.copytree(os.path.join(SRC, directive[5:]), target, dirs_exist_ok=True)
                 continue
             os.makedirs(os.path.dirname(target), exist_ok=True)
+            if directive.startswith("symlink:"):
+                os.symlink(directive[len("symlink:"):].replace("{dir}", d), target)
+                continue
             open(target, "wb").write(materialize(directive, lines))
         before = {}
         for root, _, names in os.walk(d):
             for n in names:
-                before[os.path.relpath(os.path.join(root, n), d)] = open(os.path.join(root, n), "rb").read()
+                if not os.path.islink(os.path.join(root, n)):
+                    before[os.path.relpath(os.path.join(root, n), d)] = open(os.path.join(root, n), "rb").read()
         args = shlex.split(case["args"].replace("{dir}", d))
         try:
             r = subprocess.run([RRCF, *args], cwd=SRC, capture_output=True, text=True, timeout=60)
@@ -144,7 +155,8 @@ def run_case(path):
         if case.get("not-created") and os.path.exists(os.path.join(d, case["not-created"])):
             problems.append(f"{case['not-created']} was created")
         for n, content in before.items():  # inputs are never touched
-            if not os.path.exists(os.path.join(d, n)) or open(os.path.join(d, n), "rb").read() != content:
+            full = os.path.join(d, n)
+            if os.path.islink(full) or not os.path.isfile(full) or open(full, "rb").read() != content:
                 problems.append(f"{n} was modified")
         for root, _, names in os.walk(d):
             problems += [f"temporary file left: {n}" for n in names if n.startswith(".") and ".tmp." in n]

@@ -377,7 +377,7 @@ def a_binary_without_its_modules_says_so():
         onnx, module = f"{d}/lib/rrcf/rrcf-onnx.so", f"{d}/lib/rrcf/rrcf-png.so"
         with open(onnx, "w") as f:
             f.write("not a shared object\n")
-        check_error(run(*network), f"{onnx}: cannot be loaded (")
+        check_error(run(*network), f"{onnx}: is damaged: shorter than an ELF header")
         os.mkfifo(module)  # opened without waiting for a writer
         check_error(run(*png), f"{module}: is not a regular file")
         os.remove(module)
@@ -412,6 +412,23 @@ def a_binary_without_its_modules_says_so():
         check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"with its modules: {r.stderr}")
         r = run(*png)
         check(r.returncode == 0 and open(f"{d}/r.png", "rb").read(8) == b"\x89PNG\r\n\x1a\n", r.stderr)
+        # Both modules in one process: a network explained and drawn as PNG (the second
+        # module once got the first's /proc/self/fd/N name and was taken for it).
+        for both in (network + ("-o", f"{d}/n.txt", "--render", f"{d}/n.png"),
+                     ("render", "--spec", SPEC, f"{d}/r.json", "-o", f"{d}/n2.png", "--policy", NETWORK),
+                     ("atlas", "--spec", SPEC, "--policy", NETWORK, "--out", f"{d}/n-atlas", "--render", f"{d}/n3.png")):
+            r = run(*both)
+            check(r.returncode == 0, f"ONNX and PNG in one process: {both[0]}: {r.stderr}")
+        for png_file in ("n.png", "n2.png", "n3.png"):
+            check(open(f"{d}/{png_file}", "rb").read(8) == b"\x89PNG\r\n\x1a\n", f"{png_file} is no PNG")
+        # A truncated module (a half-copied install) is refused before it is mapped (it was SIGBUS).
+        whole = open(onnx, "rb").read()
+        for cut in (len(whole) // 2, len(whole) - 1, 4096):
+            open(onnx, "wb").write(whole[:cut])
+            r = run(*network)
+            check(r.returncode == 2 and f"{onnx}: is damaged: " in r.stderr and len(r.stderr.splitlines()) == 1,
+                  f"a module cut at {cut} bytes: exit {r.returncode}: {r.stderr}")
+        open(onnx, "wb").write(whole)
 
 
 @test

@@ -645,6 +645,105 @@ def sb3_actor_critic_and_refusals():
     check(r.returncode == 2 and "not a plain state dict" in r.stderr, r.stderr)
 
 
+@conditional
+def sb3_converter_refuses_hostile_files_and_links():
+    """Malformed, ambiguous or damaged model files, and planted links at OUT:
+    one line on stderr, exit 2, nothing written (never a traceback)."""
+    py = torch_python()
+    import importlib
+    torch = importlib.import_module("torch") if py == sys.executable else None
+    if torch is None:
+        r = subprocess.run([py, __file__, RRCF, SRC, "--only=sb3_converter_refuses_hostile_files_and_links"],
+                           capture_output=True, text=True)
+        check(r.returncode == 0, r.stdout + r.stderr)
+        return
+    import zipfile
+    d = tempfile.mkdtemp(dir=TMP, prefix="hostile-sb3-")
+    box = {":type:": "<class 'gymnasium.spaces.box.Box'>", ":serialized:": "", "dtype": "float32", "_shape": [4],
+           "low_repr": "0.0", "high_repr": "4.0"}
+    good = {"q_net.q_net.0.weight": torch.ones(8, 4), "q_net.q_net.0.bias": torch.zeros(8),
+            "q_net.q_net.2.weight": torch.ones(6, 8), "q_net.q_net.2.bias": torch.zeros(6)}
+    discrete = {":type:": "<class 'gymnasium.spaces.discrete.Discrete'>", ":serialized:": "", "n": 6}
+
+    def refused(path, fragment, out=None):
+        out = out or os.path.join(d, "out.onnx")
+        r = convert(py, path, out)
+        lines = r.stderr.splitlines()
+        check(r.returncode == 2 and len(lines) == 1 and lines[0].startswith("sb3_to_onnx: error: ") and
+              fragment in lines[0], f"{os.path.basename(path)}: exit {r.returncode}: {r.stderr[-600:]}")
+        left = [f for f in os.listdir(d) if f.startswith("out.onnx") or ".tmp" in f]
+        check(not left, f"{os.path.basename(path)}: written: {left}")
+
+    def model(name, weights=good, extra=None, **kw):
+        path = os.path.join(d, name)
+        fake_sb3_zip(path, weights, box, extra=extra, **kw)
+        return path
+
+    def rezip(name, source, edit):
+        """A copy of `source` whose entries pass through edit(name, bytes) -> [(name, bytes, compression)]."""
+        path = os.path.join(d, name)
+        with zipfile.ZipFile(source) as z, zipfile.ZipFile(path, "w") as out:
+            import warnings
+            warnings.simplefilter("ignore")  # zipfile warns of a duplicate name: that is the point
+            for info in z.infolist():
+                for entry, data, how in edit(info.filename, z.read(info.filename)):
+                    out.writestr(zipfile.ZipInfo(entry), data, compress_type=how)
+        return path
+
+    base = model("good.zip")
+    check(convert(py, base, os.path.join(d, "ok.onnx")).returncode == 0, "the unedited model converts")
+    for f in ("ok.onnx", "ok.onnx.yaml"):
+        os.remove(os.path.join(d, f))
+    stored = zipfile.ZIP_STORED
+    refused(rezip("two-pth.zip", base, lambda n, b: [(n, b, stored)] * (2 if n == "policy.pth" else 1)),
+            "the entry 'policy.pth' is in the zip twice")
+    refused(rezip("two-data.zip", base, lambda n, b: [(n, b, stored)] * (2 if n == "data" else 1)),
+            "the entry 'data' is in the zip twice")
+    refused(rezip("extra.zip", base, lambda n, b: [(n, b, stored)] + ([("payload.py", b"x", stored)] if n == "data"
+                                                                      else [])),
+            "the entry 'payload.py' is not in Stable-Baselines3 model files")
+    deep = json.dumps({"policy_class": {}}).replace("{}", "[" * 100000 + "]" * 100000)
+    refused(rezip("deep.zip", base, lambda n, b: [(n, deep.encode() if n == "data" else b, stored)]),
+            "'data' is nested too deeply")
+
+    def damaged_deflate(n, b):
+        return [(n, b, zipfile.ZIP_DEFLATED)]
+    packed = rezip("deflated.zip", base, damaged_deflate)
+    raw = bytearray(open(packed, "rb").read())
+    at = raw.find(b"policy.pth") + len("policy.pth") + 40  # inside the first entry's compressed bytes
+    raw[at:at + 64] = bytes(64)
+    open(os.path.join(d, "damaged.zip"), "wb").write(bytes(raw))
+    refused(os.path.join(d, "damaged.zip"), "is damaged")
+    encrypted = bytearray(open(base, "rb").read())
+    for sig in (b"PK\x03\x04", b"PK\x01\x02"):  # the encryption flag, in local and central headers
+        at = 0
+        while (at := encrypted.find(sig, at)) >= 0:
+            flag = at + (6 if sig == b"PK\x03\x04" else 8)
+            encrypted[flag] |= 1
+            at += 4
+    open(os.path.join(d, "encrypted.zip"), "wb").write(bytes(encrypted))
+    refused(os.path.join(d, "encrypted.zip"), "cannot be read")
+    refused(model("chain.zip", dict(good, **{"q_net.q_net.2.weight": torch.ones(6, 5)})), "the layers do not chain")
+    refused(model("bias.zip", dict(good, **{"q_net.q_net.0.bias": torch.zeros(7)})),
+            "q_net.q_net.0's bias has 7 values for 8 outputs")
+    refused(model("no-n.zip", extra={"action_space": {":type:": discrete[":type:"]}}),
+            "the action space's n is null, not a whole number")
+    refused(model("shape.zip", extra={"observation_space": dict(box, _shape=["four"])}),
+            "the Box observation's width is \"four\", not a whole number")
+    os.mkdir(os.path.join(d, "outdir"))
+    refused(base, "exists and is not a file", out=os.path.join(d, "outdir"))
+    # Planted links at OUT and OUT.yaml: refused, the files behind them untouched.
+    for link in ("out.onnx", "out.onnx.yaml"):
+        victim = os.path.join(d, "victim.txt")
+        open(victim, "w").write("precious")
+        os.symlink(victim, os.path.join(d, link))
+        r = convert(py, base, os.path.join(d, "out.onnx"))
+        check(r.returncode == 2 and "is a symbolic link" in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr)
+        check(open(victim).read() == "precious", f"{link}: the file behind the link was written")
+        os.remove(os.path.join(d, link))
+    check(not [f for f in os.listdir(d) if ".tmp" in f], f"temporary files left: {os.listdir(d)}")
+
+
 def recipes(path):
     """[(name, file or None, code)] of each fenced block after a `<!-- recipe: NAME [file: F] -->` line."""
     import re

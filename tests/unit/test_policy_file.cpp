@@ -114,7 +114,9 @@ TEST_CASE("YAML and JSON index maps", "[policy]") {
           std::string::npos);
     CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n6: 1\n")).find("state index 6 is outside the space") !=
           std::string::npos);
-    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n0: 1\n")).find("appears twice") != std::string::npos);
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n0: 1\n")).find(":2: key '0' twice in one mapping") !=
+          std::string::npos);  // the YAML reader's own check, before the table's
+    CHECK(load_error(spec, write_temp("p.yaml", "0: 0\n+0: 1\n")).find("appears twice") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.yaml", "0: 9\n")).find("unknown action '9'") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.yaml", "[1, 2]\n")).find("expected a mapping") != std::string::npos);
     CHECK(load_error(spec, write_temp("p.json", "{\"0\": 1,")).find("YAML syntax error") != std::string::npos);
@@ -197,7 +199,7 @@ TEST_CASE("tables of spaces over 2^26 states are hashed and still find duplicate
               .find("dup.csv:4: state (x=5,c=u) appears twice (first at line 2") != std::string::npos);
     const std::string map = write_temp("big.yaml", "10: 1\n268435455: 2\n");
     CHECK(ask(map, {268435455, 10}) == std::vector<ActionId>{2, 1});
-    CHECK(load_error(big, write_temp("dup.yaml", "10: 1\n11: 0\n10: 2\n")).find("appears twice") != std::string::npos);
+    CHECK(load_error(big, write_temp("dup.yaml", "10: 1\n11: 0\n+10: 2\n")).find("appears twice") != std::string::npos);
 }
 
 TEST_CASE("the longest extension names the format; exec: is a program", "[policy]") {
