@@ -36,6 +36,7 @@ public:
         cmd.add_flag("--overwrite", overwrite_, "replace existing --output and --render files");
         cmd.add_option("--agent", agent_, "Markov games: whose decision");
         cmd.add_option("--batch-size", batch_size_, "states per network call (default 1024)")->check(kCount);
+        cmd.add_option("--cf-search", cf_search_, kCfSearchHelp);
         cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
     }
 
@@ -44,7 +45,7 @@ public:
 
     int run() override {
         prepare();
-        Comparison c{spec_, policies_, {}, std::nullopt};
+        Comparison c{spec_, policies_, {}, std::nullopt, search_.cf_search};
         std::vector<std::unique_ptr<Policy>> loaded;
         for (const ComparedPolicy& p : policies_) loaded.push_back(with_test_signal(load_policy(spec_, p.file, popt_)));
         std::vector<std::vector<std::string>> reports(seeds_list_.size());
@@ -53,7 +54,8 @@ public:
             for (std::size_t p = 0; p < loaded.size(); ++p) {
                 const Explanation ex = explain(spec_.space, *loaded[p], seeds_list_[i], search_);
                 if (ex.stopped) return interrupted();
-                c.seeds.back().results.push_back({ex.seed_action, ex.region.size(), ex.rho, ex.status, ex.minimal});
+                c.seeds.back().results.push_back(
+                    {ex.seed_action, ex.region.size(), ex.rho, ex.status, ex.metric_minimal, ex.minimal});
                 if (!render_.empty()) {
                     const ReportInput in{spec_, policies_[p].file, search_, ex, RegionOutput::list, {}, {}};
                     reports[i].push_back(json_report(in));
@@ -133,6 +135,7 @@ private:
         popt_.interrupt = &g_interrupted;
         search_.validity = validity_.get();
         search_.interrupt = &g_interrupted;
+        search_.cf_search = parse_named<CfSearch>(cf_search_, "--cf-search");
     }
 
     StateIndex valid_seed(StateIndex s) const {
@@ -177,7 +180,7 @@ private:
         return compare_atlases(pointers);
     }
 
-    std::string spec_path_, seeds_, format_, output_, render_, agent_;
+    std::string spec_path_, seeds_, format_, output_, render_, agent_, cf_search_ = "region";
     std::vector<std::string> policy_paths_, names_, states_;
     std::size_t batch_size_ = 1024;
     bool all_ = false, overwrite_ = false, quiet_ = false;

@@ -149,6 +149,10 @@ PolicyOptions PolicyFlags::options() const {
     return o;
 }
 
+const char* const kCfSearchHelp =
+    "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid states: the metric "
+    "minimum)";
+
 void SearchFlags::add(CLI::App& cmd, bool mask) {
     cmd.add_option("--mode", mode, name_bars<Mode>() + " (default exact)");
     cmd.add_option("--max-distance", max_distance, "never leave the ball d(s0,s) <= D (required by radius)")
@@ -162,9 +166,7 @@ void SearchFlags::add(CLI::App& cmd, bool mask) {
     cmd.add_option("--engine", engine,
                    "how exact mode finds the region: auto (default: fill where it applies, see docs/search.md) | "
                    "queue (in metric order) | fill (a bitset flood fill)");
-    cmd.add_option("--cf-search", cf_search,
-                   "region (default: the region's boundary, as the thesis) | ball (metric walk through invalid "
-                   "states: the metric minimum)");
+    cmd.add_option("--cf-search", cf_search, kCfSearchHelp);
     cmd.add_option("--target", targets,
                    "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
         ->take_all()

@@ -55,6 +55,9 @@ struct PolicyFlags {
     PolicyOptions options() const;
 };
 
+// The help of --cf-search, for every command that takes it (explain, batch, compare).
+extern const char* const kCfSearchHelp;
+
 // The search: explain and batch.
 struct SearchFlags {
     std::string mode = "exact", region_output = "auto", max_memory, cf_search = "region", engine = "auto";

@@ -13,7 +13,11 @@ POLICY=${POLICY:-policies/taxi-v3/mlp-100.onnx}
 here=examples/ci-regression
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-"$RRCF" batch --quiet --spec configs/taxi-v3.yaml --policy "$POLICY" --seeds "$here/seeds.csv" --out "$out/batch" || [ $? -eq 3 ]
+# Exit 3 (some seeds failed) still leaves explanations to compare; any other
+# failure of rrcf (2: a missing policy or binary, bad input) is passed on as is,
+# never read as a regression.
+"$RRCF" batch --quiet --spec configs/taxi-v3.yaml --policy "$POLICY" --seeds "$here/seeds.csv" --out "$out/batch" ||
+  { status=$?; [ $status -eq 3 ] || exit $status; }
 [ "${UPDATE:-}" = 1 ] || exec "$RRCF" diff "$here/golden" "$out/batch"
 
 # UPDATE=1 rewrites a golden file only when its explanation changed (rrcf diff

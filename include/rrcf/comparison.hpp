@@ -33,6 +33,9 @@ struct ComparedResult {
     std::uint64_t region_size = 0;
     std::optional<Distance> rho;
     CounterfactualStatus status = CounterfactualStatus::unknown;
+    // False where rho is the nearest counterfactual on the region's boundary but
+    // a nearer state, reached through invalid states, may take another action.
+    bool metric_minimal = true;
     std::vector<Counterfactual> minimal;
 };
 
@@ -64,6 +67,7 @@ struct Comparison {
     std::vector<ComparedPolicy> policies;
     std::vector<ComparedSeed> seeds;
     std::optional<GlobalComparison> global;
+    CfSearch cf_search = CfSearch::region;  // how the seeds' counterfactuals were searched
 };
 
 std::string comparison_text(const Comparison& c);

@@ -17,8 +17,11 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kBatchHint = "give a directory written by rrcf batch";
-const char* const kColumns[] = {"id",      "position", "state",   "action",         "region_size", "rho",
-                                "minimal", "complete", "visited", "policy_queries", "elapsed_s",   "status"};
+// metric_minimal beside rho: false where rho is the nearest boundary state but a
+// nearer state (reached through invalid states) may take another action.
+const char* const kColumns[] = {"id",       "position", "state",   "action",  "region_size",    "rho",
+                                "metric_minimal", "minimal",  "complete", "visited", "policy_queries", "elapsed_s",
+                                "status"};
 
 std::string seed_id(const Field& f) {
     const std::string id = f.string();
@@ -41,6 +44,7 @@ Json row_json(const SummaryRow& r) {
     row["action"] = optional_json(r.action);
     row["region_size"] = optional_json(r.region_size);
     row["rho"] = optional_json(r.rho);
+    row["metric_minimal"] = optional_json(r.metric_minimal);
     row["minimal"] = optional_json(r.minimal);
     row["complete"] = optional_json(r.complete);
     row["visited"] = optional_json(r.visited);
@@ -136,6 +140,7 @@ SummaryRow row_of(const Answer& r, std::uint64_t region_size, const Spec& spec, 
     row.action = spec.actions[static_cast<std::size_t>(r.seed_action)];
     row.region_size = region_size;
     row.rho = r.rho;
+    row.metric_minimal = r.metric_minimal;
     row.minimal = r.minimal.size();
     row.complete = r.complete.region && r.complete.boundary && r.complete.radius && r.complete.tied_minima;
     row.visited = r.stats.visited;
@@ -170,6 +175,7 @@ SummaryRow read_summary_line(const std::string& text, const std::string& source,
     row.action = r.at("action").string_or_null();
     row.region_size = r.at("region_size").count_or_null();
     row.rho = r.at("rho").count_or_null();
+    if (const auto mm = r.optional("metric_minimal"); mm && !mm->is_null()) row.metric_minimal = mm->boolean();
     row.minimal = r.at("minimal").count_or_null();
     if (const Field c = r.at("complete"); !c.is_null()) row.complete = c.boolean();
     row.visited = r.at("visited").count_or_null();

@@ -52,6 +52,7 @@ struct SummaryRow {
     std::optional<std::string> action;  // the seed action's label; the rest are null for errors
     std::optional<std::uint64_t> region_size, minimal, visited, policy_queries;
     std::optional<Distance> rho;
+    std::optional<bool> metric_minimal;  // null for errors, and in rows written before it
     std::optional<bool> complete;
     std::optional<double> elapsed_s;
     std::string status;  // "ok", "stopped: <reason>" or "error: <message>"

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "rrcf/error.hpp"
 #include "rrcf/report_reader.hpp"
 #include "util/files.hpp"
+#include "util/utf8.hpp"
 
 namespace rrcf {
 
@@ -119,7 +121,7 @@ public:
         else
             partial_ = true;
         field("minimal count", ra.minimal_count, rb.minimal_count);
-        compare_prefixes("minimal counterfactuals", ra.minimal, ra.minimal_count, rb.minimal, rb.minimal_count);
+        compare_lists("minimal counterfactuals", ra.minimal, ra.minimal_count, rb.minimal, rb.minimal_count);
         if (ra.boundary && rb.boundary)
             compare_sets("boundary counterfactuals", items(a_, &*ra.boundary), items(b_, &*rb.boundary), out_);
         else
@@ -150,20 +152,46 @@ private:
             field("target " + name + " status", t.status, it->second->status);
             field("target " + name + " distance", t.distance, it->second->distance);
             field("target " + name + " count", t.count, it->second->count);
-            compare_prefixes("target " + name + " states", t.states, t.count, it->second->states, it->second->count);
+            compare_lists("target " + name + " states", t.states, t.count, it->second->states, it->second->count);
             by_action.erase(it);
         }
         for (const auto& [name, t] : by_action) out_.push_back("target " + name + " only in the second");
     }
 
-    // Lists sorted by index, either maybe cut short: the states both list.
-    void compare_prefixes(const std::string& what, const std::vector<StoredCounterfactual>& a, std::uint64_t a_count,
-                          const std::vector<StoredCounterfactual>& b, std::uint64_t b_count) {
-        const std::size_t k = std::min(a.size(), b.size());
-        if (a.size() < a_count || b.size() < b_count) partial_ = true;
-        const std::vector<StoredCounterfactual> pa(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(k)),
-            pb(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(k));
-        compare_sets(what, items(a_, &pa), items(b_, &pb), out_);
+    // Lists of counterfactuals sorted by (distance, state), either maybe cut
+    // short at its listing bound: compared as sets over the part both would
+    // list (up to the first bounded list's last entry), by state: states only
+    // in the first, only in the second, and listed by both with another action.
+    // Every difference is named (these lists are short; regions are not).
+    void compare_lists(const std::string& what, const std::vector<StoredCounterfactual>& a, std::uint64_t a_count,
+                       const std::vector<StoredCounterfactual>& b, std::uint64_t b_count) {
+        using Key = std::pair<Distance, StateIndex>;
+        std::optional<Key> cutoff;  // past it, a bounded list may leave out what the other lists
+        for (const auto* list : {&a, &b}) {
+            if (list->size() >= (list == &a ? a_count : b_count)) continue;
+            partial_ = true;
+            const Key last = list->empty() ? Key{0, 0} : Key{list->back().distance, list->back().state};
+            if (list->empty()) return;  // nothing of it to compare
+            cutoff = cutoff ? std::min(*cutoff, last) : last;
+        }
+        const auto by_state = [&](const Explained& e, const std::vector<StoredCounterfactual>& list) {
+            std::map<std::string, std::string> m;  // state text -> action label
+            for (const StoredCounterfactual& c : list)
+                if (!cutoff || Key{c.distance, c.state} <= *cutoff) m[state_text(e.spec.space, c.state)] = label(e, c.labelled);
+            return m;
+        };
+        const auto in_a = by_state(a_, a), in_b = by_state(b_, b);
+        if (in_a == in_b) return;
+        std::string line = what + " differ: " + std::to_string(a_count) + " → " + std::to_string(b_count);
+        for (const auto& [state, action] : in_a)
+            if (!in_b.count(state)) line += "; -" + state + " ⇒ " + action;
+        for (const auto& [state, action] : in_b)
+            if (!in_a.count(state)) line += "; +" + state + " ⇒ " + action;
+        for (const auto& [state, action] : in_a)
+            if (const auto it = in_b.find(state); it != in_b.end() && it->second != action)
+                line += "; ~" + state + " ⇒ " + action + " → " + it->second;
+        if (cutoff) line += " (compared up to the shorter listing)";
+        out_.push_back(line);
     }
 
     const Explained &a_, &b_;
@@ -258,7 +286,7 @@ DiffResult diff_explanations(const std::string& a, const std::string& b) {
         r.text += " (in " + std::to_string(r.partial) +
                   " a list was compared only by its size, or by the states both reports list: "
                   "--region-output list compares all)";
-    r.text += "\n";
+    r.text = utf8::printable(r.text + "\n", "\n");  // labels and paths from the reports: no terminal escapes
     return r;
 }
 

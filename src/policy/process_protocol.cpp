@@ -144,17 +144,17 @@ std::string handshake(const Spec& spec, std::optional<std::size_t> agent) {
     for (std::size_t j = 0; j < spec.space.factors.size(); ++j) {
         const Factor& f = spec.space.factors[j];
         HelloJson factor = {{"name", f.name},
-                       {"kind", to_string(f.kind)},
-                       {"size", f.size},
-                       {"stride", spec.space.strides[j]},
-                       {"frozen", f.frozen}};
+                            {"kind", to_string(f.kind)},
+                            {"size", f.size},
+                            {"stride", spec.space.strides[j]},
+                            {"frozen", f.frozen}};
         if (f.kind == FactorKind::numeric) factor["lo"] = f.lo;
         if (!f.labels.empty()) factor["labels"] = f.labels;
         factors.push_back(std::move(factor));
     }
     HelloJson hello = {{"protocol", kName},  {"spec", spec.name},       {"states", spec.space.size},
-                  {"factors", factors}, {"actions", spec.actions}, {"framings", {"binary", "json"}},
-                  {"agent", nullptr}};
+                       {"factors", factors}, {"actions", spec.actions}, {"framings", {"binary", "json"}},
+                       {"agent", nullptr}};
     if (agent && !spec.agents.empty()) hello["agent"] = {{"index", *agent}, {"name", spec.agents[*agent]}};
     // Labels the spec holds are UTF-8 (the spec reader checks); replace guards the rest.
     return hello.dump(-1, ' ', false, HelloJson::error_handler_t::replace) + "\n";

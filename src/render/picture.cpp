@@ -53,6 +53,9 @@ Picture read(const Spec& spec, const std::string& report_json, const std::string
     p.policy = r.policy.path;
     p.status = to_string(r.status);
     p.rho = r.rho ? std::to_string(*r.rho) : "unknown";
+    // As explain's text says: a nearer cell may take another action through invalid states.
+    if (r.rho && r.status == CounterfactualStatus::found && r.metric_minimal == false)
+        p.rho += " (boundary; not metric-minimal)";
     p.region_size = r.region_size;
     if (!r.region && need_region)
         throw Error(source, "the report does not list its region", "explain again with --region-output list");

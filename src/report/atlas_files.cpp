@@ -367,8 +367,8 @@ void write_in_staging(const std::string& dir, bool overwrite, const std::functio
 namespace {
 
 // What an atlas directory holds (rrcf.atlas/1); --overwrite replaces nothing else.
-constexpr const char* kAtlasFileNames[] = {"atlas.json", "action.npy", "region.npy", "rho.npy", "nearest.npy",
-                                           "regions.csv"};
+constexpr const char* kAtlasFileNames[] = {"atlas.json", "action.npy",  "region.npy",
+                                           "rho.npy",    "nearest.npy", "regions.csv"};
 
 // Why DIR is not an atlas that --overwrite may replace (empty when it is one,
 // or empty): a directory of other files is never removed.

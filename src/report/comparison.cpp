@@ -9,6 +9,7 @@
 #include "rrcf/report.hpp"
 #include "rrcf/version.hpp"
 #include "util/csv.hpp"
+#include "util/utf8.hpp"
 
 namespace rrcf {
 
@@ -50,6 +51,22 @@ namespace {
 const std::string& label(const Spec& spec, ActionId a) { return spec.actions.at(static_cast<std::size_t>(a)); }
 
 std::string rho_text(const ComparedResult& r) { return r.rho ? std::to_string(*r.rho) : "none"; }
+
+// The status, with the caveat explain's text gives when rho is only the boundary's.
+bool boundary_only(const ComparedResult& r) { return r.status == CounterfactualStatus::found && !r.metric_minimal; }
+std::string status_text(const ComparedResult& r) {
+    return std::string(to_string(r.status)) + (boundary_only(r) ? ", not metric-minimal" : "");
+}
+const char* const kBoundaryNote =
+    "not metric-minimal: rho is the nearest counterfactual on the region's boundary; a nearer state, reached "
+    "through invalid states, may take another action (--cf-search ball gives the metric minimum)";
+
+bool any_boundary_only(const Comparison& c) {
+    for (const ComparedSeed& s : c.seeds)
+        for (const ComparedResult& r : s.results)
+            if (boundary_only(r)) return true;
+    return false;
+}
 
 // "P R→G ⇒ SOUTH; y 0→1 ⇒ WEST"
 std::string minimal_text(const Spec& spec, StateIndex seed, const ComparedResult& r) {
@@ -112,9 +129,10 @@ std::string comparison_text(const Comparison& c) {
             std::string name = c.policies[p].name;
             name.resize(width, ' ');
             out << "  " << name << "  " << label(c.spec, r.action) << ", region " << r.region_size << ", rho "
-                << rho_text(r) << " (" << to_string(r.status) << "): " << minimal_text(c.spec, s.state, r) << "\n";
+                << rho_text(r) << " (" << status_text(r) << "): " << minimal_text(c.spec, s.state, r) << "\n";
         }
     }
+    if (any_boundary_only(c)) out << kBoundaryNote << "\n";
     if (c.global) global_text(out, c);
     return out.str();
 }
@@ -131,11 +149,12 @@ std::string comparison_markdown(const Comparison& c) {
         for (std::size_t p = 0; p < c.policies.size(); ++p) {
             const ComparedResult& r = s.results[p];
             out << "| " << cell(c.policies[p].name) << " | " << cell(label(c.spec, r.action)) << " | " << r.region_size
-                << " | " << rho_text(r) << " | " << to_string(r.status) << " | "
+                << " | " << rho_text(r) << " | " << status_text(r) << " | "
                 << cell(minimal_text(c.spec, s.state, r)) << " |\n";
         }
         out << "\n";
     }
+    if (any_boundary_only(c)) out << "*" << kBoundaryNote << "*\n\n";
     if (c.global) {
         const GlobalComparison& g = *c.global;
         out << "### All " << g.valid_states << " valid states\n\nThe policies agree on " << g.agree << " ("
@@ -153,13 +172,14 @@ std::string comparison_markdown(const Comparison& c) {
 
 std::string comparison_csv(const Comparison& c) {
     std::ostringstream out;
-    out << "seed_index,seed,policy,action,action_label,region_size,rho,status,minimal_count,minimal\n";
+    out << "seed_index,seed,policy,action,action_label,region_size,rho,metric_minimal,status,minimal_count,minimal\n";
     for (const ComparedSeed& s : c.seeds)
         for (std::size_t p = 0; p < c.policies.size(); ++p) {
             const ComparedResult& r = s.results[p];
             out << s.state << "," << csv::cell(state_text(c.spec.space, s.state)) << ","
                 << csv::cell(c.policies[p].name) << "," << r.action << "," << csv::cell(label(c.spec, r.action)) << ","
-                << r.region_size << "," << (r.rho ? std::to_string(*r.rho) : "") << "," << to_string(r.status) << ","
+                << r.region_size << "," << (r.rho ? std::to_string(*r.rho) : "") << ","
+                << (r.metric_minimal ? "true" : "false") << "," << to_string(r.status) << ","
                 << r.minimal.size() << "," << csv::cell(r.minimal.empty() ? "" : minimal_text(c.spec, s.state, r))
                 << "\n";
         }
@@ -188,6 +208,7 @@ std::string comparison_json(const Comparison& c) {
                                {"action_label", label(c.spec, r.action)},
                                {"region_size", r.region_size},
                                {"rho", r.rho ? Json(*r.rho) : Json(nullptr)},
+                               {"metric_minimal", r.metric_minimal},
                                {"status", to_string(r.status)},
                                {"minimal", minimal}});
         }
@@ -198,6 +219,7 @@ std::string comparison_json(const Comparison& c) {
               {"tool", {{"name", "rrcf"}, {"version", kVersion}}},
               {"spec", report_json::spec_json(c.spec)},
               {"policies", policies},
+              {"cf_search", to_string(c.cf_search)},
               {"seeds", seeds},
               {"all", nullptr}};
     if (c.global) {
@@ -235,8 +257,9 @@ std::string comparison_json(const Comparison& c) {
 
 std::string write_comparison(ComparisonFormat format, const Comparison& c) {
     switch (format) {
-        case ComparisonFormat::text: return comparison_text(c);
-        case ComparisonFormat::markdown: return comparison_markdown(c);
+        // The formats for people show labels with utf8::printable; CSV and JSON keep them exact.
+        case ComparisonFormat::text: return utf8::printable(comparison_text(c), "\n");
+        case ComparisonFormat::markdown: return utf8::printable(comparison_markdown(c), "\n");
         case ComparisonFormat::csv: return comparison_csv(c);
         case ComparisonFormat::json: return comparison_json(c);
     }

@@ -89,6 +89,8 @@ private:
                 ",\n    \"nearest_invalid\": " + number_or_null(ex_.nearest_invalid) + ",\n";
         emit_list(out_, "minimal", true, l_.minimal, items(ex_.minimal, l_.minimal), false);
         out_ += "    \"minimal_count\": " + std::to_string(ex_.minimal.size()) + ",\n";
+        if (l_.minimal < ex_.minimal.size())  // a list cut at its bound says so (the reader requires it)
+            out_ += "    \"minimal_listed_limit\": " + std::to_string(l_.minimal) + ",\n";
         emit_list(out_, "boundary", l_.boundary, ex_.boundary.size(), items(ex_.boundary, ex_.boundary.size()), false);
         out_ += "    \"boundary_size\": " + std::to_string(ex_.boundary_size) + "\n  },\n";
     }
@@ -101,8 +103,10 @@ private:
             out_ += "      \"action\": " + std::to_string(t.action) +
                     ",\n      \"action_label\": " + Json(label(spec_, t.action)).dump() + ",\n      \"status\": \"" +
                     to_string(t.status) + "\",\n      \"distance\": " + number_or_null(t.distance) +
-                    ",\n      \"count\": " + std::to_string(t.states.size()) + ",\n      \"states\": ";
+                    ",\n      \"count\": " + std::to_string(t.states.size()) + ",\n      ";
             const std::uint64_t listed = l_.targets[i];
+            if (listed < t.states.size()) out_ += "\"listed_limit\": " + std::to_string(listed) + ",\n      ";
+            out_ += "\"states\": ";
             if (listed == 0) {
                 out_ += "[]";
             } else {

@@ -161,12 +161,20 @@ void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
     out.region = std::move(list);
 }
 
-// A list's total beside it: at least the states listed; absent in older reports.
-std::uint64_t listed_count(const Field& section, const char* key, std::size_t listed) {
+// A list's total beside it: at least the states listed; absent in older
+// reports. A list shorter than its total must say it was cut at a bound
+// (`limit_key`, the number listed): a list that lost an entry is damage, not a listing.
+std::uint64_t listed_count(const Field& section, const char* key, const char* limit_key, std::size_t listed) {
     const auto count = section.optional(key);
     if (!count) return listed;
     const std::uint64_t n = count->count();
     if (n < listed) count->fail(std::to_string(n) + ", fewer than the " + std::to_string(listed) + " states listed");
+    const auto limit = section.optional(limit_key);
+    if (limit && limit->count() != listed)
+        limit->fail(std::to_string(limit->count()) + ", but " + std::to_string(listed) + " states are listed");
+    if (n > listed && !limit)
+        count->fail(std::to_string(n) + " with " + std::to_string(listed) + " states listed, and no " +
+                    std::string(limit_key) + " saying the list was bounded (an entry was lost?)");
     return n;
 }
 
@@ -178,7 +186,7 @@ void read_counterfactuals(const SectionReader& in, const Field& r, StoredReport&
     if (const auto mm = cf.optional("metric_minimal")) out.metric_minimal = mm->boolean();
     if (const auto ni = cf.optional("nearest_invalid")) out.nearest_invalid = in.distance_or_null(*ni);
     out.minimal = in.counterfactuals(cf.at("minimal"));
-    out.minimal_count = listed_count(cf, "minimal_count", out.minimal.size());
+    out.minimal_count = listed_count(cf, "minimal_count", "minimal_listed_limit", out.minimal.size());
     out.boundary_size = cf.at("boundary_size").count();
     if (const Field boundary = cf.at("boundary"); !boundary.is_null()) {
         out.boundary = in.counterfactuals(boundary);
@@ -195,7 +203,7 @@ void read_targets(const SectionReader& in, const Field& r, StoredReport& out) {
         target.status = t.at("status").named<TargetStatus>();
         target.distance = in.distance_or_null(t.at("distance"));
         target.states = in.counterfactuals(t.at("states"));
-        target.count = listed_count(t, "count", target.states.size());
+        target.count = listed_count(t, "count", "listed_limit", target.states.size());
         out.targets.push_back(std::move(target));
     }
 }

@@ -2,8 +2,8 @@
 #include <sstream>
 
 #include "report/listing.hpp"
-#include "util/utf8.hpp"
 #include "rrcf/report.hpp"
+#include "util/utf8.hpp"
 
 namespace rrcf {
 

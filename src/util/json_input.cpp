@@ -32,8 +32,7 @@ public:
                     throw Refused(Refused::Kind::duplicate_key,
                                   "key '" + parsed.get<std::string>() + "' twice in one object");
                 break;
-            case E::value:
-                break;
+            case E::value: break;
         }
         return true;
     }

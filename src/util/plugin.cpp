@@ -144,7 +144,8 @@ void check_elf(int fd, const std::string& path) {
     const auto inside = [&](std::uint64_t offset, std::uint64_t bytes) {
         return offset <= size && bytes <= size - offset;
     };
-    if (!inside(eh.e_phoff, std::uint64_t{eh.e_phnum} * sizeof(Elf64_Phdr))) damaged("its program headers run past its end");
+    if (!inside(eh.e_phoff, std::uint64_t{eh.e_phnum} * sizeof(Elf64_Phdr)))
+        damaged("its program headers run past its end");
     if (eh.e_shnum && !inside(eh.e_shoff, std::uint64_t{eh.e_shnum} * eh.e_shentsize))
         damaged("its section headers run past its end (truncated?)");
     for (std::uint16_t i = 0; i < eh.e_phnum; ++i) {

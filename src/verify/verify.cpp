@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "rrcf/validity.hpp"
+#include "util/utf8.hpp"
 
 namespace rrcf {
 
@@ -414,7 +415,12 @@ private:
 }  // namespace
 
 VerifyResult verify_report(const Spec& spec, Policy& policy, const StoredReport& report) {
-    return Verifier(spec, policy, report).run();
+    VerifyResult r = Verifier(spec, policy, report).run();
+    // What it says is printed for a person: labels from the spec, shown without terminal escapes.
+    for (std::string& line : r.checked) line = utf8::printable(line);
+    for (std::string& line : r.unchecked) line = utf8::printable(line);
+    r.false_claim = utf8::printable(r.false_claim);
+    return r;
 }
 
 }  // namespace rrcf

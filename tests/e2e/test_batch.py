@@ -58,8 +58,8 @@ def outputs(d):
     rows = [without_timing(json.loads(l)) for l in open(os.path.join(d, "summary.jsonl"))]
     with open(os.path.join(d, "summary.csv"), newline="") as f:
         table = list(csv.reader(f))
-    check(table[0][10] == "elapsed_s", table[0])
-    return files, rows, [r[:10] + r[11:] for r in table]
+    at = table[0].index("elapsed_s")
+    return files, rows, [r[:at] + r[at + 1:] for r in table]
 
 
 ALL = os.path.join(TMP, "all.txt")
@@ -339,6 +339,58 @@ def diff_reports_and_directories():
     check(r.returncode == 2 and "no such file or directory" in r.stderr, r.stderr)
     r = rrcf("diff", a, f"{a}/reports/{s1}.json")
     check(r.returncode == 2 and "not of the same kind" in r.stderr, r.stderr)
+
+
+@test
+def diff_names_exactly_the_changed_counterfactuals():
+    base = os.path.join(TMP, "six.json")
+    check(rrcf("explain", "--spec", SPEC, "--policy", "policies/taxi-v3/optimal.csv", "--state", "x=0,y=0,P=R,D=Y",
+               "--output", base).returncode == 0, "explain")
+    rep = json.load(open(base))
+    minimal = rep["counterfactuals"]["minimal"]
+    check(len(minimal) == 6, f"{len(minimal)} minimal counterfactuals")
+    shown = [f"(x={m['state'][0]},y={m['state'][1]},P={m['state'][2]},D={m['state'][3]})" for m in minimal]
+
+    def diffed(name, edit):
+        other = json.loads(json.dumps(rep))
+        edit(other["counterfactuals"])
+        path = os.path.join(TMP, name)
+        json.dump(other, open(path, "w"))
+        r = rrcf("diff", base, path)
+        lines = [l for l in r.stdout.splitlines() if "minimal counterfactuals differ" in l]
+        return r, lines[0] if lines else ""
+
+    # One state's action changed, both lists complete: that state alone, as a change (it was -X; +Y of another state).
+    r, line = diffed("changed.json", lambda c: c["minimal"][3].update(action_label="NORTH", action=1))
+    check(r.returncode == 1 and f"; ~{shown[3]} ⇒ {minimal[3]['action_label']} → NORTH" in line, r.stdout)
+    check("; -" not in line and "; +" not in line and line.count(" ⇒ ") == 1, f"more than the change named: {line}")
+    # A list that lost an entry, and one that gained it: the state is named.
+    r, line = diffed("lost.json", lambda c: (c["minimal"].pop(5), c.update(minimal_count=5)))
+    check(f"6 → 5; -{shown[5]} ⇒ {minimal[5]['action_label']}" in line and "; +" not in line, r.stdout)
+    lost = os.path.join(TMP, "lost.json")
+    r = rrcf("diff", lost, base)
+    check(r.returncode == 1 and f"5 → 6; +{shown[5]} ⇒ {minimal[5]['action_label']}" in r.stdout, r.stdout)
+    # Bounded: the first report lists 2 of 6. A change past what it lists cannot be seen (the comparison says
+    # it is partial); one within it is named.
+    bounded = os.path.join(TMP, "bounded.json")
+    cut = json.loads(json.dumps(rep))
+    cut["counterfactuals"]["minimal"] = cut["counterfactuals"]["minimal"][:2]
+    json.dump(cut, open(bounded, "w"))
+    r = rrcf("diff", bounded, base)  # 2 of 6 listed, with nothing saying the list was bounded: damage
+    check(r.returncode == 2 and "no minimal_listed_limit saying the list was bounded" in r.stderr, r.stderr)
+    cut["counterfactuals"]["minimal_listed_limit"] = 2
+    json.dump(cut, open(bounded, "w"))
+    later = os.path.join(TMP, "later.json")
+    far = json.loads(json.dumps(rep))
+    far["counterfactuals"]["minimal"][4].update(action_label="NORTH", action=1)
+    json.dump(far, open(later, "w"))
+    r = rrcf("diff", bounded, later)
+    check("minimal counterfactuals differ" not in r.stdout and "by the states both reports list" in r.stdout, r.stdout)
+    near = json.loads(json.dumps(rep))
+    near["counterfactuals"]["minimal"][1].update(action_label="NORTH", action=1)
+    json.dump(near, open(later, "w"))
+    r = rrcf("diff", bounded, later)
+    check(r.returncode == 1 and f"; ~{shown[1]} ⇒ {minimal[1]['action_label']} → NORTH" in r.stdout, r.stdout)
 
 
 @test

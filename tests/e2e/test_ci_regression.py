@@ -118,6 +118,18 @@ def update_rewrites_a_changed_report_and_only_it():
 
 
 @test
+def a_failure_of_rrcf_is_not_read_as_a_regression():
+    root = tree("failing")
+    r = check_sh(root, policy="policies/taxi-v3/missing.onnx")
+    check(r.returncode == 2 and "missing.onnx" in r.stderr, f"a missing policy: exit {r.returncode} {r.stderr}")
+    env = dict(os.environ, RRCF=os.path.join(TMP, "no-such-rrcf"))
+    r = subprocess.run([os.path.join(root, EXAMPLE, "check.sh")], capture_output=True, text=True, env=env, timeout=60)
+    check(r.returncode not in (0, 1), f"a missing binary: exit {r.returncode} {r.stderr}")
+    r = check_sh(root)
+    check(r.returncode == 0, f"the unchanged policy: exit {r.returncode} {r.stdout}")
+
+
+@test
 def committed_golden_has_the_keys_a_fresh_run_writes():
     fresh, golden = os.path.join(TMP, "fresh"), os.path.join(SRC, GOLDEN)
     batch(fresh)

@@ -94,6 +94,34 @@ def a_wall_makes_region_and_ball_differ_and_the_report_says_so():
     check(ball["stats"]["walk"]["invalid"] >= 1, ball["stats"]["walk"])
     text = rrcf("explain", *args, "--format", "text").stdout
     check("not proven metric-minimal" in text and "--cf-search ball" in text, text)
+    # The caveat wherever rho is shown: compare (text, markdown, CSV, JSON), the picture, batch summaries.
+    pair = ["compare", "--spec", spec, "--policy", policy, "--policy", policy, "--name", "a", "--name", "b",
+            "--state", "x=2,y=0"]
+    shown = rrcf(*pair).stdout
+    check("rho 4 (found, not metric-minimal)" in shown and "--cf-search ball" in shown, shown)
+    check("not metric-minimal" in rrcf(*pair, "--format", "markdown").stdout, "markdown")
+    csv_rows = list(__import__("csv").reader(rrcf(*pair, "--format", "csv").stdout.splitlines()))
+    check(csv_rows[0][7] == "metric_minimal" and csv_rows[1][7] == "false", csv_rows)
+    compared = json.loads(rrcf(*pair, "--format", "json").stdout)
+    check(compared["cf_search"] == "region" and compared["seeds"][0]["results"][0]["metric_minimal"] is False,
+          compared["seeds"][0])
+    by_ball = json.loads(rrcf(*pair, "--format", "json", "--cf-search", "ball").stdout)
+    result = by_ball["seeds"][0]["results"][0]
+    check(by_ball["cf_search"] == "ball" and result["rho"] == 2 and result["metric_minimal"], result)
+    check("not metric-minimal" not in rrcf(*pair, "--cf-search", "ball").stdout, "ball: no caveat")
+    with open(os.path.join(TMP, "caveat.json"), "w") as f:
+        f.write(json.dumps(region))
+    svg = rrcf("render", os.path.join(TMP, "caveat.json"), "--spec", spec).stdout
+    check("ρ=4 (boundary; not" in svg and "metric-minimal)" in svg, "the picture's rho has no caveat")  # wrapped
+    seeds = os.path.join(TMP, "caveat-seeds.txt")
+    with open(seeds, "w") as f:
+        f.write("2,0\n")
+    out = os.path.join(TMP, "caveat-batch")
+    check(rrcf("batch", "--spec", spec, "--policy", policy, "--seeds", seeds, "--out", out).returncode == 0, "batch")
+    rows = list(__import__("csv").reader(open(os.path.join(out, "summary.csv")).read().splitlines()))
+    check(rows[1][rows[0].index("metric_minimal")] == "false", rows)
+    row = json.loads(open(os.path.join(out, "summary.jsonl")).readline())
+    check(row["metric_minimal"] is False and row["rho"] == 4, row)
     with open(os.path.join(TMP, "r.json"), "w") as f:
         f.write(json.dumps(region))
     with open(os.path.join(TMP, "b.json"), "w") as f:

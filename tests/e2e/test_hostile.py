@@ -227,6 +227,23 @@ def labels_with_terminal_escapes_are_printed_escaped():
     report = json.loads(rrcf("explain", "--spec", spec, "--policy", table, "--state", "1,2",
                              "--format", "json").stdout)  # JSON keeps the labels as they are
     check(report["seed"]["action_label"] == "\x1b]52;c;SGVsbG8=\x07", report["seed"])
+    stored = os.path.join(d, "r.json")
+    check(rrcf("explain", "--spec", spec, "--policy", table, "--state", "1,2", "-o", stored).returncode == 0, "")
+    other = os.path.join(d, "t2.csv")
+    with open(other, "w") as f:
+        f.write("x,c,action\n" + "".join(f"{x},{c},{0 if x < 1 else 2}\n" for x in range(4) for c in range(3)))
+    stored2 = os.path.join(d, "r2.json")
+    check(rrcf("explain", "--spec", spec, "--policy", other, "--state", "0,2", "-o", stored2).returncode == 0, "")
+    for args in (("verify", stored, "--spec", spec, "--policy", table),
+                 ("compare", "--spec", spec, "--policy", table, "--policy", other, "--state", "1,2", "--format", "text"),
+                 ("compare", "--spec", spec, "--policy", table, "--policy", other, "--state", "1,2",
+                  "--format", "markdown"),
+                 ("diff", stored, stored2)):
+        r = rrcf(*args)
+        check(r.returncode in (0, 1), f"{args[0]}: {r.stderr}")
+        raw = [c for c in ("\x1b", "\x07", "\u009b", "\u202e") if c in r.stdout]
+        check(not raw, f"{' '.join(args[:2])} printed raw {raw!r}: {r.stdout!r}")
+        check("\\x1b" in r.stdout or "\\u009b" in r.stdout, f"{args[0]}: no label shown: {r.stdout!r}")
 
 
 if __name__ == "__main__":

@@ -123,7 +123,8 @@ def lies_are_named():
     lie("boundary-action-changed", change_boundary_action, "boundary (")
     lie("rho-lowered", lower_rho, "distance")
     lie("tie-dropped", drop_tie, "tied_minima: ")
-    lie("count-inflated", lambda rep: rep["counterfactuals"].update(minimal_count=7), "the report counts 7")
+    lie("count-inflated", lambda rep: rep["counterfactuals"].update(minimal_count=7, minimal_listed_limit=6),
+        "the report counts 7")
     lie("seed-action", lambda rep: rep["seed"].update(action=0, action_label="SOUTH"), "seed (x=0,y=0,P=R,D=Y): takes PICKUP")
 
 

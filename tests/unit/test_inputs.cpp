@@ -41,9 +41,9 @@ TEST_CASE("JSON input: nesting up to the limit, not past it", "[inputs]") {
 TEST_CASE("JSON input: a key twice in one object is refused, in any object", "[inputs]") {
     CHECK(refusal(R"({"x": 1, "x": 2})") == "key 'x' twice in one object");
     CHECK(refusal(R"({"a": {"x": 1, "y": 2, "x": 3}})") == "key 'x' twice in one object");
-    CHECK(refusal(R"([{"x": 1}, {"x": 2}])") == "accepted");        // siblings each have their own keys
-    CHECK(refusal(R"({"x": {"x": {"x": 1}}})") == "accepted");      // nested objects too
-    CHECK(refusal(R"({"a": [{"x": 1}], "x": 2})") == "accepted");   // a key of an inner object is not the outer's
+    CHECK(refusal(R"([{"x": 1}, {"x": 2}])") == "accepted");       // siblings each have their own keys
+    CHECK(refusal(R"({"x": {"x": {"x": 1}}})") == "accepted");     // nested objects too
+    CHECK(refusal(R"({"a": [{"x": 1}], "x": 2})") == "accepted");  // a key of an inner object is not the outer's
     CHECK(refusal(R"({"a": 1, "b": {"c": 2}, "a": 3})") == "key 'a' twice in one object");
     const auto parsed = json_input::parse(R"({"b": 1, "a": 2})");
     CHECK(parsed.begin().key() == "b");  // ordered as written
@@ -78,12 +78,15 @@ TEST_CASE("printable: controls, C1, DEL, bidi overrides and bad bytes escaped; t
     CHECK(utf8::printable("a\nb\tc") == "a\\x0ab\\x09c");
     CHECK(utf8::printable("a\nb\tc", "\n") == "a\nb\\x09c");
     CHECK(utf8::printable("\x7f") == "\\x7f");
-    CHECK(utf8::printable("\xc2\x9b" "31m") == "\\u009b31m");   // CSI as one code point
+    CHECK(utf8::printable("\xc2\x9b"
+                          "31m") == "\\u009b31m");                                   // CSI as one code point
     CHECK(utf8::printable("\xc2\x80\xc2\x9f\xc2\xa0") == "\\u0080\\u009f\xc2\xa0");  // U+00A0 is printable
-    CHECK(utf8::printable("\xe2\x80\xae" "evil") == "\\u202eevil");
+    CHECK(utf8::printable("\xe2\x80\xae"
+                          "evil") == "\\u202eevil");
     CHECK(utf8::printable("\xe2\x81\xa6\xe2\x81\xa9") == "\\u2066\\u2069");
-    CHECK(utf8::printable("\xe2\x80\xaf") == "\xe2\x80\xaf");   // U+202F, next to the overrides, is kept
-    CHECK(utf8::printable("\xff" "a") == "\\xffa");
+    CHECK(utf8::printable("\xe2\x80\xaf") == "\xe2\x80\xaf");  // U+202F, next to the overrides, is kept
+    CHECK(utf8::printable("\xff"
+                          "a") == "\\xffa");
     CHECK(utf8::printable(std::string("a\0b", 3)) == "a\\x00b");
     const std::string once = utf8::printable("\x1b[2J\xc2\x9b");
     CHECK(utf8::printable(once) == once);  // escaping twice changes nothing
