@@ -80,8 +80,8 @@ public:
         o.batch_size = is_network(file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
         o.interrupt = &g_interrupted;
         if (progress.on())
-            o.progress = [&progress](const char* phase, std::uint64_t done, std::uint64_t total) {
-                progress.states(phase, done, total);
+            o.progress = [&progress](const char* phase, std::uint64_t done, std::uint64_t total, const char* unit) {
+                progress.states(phase, done, total, "", unit);
             };
         const auto compute = [&](AtlasStream* stream) {
             o.stream = stream;
@@ -95,13 +95,19 @@ public:
         if (streamed) {
             atlas = write_streamed_atlas_dir(
                 out_, {spec, file, policy->settings()}, overwrite_,
-                [&](AtlasStream& stream) { return compute(&stream); }, &g_interrupted);
+                [&](AtlasStream& stream) {
+                    Atlas computed = compute(&stream);
+                    progress.phase("writing " + out_);  // the region labels, rho, regions.csv, atlas.json
+                    return computed;
+                },
+                &g_interrupted);
             progress.clear();
             if (atlas.interrupted) return interrupted();
         } else {
             atlas = compute(nullptr);
             progress.clear();
             if (atlas.interrupted || g_interrupted.load()) return interrupted();
+            progress.phase("writing " + out_);
             PendingOutput picture(
                 render_, overwrite_,
                 render_atlas(picture_format_of(render_, "--render"), spec, atlas, view, at, file.path));

@@ -165,8 +165,8 @@ private:
             o.interrupt = &g_interrupted;
             const std::string what = policies_[p].name;
             if (progress.on())
-                o.progress = [&](const char* phase, std::uint64_t done, std::uint64_t total) {
-                    progress.states(what + ": " + phase, done, total);
+                o.progress = [&](const char* phase, std::uint64_t done, std::uint64_t total, const char* unit) {
+                    progress.states(what + ": " + phase, done, total, "", unit);
                 };
             try {
                 atlases.push_back(compute_atlas(spec_.space, *loaded[p], o));

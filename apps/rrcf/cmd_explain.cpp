@@ -93,9 +93,10 @@ private:
             popt_.progress = [this](std::uint64_t done, std::uint64_t total) {
                 progress_->states("materializing the policy", done, total);
             };
-            options_.progress = [this](const SearchProgress& p) {
-                progress_->states("searching", p.opened, 0,
-                                  p.by_distance ? "distance " + std::to_string(p.distance) : "filling the region");
+            options_.progress = [this](const SearchProgress& p) {  // the space bounds what a search opens
+                progress_->states("searching", p.opened, spec_.space.size,
+                                  p.by_distance ? "distance " + std::to_string(p.distance) : "filling the region",
+                                  "states", true);
             };
         }
         format_kind_ = report_format();
@@ -193,8 +194,12 @@ private:
                                             format_kind_ == ReportFormat::json ? report : json_report(in), {},
                                             "--render", overwrite_));
         if (!mask_.empty()) {
+            const auto started = std::chrono::steady_clock::now();
             staged.push_back(region_mask_output(mask_, spec_.space, ex.region, overwrite_));
             staged.push_back(state_indices_output(minimal_path(mask_), ex.minimal, overwrite_));
+            spdlog::debug("mask: {} states and {} minimal counterfactuals written in {:.3f} s", spec_.space.size,
+                          ex.minimal.size(),
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
         }
         if (!to_stdout) staged.emplace_back(output_, overwrite_, report);
         if (g_interrupted.load() && !partial_on_interrupt_) throw Interrupted{};

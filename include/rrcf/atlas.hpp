@@ -67,9 +67,10 @@ struct AtlasOptions {
     std::size_t batch_size = 1 << 16;       // states per policy call
     unsigned jobs = 1;                      // threads of the distance transform and the labelling
     const std::atomic<bool>* interrupt = nullptr;
-    // Told the states asked of the total while the policy is asked, then the
-    // passes done of the total; from the calling thread.
-    std::function<void(const char* phase, std::uint64_t done, std::uint64_t total)> progress;
+    // Told each phase's work done of its total, in its unit: the states asked,
+    // the transform's passes (or slabs and blocks of columns), the states
+    // labelled. From any thread, so it must be thread-safe.
+    std::function<void(const char* phase, std::uint64_t done, std::uint64_t total, const char* unit)> progress;
     // Streamed: the actions, rho and nearest go to `stream` and the Atlas
     // keeps none of them (its regions' min_rho left unset: the stream saw rho).
     AtlasStream* stream = nullptr;

@@ -96,18 +96,23 @@ public:
             if (done == total_) std::fprintf(stderr, "\n");
             std::fflush(stderr);
         } else {
+            // Off a terminal (a log file, a scheduler's output): a decile at most
+            // every kLogEvery, so a short batch logs no progress at all.
             const std::size_t decile = 10 * done / total_;
-            if (decile > last_decile_) {
+            const auto now = std::chrono::steady_clock::now();
+            if (decile > last_decile_ && now - last_log_ >= kLogEvery) {
                 last_decile_ = decile;
+                last_log_ = now;
                 spdlog::info("{}/{} seeds ({}%), {:.1f} seeds/s, ETA {:.0f}s", done, total_, 10 * decile, rate, eta);
             }
         }
     }
 
 private:
+    static constexpr std::chrono::seconds kLogEvery{10};
     bool on_, tty_;
     std::size_t total_, last_decile_ = 0, drawn_final_ = SIZE_MAX;
-    std::chrono::steady_clock::time_point start_, last_draw_{};
+    std::chrono::steady_clock::time_point start_, last_draw_{}, last_log_ = start_;
 };
 
 batch_files::Manifest manifest(const Spec& spec, const PolicyFile& file, const Policy& policy,

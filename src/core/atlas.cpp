@@ -292,7 +292,7 @@ private:
                 for (StateIndex s = first; s < next; ++s) streamed[s - first] = action(s);
                 o_.stream->actions(first, streamed.data(), streamed.size());
             }
-            if (o_.progress) o_.progress("asking the policy", next, space_.size);
+            if (o_.progress) o_.progress("asking the policy", next, space_.size, "states");
         }
         return true;
     }
@@ -429,7 +429,7 @@ private:
         for (std::size_t i = 0; i < all.size(); ++i) {
             if (stop()) return false;
             pass(cells.data(), all[i], space_.strides[all[i]], space_.size, true);
-            if (o_.progress) o_.progress("distance transform", i + 1, all.size());
+            if (o_.progress) o_.progress("distance transform", i + 1, all.size(), "passes");
         }
         constexpr StateIndex kReleaseEvery = StateIndex{1} << 18;
         RhoBuffers buffers;
@@ -464,6 +464,7 @@ private:
         };
         tbb::enumerable_thread_specific<Buffers> buffers;
         std::atomic<bool> stopped{false};
+        std::atomic<std::uint64_t> done{0};
         run(plan.slabs, 1, [&](StateIndex begin, StateIndex end) {
             StateArray<Nearest<C>>& cells = buffers.local().cells;
             cells.reserve(std::max(plan.slab, plan.slabs * plan.width));  // once: a slab, then a block
@@ -472,10 +473,11 @@ private:
                 for (StateIndex i = 0; i < plan.slab; ++i) cells[i] = seed<C>(t * plan.slab + i);
                 for (std::size_t j : inner) pass(cells.data(), j, space_.strides[j], plan.slab, false);
                 write(t * plan.slab * cell, cells.data(), plan.slab * cell);
+                if (o_.progress) o_.progress("distance transform, inner factors", ++done, plan.slabs, "slabs");
             }
         });
         if (stopped || stop()) return false;
-        if (o_.progress) o_.progress("distance transform", 1, 2);
+        done = 0;
         const std::vector<std::size_t> outer = passes(0, plan.inner);
         const StateIndex columns = (plan.slab + plan.width - 1) / plan.width;
         run(columns, 1, [&](StateIndex begin, StateIndex end) {
@@ -489,12 +491,11 @@ private:
                     pass(cells.data(), j, space_.strides[j] / plan.slab * width, cells.size(), false);
                 for (StateIndex t = 0; t < plan.slabs; ++t)
                     read_off(cells.data() + t * width, t * plan.slab + from, width, out, rho);
+                if (o_.progress) o_.progress("distance transform, outer factors", ++done, columns, "column blocks");
             }
         });
         if (o_.stream) o_.stream->drop_scratch();
-        if (stopped || stop()) return false;
-        if (o_.progress) o_.progress("distance transform", 2, 2);
-        return true;
+        return !(stopped || stop());
     }
 
     // --- the regions -------------------------------------------------------
@@ -587,6 +588,8 @@ private:
 
     // Numbers the roots in index order, in place, in one ascending pass: a
     // state's parent is lower, so already holds its root's label.
+    static constexpr StateIndex kProgressEvery = (StateIndex{1} << 20) - 1;
+
     void label_regions() {
         StateArray<std::uint32_t>& region = atlas_.region;
         region.reserve(space_.size);
@@ -596,6 +599,7 @@ private:
         for (StateIndex s = 0; s < space_.size; ++s) roots += valid(s) && region[s] == s;
         atlas_.regions.reserve(roots);
         for (StateIndex s = 0; s < space_.size; ++s) {
+            if (o_.progress && (s & kProgressEvery) == 0) o_.progress("labelling the regions", s, space_.size, "states");
             if (!valid(s)) {
                 region[s] = kNone;
                 continue;

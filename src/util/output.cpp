@@ -52,7 +52,7 @@ PendingOutput::PendingOutput(std::string path, bool overwrite, const std::functi
         throw OutputError(path_, std::string("cannot write here: ") + std::strerror(errno),
                           "check the directory exists and is writable");
     int failure = 0;
-    const ByteSink sink = [&](const char* data, std::size_t size) {
+    const auto write_all = [&](const char* data, std::size_t size) {
         for (std::size_t done = 0; done < size && !failure;) {
             const ssize_t n = ::write(fd, data + done, size - done);
             if (n < 0 && errno == EINTR) continue;
@@ -62,8 +62,24 @@ PendingOutput::PendingOutput(std::string path, bool overwrite, const std::functi
                 done += static_cast<std::size_t>(n);
         }
     };
+    // Producers may hand over a few bytes at a time (a mask's 8-byte indices:
+    // millions of them); the sink gathers them into writes of 1 MiB.
+    constexpr std::size_t kBuffer = std::size_t{1} << 20;
+    std::string buffer;
+    buffer.reserve(kBuffer);
+    const ByteSink sink = [&](const char* data, std::size_t size) {
+        if (buffer.size() + size > kBuffer) {
+            write_all(buffer.data(), buffer.size());
+            buffer.clear();
+        }
+        if (size >= kBuffer)
+            write_all(data, size);
+        else
+            buffer.append(data, size);
+    };
     try {
         produce(sink);
+        write_all(buffer.data(), buffer.size());
     } catch (...) {
         ::close(fd);
         ::unlink(tmp.c_str());

@@ -291,6 +291,21 @@ def progress_on_a_terminal_only_and_phases_with_v():
                   "rrcf: json report of"):
         check(phase in r.stderr, r.stderr)
     check(rrcf("-v", "explain", *args).stderr.count("rrcf: ") == 4, "-v before the command too")
+    code, text = on_a_terminal("explain", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv",
+                               "--state", "0,1,2,1", "-o", os.path.join(TMP, "p2.json"), "--overwrite")
+    check(code == 0 and "searching: 1 of at most 500 states" in text, repr(text))  # the space bounds the search
+    # The atlas in the units of its work, then the writing; a short batch off a terminal logs no progress.
+    code, text = on_a_terminal("atlas", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv",
+                               "--out", os.path.join(TMP, "progress-atlas"))
+    check(code == 0 and "asking the policy: 100% (500 of 500 states)" in text, repr(text))
+    check("distance transform: " in text and " passes)" in text and "of 2 states" not in text, repr(text))
+    check("labelling the regions: 0% (0 of 500 states)" in text and "writing " in text, repr(text))
+    seeds = os.path.join(TMP, "progress-seeds.txt")
+    with open(seeds, "w") as f:
+        f.write("".join(f"{i % 5},{i // 5 % 5},{i % 5},{i % 4}\n" for i in range(53)))
+    r = rrcf("batch", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv", "--seeds", seeds,
+             "--out", os.path.join(TMP, "progress-batch"))
+    check(r.returncode == 0 and "seeds/s" not in r.stderr and r.stderr.count("\n") <= 2, r.stderr)
 
 
 @test
