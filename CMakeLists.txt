@@ -106,6 +106,11 @@ install(TARGETS rrcf-onnx rrcf-png LIBRARY DESTINATION ${CMAKE_INSTALL_BINDIR}/.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rrcf.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME rrcf)
 install(DIRECTORY configs policies DESTINATION ${CMAKE_INSTALL_DATADIR}/rrcf)
+# The bring-your-own-model paths need no checkout: the examples, the policy-program helper
+# (PYTHONPATH=PREFIX/share/rrcf/python) and the SB3 converter as a command of its own.
+install(DIRECTORY examples DESTINATION ${CMAKE_INSTALL_DATADIR}/rrcf PATTERN __pycache__ EXCLUDE)
+install(FILES python/rrcf_policy.py DESTINATION ${CMAKE_INSTALL_DATADIR}/rrcf/python)
+install(PROGRAMS tools/sb3_to_onnx.py DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME rrcf-sb3-to-onnx)
 
 enable_testing()
 add_subdirectory(tests)

@@ -20,7 +20,7 @@ build: deps
 binary: deps
 	@mkdir -p $(BUILD)
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >$(BUILD)/make-run.log 2>&1 || { cat $(BUILD)/make-run.log; exit 1; }
-	@echo "building $(BUILD)/rrcf (a few minutes the first time; the log is $(BUILD)/make-run.log)" >&2
+	@test -x $(BUILD)/rrcf || echo "building $(BUILD)/rrcf (a few minutes the first time; the log is $(BUILD)/make-run.log)" >&2
 	@cmake --build $(BUILD) --target rrcf -j $(JOBS) >>$(BUILD)/make-run.log 2>&1 || { tail -n 60 $(BUILD)/make-run.log; exit 1; }
 
 # The binary, its man page and bash completion, and the example specs and

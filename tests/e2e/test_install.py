@@ -60,14 +60,14 @@ def options_of(text):
     return options
 
 
-def complete(*words):
+def complete(*words, helpers_first=True):
     """COMPREPLY for the command line `words` (the last is the word completed), from
-    the installed script sourced after bash-completion, through the function that
-    `complete -p rrcf` names."""
+    the installed script sourced after bash-completion (or alone: it loads the
+    helpers itself), through the function that `complete -p rrcf` names."""
     check(os.path.isfile(BASH_COMPLETION), f"{BASH_COMPLETION} is absent (scripts/install-deps.sh installs bash-completion)")
     quoted = " ".join("'" + w.replace("'", "'\\''") + "'" for w in words)
     script = f"""
-        source {BASH_COMPLETION}
+        {"source " + BASH_COMPLETION if helpers_first else "declare -F _init_completion && exit 4"}
         source '{COMPLETION}'
         spec=$(complete -p rrcf) || exit 3
         fn=$(sed -n 's/.* -F \\([^ ]*\\) .*/\\1/p' <<<"$spec")
@@ -76,7 +76,7 @@ def complete(*words):
         "$fn" rrcf "${{COMP_WORDS[COMP_CWORD]}}" "${{COMP_WORDS[COMP_CWORD-1]}}"
         printf '%s\\n' "${{COMPREPLY[@]}}"
     """
-    r = run("bash", "-c", script)
+    r = run("bash", "--norc", "--noprofile", "-c", script)
     check(r.returncode == 0, f"completing {words!r}: exit {r.returncode}: {r.stderr}")
     return sorted(filter(None, r.stdout.split("\n")))
 
@@ -86,7 +86,9 @@ def installed_files():
     install()
     for path in (BIN, MAN, COMPLETION, f"{DATA}/configs/taxi-v3.yaml", f"{DATA}/policies/taxi-v3/optimal.csv",
                  f"{DATA}/policies/taxi-v3/mlp-50.onnx.yaml", f"{PREFIX}/lib/rrcf/rrcf-onnx.so",
-                 f"{PREFIX}/lib/rrcf/rrcf-png.so"):
+                 f"{PREFIX}/lib/rrcf/rrcf-png.so", f"{DATA}/python/rrcf_policy.py",
+                 f"{DATA}/examples/policies/taxi_table.py", f"{DATA}/examples/ci-regression/check.sh",
+                 f"{PREFIX}/bin/rrcf-sb3-to-onnx"):
         check(os.path.isfile(path), f"{path} not installed")
     check(os.access(BIN, os.X_OK), "bin/rrcf is not executable")
     size = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(DATA) for f in fs)
@@ -112,6 +114,28 @@ def installed_binary_explains_installed_examples():
     check(r.returncode == 0, f"explain --output: {r.stderr}")
     r = run(BIN, "render", "--spec", f"{DATA}/configs/taxi-v3.yaml", f"{TMP}/r.json", "-o", f"{TMP}/r.png")
     check(r.returncode == 0 and open(f"{TMP}/r.png", "rb").read(4) == b"\x89PNG", f"render a PNG: {r.stderr}")
+
+
+@test
+def bring_your_own_model_paths_need_no_checkout():
+    install()
+    # The policy-program helper and an example program, from share/rrcf alone.
+    program = f"exec:/usr/bin/python3 {DATA}/examples/policies/taxi_table.py {DATA}/policies/taxi-v3/optimal.csv"
+    r = run(BIN, "explain", "--spec", f"{DATA}/configs/taxi-v3.yaml", "--policy", program, "--state", "0,1,2,1",
+            "--format", "text")
+    check(r.returncode == 0 and r.stdout.startswith("SOUTH at "), f"the installed example program: {r.stdout}{r.stderr}")
+    # The converter, as a command of its own (its refusals need no PyTorch: a missing file is one line, exit 2).
+    r = run(f"{PREFIX}/bin/rrcf-sb3-to-onnx", "--help")
+    check(r.returncode == 0 and "Stable-Baselines3" in r.stdout, f"rrcf-sb3-to-onnx --help: {r.stdout}{r.stderr}")
+    r = run(f"{PREFIX}/bin/rrcf-sb3-to-onnx", f"{TMP}/missing.zip", f"{TMP}/out.onnx")
+    check(r.returncode == 2 and len(r.stderr.splitlines()) == 1, f"rrcf-sb3-to-onnx on a missing file: {r.stderr}")
+
+
+@test
+def completion_loads_its_helpers_when_sourced_alone():
+    install()
+    got = complete("rrcf", "ex", helpers_first=False)
+    check(got == ["explain"], f"sourced without bash-completion loaded first: {got}")
 
 
 @test
