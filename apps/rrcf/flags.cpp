@@ -164,7 +164,7 @@ void SearchFlags::add(CLI::App& cmd, bool mask) {
         ->check(CLI::NonNegativeNumber);
     cmd.add_option("--max-memory", max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
     cmd.add_option("--engine", engine,
-                   "how exact mode finds the region: auto (default: fill where it applies, see docs/search.md) | "
+                   "how exact mode finds the region: auto (default: fill where it applies, see docs/usage.md#search-engines) | "
                    "queue (in metric order) | fill (a bitset flood fill)");
     cmd.add_option("--cf-search", cf_search, kCfSearchHelp);
     cmd.add_option("--target", targets,

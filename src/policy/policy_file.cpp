@@ -86,6 +86,9 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
                 "use a " + policy_format_extensions() + " file, exec:CMD, or --policy-format " + policy_format_names());
         file.format = f->name;
     }
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))  // as for --spec: say which flag named it
+        throw Error(path, "no such file", "check the path given to --policy");
     const PolicyFormatInfo& format = format_of(file);
     file.sha256 = format.identity ? format.identity(path) : files::sha256(path);
     return file;

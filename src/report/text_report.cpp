@@ -87,7 +87,10 @@ std::string text_report(const ReportInput& in) {
     }
     out << "mode " << to_string(ex.mode) << "; " << ex.boundary_size
         << (ex.boundary_size == 1 ? " boundary counterfactual" : " boundary counterfactuals") << "; visited "
-        << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries << "\n";
+        << ex.stats.visited << ", opened " << ex.stats.opened << ", policy queries " << ex.stats.policy_queries;
+    // Why the run stopped, wherever the ρ line above did not say it.
+    if (ex.stopped && ex.status != CounterfactualStatus::unknown) out << "; stopped by " << to_string(*ex.stopped);
+    out << "\n";
     return utf8::printable(out.str(), "\n");  // labels and names come from the spec: no terminal escapes
 }
 

@@ -26,8 +26,9 @@ std::size_t factor_named(const yaml::Reader& r, const YAML::Node& key, const Spa
     for (std::size_t j = 0; j < space.factors.size(); ++j)
         if (space.factors[j].name == name) return j;
     std::string names;
-    for (const Factor& f : space.factors) names += (names.empty() ? "" : ", ") + f.name;
-    r.fail(key, "unknown factor '" + name + "' in " + what, "factors: " + names);
+    std::vector<std::string> list;
+    for (const Factor& f : space.factors) names += (names.empty() ? "" : ", ") + f.name, list.push_back(f.name);
+    r.fail(key, "unknown factor '" + name + "' in " + what, did_you_mean(name, list) + "factors: " + names);
 }
 
 // One number for every factor, a list of one number per factor, or a map

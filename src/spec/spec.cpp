@@ -87,6 +87,14 @@ Factor read_factor(const yaml::Reader& r, const YAML::Node& node, std::size_t in
     return f;
 }
 
+[[noreturn]] void unknown_factor(const yaml::Reader& r, const YAML::Node& at, const std::string& name,
+                                 const Space& space) {
+    std::vector<std::string> names;
+    std::string all;
+    for (const Factor& f : space.factors) names.push_back(f.name), all += (all.empty() ? "" : ", ") + f.name;
+    r.fail(at, "unknown factor '" + name + "' in forbid", did_you_mean(name, names) + "factors: " + all);
+}
+
 // `constraints:` (expressions, checked here) and `forbid:` (partial assignments).
 Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Space& space) {
     Validity v;
@@ -111,7 +119,7 @@ Validity read_validity(const yaml::Reader& r, const YAML::Node& root, const Spac
                 const std::string name = r.string(kv.first, "a forbid factor");
                 std::size_t j = 0;
                 while (j < space.factors.size() && space.factors[j].name != name) ++j;
-                if (j == space.factors.size()) r.fail(kv.first, "unknown factor '" + name + "' in forbid");
+                if (j == space.factors.size()) unknown_factor(r, kv.first, name, space);
                 const std::string value = r.string(kv.second, "forbid value of '" + name + "'");
                 f.positions.emplace_back(j, parse_value(space.factors[j], value, r.source, yaml::line_of(kv.second)));
                 f.text += (f.text.empty() ? "{" : ", ") + name + ": " + value;
@@ -211,7 +219,8 @@ ActionId action_id(const Spec& spec, std::string_view token, const std::string& 
     std::string list;
     for (const std::string& a : spec.actions) list += (list.empty() ? "" : ", ") + a;
     throw Error(source, "unknown action '" + std::string(token) + "'",
-                "one of " + list + " or an index 0.." + std::to_string(spec.actions.size() - 1));
+                did_you_mean(token, spec.actions) + "one of " + list + " or an index 0.." +
+                    std::to_string(spec.actions.size() - 1));
 }
 
 std::optional<std::size_t> agent_index(const Spec& spec, const std::string& text) {
@@ -231,7 +240,8 @@ std::optional<std::size_t> agent_index(const Spec& spec, const std::string& text
     if (yaml::parse_int(text, v) && v >= 0 && v < static_cast<std::int64_t>(spec.agents.size()))
         return static_cast<std::size_t>(v);
     throw Error("--agent", "unknown agent '" + text + "'",
-                "one of " + list + " or an index 0.." + std::to_string(spec.agents.size() - 1));
+                did_you_mean(text, spec.agents) + "one of " + list + " or an index 0.." +
+                    std::to_string(spec.agents.size() - 1));
 }
 
 }  // namespace rrcf

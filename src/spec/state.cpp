@@ -55,10 +55,17 @@ std::uint64_t parse_value(const Factor& f, std::string_view token, const std::st
         throw Error(source, line, "value " + std::string(token) + " is out of domain for factor '" + f.name + "'",
                     domain_hint(f));
     }
-    throw Error(source, line, "'" + std::string(token) + "' is not a value of factor '" + f.name + "'", domain_hint(f));
+    throw Error(source, line, "'" + std::string(token) + "' is not a value of factor '" + f.name + "'",
+                did_you_mean(token, f.labels) + domain_hint(f));
 }
 
 namespace {
+std::vector<std::string> names_of_factors(const Space& space) {
+    std::vector<std::string> names;
+    for (const Factor& f : space.factors) names.push_back(f.name);
+    return names;
+}
+
 std::string factor_names(const Space& space) {
     std::string names;
     for (const Factor& f : space.factors) names += (names.empty() ? "" : ",") + f.name;
@@ -138,7 +145,8 @@ StateIndex state_from_named(const Space& space, std::span<const std::pair<std::s
         std::size_t j = 0;
         while (j < k && space.factors[j].name != name) ++j;
         if (j == k)
-            throw Error(source, line, "unknown factor '" + std::string(name) + "'", "factors: " + factor_names(space));
+            throw Error(source, line, "unknown factor '" + std::string(name) + "'",
+                        did_you_mean(name, names_of_factors(space)) + "factors: " + factor_names(space));
         if (given[j]) throw Error(source, line, "factor '" + std::string(name) + "' is given twice");
         given[j] = true;
         pos[j] = parse_value(space.factors[j], value, source, line);

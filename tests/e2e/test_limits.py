@@ -60,6 +60,10 @@ def memory_and_time_limits_stop_cleanly():
         check(rep["stopped"] == name, f"{flag}: stopped {rep['stopped']}")
         check(not rep["complete"]["region"] and rep["counterfactuals"]["status"] == "unknown", rep["complete"])
         check(rep["stats"]["opened"] < 10 ** 6, "it stopped early")
+    # rho certified before a budget stopped the region: the text report still says why the run stopped.
+    r = rrcf("explain", "--spec", "configs/taxi-v3.yaml", "--policy", "policies/taxi-v3/optimal.csv", "--state",
+             "x=0,y=0,P=R,D=Y", "--max-expanded", "10", "--format", "text")
+    check(r.returncode == 0 and "ρ=1" in r.stdout and r.stdout.rstrip().endswith("; stopped by max_expanded"), r.stdout)
     r = rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, "--max-memory", "lots")
     check(r.returncode == 2 and "--max-memory: 'lots' is not a size" in r.stderr, r.stderr)
     r = rrcf("explain", "--spec", spec, "--policy", table, "--state", seed, "--max-memory", "1G", "--format", "json")

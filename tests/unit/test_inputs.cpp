@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "rrcf/error.hpp"
+#include "rrcf/spelling.hpp"
 #include "spec/yaml_util.hpp"
 #include "util/json_input.hpp"
 #include "util/utf8.hpp"
@@ -95,4 +96,16 @@ TEST_CASE("printable: controls, C1, DEL, bidi overrides and bad bytes escaped; t
 TEST_CASE("error lines escape C1 controls too", "[inputs]") {
     const Error e("f\xc2\x9b.yaml", 3, "bad \x1b[31m", "hint\nhere");
     CHECK(e.one_line() == "f\\u009b.yaml:3: bad \\x1b[31m (hint here)");
+}
+
+TEST_CASE("did you mean: a swap of two letters is one edit", "[inputs]") {
+    CHECK(edit_distance("rnage", "range") == 1);
+    CHECK(edit_distance("rnage", "name") == 2);
+    CHECK(edit_distance("", "abc") == 3);
+    CHECK(edit_distance("abc", "abc") == 0);
+    CHECK(edit_distance("ca", "abc") == 3);  // no substring edited twice (optimal string alignment)
+    CHECK(edit_distance("kitten", "sitting") == 3);
+    CHECK(did_you_mean("rnage", {"name", "kind", "range", "values"}) == "did you mean 'range'? ");
+    CHECK(did_you_mean("coll", {"row", "col"}) == "did you mean 'col'? ");
+    CHECK(did_you_mean("zzzzzz", {"row", "col"}).empty());
 }
