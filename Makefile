@@ -34,9 +34,11 @@ install: binary
 run: binary
 	@$(BUILD)/rrcf explain --spec configs/taxi-v3.yaml --policy policies/taxi-v3/optimal.csv --state 0,1,2,1 --format text
 
+# Each skipped entry's reason is printed after the run (ctest shows it only with -V).
 test: build
 	@scripts/install-deps.sh --with-tests
-	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	@status=0; ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) || status=$$?; \
+	  grep -h "^skip " $(BUILD)/Testing/Temporary/LastTest.log 2>/dev/null | sed 's/^/skipped: /' || true; exit $$status
 
 # Rewrites tests/golden from the current binary and says which files changed
 # (tests only compare against them).

@@ -12,7 +12,13 @@ add_executable(rrcf_fuzz_replay fuzz/replay.cpp ${fuzz_sources})
 target_link_libraries(rrcf_fuzz_replay PRIVATE rrcf_lib)
 target_include_directories(rrcf_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the private readers it fuzzes
 add_test(NAME fuzz_corpus_replay COMMAND rrcf_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+# Debian's python3 (with python3-torch, -onnx, -numpy), not the first python3 on PATH (a pyenv
+# one has none of them); -DPython3_EXECUTABLE=... picks another deliberately (a venv's).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+message(STATUS "tests run with ${Python3_EXECUTABLE}")
 
 add_executable(rrcf_tests
   unit/main.cpp
