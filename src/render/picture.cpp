@@ -11,6 +11,10 @@ namespace {
 constexpr std::uint64_t kMaxCells = 1'000'000;
 }  // namespace
 
+std::string counted(std::uint64_t n, const std::string& noun) {
+    return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 std::string escape(const std::string& s) {
     std::string out;
     for (char c : s) {

@@ -21,6 +21,9 @@ inline const char* colour(ActionId a) {
 
 std::string escape(const std::string& s);  // for SVG and HTML text and attributes
 
+// "1 state", "12 states": a count and its noun, singular for one.
+std::string counted(std::uint64_t n, const std::string& noun);
+
 struct Mark {
     StateIndex state = 0;
     ActionId action = 0;

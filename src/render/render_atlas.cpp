@@ -123,8 +123,8 @@ private:
             std::string("Atlas of ") + policy_ + (view_ == AtlasView::rho ? ": ρ of every state" : ": its regions"),
             width_ - 2 * kMargin, kTitleSize, true);
         std::string caption =
-            std::to_string(atlas_.valid_states) + " valid states, " + std::to_string(atlas_.regions.size()) +
-            " regions; columns " + space_.factors[L.grid_x].name + " (first on the left), rows " +
+            picture::counted(atlas_.valid_states, "valid state") + ", " +
+            picture::counted(atlas_.regions.size(), "region") + "; columns " + space_.factors[L.grid_x].name + " (first on the left), rows " +
             space_.factors[L.grid_y].name + (L.origin_bottom ? " (first at the bottom)" : " (first at the top)");
         if (!held.empty()) caption += "; the slice " + held;
         caption_ = wrap(caption, width_ - 2 * kMargin, kTextSize);

@@ -144,7 +144,7 @@ private:
         legend_.push_back({Key::seed, seed_colour, "S: the seed, " + label(pic_.seed_action), "mark"});
         if (show_region_)
             legend_.push_back({Key::region, seed_colour,
-                               "robustness region: " + std::to_string(pic_.region_size) + " states, " +
+                               "robustness region: " + picture::counted(pic_.region_size, "state") + ", " +
                                    std::to_string(drawn_.region) + " drawn",
                                "mark"});
         if (drawn_.boundary)
@@ -217,7 +217,7 @@ private:
                     std::max(L_.legend_w, indent + static_cast<int>(std::ceil(text_width(l, kTextSize, bold))));
         }
         L_.width = std::max(L_.legend_x + L_.legend_w + kMargin, kMinWidth);
-        L_.title = wrap(pic_.title + " — region " + std::to_string(pic_.region_size) + " states, ρ=" + pic_.rho,
+        L_.title = wrap(pic_.title + " — region " + picture::counted(pic_.region_size, "state") + ", ρ=" + pic_.rho,
                         L_.width - 2 * kMargin, kTitleSize, true);
         L_.caption = wrap(caption(), L_.width - 2 * kMargin, kTextSize);
         L_.header_h = kMargin + static_cast<int>(L_.title.size()) * kTitleLine +

@@ -59,6 +59,18 @@ def svg_counts_match_the_report():
 
 
 @test
+def counts_of_one_are_singular():
+    path, rep = report("0,0,InTaxi,R")
+    check(rep["region"]["size"] == 1, rep["region"]["size"])
+    svg = rrcf("render", path, "--spec", SPEC).stdout
+    check("region 1 state," in svg and "region 1 states" not in svg, "the title's count")
+    html = os.path.join(TMP, "one.html")
+    check(rrcf("render", path, "--spec", SPEC, "-o", html, "--overwrite").returncode == 0, "html")
+    text = open(html).read()
+    check("robustness region 1 state;" in text and "1 states" not in text, "the HTML's counts")
+
+
+@test
 def golden_svg_is_byte_stable():
     path, _ = report("0,1,2,1")
     svg = rrcf("render", path, "--spec", SPEC).stdout
