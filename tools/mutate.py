@@ -143,6 +143,28 @@ MUTANTS = [
      "a program's processes outlive rrcf killed by SIGKILL"),
     ("tools/sb3_to_onnx.py", "    if len(names) != len(listed):", "    if False:", "the converter takes one of two entries"),
     ("tools/sb3_to_onnx.py", "        if os.path.islink(target):", "        if False:", "the converter writes through links"),
+    # what a new user hits first (issue 29)
+    ("src/batch/diff.cpp", "if (!cutoff || Key{c.distance, c.state} <= *cutoff)", "if (true)",
+     "diff compares a bounded list past what it lists"),
+    ("src/batch/diff.cpp", "if (const auto it = in_b.find(state); it != in_b.end() && it->second != action)",
+     "if (const auto it = in_b.find(state); false)", "diff does not name a changed action"),
+    ("src/report/report_reader.cpp", "if (n > listed && !limit)", "if (false)",
+     "a list that lost an entry read as a bounded listing"),
+    ("src/report/json_report.cpp", "if (l_.minimal < ex_.minimal.size())  //", "if (false)  //",
+     "a cut minimal list written without its bound"),
+    ("src/report/comparison.cpp",
+     "bool boundary_only(const ComparedResult& r) { return r.status == CounterfactualStatus::found && !r.metric_minimal; }",
+     "bool boundary_only(const ComparedResult& r) { return false; }", "compare shows rho without its caveat"),
+    ("src/batch/batch_files.cpp", "    row.metric_minimal = r.metric_minimal;\n", "",
+     "summaries without metric_minimal"),
+    ("src/util/spelling.cpp", "                row[j] = std::min(row[j], before[j - 2] + 1);\n", "",
+     "a swap of two letters counted as two edits"),
+    ("src/batch/batch.cpp", "if (decile > last_decile_ && now - last_log_ >= kLogEvery) {", "if (decile > last_decile_) {",
+     "a short batch logs its progress off a terminal"),
+    ("src/policy/policy_file.cpp", '        throw Error(path, "no such file", "check the path given to --policy");\n', "",
+     "a missing policy without its hint"),
+    ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
+     "the CI check reads rrcf's own failure as a regression"),
 ]
 
 
@@ -159,6 +181,7 @@ LAYER_TESTS = [
     ("src/verify/", ["cli_verify"]),
     ("src/render/", ["cli_render", "cli_first_hour"]),
     ("tools/sb3_to_onnx.py", ["cli_sb3_converter", "cli_sb3_converter_hostile", "cli_sb3_reference_models"]),
+    ("examples/ci-regression/", ["cli_ci_regression_update"]),
 ]
 
 
