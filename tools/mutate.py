@@ -163,6 +163,8 @@ MUTANTS = [
      "a short batch logs its progress off a terminal"),
     ("src/policy/policy_file.cpp", '        throw Error(path, "no such file", "check the path given to --policy");\n', "",
      "a missing policy without its hint"),
+    ("src/policy/process_policy.cpp", "        if (interrupted_with(f))\n", "        if (false)\n",
+     "a scheduler's signal to rrcf and its program read as the program's failure"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]

@@ -2,11 +2,14 @@
 // protocol rrcf.policy/1 (process_protocol.hpp). Started once per load; the
 // cache in front of it (policy_file.cpp) asks every state once.
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "policy/process_protocol.hpp"
 #include "rrcf/error.hpp"
@@ -20,6 +23,7 @@ namespace rrcf {
 namespace {
 
 constexpr double kDefaultTimeout = 60;
+constexpr std::chrono::milliseconds kSignalGrace{1000};  // for rrcf's own signal after its program's
 constexpr double kMaxTimeout = 1e6;  // seconds (11 days): past this a deadline overflows the clock
 
 // What to run, from `exec:CMD` or an .exec.yaml file.
@@ -193,7 +197,22 @@ private:
         throw PolicyFailure(path_, message, hint);
     }
 
+    // A program killed by SIGTERM, SIGINT or SIGHUP while rrcf is signalled too
+    // (a scheduler's scancel or time limit, a terminal's ^C reaching both): an
+    // interruption, not the program's failure. The two signals arrive together;
+    // rrcf's own is waited for a moment, since the program may die first.
+    bool interrupted_with(const ChildFailure& f) const {
+        if (f.kind != ChildFailure::exited || !interrupt_) return false;
+        if (f.signal != SIGTERM && f.signal != SIGINT && f.signal != SIGHUP) return false;
+        const auto until = std::chrono::steady_clock::now() + kSignalGrace;
+        while (!interrupt_->load() && std::chrono::steady_clock::now() < until)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        return interrupt_->load();
+    }
+
     [[noreturn]] void fail(const ChildFailure& f) {
+        if (interrupted_with(f))
+            give_up("was interrupted (the signal that interrupted rrcf ended it too)", "interrupted by a signal", true);
         give_up(f.what,
                 f.kind == ChildFailure::timed_out
                     ? (f.what.ends_with("(it wrote nothing)")

@@ -230,11 +230,17 @@ std::string ChildProcess::exit_description() {
     return "ended";
 }
 
+ChildFailure ChildProcess::ended() {
+    ChildFailure f{ChildFailure::exited, exit_description()};
+    if (exited_ && (exit_code_ == CLD_KILLED || exit_code_ == CLD_DUMPED)) f.signal = exit_status_;
+    return f;
+}
+
 void ChildProcess::exchange(std::string_view request, std::string& reply,
                             const std::function<bool(const std::string&)>& complete, std::chrono::milliseconds timeout,
                             const std::atomic<bool>* interrupt) {
     failed_ = true;  // until the reply is complete: a failure below ends the child without a grace period
-    if (exited()) throw ChildFailure{ChildFailure::exited, exit_description()};
+    if (exited()) throw ended();
     char buf[1 << 16];
     if (const ssize_t stray = ::read(from_child_, buf, sizeof buf); stray > 0)
         throw ChildFailure{ChildFailure::stray_output, "wrote " + std::to_string(stray) +
@@ -262,15 +268,15 @@ void ChildProcess::exchange(std::string_view request, std::string& reply,
         const int n = ::poll(fds, rest.empty() ? 2 : 3, static_cast<int>(std::min<long>(left.count(), 100)));
         if (n < 0 && errno != EINTR) throw ChildFailure{ChildFailure::exited, std::strerror(errno)};
         if (n <= 0) {  // nothing to read: has it exited (while something else holds its pipes)?
-            if (exited()) throw ChildFailure{ChildFailure::exited, exit_description()};
+            if (exited()) throw ended();
             continue;
         }
         if (fds[1].revents) drain_stderr();
         if (!rest.empty() && fds[2].revents) {
             if ((fds[2].revents & (POLLERR | POLLHUP)) || !write_some(to_child_, rest)) {
                 // Whether the write or the read notices first is a race: a child that exited says so either way.
-                std::string how = exit_description();
-                if (exited_) throw ChildFailure{ChildFailure::exited, how};
+                ChildFailure how = ended();
+                if (exited_) throw how;
                 throw ChildFailure{ChildFailure::stopped_reading, "closed its input but is still running"};
             }
         }
@@ -279,7 +285,7 @@ void ChildProcess::exchange(std::string_view request, std::string& reply,
             if (got > 0)
                 reply.append(buf, static_cast<std::size_t>(got));
             else if (got == 0 || (errno != EAGAIN && errno != EINTR))
-                throw ChildFailure{ChildFailure::exited, exit_description()};
+                throw ended();
         }
     }
     failed_ = false;

@@ -21,6 +21,7 @@ namespace rrcf {
 struct ChildFailure {
     enum Kind { exited, timed_out, interrupted, stopped_reading, stray_output } kind;
     std::string what;
+    int signal = 0;  // exited: the signal that killed the child, 0 when it exited by itself
 };
 
 class ChildProcess {
@@ -50,6 +51,7 @@ private:
     void drain_stderr();
     bool exited();                   // without reaping it
     std::string exit_description();  // waits briefly for the child, then says how it ended
+    ChildFailure ended();            // the failure of a child that exited, with its signal
     void end();
 
     pid_t pid_ = -1;

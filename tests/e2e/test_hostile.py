@@ -202,6 +202,46 @@ def no_process_of_a_program_outlives_rrcf_killed():
 
 
 @test
+def a_signal_to_rrcf_and_its_program_together_is_an_interruption():
+    """As scancel, a time limit or preemption signal every process of a job: the
+    program may die first, and that must not read as the program's failure."""
+    d = scratch("scancel")
+    prog = os.path.join(d, "p.py")
+    serving = ("import os, sys\nsys.path.insert(0, os.path.join(sys.argv[1], 'python'))\n"
+               "if os.path.exists(sys.argv[2] + '.serve'):\n"
+               "    from rrcf_policy import serve\n"
+               "    serve(lambda states, space: [0] * len(states))\n"
+               "    sys.exit(0)\n")
+    open(prog, "w").write(serving + PROGRAM)  # the same program (and identity) answers once the flag file exists
+    seeds = seeds_file(d, 3)
+    for what, args in (("explain", ["explain", "--state", "0,1,2,1"]),
+                       ("batch", ["batch", "--seeds", seeds, "--out", os.path.join(d, "b")])):
+        pids = os.path.join(d, f"pids-{what}")
+        p = subprocess.Popen([RRCF, *args, "--spec", SPEC, "--policy", f"exec:{PY} {prog} {SRC} {pids}",
+                              "--policy-timeout", "600"], cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+        deadline = time.monotonic() + 60
+        while not os.path.exists(pids + ".asked") and time.monotonic() < deadline and p.poll() is None:
+            time.sleep(0.02)
+        check(os.path.exists(pids + ".asked"), f"{what}: the program was never asked")
+        program, grandchild = (int(x) for x in open(pids).read().split())
+        os.kill(program, signal.SIGTERM)  # the program first: the worst order
+        os.kill(p.pid, signal.SIGTERM)
+        out, err = p.communicate(timeout=60)
+        os.kill(grandchild, signal.SIGKILL) if alive(grandchild) else None
+        check(p.returncode == 130, f"{what}: exit {p.returncode}, expected 130 (interrupted): {err}")
+        check("fix the program" not in err and "killed by signal" not in err, f"{what}: the program blamed: {err}")
+    check(not os.path.exists(os.path.join(d, "b", "errors")) or os.listdir(os.path.join(d, "b", "errors")) == [],
+          "the interrupted seed was recorded as failed")
+    for f in ("pids-batch", "pids-batch.asked"):  # as before the first run: a file the command names is hashed
+        os.remove(os.path.join(d, f))
+    open(os.path.join(d, "pids-batch.serve"), "w").write("serve\n")
+    r = rrcf("batch", "--seeds", seeds, "--out", os.path.join(d, "b"), "--resume", "--spec", SPEC,
+             "--policy", f"exec:{PY} {prog} {SRC} {d}/pids-batch", "--policy-timeout", "600")
+    check(r.returncode == 0, f"--resume after the interruption: {r.stderr}")
+
+
+@test
 def labels_with_terminal_escapes_are_printed_escaped():
     d = scratch("escapes")
     spec = os.path.join(d, "s.yaml")
