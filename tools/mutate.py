@@ -165,6 +165,12 @@ MUTANTS = [
      "a missing policy without its hint"),
     ("src/policy/process_policy.cpp", "        if (interrupted_with(f))\n", "        if (false)\n",
      "a scheduler's signal to rrcf and its program read as the program's failure"),
+    ("src/batch/batch.cpp", "        return parse_shard(std::to_string(id / step) + \"/\" + std::to_string(*count));",
+     "        return parse_shard(std::to_string(0) + \"/\" + std::to_string(*count));",
+     "a one-task rerun computes shard 0"),
+    ("src/batch/batch.cpp", "    if (*n == 1)\n", "    if (false)\n", "a one-task array taken for the whole batch"),
+    ("src/batch/batch.cpp", "return parse_shard(std::to_string((id - min) / step)", "return parse_shard(std::to_string(id - min)",
+     "stepped arrays ignore the step"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]

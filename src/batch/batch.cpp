@@ -48,6 +48,42 @@ Shard parse_shard(const std::string& text) {
     return s;
 }
 
+namespace {
+
+// A Slurm array task's shard. With --shard-count N the task ID is the shard
+// (times the array's step): `--array=0-(N-1)[:S]`, and a rerun of one task
+// (`--array=3`) keeps its shard. Without it, only a whole array says what N is:
+// more than one task, evenly spaced from MIN to MAX; a one-task or gapped array
+// (a rerun) would otherwise compute another shard than the one it reruns.
+template <class Number>
+Shard slurm_shard(std::size_t id, std::optional<std::size_t> count, const Number& number) {
+    const std::size_t step = number("SLURM_ARRAY_TASK_STEP").value_or(1);
+    if (step == 0) throw Error("--shard", "SLURM_ARRAY_TASK_STEP is 0");
+    const auto whole_array_hint = "give --shard-count N (the batch's shards; the task ID is the shard) or --shard K/N";
+    if (count) {
+        if (id % step)
+            throw Error("--shard", "SLURM_ARRAY_TASK_ID " + std::to_string(id) + " is not a multiple of the step " +
+                                       std::to_string(step), "number the array's tasks 0, S, 2S, ...");
+        return parse_shard(std::to_string(id / step) + "/" + std::to_string(*count));
+    }
+    const auto n = number("SLURM_ARRAY_TASK_COUNT");
+    if (!n) throw Error("--shard", "SLURM_ARRAY_TASK_COUNT is not set", whole_array_hint);
+    const std::size_t min = number("SLURM_ARRAY_TASK_MIN").value_or(0);
+    const std::size_t max = number("SLURM_ARRAY_TASK_MAX").value_or(min + (*n - 1) * step);
+    if (*n == 1)
+        throw Error("--shard", "a job array of one task (a rerun?) does not say how many shards the batch has",
+                    whole_array_hint);
+    if (id < min || max < min || max - min != (*n - 1) * step || (id - min) % step)
+        throw Error("--shard",
+                    "the job array (tasks " + std::to_string(min) + ".." + std::to_string(max) + ", " +
+                        std::to_string(*n) + " of them, step " + std::to_string(step) +
+                        ") is not one whole array (a rerun of some tasks?)",
+                    whole_array_hint);
+    return parse_shard(std::to_string((id - min) / step) + "/" + std::to_string(*n));
+}
+
+}  // namespace
+
 Shard shard_from_environment(std::optional<std::size_t> count) {
     auto number = [](const char* name) -> std::optional<std::size_t> {
         const char* v = std::getenv(name);
@@ -57,13 +93,7 @@ Shard shard_from_environment(std::optional<std::size_t> count) {
         if (*end) throw Error("--shard", std::string("environment variable ") + name + "='" + v + "' is not a number");
         return n;
     };
-    if (const auto id = number("SLURM_ARRAY_TASK_ID")) {
-        const auto n = count ? count : number("SLURM_ARRAY_TASK_COUNT");
-        if (!n) throw Error("--shard", "SLURM_ARRAY_TASK_COUNT is not set", "pass --shard-count N");
-        const std::size_t min = number("SLURM_ARRAY_TASK_MIN").value_or(0);
-        if (*id < min) throw Error("--shard", "SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN");
-        return parse_shard(std::to_string(*id - min) + "/" + std::to_string(*n));
-    }
+    if (const auto id = number("SLURM_ARRAY_TASK_ID")) return slurm_shard(*id, count, number);
     if (const auto index = number("JOB_COMPLETION_INDEX")) {
         if (!count) throw Error("--shard", "JOB_COMPLETION_INDEX needs --shard-count N", "the Job's completions");
         return parse_shard(std::to_string(*index) + "/" + std::to_string(*count));

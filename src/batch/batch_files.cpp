@@ -124,7 +124,11 @@ std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b
     if (a.cf_search != b.cf_search) return "its cf_search differs";
     if (a.targets != b.targets) return "its targets differ";
     if (a.ids != b.ids) return "its seeds differ";
-    if (a.shard.count != b.shard.count || (!any_shard && a.shard.index != b.shard.index)) return "its shard differs";
+    if (a.shard.count != b.shard.count || (!any_shard && a.shard.index != b.shard.index))
+        return "its shard differs: it holds shard " + std::to_string(a.shard.index) + "/" +
+               std::to_string(a.shard.count) + ", this run is " + std::to_string(b.shard.index) + "/" +
+               std::to_string(b.shard.count) + "; to rerun it, pass --shard " + std::to_string(a.shard.index) + "/" +
+               std::to_string(a.shard.count) + " --resume";
     return std::nullopt;
 }
 

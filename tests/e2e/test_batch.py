@@ -233,6 +233,32 @@ def shards_merge_to_the_unsharded_run():
     check(outputs(k8s) == outputs(dirs[2]), "JOB_COMPLETION_INDEX 2 is not shard 2/3")
     r = batch(os.path.join(TMP, "noenv"), "--shard", "auto")
     check(r.returncode == 2 and "auto found neither" in r.stderr, r.stderr)
+    # Reruns of one task and stepped arrays: the shard is the task's, never another silently.
+    rerun = os.path.join(TMP, "slurm-rerun")
+    one_task = {"SLURM_ARRAY_TASK_ID": "2", "SLURM_ARRAY_TASK_MIN": "2", "SLURM_ARRAY_TASK_MAX": "2",
+                "SLURM_ARRAY_TASK_COUNT": "1"}
+    r = batch(rerun, "--shard", "auto", seeds=SOME, env=one_task)
+    check(r.returncode == 2 and "a job array of one task (a rerun?)" in r.stderr and "--shard-count" in r.stderr,
+          r.stderr)
+    check(not os.path.exists(rerun), "a refused rerun wrote its directory")
+    check(batch(rerun, "--shard", "auto", "--shard-count", "3", seeds=SOME, env=one_task).returncode == 0, "rerun")
+    check(outputs(rerun) == outputs(dirs[2]), "a rerun of task 2 with --shard-count 3 is not shard 2/3")
+    stepped = {"SLURM_ARRAY_TASK_MIN": "0", "SLURM_ARRAY_TASK_MAX": "4", "SLURM_ARRAY_TASK_STEP": "2",
+               "SLURM_ARRAY_TASK_COUNT": "3"}
+    for task, shard in (("0", 0), ("2", 1), ("4", 2)):
+        d = os.path.join(TMP, f"stepped{task}")
+        check(batch(d, "--shard", "auto", seeds=SOME, env=dict(stepped, SLURM_ARRAY_TASK_ID=task)).returncode == 0,
+              f"stepped task {task}")
+        check(outputs(d) == outputs(dirs[shard]), f"stepped task {task} is not shard {shard}/3")
+    gapped = {"SLURM_ARRAY_TASK_ID": "3", "SLURM_ARRAY_TASK_MIN": "1", "SLURM_ARRAY_TASK_MAX": "3",
+              "SLURM_ARRAY_TASK_COUNT": "2"}  # --array=1,3: a rerun of two tasks
+    r = batch(os.path.join(TMP, "gapped"), "--shard", "auto", seeds=SOME, env=gapped)
+    check(r.returncode == 2 and "is not one whole array" in r.stderr, r.stderr)
+    # A directory of another shard: refused with the command that reruns it.
+    r = batch(dirs[1], "--shard", "auto", "--shard-count", "3", "--resume", seeds=SOME,
+              env={"SLURM_ARRAY_TASK_ID": "0", "SLURM_ARRAY_TASK_COUNT": "1"})
+    check(r.returncode == 2 and "it holds shard 1/3, this run is 0/3; to rerun it, pass --shard 1/3 --resume"
+          in r.stderr, r.stderr)
 
 
 @test
