@@ -133,3 +133,7 @@ set_target_properties(rrcf_fault_shim PROPERTIES PREFIX "")
 add_test(NAME cli_hostile
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_hostile.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR}
     $<TARGET_FILE:rrcf_fault_shim>)
+
+# examples/slurm/ (the sbatch template and submit.sh) under a stand-in sbatch: merged equals one batch, reruns.
+add_test(NAME cli_slurm_workflow
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_slurm.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
