@@ -62,6 +62,7 @@ set(RRCF_APP_SOURCES
   apps/rrcf/cmd_verify.cpp
   apps/rrcf/cmd_diff.cpp
   apps/rrcf/cmd_merge.cpp
+  apps/rrcf/cmd_status.cpp
   apps/rrcf/cmd_atlas.cpp
   apps/rrcf/cmd_compare.cpp)
 add_executable(rrcf ${RRCF_APP_SOURCES})

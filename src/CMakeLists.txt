@@ -110,6 +110,7 @@ add_library(rrcf_batch
   batch/batch.cpp
   batch/batch_files.cpp
   batch/merge.cpp
+  batch/batch_status.cpp
   batch/diff.cpp
   batch/seeds.cpp
   batch/checkpoint.cpp)

@@ -19,7 +19,7 @@ HEADERS = {
     "policy": "policy_file policy_options cached_policy inference network check",
     "report": "report report_reader region_output atlas_files comparison",
     "render": "render",
-    "batch": "batch seeds diff checkpoint",
+    "batch": "batch seeds diff checkpoint batch_status",
     "verify": "verify",
 }
 LAYER_OF_HEADER = {f"rrcf/{h}.hpp": layer for layer, hs in HEADERS.items() for h in hs.split()}

@@ -171,6 +171,10 @@ MUTANTS = [
     ("src/batch/batch.cpp", "    if (*n == 1)\n", "    if (false)\n", "a one-task array taken for the whole batch"),
     ("src/batch/batch.cpp", "return parse_shard(std::to_string((id - min) / step)", "return parse_shard(std::to_string(id - min)",
      "stepped arrays ignore the step"),
+    ("src/batch/batch_status.cpp", "        else if (fs::is_regular_file(dir / \"errors\" / (m.ids[i] + \".json\"), ec))",
+     "        else if (false)", "status counts failed seeds as pending"),
+    ("src/batch/batch_status.cpp", "for (std::size_t i = m.shard.index; i < m.ids.size(); i += m.shard.count) {",
+     "for (std::size_t i = 0; i < m.ids.size(); ++i) {", "status counts every shard's seeds in each"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]

@@ -14,6 +14,7 @@ std::unique_ptr<Command> make_diff();
 std::unique_ptr<Command> make_merge();
 std::unique_ptr<Command> make_atlas();
 std::unique_ptr<Command> make_compare();
+std::unique_ptr<Command> make_status();
 
 const std::vector<CommandInfo>& commands() {
     static const std::vector<CommandInfo> kCommands = {
@@ -27,6 +28,7 @@ const std::vector<CommandInfo>& commands() {
          make_verify},
         {"diff", "compare two reports or batch directories by explanation (exit 1 when they differ)", make_diff},
         {"merge", "join shard outputs into one batch directory", make_merge},
+        {"status", "done, failed and pending seeds of batch directories (exit 1 while any is pending)", make_status},
     };
     return kCommands;
 }

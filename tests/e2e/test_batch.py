@@ -262,6 +262,47 @@ def shards_merge_to_the_unsharded_run():
 
 
 @test
+def status_counts_done_failed_and_pending():
+    out = os.path.join(TMP, "status-crash")
+    r = batch(out, seeds=SOME, env={"RRCF_TEST_DIE_AFTER": "5"})
+    check(r.returncode == 137, f"the hook did not stop the batch: {r.returncode}")
+    total = sum(1 for l in open(SOME) if l.strip())
+    done = len([n for n in os.listdir(os.path.join(out, "reports")) if n.endswith(".json")])  # 5 or more: threads
+    check(5 <= done < total, f"{done} reports after the crash")
+    r = rrcf("status", out)
+    check(r.returncode == 1 and
+          f"shard 0/1  {total} seeds: {done} done, 0 failed, {total - done} pending; not finished" in r.stdout,
+          r.stdout + r.stderr)
+    status = json.loads(rrcf("status", out, "--format", "json").stdout)
+    check(status["schema"] == "rrcf.status/1" and status["total"]["pending"] == total - done and
+          status["directories"][0]["finished"] is False, status)
+    check(batch(out, "--resume", seeds=SOME).returncode == 0, "resume")
+    r = rrcf("status", out)
+    check(r.returncode == 0 and f"{total} done, 0 failed, 0 pending; finished" in r.stdout, r.stdout)
+    # A results tree of shards, one of them with failed seeds; given as its parent directory.
+    tree = os.path.join(TMP, "status-tree")
+    seeds = os.path.join(TMP, "status-seeds.txt")
+    open(seeds, "w").write("0,0,0,0\n9,9,9,9\n1,1,1,1\n2,2,2,2\n")
+    for k in range(2):
+        batch(os.path.join(tree, f"shard-{k}"), "--shard", f"{k}/2", seeds=seeds)
+    r = rrcf("status", tree)
+    lines = r.stdout.splitlines()
+    check(r.returncode == 0 and len(lines) == 3 and "shard-0  shard 0/2  2 seeds: 2 done" in lines[0] and
+          "shard-1  shard 1/2  2 seeds: 1 done, 1 failed, 0 pending; finished" in lines[1] and
+          lines[2] == "total: 2 directories, 4 seeds: 3 done, 1 failed, 0 pending; 0 not finished", r.stdout)
+    r = rrcf("status", os.path.join(TMP, "nothing-here"))
+    check(r.returncode == 2 and "no such directory" in r.stderr, r.stderr)
+    r = rrcf("status", os.path.dirname(SOME) + "/reports-nowhere")
+    check(r.returncode == 2, r.stderr)
+    empty = os.path.join(TMP, "status-empty")
+    os.makedirs(empty)
+    r = rrcf("status", empty)
+    check(r.returncode == 2 and "holds none" in r.stderr, r.stderr)
+    r = rrcf("status", out, "--format", "yaml")
+    check(r.returncode == 2 and "unknown format 'yaml'" in r.stderr, r.stderr)
+
+
+@test
 def seed_formats_and_failing_seeds():
     d = os.path.join(TMP, "formats")
     os.makedirs(d)
