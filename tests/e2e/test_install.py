@@ -132,6 +132,21 @@ def bring_your_own_model_paths_need_no_checkout():
 
 
 @test
+def container_definitions_install_through_the_one_package_list():
+    """scripts/Dockerfile and scripts/rrcf.def cannot be built here (no container engine):
+    what can be checked is that they install what scripts/install-deps.sh lists, not a copy."""
+    for name in ("Dockerfile", "rrcf.def"):
+        text = open(os.path.join(SRC, "scripts", name)).read()
+        steps = [l for l in text.splitlines() if l.strip() and not l.lstrip().startswith("#")]
+        check(any("scripts/install-deps.sh" in l for l in steps), f"{name} does not run scripts/install-deps.sh")
+        check(not any(re.search(r"apt(-get)? install", l) for l in steps), f"{name} installs packages of its own")
+        check(any("make -C /tmp/rrcf install" in l for l in steps), f"{name} does not make install")
+        check("debian:12" in text, f"{name} is not on Debian 12, the machine the packages are chosen for")
+    manifest = open(os.path.join(SRC, "docs", "cluster.md")).read()
+    check("image: rrcf:0.1.0" in manifest and "scripts/Dockerfile" in manifest, "the Kubernetes Job names no built image")
+
+
+@test
 def completion_loads_its_helpers_when_sourced_alone():
     install()
     got = complete("rrcf", "ex", helpers_first=False)
