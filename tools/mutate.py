@@ -175,6 +175,9 @@ MUTANTS = [
      "        else if (false)", "status counts failed seeds as pending"),
     ("src/batch/batch_status.cpp", "for (std::size_t i = m.shard.index; i < m.ids.size(); i += m.shard.count) {",
      "for (std::size_t i = 0; i < m.ids.size(); ++i) {", "status counts every shard's seeds in each"),
+    ("src/batch/batch_files.cpp", "return e.position == seed.position && same ? std::optional(row_from_error(e))",
+     "return e.position == seed.position ? std::optional(row_from_error(e))",
+     "resume keeps the error record of a seed that was fixed"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]

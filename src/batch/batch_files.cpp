@@ -268,9 +268,13 @@ std::optional<SummaryRow> existing_row(const fs::path& dir, const Spec& spec, co
             return seed.state && r.seed == *seed.state ? std::optional(row_from_report(r, spec, seed)) : std::nullopt;
         }))
         return row;
+    // An error record stands only for the state it was about: a seed whose line
+    // was fixed or now names another state is explained again (and its record
+    // removed); a seed with no state is checked again, which costs nothing.
     return read(dir / "errors" / (seed.id + ".json"), [&](const std::string& text, const std::string& path) {
         const SeedError e = read_seed_error(text, path);
-        return e.position == seed.position ? std::optional(row_from_error(e)) : std::nullopt;
+        const bool same = seed.state && e.state && *e.state == state_cells(spec, *seed.state);
+        return e.position == seed.position && same ? std::optional(row_from_error(e)) : std::nullopt;
     });
 }
 

@@ -217,6 +217,13 @@ def shards_merge_to_the_unsharded_run():
     r = rrcf("merge", *dirs, "--out", merged)
     check(r.returncode == 0, r.stderr)
     check(outputs(merged) == outputs(some_reference()), "merged shards differ from the unsharded run")
+    # batch.json too: the merged manifest is the unsharded run's, but for what differs run to run.
+    def manifest(d):
+        m = json.load(open(os.path.join(d, "batch.json")))
+        m["seeds"].pop("source", None)
+        m.get("summary", {}).pop("policy_evaluations", None)  # one cache per shard asks more
+        return without_timing(m)
+    check(manifest(merged) == manifest(some_reference()), f"merged batch.json: {manifest(merged)}")
     r = rrcf("merge", dirs[0], dirs[2], "--out", os.path.join(TMP, "m2"))
     second = taxi_id(open(SOME).read().split("\n")[1])
     check(r.returncode == 2 and f"seed '{second}' is missing from every shard" in r.stderr, r.stderr)
@@ -300,6 +307,28 @@ def status_counts_done_failed_and_pending():
     check(r.returncode == 2 and "holds none" in r.stderr, r.stderr)
     r = rrcf("status", out, "--format", "yaml")
     check(r.returncode == 2 and "unknown format 'yaml'" in r.stderr, r.stderr)
+
+
+@test
+def resume_follows_an_edited_seed_list():
+    """--resume keeps a report only for the state its id now names, and drops the
+    error record of a seed that now succeeds."""
+    d = os.path.join(TMP, "edited")
+    seeds = os.path.join(TMP, "edited.csv")
+    open(seeds, "w").write("id,x,y,P,D\na,0,0,R,Y\nb,9,0,R,Y\nc,1,1,G,G\n")
+    r = batch(d, seeds=seeds)
+    check(r.returncode == 3 and os.path.exists(f"{d}/errors/b.json"), f"b fails first: {r.returncode} {r.stderr}")
+    open(seeds, "w").write("id,x,y,P,D\na,2,3,B,R\nb,4,0,R,Y\nc,1,1,G,G\n")  # a moved, b fixed, c as it was
+    r = batch(d, "--resume", seeds=seeds)
+    check(r.returncode == 0, f"resume over the edited list: {r.returncode} {r.stderr}")
+    check(not os.path.exists(f"{d}/errors/b.json"), "a stale error record of b is left")
+    a = json.load(open(f"{d}/reports/a.json"))
+    check(a["seed"]["state"] == [2, 3, "B", "R"], f"the report of a is for its old state: {a['seed']}")
+    b = json.load(open(f"{d}/reports/b.json"))
+    check(b["seed"]["state"] == [4, 0, "R", "Y"], b["seed"])
+    rows = {row["id"]: row for row in map(json.loads, open(f"{d}/summary.jsonl"))}
+    check(rows["a"]["state"] == "2,3,B,R" and rows["b"]["status"] == "ok" and len(rows) == 3, rows)
+    check(rrcf("status", d).returncode == 0, "status after the resume")
 
 
 @test

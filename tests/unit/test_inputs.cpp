@@ -6,6 +6,7 @@
 #include "rrcf/error.hpp"
 #include "rrcf/spelling.hpp"
 #include "spec/yaml_util.hpp"
+#include "util/csv.hpp"
 #include "util/json_input.hpp"
 #include "util/utf8.hpp"
 
@@ -108,4 +109,24 @@ TEST_CASE("did you mean: a swap of two letters is one edit", "[inputs]") {
     CHECK(did_you_mean("rnage", {"name", "kind", "range", "values"}) == "did you mean 'range'? ");
     CHECK(did_you_mean("coll", {"row", "col"}) == "did you mean 'col'? ");
     CHECK(did_you_mean("zzzzzz", {"row", "col"}).empty());
+}
+
+TEST_CASE("CSV cells: every special character quoted, formulas neutralised, read back as written", "[inputs]") {
+    CHECK(csv::cell("plain") == "plain");
+    CHECK(csv::cell("a\"b") == "\"a\"\"b\"");  // a quote without a comma is quoted too
+    CHECK(csv::cell("a,b") == "\"a,b\"");
+    CHECK(csv::cell("a\nb") == "\"a\nb\"");
+    CHECK(csv::cell("a\rb") == "\"a\rb\"");
+    CHECK(csv::cell("=1+1") == "'=1+1");
+    CHECK(csv::cell("@SUM(A1)") == "'@SUM(A1)");
+    CHECK(csv::cell("+x,y") == "\"'+x,y\"");
+    CHECK(csv::cell("-3") == "-3");  // a number stays a number
+    CHECK(csv::cell("-12") == "-12");
+    CHECK(csv::cell("\tx") == "'\tx");
+    for (const std::string text : {"a\"b", "a,b", "\"", "\"\"", ",", "x\"y,z\"", "P R→G ⇒ SOUTH"}) {
+        const auto cells = csv::split(csv::cell(text) + ",end", "t.csv", 1);
+        REQUIRE(cells.size() == 2);
+        CHECK(cells[0] == text);
+        CHECK(cells[1] == "end");
+    }
 }
