@@ -178,6 +178,8 @@ MUTANTS = [
     ("src/batch/batch_files.cpp", "return e.position == seed.position && same ? std::optional(row_from_error(e))",
      "return e.position == seed.position ? std::optional(row_from_error(e))",
      "resume keeps the error record of a seed that was fixed"),
+    ("src/verify/verify.cpp", "return answers_.count(s) > 0 || !valid(s); }),", "return answers_.count(s) > 0; }),",
+     "verify asks the policy about an invalid state a report lists"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]

@@ -50,7 +50,10 @@ public:
 private:
     // --- the policy, asked once per state, in batches
     void ask(std::vector<StateIndex> states) {
-        states.erase(std::remove_if(states.begin(), states.end(), [&](StateIndex s) { return answers_.count(s) > 0; }),
+        // Invalid states are never asked (a table need not have them): a report that
+        // lists one is caught by the validity check before its action is read.
+        states.erase(std::remove_if(states.begin(), states.end(),
+                                    [&](StateIndex s) { return answers_.count(s) > 0 || !valid(s); }),
                      states.end());
         std::sort(states.begin(), states.end());
         states.erase(std::unique(states.begin(), states.end()), states.end());
@@ -65,6 +68,7 @@ private:
     }
     ActionId action(StateIndex s) {
         if (auto it = answers_.find(s); it != answers_.end()) return it->second;
+        if (!valid(s)) fail(state(s) + ": not a valid state, so it takes no action");
         ask({s});
         return answers_.at(s);
     }

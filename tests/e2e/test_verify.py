@@ -129,6 +129,42 @@ def lies_are_named():
 
 
 @test
+def lies_about_invalid_states_are_named_without_asking_them():
+    """Under constraints: an invalid state listed in the region, as a minimal or a
+    boundary counterfactual is a false claim, found before the policy is asked
+    about it (a table has no row for it)."""
+    spec = os.path.join(SRC, "tests", "fixtures", "constraints", "wall.yaml")
+    table = os.path.join(TMP, "wall.csv")
+    with open(table, "w") as f:
+        f.write("x,y,action\n" + "".join(f"{x},{y},{'STOP' if (x, y) == (4, 0) else 'GO'}\n"
+                                         for x in range(7) for y in range(4) if not (x == 3 and y < 3)))
+    path = os.path.join(TMP, "wall.json")
+    check(rrcf("explain", "--spec", spec, "--policy", table, "--state", "x=2,y=0", "-o", path).returncode == 0, "")
+    holds(path, spec, table)  # the true report holds
+    base = json.load(open(path))
+
+    def lied(name, edit, claim):
+        rep = json.loads(json.dumps(base))
+        edit(rep)
+        p = os.path.join(TMP, f"wall-{name}.json")
+        json.dump(rep, open(p, "w"))
+        r = verify(p, spec, table)
+        false = [line for line in r.stdout.splitlines() if line.startswith("FALSE")]
+        check(r.returncode == 1 and len(false) == 1 and claim in false[0], f"{name}: exit {r.returncode} {r.stdout}{r.stderr}")
+
+    def add_to_region(rep):
+        rep["region"]["states"].append([3, 0])
+        rep["region"]["size"] += 1
+    lied("region", add_to_region, "region: (x=3,y=0) is not a valid state")
+    wall = {"state": [3, 1], "index": 13, "action": 1, "action_label": "STOP", "distance": 2,
+            "changes": [{"factor": "x", "from": 2, "to": 3}, {"factor": "y", "from": 0, "to": 1}]}
+    def add_minimal(rep):
+        rep["counterfactuals"]["minimal"].insert(0, dict(wall))
+        rep["counterfactuals"]["minimal_count"] += 1
+    lied("minimal", add_minimal, "(x=3,y=1): not a valid state")
+
+
+@test
 def a_seed_action_state_listed_as_a_counterfactual_is_named():
     ball = os.path.join(TMP, "ball.json")
     r = rrcf("explain", "--spec", TAXI, "--policy", OPTIMAL, "--state", "0,0,0,2", "--cf-search", "ball", "--output", ball)
