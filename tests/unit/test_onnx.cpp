@@ -156,13 +156,24 @@ TEST_CASE("the cache asks the network once per state", "[onnx]") {
 TEST_CASE("materializing with several jobs asks the same batches and fails as with one", "[onnx]") {
     // Invalid: every state divisible by 7. Failing (when asked to): 302, slowly,
     // and every state from `fails_from` on (run(_, 305): the next batch too).
-    const auto run = [](unsigned jobs, std::optional<StateIndex> fails_from) {
-        auto inner = std::make_unique<FunctionPolicy>([=](StateIndex s) {
-            if (fails_from && s == 302) {  // fails late: the next batch's failure comes first in time
-                std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    // With several jobs, 302 fails only once a later batch has failed (a wait on
+    // that event, not a sleep), so the later failure always comes first in time;
+    // later_first counts the runs where it did.
+    std::atomic<int> later_first{0};
+    const auto run = [&later_first](unsigned jobs, std::optional<StateIndex> fails_from) {
+        auto later_failed = std::make_shared<std::atomic<bool>>(false);
+        auto inner = std::make_unique<FunctionPolicy>([=, &later_first](StateIndex s) {
+            if (fails_from && s == 302) {
+                const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+                while (jobs > 1 && !*later_failed && std::chrono::steady_clock::now() < until)
+                    std::this_thread::sleep_for(std::chrono::microseconds(100));  // polls the event
+                later_first += jobs > 1 && *later_failed;
                 throw Error("net.onnx", "no answer for state " + std::to_string(s));
             }
-            if (fails_from && s >= *fails_from) throw Error("net.onnx", "no answer for state " + std::to_string(s));
+            if (fails_from && s >= *fails_from) {
+                *later_failed = true;
+                throw Error("net.onnx", "no answer for state " + std::to_string(s));
+            }
             return static_cast<ActionId>(s % 3);
         });
         FunctionPolicy& counted = *inner;
@@ -204,6 +215,7 @@ TEST_CASE("materializing with several jobs asks the same batches and fails as wi
     const std::string first_failure = std::get<2>(run(1, 305));
     CHECK_THAT(first_failure, Catch::Contains("state 302"));
     for (int repeat = 0; repeat < 5; ++repeat) CHECK(std::get<2>(run(4, 305)) == first_failure);
+    CHECK(later_first == 5);  // each run with 4 jobs took the path where the later batch failed first
 }
 
 TEST_CASE("a network materialized with two jobs gives every state's action as with one", "[onnx]") {
@@ -229,9 +241,19 @@ public:
         : asked_(states), concurrent_(concurrent), fails_(fails) {}
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         const int now = ++running_;
+        ++entered_;
         int seen = most_at_once_.load();
         while (now > seen && !most_at_once_.compare_exchange_weak(seen, now)) {}
-        std::this_thread::sleep_for(std::chrono::microseconds(200));  // let calls meet
+        // The first call waits for a second to begin (at most 2 s; 0.3 s where
+        // calls are to be serialized): where the cache lets calls overlap one
+        // then does, whatever the scheduler does; where it serializes them none
+        // begins, and the wait runs out once.
+        if (meet_ && !first_called_.exchange(true)) {
+            const auto until =
+                std::chrono::steady_clock::now() + std::chrono::milliseconds(concurrent_ ? 2000 : 300);
+            while (entered_ < 2 && std::chrono::steady_clock::now() < until)
+                std::this_thread::sleep_for(std::chrono::microseconds(100));  // polls the event
+        }
         for (std::size_t i = 0; i < states.size(); ++i) {
             ++asked_[states[i]];
             if (fails_ && states[i] == *fails_) {
@@ -245,6 +267,9 @@ public:
     bool answers_concurrently() const override { return concurrent_; }
     std::vector<std::atomic<int>> asked_;
     std::atomic<int> running_{0}, most_at_once_{0};
+    std::atomic<bool> first_called_{false};
+    std::atomic<int> entered_{0};  // calls begun: a second one begun while the first waits overlaps it
+    bool meet_ = false;            // the first call waits for a second (the test of overlapping calls)
 
 private:
     bool concurrent_;
@@ -258,6 +283,7 @@ TEST_CASE("threads sharing the cache ask each state once, at once only where the
         for (const StateIndex size : {StateIndex{2000}, (StateIndex{1} << 28) + 1}) {  // dense and hashed answers
             auto inner = std::make_unique<CountingPolicy>(2000, concurrent, std::nullopt);
             CountingPolicy& counted = *inner;
+            counted.meet_ = true;
             CachedPolicy cache(std::move(inner), size);
             std::vector<std::thread> threads;
             std::atomic<int> wrong{0};
