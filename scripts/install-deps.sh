@@ -12,13 +12,19 @@ packages=(
 )
 
 # Options, any number of them:
-#   --with-tests    what `make test` needs besides: PyTorch and ONNX for the SB3 converter and the PyTorch example
+#   --with-tests    what `make test` needs besides: PyTorch and ONNX for the SB3 converter and the PyTorch example,
+#                   and a virtual environment .venv/ (reusing Debian's PyTorch and NumPy) with the real
+#                   environments the tests check against, pinned: see python_packages below
 #   --with-bench    what `make bench` needs besides (the per-state baseline, the generators)
 #   --with-browser  Debian's chromium, for the headless screenshot test of rendered HTML
 #   --with-fuzz     clang and its libFuzzer runtime
+# The Python packages users really run, from the package registry, pinned; never
+# PyTorch (Debian's is reused: a registry one would pull gigabytes of CUDA).
+python_packages=(gymnasium==1.0.0 minigrid==2.3.1 pygame==2.6.1 cloudpickle==3.1.0 farama-notifications==0.0.4)
+with_venv=0
 for option in "$@"; do
   case "$option" in
-    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml) ;;
+    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml python3-venv); with_venv=1 ;;
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
@@ -26,13 +32,32 @@ for option in "$@"; do
   esac
 done
 
+# .venv/ beside the sources: Debian's python3 with its site packages, plus python_packages.
+ensure_venv() {
+  local root venv
+  root=$(cd "$(dirname "$0")/.." && pwd)
+  venv=$root/.venv
+  if [ -x "$venv/bin/python3" ] && "$venv/bin/python3" -c "import gymnasium, minigrid" 2>/dev/null &&
+     [ "$(cat "$venv/.rrcf-packages" 2>/dev/null)" = "${python_packages[*]}" ]; then
+    return 0
+  fi
+  echo "install-deps: making $venv (${python_packages[*]})" >&2
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+  "$venv/bin/python3" -m pip install --quiet --disable-pip-version-check --no-deps "${python_packages[@]}"
+  "$venv/bin/python3" -c "import gymnasium, minigrid, torch" # torch: Debian's, seen through the site packages
+  echo "${python_packages[*]}" >"$venv/.rrcf-packages"
+}
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ${#missing[@]} -eq 0 ]; then
+  [ $with_venv -eq 0 ] || ensure_venv
+  exit 0
+fi
 
 echo "install-deps: installing ${missing[*]}" >&2
 sudo=""
@@ -44,3 +69,4 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -qq
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+[ $with_venv -eq 0 ] || ensure_venv

@@ -59,7 +59,9 @@ foreach(check
     "cli_sb3_reference_models:test_policies.py:sb3_models_convert_to_their_reference_maps"
     "cli_sb3_converter:test_policies.py:sb3_actor_critic_and_refusals"
     "cli_sb3_converter_hostile:test_policies.py:sb3_converter_refuses_hostile_files_and_links"
-    "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run")
+    "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run"
+    "cli_gymnasium_taxi:test_gymnasium.py:taxi_state_index_actions_and_map_are_gymnasiums"
+    "cli_gymnasium_taxi_optimal:test_gymnasium.py:the_shipped_optimal_taxi_table_is_optimal_under_gymnasiums_dynamics")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
   list(GET parts 1 script)
