@@ -61,7 +61,9 @@ foreach(check
     "cli_sb3_converter_hostile:test_policies.py:sb3_converter_refuses_hostile_files_and_links"
     "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run"
     "cli_gymnasium_taxi:test_gymnasium.py:taxi_state_index_actions_and_map_are_gymnasiums"
-    "cli_gymnasium_taxi_optimal:test_gymnasium.py:the_shipped_optimal_taxi_table_is_optimal_under_gymnasiums_dynamics")
+    "cli_gymnasium_taxi_optimal:test_gymnasium.py:the_shipped_optimal_taxi_table_is_optimal_under_gymnasiums_dynamics"
+    "cli_gymnasium_spec:test_gymnasium.py:a_spec_from_gymnasiums_taxi_gives_the_shipped_reports_byte_for_byte"
+    "cli_gymnasium_grid_worlds:test_gymnasium.py:frozenlake_and_cliffwalking_from_gymnasium_explained_as_the_definitions_say")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
   list(GET parts 1 script)
