@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
-.PHONY: all deps build binary run install test test-sanitize fuzz bench update-golden mutate clean
+.PHONY: all deps build binary run install test test-sanitize fuzz bench update-golden mutate coverage clean
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = spec state policy_csv policy_yaml policy_json policy_npy seeds checkpoint onnx_info batch_files report \
   process_protocol
@@ -52,6 +52,16 @@ test-sanitize: deps
 	@cmake --build build-sanitize -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --test-dir build-sanitize --output-on-failure -j $(JOBS)
+
+# Line and branch coverage of the whole suite, per layer (gcovr, from Debian):
+# build-coverage/coverage.txt, and the functions no test reaches.
+coverage: deps
+	@scripts/install-deps.sh --with-tests --with-coverage
+	@cmake -S . -B build-coverage -DCMAKE_BUILD_TYPE=Debug -DRRCF_COVERAGE=ON >/dev/null
+	@cmake --build build-coverage -j $(JOBS)
+	@find build-coverage -name '*.gcda' -delete
+	@ctest --test-dir build-coverage -j $(JOBS) >build-coverage/ctest.log 2>&1 || { tail -n 30 build-coverage/ctest.log; exit 1; }
+	@/usr/bin/python3 tools/coverage.py $(CURDIR) build-coverage | tee build-coverage/coverage.txt
 
 # libFuzzer on every loader, FUZZ_SECONDS each; new inputs go to build-fuzz/corpus,
 # crashes to build-fuzz/crash-* (copy them into tests/fuzz/regressions/<target>/).

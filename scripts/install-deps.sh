@@ -18,6 +18,7 @@ packages=(
 #   --with-bench    what `make bench` needs besides (the per-state baseline, the generators)
 #   --with-browser  Debian's chromium, for the headless screenshot test of rendered HTML
 #   --with-fuzz     clang and its libFuzzer runtime
+#   --with-coverage gcovr, for make coverage
 # The Python packages users really run, from the package registry, pinned; never
 # PyTorch (Debian's is reused: a registry one would pull gigabytes of CUDA).
 python_packages=(gymnasium==1.0.0 minigrid==2.3.1 pygame==2.6.1 cloudpickle==3.1.0 farama-notifications==0.0.4)
@@ -28,7 +29,8 @@ for option in "$@"; do
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
-    *) echo "install-deps: unknown option $option (--with-tests, --with-bench, --with-browser, --with-fuzz)" >&2; exit 2 ;;
+    --with-coverage) packages+=(gcovr) ;;
+    *) echo "install-deps: unknown option $option (--with-tests, --with-bench, --with-browser, --with-fuzz, --with-coverage)" >&2; exit 2 ;;
   esac
 done
 

@@ -180,6 +180,8 @@ MUTANTS = [
      "resume keeps the error record of a seed that was fixed"),
     ("src/verify/verify.cpp", "return answers_.count(s) > 0 || !valid(s); }),", "return answers_.count(s) > 0; }),",
      "verify asks the policy about an invalid state a report lists"),
+    ("src/render/render_png.cpp", "        svg.replace(from, to - from, std::to_string(static_cast<long>(value + 0.5)));\n", "",
+     "--scale leaves a PNG at its size"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]

@@ -22,6 +22,8 @@ public:
         cmd.add_option("--policy-format", policy_format_, policy_format_names() + " (default: from the extension)");
         cmd.add_option("--agent", agent_, "Markov games: whose actions --policy draws");
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
+        cmd.add_option("--scale", scale_, "a PNG's size: this many pixels per unit of the SVG (0.25 to 8; default 1)")
+            ->check(CLI::Range(0.25, 8.0));
     }
 
     // A signal while drawing leaves no file (and no temporary one) behind.
@@ -37,6 +39,9 @@ public:
         const Spec spec = spec_.empty() ? spec_from_report(report, report_) : load_spec(spec_);
         RenderOptions o;
         o.show = parse_named<RenderShow>(show_, "--show");
+        o.scale = scale_;
+        if (scale_ != 1 && (to_stdout || picture_format_of(output_, "--output") != PictureFormat::png))
+            throw Error("--scale", "sizes a PNG only", "name the --output file .png, or drop --scale");
         if (!policy_.empty()) {
             PolicyOptions popt;
             popt.agent = agent_;
@@ -63,6 +68,7 @@ private:
     }
 
     std::string report_, spec_, output_, show_ = "both", policy_, policy_format_, agent_;
+    double scale_ = 1;
     bool overwrite_ = false;
 };
 

@@ -37,6 +37,7 @@ struct RenderOptions {
     RenderShow show = RenderShow::both;
     std::vector<ActionId> policy;  // when not empty: every state's action, drawn lightly underneath
     std::string policy_name;       // the underlay's policy, as the picture names it
+    double scale = 1;              // PNG only: pixels per SVG unit (0.25 to 8; 2 doubles width and height)
 };
 
 // Throws rrcf::Error naming the spec when its picture would pass a million

@@ -13,9 +13,28 @@ std::string picture::png_of_svg(const std::string& svg, const std::string& sourc
     return png_backend().draw(svg, source);
 }
 
+namespace {
+
+// The same drawing at `scale` times its size: the root element's width and
+// height scaled, its viewBox kept (so librsvg draws the same picture bigger).
+std::string scaled(std::string svg, double scale) {
+    if (scale == 1) return svg;
+    const std::size_t end = svg.find('>');
+    for (const char* attribute : {" width=\"", " height=\""}) {
+        const std::size_t at = svg.find(attribute);
+        if (at == std::string::npos || at > end) continue;
+        const std::size_t from = at + std::string(attribute).size(), to = svg.find('"', from);
+        const double value = std::stod(svg.substr(from, to - from)) * scale;
+        svg.replace(from, to - from, std::to_string(static_cast<long>(value + 0.5)));
+    }
+    return svg;
+}
+
+}  // namespace
+
 std::string render_png(const Spec& spec, const std::string& report_json, const RenderOptions& options,
                        const std::string& source) {
-    return picture::png_of_svg(render_svg(spec, report_json, options, source), source);
+    return picture::png_of_svg(scaled(render_svg(spec, report_json, options, source), options.scale), source);
 }
 
 std::string render_picture(PictureFormat format, const Spec& spec, const std::string& report_json,

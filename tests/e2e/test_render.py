@@ -71,6 +71,27 @@ def counts_of_one_are_singular():
 
 
 @test
+def png_scale_sizes_the_picture():
+    import re
+    import struct
+    path, _ = report("0,1,2,1")
+    svg = rrcf("render", path, "--spec", SPEC).stdout
+    width, height = (int(v) for v in re.search(r'<svg[^>]* width="(\d+)" height="(\d+)"', svg).groups())
+    for scale in ("1", "2", "0.5"):
+        png = os.path.join(TMP, f"scaled-{scale}.png")
+        r = rrcf("render", path, "--spec", SPEC, "-o", png, "--overwrite", "--scale", scale)
+        check(r.returncode == 0, r.stderr)
+        data = open(png, "rb").read()
+        w, h = struct.unpack(">II", data[16:24])  # the IHDR chunk
+        check((w, h) == (round(width * float(scale)), round(height * float(scale))),
+              f"--scale {scale}: {w}x{h}, the SVG is {width}x{height}")
+    r = rrcf("render", path, "--spec", SPEC, "-o", os.path.join(TMP, "s.svg"), "--scale", "2")
+    check(r.returncode == 2 and "--scale: sizes a PNG only" in r.stderr, r.stderr)
+    r = rrcf("render", path, "--spec", SPEC, "-o", os.path.join(TMP, "big.png"), "--scale", "20")
+    check(r.returncode == 2 and not os.path.exists(os.path.join(TMP, "big.png")), r.stderr)
+
+
+@test
 def golden_svg_is_byte_stable():
     path, _ = report("0,1,2,1")
     svg = rrcf("render", path, "--spec", SPEC).stdout
