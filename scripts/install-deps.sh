@@ -21,7 +21,7 @@ packages=(
 #   --with-coverage gcovr, for make coverage
 # The Python packages users really run, from the package registry, pinned; never
 # PyTorch (Debian's is reused: a registry one would pull gigabytes of CUDA).
-python_packages=(gymnasium==1.0.0 minigrid==2.3.1 pygame==2.6.1 cloudpickle==3.1.0 farama-notifications==0.0.4)
+python_packages=(gymnasium==1.0.0 minigrid==3.0.0 pygame==2.6.1 cloudpickle==3.1.0 farama-notifications==0.0.4)
 with_venv=0
 for option in "$@"; do
   case "$option" in

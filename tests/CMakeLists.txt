@@ -63,7 +63,8 @@ foreach(check
     "cli_gymnasium_taxi:test_gymnasium.py:taxi_state_index_actions_and_map_are_gymnasiums"
     "cli_gymnasium_taxi_optimal:test_gymnasium.py:the_shipped_optimal_taxi_table_is_optimal_under_gymnasiums_dynamics"
     "cli_gymnasium_spec:test_gymnasium.py:a_spec_from_gymnasiums_taxi_gives_the_shipped_reports_byte_for_byte"
-    "cli_gymnasium_grid_worlds:test_gymnasium.py:frozenlake_and_cliffwalking_from_gymnasium_explained_as_the_definitions_say")
+    "cli_gymnasium_grid_worlds:test_gymnasium.py:frozenlake_and_cliffwalking_from_gymnasium_explained_as_the_definitions_say"
+    "cli_minigrid_observation:test_gymnasium.py:minigrid_full_observations_are_indexed_x_then_y")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
   list(GET parts 1 script)

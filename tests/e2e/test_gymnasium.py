@@ -213,5 +213,32 @@ def frozenlake_and_cliffwalking_from_gymnasium_explained_as_the_definitions_say(
     check(not forbidden, f"CliffWalking has no absorbing states, yet {forbidden} were forbidden")
 
 
+@conditional
+def minigrid_full_observations_are_indexed_x_then_y():
+    """What a wrapper reading MiniGrid's FullyObsWrapper image must know (the
+    thesis' symbolic wrapper reads it as [y, x]; docs/thesis.md, in progress):
+    the image is indexed [x][y], and the agent cell holds (agent, red, direction)."""
+    if not under_the_venv("minigrid_full_observations_are_indexed_x_then_y"):
+        return
+    import gymnasium as gym
+    import minigrid  # noqa: F401 - registers the MiniGrid environments
+    from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
+    from minigrid.wrappers import FullyObsWrapper
+    env = FullyObsWrapper(gym.make("MiniGrid-Empty-Random-6x6-v0"))
+    off_diagonal = 0
+    for seed in range(40):
+        obs, _ = env.reset(seed=seed)
+        x, y = env.unwrapped.agent_pos
+        image = obs["image"]
+        check(image.shape == (6, 6, 3), image.shape)
+        agent = [OBJECT_TO_IDX["agent"], COLOR_TO_IDX["red"], env.unwrapped.agent_dir]
+        check(list(image[x][y]) == agent, f"seed {seed}: image[x][y] at the agent is {list(image[x][y])}")
+        check(list(image[4][4][:2]) == [OBJECT_TO_IDX["goal"], COLOR_TO_IDX["green"]], "the goal at (4, 4)")
+        if x != y:
+            off_diagonal += 1
+            check(list(image[y][x]) != agent, f"seed {seed}: the image is symmetric at the agent")
+    check(off_diagonal > 0, "no seed put the agent off the diagonal: the test proves nothing")
+
+
 if __name__ == "__main__":
     main(TMP)
