@@ -245,7 +245,8 @@ def copy_tree(src, tree):
         target = os.path.join(tree, f)
         os.makedirs(os.path.dirname(target), exist_ok=True)
         if not os.path.exists(target) or open(target, "rb").read() != open(os.path.join(src, f), "rb").read():
-            shutil.copy2(os.path.join(src, f), target)
+            # copy, not copy2: a changed file gets a new time, or make may keep an object built after it changed
+            shutil.copy(os.path.join(src, f), target)
 
 
 def main():
