@@ -24,7 +24,7 @@ def layer_of(path):
 
 def main():
     src, build = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
-    summary = subprocess.run(["gcovr", "--root", src, "--object-directory", build, "--json-summary", "-",
+    summary = subprocess.run(["gcovr", "--gcov-ignore-parse-errors", "--root", src, "--object-directory", build, "--json-summary", "-",
                               "--filter", f"{src}/src/", "--filter", f"{src}/apps/", "--filter", f"{src}/include/"],
                              capture_output=True, text=True, check=True).stdout
     files = json.loads(summary)["files"]
@@ -43,14 +43,15 @@ def main():
         if layer in totals:
             lc, lt, bc, bt = totals[layer]
             print(f"{layer:8} {lc:6}/{lt:<6} {100 * lc / max(lt, 1):5.1f}%  {bc:6}/{bt:<6} {100 * bc / max(bt, 1):5.1f}%")
-    detail = json.loads(subprocess.run(["gcovr", "--root", src, "--object-directory", build, "--json", "-",
+    detail = json.loads(subprocess.run(["gcovr", "--gcov-ignore-parse-errors", "--root", src, "--object-directory", build, "--json", "-",
                                         "--filter", f"{src}/src/", "--filter", f"{src}/apps/"],
                                        capture_output=True, text=True, check=True).stdout)
     unreached = []
     for f in detail["files"]:
         for fn in f.get("functions", []):
             if fn.get("execution_count", 0) == 0:
-                unreached.append(f"{f['file']}:{fn.get('lineno', '?')} {fn.get('name', '?')}")
+                name = fn.get("name", "?")  # template instances demangle to pages: their head is enough
+                unreached.append(f"{f['file']}:{fn.get('lineno', '?')} {name if len(name) < 120 else name[:117] + '...'}")
     print(f"\nfunctions no test reaches ({len(unreached)}):")
     for line in sorted(unreached):
         print("  " + line)

@@ -157,7 +157,7 @@ MUTANTS = [
      "bool boundary_only(const ComparedResult& r) { return false; }", "compare shows rho without its caveat"),
     ("src/batch/batch_files.cpp", "    row.metric_minimal = r.metric_minimal;\n", "",
      "summaries without metric_minimal"),
-    ("src/util/spelling.cpp", "                row[j] = std::min(row[j], before[j - 2] + 1);\n", "",
+    ("src/util/spelling.cpp", "row[j] = std::min(row[j], before[j - 2] + 1);", "row[j] = std::min(row[j], before[j - 2] + 2);",
      "a swap of two letters counted as two edits"),
     ("src/batch/batch.cpp", "if (decile > last_decile_ && now - last_log_ >= kLogEvery) {", "if (decile > last_decile_) {",
      "a short batch logs its progress off a terminal"),
