@@ -161,7 +161,7 @@ MUTANTS = [
      "a swap of two letters counted as two edits"),
     ("src/batch/batch.cpp", "if (decile > last_decile_ && now - last_log_ >= kLogEvery) {", "if (decile > last_decile_) {",
      "a short batch logs its progress off a terminal"),
-    ("src/policy/policy_file.cpp", '        throw Error(path, "no such file", "check the path given to --policy");\n', "",
+    ("src/policy/policy_file.cpp", "if (!std::filesystem::exists(path, ec))  // as for --spec", "if (false)  // as for --spec",
      "a missing policy without its hint"),
     ("src/policy/process_policy.cpp", "        if (interrupted_with(f))\n", "        if (false)\n",
      "a scheduler's signal to rrcf and its program read as the program's failure"),
