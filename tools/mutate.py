@@ -130,8 +130,8 @@ MUTANTS = [
      "atlas --overwrite removes a directory of other files"),
     ("src/batch/batch.cpp", "O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644", "O_RDWR | O_CREAT | O_CLOEXEC, 0644",
      "the batch lock follows a planted link"),
-    ("src/batch/batch.cpp", "            if (fs::is_symlink(fs::symlink_status(dir_ / sub, ec)))",
-     "            if (false)", "batch writes reports through a planted reports/ link"),
+    ("src/batch/batch.cpp", "if (fs::is_symlink(fs::symlink_status(dir_ / sub, ec))) throw", "if (false) throw",
+     "batch writes reports through a planted reports/ link"),
     ("src/batch/batch.cpp", "O_WRONLY | O_APPEND | O_CLOEXEC | O_NOFOLLOW", "O_WRONLY | O_APPEND | O_CLOEXEC",
      "the summary appended through a planted link"),
     # modules and programs

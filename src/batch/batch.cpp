@@ -171,12 +171,16 @@ void remove_stale_temporaries(const fs::path& dir) {
     }
 }
 
+// A planted link inside --out: refused, never followed (one message for every file of a batch).
+OutputError planted_link(const std::string& path) {
+    return OutputError(path, "is a symbolic link", "remove it; rrcf writes a batch's files only inside --out");
+}
+
 class AppendFile {
 public:
     explicit AppendFile(const std::string& path)
         : fd_(::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC | O_NOFOLLOW)), path_(path) {
-        if (fd_ < 0 && errno == ELOOP)
-            throw OutputError(path, "is a symbolic link", "remove it; rrcf writes a batch's files only inside --out");
+        if (fd_ < 0 && errno == ELOOP) throw planted_link(path);
         if (fd_ < 0) throw OutputError(path, "cannot append to the summary", "check the directory is writable");
     }
     ~AppendFile() { ::close(fd_); }
@@ -209,8 +213,7 @@ public:
         // O_NOFOLLOW: a planted link (dangling or not) must not make rrcf create
         // or truncate the file it names.
         fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
-        if (fd_ < 0 && errno == ELOOP)
-            throw OutputError(path_, "is a symbolic link", "remove it; rrcf writes a batch's files only inside --out");
+        if (fd_ < 0 && errno == ELOOP) throw planted_link(path_);
         struct stat st {};
         if (fd_ >= 0 && (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
             ::close(fd_);
@@ -304,11 +307,9 @@ private:
         }
         for (const char* sub : {"reports", "errors"}) {
             // A planted link would send every report into the directory it names.
-            if (fs::is_symlink(fs::symlink_status(dir_ / sub, ec)))
-                throw OutputError((dir_ / sub).string(), "is a symbolic link, not the batch's own directory",
-                                  "remove the link; rrcf writes a batch's files only inside --out");
+            if (fs::is_symlink(fs::symlink_status(dir_ / sub, ec))) throw planted_link((dir_ / sub).string());
             fs::create_directories(dir_ / sub, ec);
-            if (ec || !fs::is_directory(fs::symlink_status(dir_ / sub)))
+            if (ec || !fs::is_directory(fs::symlink_status(dir_ / sub, ec)))
                 throw OutputError((dir_ / sub).string(),
                                   "cannot create the output directory" + (ec ? ": " + ec.message() : std::string()),
                                   "check the path is writable");

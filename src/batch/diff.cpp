@@ -170,8 +170,8 @@ private:
         for (const auto* list : {&a, &b}) {
             if (list->size() >= (list == &a ? a_count : b_count)) continue;
             partial_ = true;
-            const Key last = list->empty() ? Key{0, 0} : Key{list->back().distance, list->back().state};
             if (list->empty()) return;  // nothing of it to compare
+            const Key last{list->back().distance, list->back().state};
             cutoff = cutoff ? std::min(*cutoff, last) : last;
         }
         const auto by_state = [&](const Explained& e, const std::vector<StoredCounterfactual>& list) {
