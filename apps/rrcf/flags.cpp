@@ -163,9 +163,10 @@ void SearchFlags::add(CLI::App& cmd, bool mask) {
     cmd.add_option("--time-limit", time_limit, "stop the search after SECONDS (reported as stopped: time)")
         ->check(CLI::NonNegativeNumber);
     cmd.add_option("--max-memory", max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
-    cmd.add_option("--engine", engine,
-                   "how exact mode finds the region: auto (default: fill where it applies, see docs/usage.md#search-engines) | "
-                   "queue (in metric order) | fill (a bitset flood fill)");
+    cmd.add_option(
+        "--engine", engine,
+        "how exact mode finds the region: auto (default: fill where it applies, see docs/usage.md#search-engines) | "
+        "queue (in metric order) | fill (a bitset flood fill)");
     cmd.add_option("--cf-search", cf_search, kCfSearchHelp);
     cmd.add_option("--target", targets,
                    "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")

@@ -62,8 +62,10 @@ Shard slurm_shard(std::size_t id, std::optional<std::size_t> count, const Number
     const auto whole_array_hint = "give --shard-count N (the batch's shards; the task ID is the shard) or --shard K/N";
     if (count) {
         if (id % step)
-            throw Error("--shard", "SLURM_ARRAY_TASK_ID " + std::to_string(id) + " is not a multiple of the step " +
-                                       std::to_string(step), "number the array's tasks 0, S, 2S, ...");
+            throw Error(
+                "--shard",
+                "SLURM_ARRAY_TASK_ID " + std::to_string(id) + " is not a multiple of the step " + std::to_string(step),
+                "number the array's tasks 0, S, 2S, ...");
         return parse_shard(std::to_string(id / step) + "/" + std::to_string(*count));
     }
     const auto n = number("SLURM_ARRAY_TASK_COUNT");

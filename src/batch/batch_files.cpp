@@ -19,9 +19,9 @@ namespace {
 const char* const kBatchHint = "give a directory written by rrcf batch";
 // metric_minimal beside rho: false where rho is the nearest boundary state but a
 // nearer state (reached through invalid states) may take another action.
-const char* const kColumns[] = {"id",       "position", "state",   "action",  "region_size",    "rho",
-                                "metric_minimal", "minimal",  "complete", "visited", "policy_queries", "elapsed_s",
-                                "status"};
+const char* const kColumns[] = {
+    "id",      "position", "state",   "action",         "region_size", "rho",   "metric_minimal",
+    "minimal", "complete", "visited", "policy_queries", "elapsed_s",   "status"};
 
 std::string seed_id(const Field& f) {
     const std::string id = f.string();

@@ -39,7 +39,8 @@ std::vector<fs::path> batch_dirs(const std::string& path) {
     const fs::path p(path);
     std::error_code ec;
     if (fs::is_regular_file(p / "batch.json", ec)) return {p};
-    if (!fs::is_directory(p, ec)) throw Error(path, "no such directory", "give batch directories (--out of rrcf batch)");
+    if (!fs::is_directory(p, ec))
+        throw Error(path, "no such directory", "give batch directories (--out of rrcf batch)");
     std::vector<fs::path> found;
     for (const auto& e : fs::directory_iterator(p, ec))
         if (e.is_directory() && fs::is_regular_file(e.path() / "batch.json", ec)) found.push_back(e.path());

@@ -177,7 +177,8 @@ private:
         const auto by_state = [&](const Explained& e, const std::vector<StoredCounterfactual>& list) {
             std::map<std::string, std::string> m;  // state text -> action label
             for (const StoredCounterfactual& c : list)
-                if (!cutoff || Key{c.distance, c.state} <= *cutoff) m[state_text(e.spec.space, c.state)] = label(e, c.labelled);
+                if (!cutoff || Key{c.distance, c.state} <= *cutoff)
+                    m[state_text(e.spec.space, c.state)] = label(e, c.labelled);
             return m;
         };
         const auto in_a = by_state(a_, a), in_b = by_state(b_, b);

@@ -599,7 +599,8 @@ private:
         for (StateIndex s = 0; s < space_.size; ++s) roots += valid(s) && region[s] == s;
         atlas_.regions.reserve(roots);
         for (StateIndex s = 0; s < space_.size; ++s) {
-            if (o_.progress && (s & kProgressEvery) == 0) o_.progress("labelling the regions", s, space_.size, "states");
+            if (o_.progress && (s & kProgressEvery) == 0)
+                o_.progress("labelling the regions", s, space_.size, "states");
             if (!valid(s)) {
                 region[s] = kNone;
                 continue;

@@ -3,8 +3,8 @@
 // cache in front of it (policy_file.cpp) asks every state once.
 #include <algorithm>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -24,7 +24,7 @@ namespace {
 
 constexpr double kDefaultTimeout = 60;
 constexpr std::chrono::milliseconds kSignalGrace{1000};  // for rrcf's own signal after its program's
-constexpr double kMaxTimeout = 1e6;  // seconds (11 days): past this a deadline overflows the clock
+constexpr double kMaxTimeout = 1e6;                      // seconds (11 days): past this a deadline overflows the clock
 
 // What to run, from `exec:CMD` or an .exec.yaml file.
 struct Program {

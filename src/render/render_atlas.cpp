@@ -122,10 +122,11 @@ private:
         title_ = wrap(
             std::string("Atlas of ") + policy_ + (view_ == AtlasView::rho ? ": ρ of every state" : ": its regions"),
             width_ - 2 * kMargin, kTitleSize, true);
-        std::string caption =
-            picture::counted(atlas_.valid_states, "valid state") + ", " +
-            picture::counted(atlas_.regions.size(), "region") + "; columns " + space_.factors[L.grid_x].name + " (first on the left), rows " +
-            space_.factors[L.grid_y].name + (L.origin_bottom ? " (first at the bottom)" : " (first at the top)");
+        std::string caption = picture::counted(atlas_.valid_states, "valid state") + ", " +
+                              picture::counted(atlas_.regions.size(), "region") + "; columns " +
+                              space_.factors[L.grid_x].name + " (first on the left), rows " +
+                              space_.factors[L.grid_y].name +
+                              (L.origin_bottom ? " (first at the bottom)" : " (first at the top)");
         if (!held.empty()) caption += "; the slice " + held;
         caption_ = wrap(caption, width_ - 2 * kMargin, kTextSize);
         header_h_ = kMargin + static_cast<int>(title_.size()) * 20 + static_cast<int>(caption_.size()) * 16;

@@ -38,9 +38,10 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
             ".swatch { display: inline-block; width: 10px; height: 10px; margin-right: 6px; "
             "}\n</style>\n</head>\n<body>\n";
     html << "<h1>" << escape(pic.title) << "</h1>\n<p>Mode " << escape(pic.mode) << "; robustness region "
-         << picture::counted(pic.region_size, "state") << "; ρ = " << escape(pic.rho) << " (" << escape(pic.status) << "); "
-         << pic.minimal_count << (pic.minimal_count == 1 ? " minimal counterfactual" : " minimal counterfactuals")
-         << "; policy " << escape(pic.policy);
+         << picture::counted(pic.region_size, "state") << "; ρ = " << escape(pic.rho) << " (" << escape(pic.status)
+         << "); " << pic.minimal_count
+         << (pic.minimal_count == 1 ? " minimal counterfactual" : " minimal counterfactuals") << "; policy "
+         << escape(pic.policy);
     if (!options.policy.empty()) html << "; drawn underneath: the actions of " << escape(options.policy_name);
     html << ".</p>\n";
     html << svg;

@@ -149,8 +149,8 @@ std::string comparison_markdown(const Comparison& c) {
         for (std::size_t p = 0; p < c.policies.size(); ++p) {
             const ComparedResult& r = s.results[p];
             out << "| " << cell(c.policies[p].name) << " | " << cell(label(c.spec, r.action)) << " | " << r.region_size
-                << " | " << rho_text(r) << " | " << status_text(r) << " | "
-                << cell(minimal_text(c.spec, s.state, r)) << " |\n";
+                << " | " << rho_text(r) << " | " << status_text(r) << " | " << cell(minimal_text(c.spec, s.state, r))
+                << " |\n";
         }
         out << "\n";
     }
@@ -179,9 +179,8 @@ std::string comparison_csv(const Comparison& c) {
             out << s.state << "," << csv::cell(state_text(c.spec.space, s.state)) << ","
                 << csv::cell(c.policies[p].name) << "," << r.action << "," << csv::cell(label(c.spec, r.action)) << ","
                 << r.region_size << "," << (r.rho ? std::to_string(*r.rho) : "") << ","
-                << (r.metric_minimal ? "true" : "false") << "," << to_string(r.status) << ","
-                << r.minimal.size() << "," << csv::cell(r.minimal.empty() ? "" : minimal_text(c.spec, s.state, r))
-                << "\n";
+                << (r.metric_minimal ? "true" : "false") << "," << to_string(r.status) << "," << r.minimal.size() << ","
+                << csv::cell(r.minimal.empty() ? "" : minimal_text(c.spec, s.state, r)) << "\n";
         }
     return out.str();
 }

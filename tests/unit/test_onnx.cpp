@@ -249,8 +249,7 @@ public:
         // then does, whatever the scheduler does; where it serializes them none
         // begins, and the wait runs out once.
         if (meet_ && !first_called_.exchange(true)) {
-            const auto until =
-                std::chrono::steady_clock::now() + std::chrono::milliseconds(concurrent_ ? 2000 : 300);
+            const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(concurrent_ ? 2000 : 300);
             while (entered_ < 2 && std::chrono::steady_clock::now() < until)
                 std::this_thread::sleep_for(std::chrono::microseconds(100));  // polls the event
         }
