@@ -39,7 +39,9 @@ add_executable(rrcf_tests
 target_link_libraries(rrcf_tests PRIVATE rrcf_lib Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(rrcf_tests PRIVATE RRCF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(rrcf_tests)
+# --warn NoTests: an entry whose name filter matches no test case fails instead of
+# passing empty (a ';' in a name splits it as a CMake list: two such cases never ran).
+catch_discover_tests(rrcf_tests EXTRA_ARGS --warn NoTests)
 
 # End-to-end tests of the real binary.
 add_test(NAME cli_end_to_end

@@ -74,7 +74,7 @@ TEST_CASE("YAML input: a key twice in any mapping is refused with both lines", "
     CHECK(error("a: &v [1, 2]\nb: *v\nc: *v\n") == "accepted");  // aliases are fine
 }
 
-TEST_CASE("printable: controls, C1, DEL, bidi overrides and bad bytes escaped; the rest kept", "[inputs]") {
+TEST_CASE("printable: controls, C1, DEL, bidi overrides and bad bytes escaped, the rest kept", "[inputs]") {
     CHECK(utf8::printable("plain ρ ⇒ é") == "plain ρ ⇒ é");
     CHECK(utf8::printable("\x1b]52;c;x\x07") == "\\x1b]52;c;x\\x07");
     CHECK(utf8::printable("a\nb\tc") == "a\\x0ab\\x09c");

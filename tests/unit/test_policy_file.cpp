@@ -202,7 +202,7 @@ TEST_CASE("tables of spaces over 2^26 states are hashed and still find duplicate
     CHECK(load_error(big, write_temp("dup.yaml", "10: 1\n11: 0\n+10: 2\n")).find("appears twice") != std::string::npos);
 }
 
-TEST_CASE("the longest extension names the format; exec: is a program", "[policy]") {
+TEST_CASE("the longest extension names the format, and exec: is a program", "[policy]") {
     const std::string dir = temp_dir();
     for (const auto& [name, format] : std::vector<std::pair<std::string, std::string>>{{"a.exec.yaml", "exec"},
                                                                                        {"b.EXEC.YML", "exec"},
@@ -210,7 +210,8 @@ TEST_CASE("the longest extension names the format; exec: is a program", "[policy
                                                                                        {"d.exec.json", "json"},
                                                                                        {"e.onnx", "onnx"},
                                                                                        {"f.csv", "csv"}}) {
-        const std::string path = write_temp(name, "x");
+        // An .exec.yaml is read for its identity (the program it names): a real one.
+        const std::string path = write_temp(name, format == "exec" ? "command: ['true']\n" : "x");
         CHECK(identify_policy_file(path).format == format);
     }
     const PolicyFile p = identify_policy_file("exec:python3 serve.py");
