@@ -97,6 +97,7 @@ bench: deps
 	/usr/bin/python3 bench/protocol.py $(BUILD)
 	/usr/bin/python3 bench/atlas.py $(BUILD)
 	/usr/bin/python3 bench/start.py $(BUILD)
+	/usr/bin/python3 bench/mask.py $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

@@ -21,11 +21,17 @@ packages=(
 #   --with-coverage gcovr, for make coverage
 # The Python packages users really run, from the package registry, pinned; never
 # PyTorch (Debian's is reused: a registry one would pull gigabytes of CUDA).
-python_packages=(gymnasium==1.0.0 minigrid==3.0.0 pygame==2.6.1 cloudpickle==3.1.0 farama-notifications==0.0.4)
+# stable-baselines3 2.4.1 is the thesis models' release; installed without its
+# dependencies (it would ask the registry for a PyTorch newer than Debian's
+# 1.13.0a0 pre-release), which are Debian's (torch, numpy, pandas, matplotlib) or
+# listed here (gymnasium, cloudpickle).
+python_packages=(gymnasium==1.0.0 minigrid==3.0.0 pygame==2.6.1 cloudpickle==3.1.0 farama-notifications==0.0.4
+  stable-baselines3==2.4.1)
 with_venv=0
 for option in "$@"; do
   case "$option" in
-    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml python3-venv); with_venv=1 ;;
+    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml python3-venv python3-pandas
+                             python3-matplotlib); with_venv=1 ;;
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
@@ -39,14 +45,14 @@ ensure_venv() {
   local root venv
   root=$(cd "$(dirname "$0")/.." && pwd)
   venv=$root/.venv
-  if [ -x "$venv/bin/python3" ] && "$venv/bin/python3" -c "import gymnasium, minigrid" 2>/dev/null &&
+  if [ -x "$venv/bin/python3" ] && "$venv/bin/python3" -c "import gymnasium, minigrid, stable_baselines3" 2>/dev/null &&
      [ "$(cat "$venv/.rrcf-packages" 2>/dev/null)" = "${python_packages[*]}" ]; then
     return 0
   fi
   echo "install-deps: making $venv (${python_packages[*]})" >&2
   /usr/bin/python3 -m venv --system-site-packages "$venv"
   "$venv/bin/python3" -m pip install --quiet --disable-pip-version-check --no-deps "${python_packages[@]}"
-  "$venv/bin/python3" -c "import gymnasium, minigrid, torch" # torch: Debian's, seen through the site packages
+  "$venv/bin/python3" -c "import gymnasium, minigrid, stable_baselines3, torch" # torch: Debian's, through the site packages
   echo "${python_packages[*]}" >"$venv/.rrcf-packages"
 }
 

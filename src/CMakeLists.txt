@@ -96,9 +96,11 @@ target_link_libraries(rrcf_report PUBLIC rrcf_policy PRIVATE nlohmann_json::nloh
 
 add_library(rrcf_render
   render/picture.cpp
+  render/panel_svg.cpp
   render/text_metrics.cpp
   render/render_svg.cpp
   render/render_html.cpp
+  render/render_comparison.cpp
   render/render_png.cpp
   render/render_atlas.cpp)
 target_link_libraries(rrcf_render PUBLIC rrcf_report PRIVATE nlohmann_json::nlohmann_json)

@@ -60,13 +60,19 @@ foreach(check
     "cli_policy_pytorch_cnn:test_policies.py:a_pytorch_cnn_program_explains_as_its_table"
     "cli_sb3_reference_models:test_policies.py:sb3_models_convert_to_their_reference_maps"
     "cli_sb3_converter:test_policies.py:sb3_actor_critic_and_refusals"
+    "cli_sb3_converter_spec:test_policies.py:sb3_converter_keeps_a_specs_observation_block"
     "cli_sb3_converter_hostile:test_policies.py:sb3_converter_refuses_hostile_files_and_links"
     "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run"
     "cli_gymnasium_taxi:test_gymnasium.py:taxi_state_index_actions_and_map_are_gymnasiums"
     "cli_gymnasium_taxi_optimal:test_gymnasium.py:the_shipped_optimal_taxi_table_is_optimal_under_gymnasiums_dynamics"
     "cli_gymnasium_spec:test_gymnasium.py:a_spec_from_gymnasiums_taxi_gives_the_shipped_reports_byte_for_byte"
     "cli_gymnasium_grid_worlds:test_gymnasium.py:frozenlake_and_cliffwalking_from_gymnasium_explained_as_the_definitions_say"
-    "cli_minigrid_observation:test_gymnasium.py:minigrid_full_observations_are_indexed_x_then_y")
+    "cli_minigrid_observation:test_gymnasium.py:minigrid_full_observations_are_indexed_x_then_y"
+    "cli_sb3_real_environments:test_gymnasium.py:sb3_models_of_real_environments_convert_to_what_sb3_predicts"
+    "cli_minigrid_egocentric_view:test_gymnasium.py:the_example_cnns_view_is_minigrids_own"
+    "cli_thesis_minigrid_imitation:test_gymnasium.py:the_imitation_of_the_thesis_code_reproduces_tables_8_4_to_8_6"
+    "cli_thesis_minigrid_sb3_predict:test_gymnasium.py:the_thesis_model_run_by_sb3_itself_answers_as_its_converted_network"
+    "cli_thesis_minigrid_model:test_gymnasium.py:the_thesis_minigrid_model_is_fed_the_observation_minigrid_and_the_thesis_wrapper_make")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
   list(GET parts 1 script)

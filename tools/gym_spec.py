@@ -15,7 +15,9 @@ computes is then the environment's own (checked for every state before writing).
 Terminal states, those where every action leads back to the state itself with
 the episode over (FrozenLake's holes and goal), become `forbid` entries: no
 decision is taken there. Action names are the environment's documented ones
-where known, else a0, a1, ...
+where known, else a0, a1, ... Taxi, FrozenLake and CliffWalking get a render:
+block drawn from the environment's own map (Taxi's walls and R, G, Y, B from
+env.unwrapped.desc and locs; FrozenLake's S and G).
 Needs gymnasium (scripts/install-deps.sh --with-tests puts it in .venv/). Errors
 are one line on stderr and exit 2; nothing is written then.
 """
@@ -30,10 +32,28 @@ import tempfile
 TAXI_LOCATIONS = ["R", "G", "Y", "B", "InTaxi"]
 
 
+def taxi_walls(desc):
+    """The map's '|' walls as vertical segments [x, y0, x, y1] along cell edges, rows merged, top down."""
+    rows = [bytes(b"".join(r)).decode() for r in desc[1:-1]]
+    runs = {}  # x edge -> [y0, y1] of the run still open
+    segments = []
+    for y, line in enumerate(rows + [""]):
+        edges = {c // 2 for c in range(2, len(line) - 1, 2) if line[c] == "|"}
+        for x in sorted(set(runs) - edges):
+            segments.append([x, runs[x][0], x, runs.pop(x)[1]])
+        for x in sorted(edges):
+            runs.setdefault(x, [y, y])[1] = y + 1
+    return sorted(segments, key=lambda w: (w[1], w[0]))
+
+
 def taxi(env):
     factors = [("x", "numeric", (0, 4)), ("y", "numeric", (0, 4)), ("P", "categorical", TAXI_LOCATIONS),
                ("D", "categorical", TAXI_LOCATIONS[:4])]
-    return "taxi-v3", factors, lambda s: list(env.decode(s)), ["SOUTH", "NORTH", "EAST", "WEST", "PICKUP", "DROPOFF"]
+    marks = [((col, row), label) for (row, col), label in zip(env.locs, TAXI_LOCATIONS)]
+    render = {"grid": "{x: y, y: x, origin: top-left}", "facets": "{rows: P, cols: D}",
+              "walls": taxi_walls(env.desc), "landmarks": marks}
+    return ("taxi-v3", factors, lambda s: list(env.decode(s)), ["SOUTH", "NORTH", "EAST", "WEST", "PICKUP", "DROPOFF"],
+            render)
 
 
 def grid(actions):
@@ -41,13 +61,19 @@ def grid(actions):
         rows, cols = (env.desc.shape if hasattr(env, "desc") else env.shape)
         factors = [("row", "numeric", (0, rows - 1)), ("col", "numeric", (0, cols - 1))]
         name = f"{type(env).__name__.removesuffix('Env').lower()}-{rows}x{cols}"
-        return name, factors, lambda s: [s // cols, s % cols], actions
+        if hasattr(env, "desc"):  # FrozenLake: its start and goal letters
+            marks = [((c, r), env.desc[r][c].decode()) for r in range(rows) for c in range(cols)
+                     if env.desc[r][c] in (b"S", b"G")]
+        else:  # CliffWalking: start bottom-left, goal bottom-right
+            marks = [((0, rows - 1), "S"), ((cols - 1, rows - 1), "G")]
+        render = {"grid": "{x: col, y: row, origin: top-left}", "walls": [], "landmarks": marks}
+        return name, factors, lambda s: [s // cols, s % cols], actions, render
     return make
 
 
 def blackjack(env):
     factors = [("player", "numeric", (0, 31)), ("dealer", "numeric", (0, 10)), ("usable_ace", "numeric", (0, 1))]
-    return "blackjack-v1", factors, None, ["STICK", "HIT"]
+    return "blackjack-v1", factors, None, ["STICK", "HIT"], None
 
 
 KNOWN = {
@@ -110,10 +136,10 @@ def describe(env_id, kwargs):
         raise Refused(f"{env_id}: a {type(env.action_space).__name__} action space; rrcf explains discrete actions")
     family = next((k for k in KNOWN if env_id.startswith(k)), None)
     if family:
-        name, factors, decode, actions = KNOWN[family](inner)
+        name, factors, decode, actions, render = KNOWN[family](inner)
     else:
         factors, single = generic(env_id, env.observation_space)
-        name, decode = env_id.lower(), (lambda s: [s - factors[0][2][0]]) if single else None
+        name, decode, render = env_id.lower(), (lambda s: [s - factors[0][2][0]]) if single else None, None
         meanings = getattr(inner, "get_action_meanings", None)
         actions = list(meanings()) if meanings else [f"a{i}" for i in range(int(env.action_space.n))]
     if len(actions) != int(env.action_space.n):
@@ -127,10 +153,23 @@ def describe(env_id, kwargs):
             if list(decode(s)) != positions_of(factors, s):
                 raise Refused(f"{env_id}: state {s} decodes to {decode(s)}, not rrcf's {positions_of(factors, s)}")
     forbid = [positions_of(factors, s) for s in terminal_states(inner, n)] if decode is not None else []
-    return name, env_id, factors, actions, forbid
+    return name, env_id, factors, actions, forbid, render
 
 
-def yaml_text(name, env_id, kwargs, factors, actions, forbid):
+def render_lines(render):
+    """The spec's render: block: the grid, the facets, and the map's walls and landmarks."""
+    lines = ["# drawn as the environment draws its map", "render:", f"  grid: {render['grid']}"]
+    if "facets" in render:
+        lines.append(f"  facets: {render['facets']}")
+    lines.append("  overlay:")
+    if render["walls"]:
+        lines.append(f"    walls: {json.dumps(render['walls'])}")
+    marks = ", ".join(f"{{at: [{c}, {r}], label: {label}}}" for (c, r), label in render["landmarks"])
+    lines.append(f"    landmarks: [{marks}]")
+    return lines
+
+
+def yaml_text(name, env_id, kwargs, factors, actions, forbid, render):
     def scalar(v):
         return json.dumps(v) if isinstance(v, str) and not v.replace("_", "").isalnum() else str(v)
     lines = [f"# Written by tools/gym_spec.py from Gymnasium's {env_id}" + (f" {json.dumps(kwargs)}" if kwargs else "") +
@@ -148,6 +187,8 @@ def yaml_text(name, env_id, kwargs, factors, actions, forbid):
             for (fname, kind, values), p in zip(factors, pos):
                 cells.append(f"{fname}: {scalar(values[p]) if kind == 'categorical' else values[0] + p}")
             lines.append("  - {" + ", ".join(cells) + "}")
+    if render:
+        lines += render_lines(render)
     return "\n".join(lines) + "\n"
 
 
@@ -166,8 +207,8 @@ def main():
         except ImportError:
             raise Refused("gymnasium is not importable by this python; run it with .venv/bin/python3 "
                           "(scripts/install-deps.sh --with-tests makes it)")
-        name, env_id, factors, actions, forbid = describe(args.env_id, kwargs)
-        text = yaml_text(name, env_id, kwargs, factors, actions, forbid)
+        name, env_id, factors, actions, forbid, render = describe(args.env_id, kwargs)
+        text = yaml_text(name, env_id, kwargs, factors, actions, forbid, render)
         if not args.output:
             sys.stdout.write(text)
             return
@@ -175,6 +216,9 @@ def main():
         if os.path.islink(out) or os.path.isdir(out):
             raise Refused(f"{args.output}: is a link or a directory")
         fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(out) + ".", dir=os.path.dirname(out))
+        mask = os.umask(0)
+        os.umask(mask)
+        os.fchmod(fd, 0o666 & ~mask)  # as open() would make it, not mkstemp's 0600
         with os.fdopen(fd, "w") as f:
             f.write(text)
         os.replace(tmp, out)

@@ -86,8 +86,10 @@ MUTANTS = [
     ("src/report/json_report.cpp", '{"tied_minima", ex_.complete.tied_minima}', '{"tied_minima", ex_.complete.radius}',
      "tied_minima written from the wrong field"),
     ("src/report/json_report.cpp", '{"index", ex_.seed},', '{"index", ex_.seed + 1},', "the seed index off by one"),
-    ("src/report/region_mask.cpp", "for (; next < space.size; ++next) put(0);",
-     "for (; next + 1 < space.size; ++next) put(0);", "the region mask one byte short"),
+    ("src/report/region_mask.cpp", "const std::size_t m = std::min<std::size_t>(64, n - i);",
+     "const std::size_t m = std::min<std::size_t>(63, n - i);", "the dense mask drops the last state of each word"),
+    ("src/report/region_mask.cpp", "list[next] < at + n; ++next)", "list[next] < at + n - 1; ++next)",
+     "the sparse mask loses the states at a chunk's last byte"),
     ("src/report/report_reader.cpp", "if (index.count() != s)", "if (false)", "a report's index not checked"),
     # batch, merge, checkpoint, verify
     ("src/batch/batch_files.cpp", 'if (a.targets != b.targets) return "its targets differ";', "",
@@ -182,6 +184,46 @@ MUTANTS = [
      "verify asks the policy about an invalid state a report lists"),
     ("src/render/render_png.cpp", "        svg.replace(from, to - from, std::to_string(static_cast<long>(value + 0.5)));\n", "",
      "--scale leaves a PNG at its size"),
+    ("src/render/picture.hpp", "\"#E69F00\", \"#0072B2\", \"#009E73\", \"#CC79A7\",",
+     "\"#E69F00\", \"#56B4E9\", \"#009E73\", \"#F0E442\",", "the palette's first four back to orange and yellow side by side"),
+    ("src/render/panel_svg.cpp", "if (!vertical || !horizontal) out.assign", "if (false) out.assign",
+     "--arrows reads MiniGrid's turns (left, right) as moves"),
+    ("src/render/panel_svg.cpp", "        case Direction::down: angle = 90; break;\n",
+     "        case Direction::down: angle = 270; break;\n", "a down arrow drawn pointing up"),
+    ("src/render/panel_svg.cpp", "room.every = std::max(1, static_cast<int>(std::ceil((widest + 4) / cell)));",
+     "room.every = 1;", "column ticks wider than a cell drawn on every column, overlapping"),
+    ("src/render/render_svg.cpp", "if (show_region_ && pic_.region.count(s)) return pic_.seed_action;", "",
+     "--arrows leaves the region's states without arrows"),
+    ("src/render/render_atlas.cpp", "picture::draw_overlay(svg_, frame_, kCell, px, py, 1);", "",
+     "the atlas picture drops the landmarks and walls"),
+    ("src/render/render_comparison.cpp", "x += column_w[p] + kGap;", "x += root_size(one, \" width=\\\"\") + kGap;",
+     "compare's side-by-side columns not aligned"),
+    ("src/spec/observation_yaml.cpp", "                if (used == static_cast<std::size_t>(at))\n",
+     "                if (false)\n", "a template position given to two factors, the later one silently wins"),
+    ("src/spec/observation_yaml.cpp", "for (const YAML::Node& n : kv.second) positions.push_back(n);",
+     "positions.push_back(kv.second[0]);", "a slot list keeps its first position only"),
+    ("apps/rrcf/cmd_check.cpp", "if (!validity || validity->valid(s)) states.push_back(s);", "states.push_back(s);",
+     "check --observation all prints invalid states too"),
+    ("tools/sb3_to_onnx.py", "        if first.in_features != spec_width:\n", "        if False:\n",
+     "--spec accepts a network of another width than the spec's observation block"),
+    ("tools/sb3_to_onnx.py", "    if spec_path:  # no encoding key", "    if False:  # no encoding key",
+     "--spec writes an encoding that overrides the spec's observation block"),
+    ("tools/sb3_to_onnx.py", "    if \"activation_fn\" not in kwargs:", "    if False:",
+     "the converter refuses A2C files, whose pickled policy_kwargs name their optimizer"),
+    ("tools/sb3_to_onnx.py", "        os.fchmod(fd, 0o666 & ~current_umask())", "        pass",
+     "the converter's outputs are left at mkstemp's 0600"),
+    ("tools/gym_spec.py", "        os.fchmod(fd, 0o666 & ~mask)", "        pass", "gym_spec's spec left at mkstemp's 0600"),
+    ("tools/gym_spec.py", "runs.setdefault(x, [y, y])[1] = y + 1", "runs.setdefault(x, [y, y])[1] = y",
+     "gym_spec's Taxi walls one row short"),
+    ("tools/thesis_minigrid_imitation.py", "                n[\"objects\"].sort(key=lambda o: (o[0], o[3], o[4]))",
+     "                n[\"objects\"].sort(key=lambda o: (-o[0], o[4], o[3]))",
+     "the imitation sorts as the wrapper does, not as the thesis' neighbour code"),
+    ("tools/thesis_minigrid_imitation.py", "objects.append([t, c, st, b, a])", "objects.append([t, c, st, a, b])",
+     "the rebuilt wrapper reads MiniGrid's image as [x][y], not as the thesis' wrapper does"),
+    ("src/report/json_text.cpp", "if (spec.render) j[\"render\"]", "if (false && spec.render) j[\"render\"]",
+     "reports drop the spec's render block"),
+    ("src/report/report_reader.cpp", "{\"constraints\", \"forbid\", \"render\"}", "{\"constraints\", \"forbid\"}",
+     "render without --spec ignores the report's render block"),
     ("examples/ci-regression/check.sh", "[ $status -eq 3 ] || exit $status; }", "[ $status -eq 3 ] || exit 1; }",
      "the CI check reads rrcf's own failure as a regression"),
 ]
@@ -195,11 +237,15 @@ LAYER_TESTS = [
     ("include/rrcf/space.hpp", ["cli_end_to_end", "cli_atlas", "cli_constraints_targets"]),
     ("src/spec/", ["cli_end_to_end", "cli_constraints_targets", "cli_bad_inputs", "fuzz_corpus_replay"]),
     ("src/policy/", ["cli_end_to_end", "cli_policies", "cli_bad_inputs", "fuzz_corpus_replay"]),
-    ("src/report/", ["cli_end_to_end", "cli_atlas", "cli_verify", "cli_bad_inputs", "cli_first_hour"]),
+    ("src/report/", ["cli_end_to_end", "cli_atlas", "cli_verify", "cli_bad_inputs", "cli_first_hour", "cli_render"]),
     ("src/batch/", ["cli_batch_merge_diff", "cli_bad_inputs", "fuzz_corpus_replay"]),
     ("src/verify/", ["cli_verify"]),
-    ("src/render/", ["cli_render", "cli_first_hour"]),
-    ("tools/sb3_to_onnx.py", ["cli_sb3_converter", "cli_sb3_converter_hostile", "cli_sb3_reference_models"]),
+    ("src/render/", ["cli_render", "cli_first_hour", "cli_atlas", "cli_compare"]),
+    ("tools/sb3_to_onnx.py", ["cli_sb3_converter", "cli_sb3_converter_spec", "cli_sb3_converter_hostile",
+                              "cli_sb3_reference_models", "cli_thesis_minigrid_model"]),
+    ("tools/gym_spec.py", ["cli_gymnasium_spec", "cli_gymnasium_grid_worlds"]),
+    ("tools/thesis_minigrid_imitation.py", ["cli_thesis_minigrid_imitation", "cli_thesis_minigrid_model"]),
+    ("apps/rrcf/cmd_check.cpp", ["cli_policies", "cli_thesis_minigrid_model"]),
     ("examples/ci-regression/", ["cli_ci_regression_update"]),
 ]
 
@@ -247,6 +293,9 @@ def copy_tree(src, tree):
         if not os.path.exists(target) or open(target, "rb").read() != open(os.path.join(src, f), "rb").read():
             # copy, not copy2: a changed file gets a new time, or make may keep an object built after it changed
             shutil.copy(os.path.join(src, f), target)
+    venv, link = os.path.join(src, ".venv"), os.path.join(tree, ".venv")
+    if os.path.isdir(venv) and not os.path.lexists(link):  # the registry packages' tests run in the copy too
+        os.symlink(venv, link)
 
 
 def main():

@@ -12,7 +12,11 @@ preprocesses it: Discrete(n) -> one_hot_index; MultiDiscrete -> one_hot_factors;
 a Box in [0, 1] -> one_hot_index (the one-hot state, as the thesis' Taxi-v3
 models); any other flat Box -> factors, with scale 1 and offset 0 written out
 (the raw values). --encoding overrides the choice; rrcf checks the width against
-the spec when it loads the network. Anything else (CNN policies, image or Dict
+the spec when it loads the network. --spec SPEC instead leaves the spec's own
+`observation:` block in force (the side-car then names only the tensors and
+how an action is read): for observations no generic encoding describes, such as
+the thesis' MiniGrid vector (configs/minigrid-thesis.yaml); the network's input
+width and action count must match the spec's. Anything else (CNN policies, image or Dict
 observations, shared actor-critic layers) is refused: such a model is run as a
 process policy instead (docs/policies.md#process-policies).
 
@@ -153,16 +157,17 @@ def activation(data, default, path):
     kwargs = data.get("policy_kwargs") or {}
     if not isinstance(kwargs, dict):
         raise Refused(f"{path}: policy_kwargs is not a JSON object")
-    names = pickled_globals(kwargs.get("activation_fn")) if "activation_fn" in kwargs else []
-    if kwargs.get(":serialized:"):  # the whole kwargs pickled: read the names it refers to
-        names = pickled_globals(kwargs)
-    for n in names:
-        if n.startswith("torch.nn.modules.activation.") and n.rsplit(".", 1)[1] in ACTIVATIONS:
-            return n.rsplit(".", 1)[1]
-    if "activation_fn" in kwargs or kwargs.get(":serialized:"):
-        raise Refused(f"{path}: activation_fn refers to {', '.join(names) or 'nothing readable'}, which is not "
-                      f"supported (one of torch.nn.{', torch.nn.'.join(sorted(ACTIVATIONS))})")
-    return default
+    if "activation_fn" not in kwargs:  # SB3 lists every key, also when it pickles the whole dict
+        return default
+    names = pickled_globals(kwargs["activation_fn"])
+    if not names and kwargs.get(":serialized:"):
+        # The whole dict pickled (A2C's optimizer_class among its names): the activation's among them.
+        names = [n for n in pickled_globals(kwargs) if n.startswith("torch.nn.modules.activation.")]
+    if len(names) == 1 and names[0].startswith("torch.nn.modules.activation.") and \
+            names[0].rsplit(".", 1)[1] in ACTIVATIONS:
+        return names[0].rsplit(".", 1)[1]
+    raise Refused(f"{path}: activation_fn refers to {', '.join(names) or 'nothing readable'}, which is not "
+                  f"supported (one of torch.nn.{', torch.nn.'.join(sorted(ACTIVATIONS))})")
 
 
 def linear_layers(weights, prefix, path):
@@ -248,7 +253,74 @@ def policy_class_name(data):
     return names[0] if names else str((data.get("policy_class") or {}).get("__module__", "?"))
 
 
-def convert(zip_path, out, encoding_override=None):
+def load_spec_yaml(path):
+    """The spec's YAML as plain data; a key given twice is refused, as rrcf refuses it."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if key in seen:
+                    raise Refused(f"{path}:{key_node.start_mark.line + 1}: the key '{key}' is given twice")
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    if not os.path.isfile(path):
+        raise Refused(f"{path}: no such file")
+    try:
+        with open(path, "rb") as f:
+            data = yaml.load(f.read(1 << 24), Loader=Loader)
+    except yaml.YAMLError as e:
+        raise Refused(f"{path}: not a YAML spec ({str(e).splitlines()[0][:200]})")
+    if not isinstance(data, dict):
+        raise Refused(f"{path}: not an rrcf spec (a mapping with factors, actions and observation)")
+    return data
+
+
+def factor_size(f, path):
+    if not isinstance(f, dict):
+        raise Refused(f"{path}: a factor that is not a mapping")
+    if isinstance(f.get("range"), list) and len(f["range"]) == 2 and all(isinstance(v, int) for v in f["range"]):
+        return f["range"][1] - f["range"][0] + 1
+    if isinstance(f.get("values"), list):
+        return len(f["values"])
+    if isinstance(f.get("size"), int):
+        return f["size"]
+    raise Refused(f"{path}: factor {f.get('name')!r} has no range, values or size")
+
+
+def spec_observation(path):
+    """(encoding, width, actions) of the spec's observation block, as rrcf encodes it."""
+    spec = load_spec_yaml(path)
+    obs = spec.get("observation")
+    if not isinstance(obs, dict) or not isinstance(obs.get("encoding"), str):
+        raise Refused(f"{path}: has no observation block with an encoding; drop --spec to take the encoding "
+                      "from the model's observation space")
+    factors, actions = spec.get("factors"), spec.get("actions")
+    if not isinstance(factors, list) or not isinstance(actions, list):
+        raise Refused(f"{path}: not an rrcf spec (no factors or actions list)")
+    sizes = [factor_size(f, path) for f in factors]
+    encoding = obs["encoding"]
+    if encoding == "template":
+        width = len(obs["base"]) if isinstance(obs.get("base"), list) else obs.get("size")
+    elif encoding == "factors":
+        width = len(sizes)
+    elif encoding == "one_hot_factors":
+        width = sum(sizes)
+    elif encoding == "one_hot_index":
+        width = 1
+        for n in sizes:
+            width *= n
+    else:
+        raise Refused(f"{path}: unknown encoding {encoding!r}")
+    if not isinstance(width, int):
+        raise Refused(f"{path}: the template has no base or size")
+    return encoding, width, len(actions)
+
+
+def convert(zip_path, out, encoding_override=None, spec_path=None):
     try:
         import torch
     except ImportError:
@@ -280,11 +352,22 @@ def convert(zip_path, out, encoding_override=None):
     if last.out_features != n_actions:
         raise Refused(f"{zip_path}: the network gives {last.out_features} outputs for {n_actions} actions")
     encoding = encoding_override or encoding
+    if spec_path:
+        encoding, spec_width, spec_actions = spec_observation(spec_path)
+        if first.in_features != spec_width:
+            raise Refused(f"{zip_path}: the network takes {first.in_features} inputs; {spec_path}'s observation "
+                          f"block ({encoding}) gives {spec_width}")
+        if n_actions != spec_actions:
+            raise Refused(f"{zip_path}: the network gives {n_actions} actions; {spec_path} declares {spec_actions}")
     digest = hashlib.sha256(open(zip_path, "rb").read()).hexdigest()
     lines = [f"# Converted by tools/sb3_to_onnx.py from {os.path.basename(zip_path)} (sha256 {digest[:16]}),",
              f"# {algo} {cls}; observation {space_kind(data['observation_space'])}, {n_actions} actions.",
              "input: obs", f"output: {output}", f"encoding: {encoding}", "action_from: argmax"]
-    if encoding in ("factors", "template"):
+    if spec_path:  # no encoding key: the spec's observation block stays in force
+        lines[2:] = [f"# The observation: {os.path.basename(spec_path)}'s observation block ({encoding}, "
+                     f"{first.in_features} numbers), left in force.", "input: obs", f"output: {output}",
+                     "action_from: argmax"]
+    elif encoding in ("factors", "template"):
         lines += ["# SB3 feeds the raw observation: one number per factor, as given; check scale and offset.",
                   "scale: 1", "offset: 0"]
     dummy = torch.zeros(2, first.in_features)
@@ -310,10 +393,17 @@ def check_outputs(out):
     return out_dir
 
 
+def current_umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 class staged:
     """A temporary file beside `target`, removed on leaving unless put in place."""
     def __init__(self, target, out_dir):
         fd, self.path = tempfile.mkstemp(prefix="." + os.path.basename(target) + ".", suffix=".tmp", dir=out_dir)
+        os.fchmod(fd, 0o666 & ~current_umask())  # as open() would make it, not mkstemp's 0600
         os.close(fd)
 
     def __enter__(self):
@@ -362,9 +452,13 @@ def main():
     parser.add_argument("out", help="the ONNX file to write; its side-car is OUT.yaml")
     parser.add_argument("--encoding", choices=["one_hot_index", "factors", "one_hot_factors"],
                         help="override the encoding chosen from the observation space")
+    parser.add_argument("--spec", help="keep this spec's observation block (the side-car sets no encoding); "
+                                       "the network's width and actions must match it")
     args = parser.parse_args()
+    if args.spec and args.encoding:
+        fail("--spec and --encoding: give one (the spec's observation block sets the encoding)")
     try:
-        algo, cls, encoding, width, actions = convert(args.model, args.out, args.encoding)
+        algo, cls, encoding, width, actions = convert(args.model, args.out, args.encoding, args.spec)
     except Refused as e:
         fail(str(e))
     except RecursionError:

@@ -31,7 +31,7 @@ public:
                        name_bars<ComparisonFormat>() + " (default: text, or from --output's extension)");
         cmd.add_option("--output,-o", output_, "write the comparison to FILE (.txt, .md, .csv, .json)")
             ->check(kFileName);
-        cmd.add_option("--render", render_, "also draw every seed under every policy, side by side: FILE.html")
+        cmd.add_option("--render", render_, "also draw every seed under every policy, side by side: out.html, out.svg or out.png")
             ->check(kFileName);
         cmd.add_flag("--overwrite", overwrite_, "replace existing --output and --render files");
         cmd.add_option("--agent", agent_, "Markov games: whose decision");
@@ -71,7 +71,9 @@ public:
         if (!render_.empty()) {
             std::vector<std::string> names;
             for (const ComparedPolicy& p : policies_) names.push_back(p.name);
-            staged.emplace_back(render_, overwrite_, render_comparison_html(spec_, names, reports, "--render"));
+            staged.emplace_back(render_, overwrite_,
+                                render_comparison(picture_format_of(render_, "--render"), spec_, names, reports,
+                                                  "--render"));
         }
         const std::string text = write_comparison(format_kind_, c);
         const bool to_stdout = output_.empty() || output_ == "-";
@@ -123,9 +125,7 @@ private:
             check_atlas_memory(spec_, atlas_memory_bytes(spec_.space, spec_.actions.size(), policies_.size()),
                                policies_.size(), "--all", "compare seeds instead, with --state or --seeds");
         format_kind_ = comparison_format();
-        if (!render_.empty() && std::filesystem::path(render_).extension() != ".html")
-            throw Error("--render", "'" + render_ + "' is not an .html file",
-                        "compare draws one HTML page: name it .html");
+        if (!render_.empty()) picture_format_of(render_, "--render");
         for (const std::string& path : {output_ == "-" ? std::string() : output_, render_})
             if (!path.empty()) check_output_path(path, overwrite_);
         if (!render_.empty() && !output_.empty() && output_ != "-")

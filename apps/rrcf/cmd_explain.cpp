@@ -37,6 +37,7 @@ public:
             ->check(kCount);
         cmd.add_option("--render", render_, "also draw the explanation: out.svg, out.html or out.png")
             ->check(kFileName);
+        cmd.add_flag("--arrows", arrows_, "--render: an arrow for each state's action where the picture shows it");
         cmd.add_option("--checkpoint", checkpoint_,
                        "on a budget, time, memory or interrupt stop, save the search to FILE for --resume-from")
             ->check(kFileName);
@@ -109,6 +110,9 @@ private:
         if (!render_.empty()) {
             picture_format_of(render_, "--render");
             check_picture_size(spec_);
+            if (arrows_) check_arrows(spec_, "--arrows");
+        } else if (arrows_) {
+            throw Error("--arrows", "draws on a picture", "give --render out.svg, or drop --arrows");
         }
         // Every output is checked before the search, not found unusable after it.
         std::vector<std::pair<std::string, std::string>> outputs;
@@ -191,8 +195,8 @@ private:
         std::vector<PendingOutput> staged;
         if (!render_.empty())
             staged.push_back(picture_output(render_, "--render", spec_,
-                                            format_kind_ == ReportFormat::json ? report : json_report(in), {},
-                                            "--render", overwrite_));
+                                            format_kind_ == ReportFormat::json ? report : json_report(in),
+                                            RenderOptions{.arrows = arrows_}, "--render", overwrite_));
         if (!mask_.empty()) {
             const auto started = std::chrono::steady_clock::now();
             staged.push_back(region_mask_output(mask_, spec_.space, ex.region, overwrite_));
@@ -213,7 +217,7 @@ private:
     PolicyFlags policy_;
     SearchFlags search_;
     std::string state_, format_, output_, render_, checkpoint_, resume_from_;
-    bool overwrite_ = false, partial_on_interrupt_ = false, quiet_ = false;
+    bool overwrite_ = false, partial_on_interrupt_ = false, quiet_ = false, arrows_ = false;
     std::optional<ProgressLine> progress_;
 
     Spec spec_;

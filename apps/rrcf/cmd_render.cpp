@@ -22,6 +22,7 @@ public:
         cmd.add_option("--policy-format", policy_format_, policy_format_names() + " (default: from the extension)");
         cmd.add_option("--agent", agent_, "Markov games: whose actions --policy draws");
         cmd.add_flag("--overwrite", overwrite_, "replace an existing --output file");
+        cmd.add_flag("--arrows", arrows_, "an arrow for each state's action where the picture shows it");
         cmd.add_option("--scale", scale_, "a PNG's size: this many pixels per unit of the SVG (0.25 to 8; default 1)")
             ->check(CLI::Range(0.25, 8.0));
     }
@@ -40,6 +41,8 @@ public:
         RenderOptions o;
         o.show = parse_named<RenderShow>(show_, "--show");
         o.scale = scale_;
+        o.arrows = arrows_;
+        if (arrows_) check_arrows(spec, "--arrows");
         if (scale_ != 1 && (to_stdout || picture_format_of(output_, "--output") != PictureFormat::png))
             throw Error("--scale", "sizes a PNG only", "name the --output file .png, or drop --scale");
         if (!policy_.empty()) {
@@ -69,7 +72,7 @@ private:
 
     std::string report_, spec_, output_, show_ = "both", policy_, policy_format_, agent_;
     double scale_ = 1;
-    bool overwrite_ = false;
+    bool overwrite_ = false, arrows_ = false;
 };
 
 }  // namespace

@@ -22,15 +22,13 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from rrcf_policy import serve  # noqa: E402
 
 EMPTY, WALL, GOAL = (1, 0, 0), (2, 5, 0), (8, 1, 0)
-UNSEEN = (0, 0, 0)
 SIZE = 6  # the room, outer ring included
 FORWARD = {"right": (1, 0), "down": (0, 1), "left": (-1, 0), "up": (0, -1)}
 
 
 def cell(x, y, goal):
-    if not (0 <= x < SIZE and 0 <= y < SIZE):
-        return UNSEEN
-    if x in (0, SIZE - 1) or y in (0, SIZE - 1):
+    # Outside the room MiniGrid's view (Grid.slice) holds walls too, not unseen cells.
+    if not (0 <= x < SIZE and 0 <= y < SIZE) or x in (0, SIZE - 1) or y in (0, SIZE - 1):
         return WALL
     return GOAL if (x, y) == goal else EMPTY
 

@@ -37,12 +37,17 @@ struct RenderOptions {
     RenderShow show = RenderShow::both;
     std::vector<ActionId> policy;  // when not empty: every state's action, drawn lightly underneath
     std::string policy_name;       // the underlay's policy, as the picture names it
+    bool arrows = false;           // an arrow for each state's action where the picture shows it
     double scale = 1;              // PNG only: pixels per SVG unit (0.25 to 8; 2 doubles width and height)
 };
 
 // Throws rrcf::Error naming the spec when its picture would pass a million
 // cells (grid times facets), before any work is done for it.
 void check_picture_size(const Spec& spec);
+
+// Throws rrcf::Error(flag) when --arrows cannot tell which way any of the
+// spec's actions points (no render `arrows:` and no compass names), before work.
+void check_arrows(const Spec& spec, const std::string& flag);
 
 // Throws rrcf::Error naming `source` when the report does not list what is drawn,
 // or as check_picture_size.
@@ -64,9 +69,10 @@ std::string render_atlas(PictureFormat format, const Spec& spec, const Atlas& at
                          const std::string& policy_name);
 
 // rrcf compare --render: one row per seed, one picture per policy (names[p]);
-// reports[seed][policy] are JSON reports listing their regions.
-std::string render_comparison_html(const Spec& spec, const std::vector<std::string>& names,
-                                   const std::vector<std::vector<std::string>>& reports, const std::string& source);
+// reports[seed][policy] are JSON reports listing their regions. HTML is a page
+// of figures; SVG and PNG one picture of the explanations side by side.
+std::string render_comparison(PictureFormat format, const Spec& spec, const std::vector<std::string>& names,
+                              const std::vector<std::vector<std::string>>& reports, const std::string& source);
 // Any of the three, by format.
 std::string render_picture(PictureFormat format, const Spec& spec, const std::string& report_json,
                            const RenderOptions& options, const std::string& source);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/names.hpp"
 #include "rrcf/space.hpp"
 
 namespace rrcf {
@@ -18,6 +19,15 @@ struct Landmark {
     std::string label;
 };
 
+// Which way an action's arrow points on the picture (rrcf render --arrows).
+enum class Direction { none, up, down, left, right };
+inline constexpr Named<Direction> kDirectionNames[] = {{Direction::none, "none"},
+                                                       {Direction::up, "up"},
+                                                       {Direction::down, "down"},
+                                                       {Direction::left, "left"},
+                                                       {Direction::right, "right"}};
+constexpr NameTable<Direction> names_of(Direction) { return {"direction", kDirectionNames}; }
+
 struct RenderLayout {
     std::size_t grid_x = 0, grid_y = 1;                 // factors giving the cell's column and row
     bool origin_bottom = false;                         // row 0 drawn at the bottom
@@ -25,6 +35,9 @@ struct RenderLayout {
     std::vector<Wall> walls;
     std::vector<Landmark> landmarks;
     bool outline = true;  // a frame around each panel
+    // Per action, its arrow; empty when the block gives no `arrows:` (the
+    // picture then infers them from the action names, see action_directions).
+    std::vector<Direction> arrows;
 };
 
 // Without a render block: the first two factors make the grid, the next two the facets.

@@ -12,10 +12,12 @@
 
 namespace rrcf::picture {
 
-// Okabe & Ito's colour-blind-safe palette, one colour per action.
+// Okabe & Ito's colour-blind-safe palette, one colour per action, ordered so
+// that the first four (a grid world's moves) differ most, also at the
+// underlay's 25%: the pale yellow, faint on white, comes last but black.
 inline const char* colour(ActionId a) {
-    static const char* const kPalette[] = {"#E69F00", "#56B4E9", "#009E73", "#F0E442",
-                                           "#0072B2", "#D55E00", "#CC79A7", "#000000"};
+    static const char* const kPalette[] = {"#E69F00", "#0072B2", "#009E73", "#CC79A7",
+                                           "#56B4E9", "#D55E00", "#F0E442", "#000000"};
     return kPalette[static_cast<std::size_t>(a) % 8];
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "render/panel_svg.hpp"
 #include "render/picture.hpp"
 #include "render/text_metrics.hpp"
 #include "rrcf/render.hpp"
@@ -107,7 +108,8 @@ private:
                 title_lines_ = std::max(title_lines_, static_cast<int>(wrap(name, slot_w_, kTextSize).size()));
             }
         title_h_ = title_lines_ ? title_lines_ * 15 + 4 : 0;
-        legend_x_ = kMargin + frame_.facet_cols * (slot_w_ + kGap) + 6;
+        ticks_ = picture::tick_room(space_, frame_, kCell);
+        legend_x_ = kMargin + frame_.facet_cols * (ticks_.left + slot_w_ + kGap) + 6;
         int legend_w = 0;
         for (const Line& l : legend_)
             legend_w = std::max(legend_w, (l.colour.empty() && !l.cross ? 0 : 18) +
@@ -130,12 +132,14 @@ private:
         if (!held.empty()) caption += "; the slice " + held;
         caption_ = wrap(caption, width_ - 2 * kMargin, kTextSize);
         header_h_ = kMargin + static_cast<int>(title_.size()) * 20 + static_cast<int>(caption_.size()) * 16;
-        const int panels = header_h_ + kGap + frame_.facet_rows * (title_h_ + panel_h_ + kGap);
+        const int panels = header_h_ + kGap + frame_.facet_rows * (title_h_ + ticks_.top + panel_h_ + kGap);
         height_ = std::max(panels, header_h_ + kGap + static_cast<int>(legend_.size()) * kLine) + kMargin;
     }
 
-    int panel_x(int fc) const { return kMargin + fc * (slot_w_ + kGap); }
-    int panel_y(int fr) const { return header_h_ + kGap + fr * (title_h_ + panel_h_ + kGap) + title_h_; }
+    int panel_x(int fc) const { return kMargin + fc * (ticks_.left + slot_w_ + kGap) + ticks_.left; }
+    int panel_y(int fr) const {
+        return header_h_ + kGap + fr * (title_h_ + ticks_.top + panel_h_ + kGap) + title_h_ + ticks_.top;
+    }
 
     void draw_panel(int fr, int fc) {
         const int px = panel_x(fc), py = panel_y(fr);
@@ -143,7 +147,7 @@ private:
         const std::string name = panel_name(fr, fc);
         if (!name.empty()) {
             const auto lines = wrap(name, slot_w_, kTextSize);
-            int y = py - 5 - (static_cast<int>(lines.size()) - 1) * 15;
+            int y = py - ticks_.top - 5 - (static_cast<int>(lines.size()) - 1) * 15;
             for (const std::string& l : lines)
                 svg_ << "<text class=\"panel-title\" x=\"" << px << "\" y=\"" << y << "\">" << escape(l) << "</text>\n",
                     y += 15;
@@ -152,14 +156,9 @@ private:
             for (int c = 0; c < frame_.columns; ++c) draw_cell(fr, fc, c, dr, px + c * kCell, py + dr * kCell);
         svg_ << borders_.str();  // over every cell
         borders_.str("");
-        const RenderLayout& L = frame_.layout;
-        for (const Wall& w : L.walls) {
-            auto ypix = [&](int edge) { return py + (L.origin_bottom ? frame_.rows - edge : edge) * kCell; };
-            svg_ << "<line class=\"wall\" x1=\"" << px + w.x0 * kCell << "\" y1=\"" << ypix(w.y0) << "\" x2=\""
-                 << px + w.x1 * kCell << "\" y2=\"" << ypix(w.y1) << "\" stroke=\"#000000\" stroke-width=\"4\"/>\n";
-        }
-        svg_ << "<rect class=\"frame\" x=\"" << px << "\" y=\"" << py << "\" width=\"" << panel_w_ << "\" height=\""
-             << panel_h_ << "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"1\"/>\n</g>\n";
+        picture::draw_ticks(svg_, space_, frame_, ticks_, kCell, px, py);
+        picture::draw_overlay(svg_, frame_, kCell, px, py, 1);
+        svg_ << "</g>\n";
     }
 
     void draw_cell(int fr, int fc, int c, int dr, int x, int y) {
@@ -216,6 +215,7 @@ private:
     std::uint64_t invalid_ = 0, no_rho_ = 0;
     std::vector<Line> legend_;
     std::vector<std::string> title_, caption_;
+    picture::TickRoom ticks_;
     int panel_w_ = 0, panel_h_ = 0, slot_w_ = 0, title_lines_ = 0, title_h_ = 0, legend_x_ = 0, width_ = 0, height_ = 0,
         header_h_ = 0;
     std::ostringstream svg_, borders_;

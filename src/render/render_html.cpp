@@ -60,27 +60,4 @@ std::string render_html(const Spec& spec, const std::string& report_json, const 
     return html.str();
 }
 
-std::string render_comparison_html(const Spec& spec, const std::vector<std::string>& names,
-                                   const std::vector<std::vector<std::string>>& reports, const std::string& source) {
-    std::ostringstream html;
-    html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>rrcf compare: "
-         << escape(spec.name) << "</title>\n<style>\nbody { font-family: sans-serif; margin: 24px; color: #222222; }\n"
-         << ".row { display: flex; flex-wrap: wrap; gap: 16px; align-items: flex-start; }\n"
-         << "figure { margin: 0; } figcaption { font-weight: bold; margin-bottom: 4px; }\n</style>\n</head>\n<body>\n"
-         << "<h1>" << escape(spec.name) << ": ";
-    for (std::size_t p = 0; p < names.size(); ++p) html << (p ? ", " : "") << escape(names[p]);
-    html << "</h1>\n";
-    for (const std::vector<std::string>& row : reports) {
-        if (row.empty()) continue;
-        const picture::Picture first = picture::read(spec, row.front(), source, false);
-        html << "<h2>" << escape(state_text(spec.space, first.seed)) << "</h2>\n<div class=\"row\">\n";
-        for (std::size_t p = 0; p < row.size(); ++p)
-            html << "<figure><figcaption>" << escape(names[p]) << "</figcaption>\n"
-                 << render_svg(spec, row[p], {}, source) << "</figure>\n";
-        html << "</div>\n";
-    }
-    html << "</body>\n</html>\n";
-    return html.str();
-}
-
 }  // namespace rrcf

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <sstream>
 
+#include "render/panel_svg.hpp"
 #include "render/picture.hpp"
 #include "render/text_metrics.hpp"
 #include "rrcf/error.hpp"
@@ -47,12 +48,15 @@ struct Drawn {
 
 // Pixel positions, from the text they hold.
 struct Layout {
+    picture::TickRoom ticks;
     int panel_w = 0, panel_h = 0, slot_w = 0, panel_title_lines = 0, panel_title_h = 0;
     int width = 0, height = 0, header_h = 0, legend_x = 0, legend_w = 0;
     std::vector<std::string> title, caption;
     std::vector<std::vector<std::string>> legend;  // each legend line, wrapped
-    int panel_x(int fc) const { return kMargin + fc * (slot_w + kGap); }
-    int panel_y(int fr) const { return header_h + kGap + fr * (panel_title_h + panel_h + kGap) + panel_title_h; }
+    int panel_x(int fc) const { return kMargin + fc * (ticks.left + slot_w + kGap) + ticks.left; }
+    int panel_y(int fr) const {
+        return header_h + kGap + fr * (panel_title_h + ticks.top + panel_h + kGap) + panel_title_h + ticks.top;
+    }
 };
 
 class SvgPicture {
@@ -61,6 +65,7 @@ public:
         : spec_(spec), space_(spec.space), pic_(pic), options_(options), frame_(picture::frame_of(spec)),
           seed_pos_(positions_of(space_, pic.seed)), validity_(make_state_filter(space_, spec.validity)),
           show_region_(options.show != RenderShow::counterfactuals), show_cf_(options.show != RenderShow::region) {
+        if (options.arrows) arrows_ = picture::action_directions(spec, "--arrows");
         for (const Mark& m : pic.boundary) boundary_[m.state] = &m;
         for (const Mark& m : pic.minimal) minimal_[m.state] = &m;
         for (const Mark& m : pic.targets) targets_[m.state] = &m;
@@ -158,6 +163,30 @@ private:
         if (drawn_.underlay)
             legend_.push_back(
                 {Key::underlay, seed_colour, "light fill: the action of " + options_.policy_name, "mark"});
+        if (!arrows_.empty()) legend_.push_back({Key::none, "", arrow_legend(), "mark"});
+    }
+
+    // "arrows: a state's action where the picture shows it (SOUTH ↓, NORTH ↑)".
+    std::string arrow_legend() const {
+        std::string pairs;
+        for (std::size_t a = 0; a < arrows_.size(); ++a)
+            if (arrows_[a] != Direction::none)
+                pairs += (pairs.empty() ? "" : ", ") + spec_.actions[a] + " " + picture::arrow_glyph(arrows_[a]);
+        return "arrows: a state's action where the picture shows it (" + pairs + ")";
+    }
+
+    // The action the picture knows for `s`, for its arrow: the underlay's, the
+    // region's, or a mark's; kInvalidState when it shows none.
+    ActionId known_action(StateIndex s) const {
+        if (!options_.policy.empty()) return options_.policy[s] == kInvalidState ? kInvalidState : options_.policy[s];
+        if (show_region_ && pic_.region.count(s)) return pic_.seed_action;
+        const auto in = [s](const std::unordered_map<StateIndex, const Mark*>& marks) {
+            const auto m = marks.find(s);
+            return m == marks.end() ? kInvalidState : m->second->action;
+        };
+        if (const ActionId a = show_region_ ? in(boundary_) : kInvalidState; a != kInvalidState) return a;
+        if (const ActionId a = show_cf_ ? in(minimal_) : kInvalidState; a != kInvalidState) return a;
+        return in(targets_);
     }
 
     void add_list(const std::vector<Mark>& marks, std::uint64_t total, std::size_t most, const char* cls) {
@@ -207,7 +236,8 @@ private:
                 L_.panel_title_lines =
                     std::max(L_.panel_title_lines, static_cast<int>(wrap(name, L_.slot_w, kTextSize).size()));
         L_.panel_title_h = L_.panel_title_lines ? L_.panel_title_lines * kPanelLine + 4 : 0;
-        L_.legend_x = kMargin + frame_.facet_cols * (L_.slot_w + kGap) + 6;
+        L_.ticks = picture::tick_room(space_, frame_, kCell);
+        L_.legend_x = kMargin + frame_.facet_cols * (L_.ticks.left + L_.slot_w + kGap) + 6;
         for (const LegendLine& line : legend_) {
             const bool bold = line.key == Key::heading;
             const int indent = indent_of(line);
@@ -254,7 +284,7 @@ private:
         const std::string name = panel_name(fr, fc);
         if (!name.empty()) {
             const std::vector<std::string> lines = wrap(name, L_.slot_w, kTextSize);
-            int y = py - 5 - (static_cast<int>(lines.size()) - 1) * kPanelLine;
+            int y = py - L_.ticks.top - 5 - (static_cast<int>(lines.size()) - 1) * kPanelLine;
             for (const std::string& line : lines) {
                 svg_ << "<text class=\"panel-title\" x=\"" << px << "\" y=\"" << y << "\">" << escape(line)
                      << "</text>\n";
@@ -264,7 +294,9 @@ private:
         for (int dr = 0; dr < frame_.rows; ++dr)
             for (int c = 0; c < frame_.columns; ++c)
                 draw_cell(state_at(fr, fc, c, dr), px + c * kCell, py + dr * kCell);
-        draw_overlay(px, py);
+        picture::draw_ticks(svg_, space_, frame_, L_.ticks, kCell, px, py);
+        picture::draw_overlay(svg_, frame_, kCell, px, py, 2);
+        svg_ << "</g>\n";
     }
 
     void rect(int x, int y, const char* cls, int inset, const std::string& attrs, int size = kCell) {
@@ -287,8 +319,8 @@ private:
              << fill << "\" stroke=\"" << stroke << "\" stroke-width=\"" << stroke_width << "\"/>\n";
     }
 
-    // Layers, bottom up: cell, invalid cross, policy underlay, region, boundary
-    // outline, minimal counterfactual, target diamond, seed disc.
+    // Layers, bottom up: cell, invalid cross, policy underlay, region, arrow,
+    // boundary outline, minimal counterfactual, target diamond, seed disc.
     void draw_cell(StateIndex s, int x, int y) {
         rect(x, y, "cell", 0, "fill=\"#FFFFFF\" stroke=\"#DDDDDD\"");
         if (validity_ && !validity_->valid(s)) {  // a state that cannot exist: grey, crossed
@@ -299,6 +331,9 @@ private:
             rect(x, y, "policy", 1, std::string("fill=\"") + colour(options_.policy[s]) + "\" fill-opacity=\"0.25\"");
         if (show_region_ && pic_.region.count(s))
             rect(x, y, "region", 1, std::string("fill=\"") + colour(pic_.seed_action) + "\" fill-opacity=\"0.85\"");
+        if (!arrows_.empty())
+            if (const ActionId a = known_action(s); a != kInvalidState)
+                picture::draw_arrow(svg_, arrows_[static_cast<std::size_t>(a)], x, y, kCell);
         if (show_region_)
             if (auto b = boundary_.find(s); b != boundary_.end())
                 rect(x, y, "cf-boundary", 3,
@@ -318,34 +353,6 @@ private:
             svg_ << "<text x=\"" << x + kCell / 2 << "\" y=\"" << y + 20
                  << "\" text-anchor=\"middle\" font-size=\"10\" font-weight=\"bold\">S</text></g>\n";
         }
-    }
-
-    // A landmark's label at the top of its cell, smaller until it fits, else cut.
-    void landmark(int x, int y, const std::string& text) {
-        const double room = kCell - 4;
-        double size = 8;
-        while (size > 6 && text_width(text, size) > room) size -= 0.5;
-        std::string shown = text;
-        while (!shown.empty() && text_width(shown, size) > room) shown.pop_back();
-        while (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0xC0) == 0x80) shown.pop_back();
-        svg_ << "<text class=\"landmark\" x=\"" << x + 2 << "\" y=\"" << y + 8 << "\" font-size=\"" << size
-             << "\" fill=\"#333333\">" << escape(shown) << "</text>\n";
-    }
-
-    // The spec's static overlay: landmarks, walls, the panel frame.
-    void draw_overlay(int px, int py) {
-        const RenderLayout& L = frame_.layout;
-        for (const Landmark& m : L.landmarks)
-            landmark(px + m.column * kCell, py + (L.origin_bottom ? frame_.rows - 1 - m.row : m.row) * kCell, m.label);
-        for (const Wall& w : L.walls) {
-            auto ypix = [&](int edge) { return py + (L.origin_bottom ? frame_.rows - edge : edge) * kCell; };
-            svg_ << "<line class=\"wall\" x1=\"" << px + w.x0 * kCell << "\" y1=\"" << ypix(w.y0) << "\" x2=\""
-                 << px + w.x1 * kCell << "\" y2=\"" << ypix(w.y1) << "\" stroke=\"#000000\" stroke-width=\"4\"/>\n";
-        }
-        if (L.outline)
-            svg_ << "<rect class=\"frame\" x=\"" << px << "\" y=\"" << py << "\" width=\"" << L_.panel_w
-                 << "\" height=\"" << L_.panel_h << "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n";
-        svg_ << "</g>\n";
     }
 
     // The small sample of a mark before its legend line; y is the text's baseline.
@@ -405,6 +412,7 @@ private:
     const Positions seed_pos_;
     const std::unique_ptr<StateFilter> validity_;
     const bool show_region_, show_cf_;
+    std::vector<Direction> arrows_;  // per action, with --arrows
     std::unordered_map<StateIndex, const Mark*> boundary_, minimal_, targets_;
     Drawn drawn_;
     std::vector<LegendLine> legend_;

@@ -15,6 +15,33 @@ Json state_json(const Space& space, StateIndex s) {
     return a;
 }
 
+namespace {
+
+// The spec's render block, in the shape of its YAML, so that a report drawn
+// without --spec is drawn as the spec draws it.
+Json render_json(const Spec& spec) {
+    const RenderLayout& L = *spec.render;
+    const auto name = [&](std::size_t j) { return spec.space.factors[j].name; };
+    Json r;
+    r["grid"] = {{"x", name(L.grid_x)}, {"y", name(L.grid_y)}, {"origin", L.origin_bottom ? "bottom-left" : "top-left"}};
+    Json facets = Json::object();
+    if (L.facet_rows) facets["rows"] = name(*L.facet_rows);
+    if (L.facet_cols) facets["cols"] = name(*L.facet_cols);
+    if (!facets.empty()) r["facets"] = facets;
+    Json walls = Json::array(), landmarks = Json::array();
+    for (const Wall& w : L.walls) walls.push_back({w.x0, w.y0, w.x1, w.y1});
+    for (const Landmark& m : L.landmarks) landmarks.push_back({{"at", {m.column, m.row}}, {"label", m.label}});
+    r["overlay"] = {{"walls", walls}, {"landmarks", landmarks}, {"outline", L.outline}};
+    if (!L.arrows.empty()) {
+        Json arrows = Json::object();
+        for (std::size_t a = 0; a < L.arrows.size(); ++a) arrows[spec.actions[a]] = to_string(L.arrows[a]);
+        r["arrows"] = arrows;
+    }
+    return r;
+}
+
+}  // namespace
+
 Json spec_json(const Spec& spec) {
     Json factors = Json::array();
     for (const Factor& f : spec.space.factors) {
@@ -52,6 +79,7 @@ Json spec_json(const Spec& spec) {
         }
         j["forbid"] = list;
     }
+    if (spec.render) j["render"] = render_json(spec);
     return j;
 }
 

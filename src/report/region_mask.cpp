@@ -1,6 +1,7 @@
 // --region-output mask's arrays: the region as a NumPy uint8 mask over the
 // state index, the minimal counterfactuals as their state indices.
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 
 #include "report/npy_writer.hpp"
@@ -54,27 +55,42 @@ PendingOutput state_indices_output(const std::string& path, const std::vector<Co
     });
 }
 
+namespace {
+
+// Bytes [at, at + n) of the mask (0 or 1 each) into out: the dense set's bit
+// words spread a byte a bit, branch-free (at and n multiples of 64 but the
+// last n); the sparse list's states set in a zeroed chunk from `next` on.
+void dense_chunk(const std::vector<std::uint64_t>& words, StateIndex at, std::size_t n, char* out) {
+    for (std::size_t i = 0; i < n; i += 64) {
+        const std::uint64_t word = words[(at + i) >> 6];
+        const std::size_t m = std::min<std::size_t>(64, n - i);
+        for (std::size_t b = 0; b < m; ++b) out[i + b] = static_cast<char>((word >> b) & 1);
+    }
+}
+
+void sparse_chunk(const std::vector<std::uint64_t>& list, std::size_t& next, StateIndex at, std::size_t n,
+                  char* out) {
+    std::memset(out, 0, n);
+    for (; next < list.size() && list[next] < at + n; ++next) out[list[next] - at] = 1;
+}
+
+}  // namespace
+
 PendingOutput region_mask_output(const std::string& path, const Space& space, const StateSet& region, bool overwrite) {
     return PendingOutput(path, overwrite, [&](const ByteSink& sink) {
         const std::string head = npy::header("|u1", space.size);
         sink(head.data(), head.size());
-        std::vector<char> buffer;
-        buffer.reserve(1 << 20);
-        auto put = [&](char c) {
-            buffer.push_back(c);
-            if (buffer.size() == buffer.capacity()) {
-                sink(buffer.data(), buffer.size());
-                buffer.clear();
-            }
-        };
-        StateIndex next = 0;  // the first index not yet written
-        region.for_each([&](StateIndex s) {
-            for (; next < s; ++next) put(0);
-            put(1);
-            ++next;
-        });
-        for (; next < space.size; ++next) put(0);
-        sink(buffer.data(), buffer.size());
+        constexpr std::size_t kChunk = std::size_t{1} << 20;  // a multiple of 64
+        std::vector<char> buffer(kChunk);
+        std::size_t next = 0;  // the sparse list's first state not yet written
+        for (StateIndex at = 0; at < space.size; at += kChunk) {
+            const std::size_t n = static_cast<std::size_t>(std::min<StateIndex>(kChunk, space.size - at));
+            if (region.dense())
+                dense_chunk(region.data(), at, n, buffer.data());
+            else
+                sparse_chunk(region.data(), next, at, n, buffer.data());
+            sink(buffer.data(), n);
+        }
     });
 }
 

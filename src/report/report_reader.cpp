@@ -266,7 +266,7 @@ Spec spec_from_report(const std::string& text, const std::string& source) {
         yaml << "}\n";
     }
     yaml << "actions: " << yaml_text(s.at("actions")) << "\ndistance: " << yaml_text(s.at("distance")) << "\n";
-    for (const char* key : {"constraints", "forbid"})
+    for (const char* key : {"constraints", "forbid", "render"})
         if (const auto v = s.optional(key)) yaml << key << ": " << yaml_text(*v) << "\n";
     try {
         return parse_spec(yaml.str(), source);

@@ -51,6 +51,36 @@ std::vector<double> per_factor(const yaml::Reader& r, const YAML::Node& node, co
     return v;
 }
 
+// slots: {factor: position} or {factor: [position, ...]}, where a factor's
+// value appears at several places of the vector; a position is written once.
+std::vector<std::pair<std::size_t, std::size_t>> read_slots(const yaml::Reader& r, const YAML::Node& node,
+                                                            const Space& space, const std::string& where) {
+    r.require_map(node, where + " slots");
+    std::vector<std::pair<std::size_t, std::size_t>> slots;
+    for (const auto& kv : node) {
+        const std::size_t factor = factor_named(r, kv.first, space, where + " slots");
+        if (kv.second.IsSequence() && kv.second.size() == 0)
+            r.fail(kv.second, where + " slot list is empty", "give one position or a list of positions");
+        std::vector<YAML::Node> positions;
+        if (kv.second.IsSequence())
+            for (const YAML::Node& n : kv.second) positions.push_back(n);
+        else
+            positions.push_back(kv.second);
+        for (const YAML::Node& n : positions) {
+            const std::int64_t at = r.integer(n, where + " slot");
+            if (at < 0 || static_cast<std::uint64_t>(at) >= kMaxWidth) r.fail(n, where + " slot must be in [0, 2^24)");
+            for (const auto& [other, used] : slots)
+                if (used == static_cast<std::size_t>(at))
+                    r.fail(n,
+                           where + " slot " + std::to_string(at) + " is given to '" + space.factors[other].name +
+                               "' already",
+                           "each position of the vector holds one factor's value");
+            slots.emplace_back(factor, static_cast<std::size_t>(at));
+        }
+    }
+    return slots;
+}
+
 }  // namespace
 
 ObservationConfig read_observation(const yaml::Reader& r, const YAML::Node& node, const Space& space,
@@ -87,17 +117,7 @@ ObservationConfig read_observation(const yaml::Reader& r, const YAML::Node& node
                    "the size of one observation vector");
         c.base = std::vector<double>(size, 0.0);
     }
-    if (node["slots"]) {
-        r.require_map(node["slots"], where + " slots");
-        std::vector<std::pair<std::size_t, std::size_t>> slots;
-        for (const auto& kv : node["slots"]) {
-            const std::int64_t at = r.integer(kv.second, where + " slot");
-            if (at < 0 || static_cast<std::uint64_t>(at) >= kMaxWidth)
-                r.fail(kv.second, where + " slot must be in [0, 2^24)");
-            slots.emplace_back(factor_named(r, kv.first, space, where + " slots"), static_cast<std::size_t>(at));
-        }
-        c.slots = slots;
-    }
+    if (node["slots"]) c.slots = read_slots(r, node["slots"], space, where);
     return c;
 }
 

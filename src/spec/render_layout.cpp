@@ -1,6 +1,8 @@
 // The spec's `render:` block, read and checked against the space.
 #include "rrcf/render_layout.hpp"
 
+#include <algorithm>
+
 #include "spec/render_layout_yaml.hpp"
 
 namespace rrcf {
@@ -20,14 +22,16 @@ namespace {
 // The `render:` block: which factors make the grid and the facets, and a static overlay.
 class LayoutReader {
 public:
-    LayoutReader(const yaml::Reader& r, const Space& space) : r_(r), space_(space) {}
+    LayoutReader(const yaml::Reader& r, const Space& space, const std::vector<std::string>& actions)
+        : r_(r), space_(space), actions_(actions) {}
 
     RenderLayout read(const YAML::Node& node) {
         r_.require_map(node, "render");
-        r_.only_keys(node, {"grid", "facets", "overlay"}, "render");
+        r_.only_keys(node, {"grid", "facets", "overlay", "arrows"}, "render");
         read_grid(node);
         if (const YAML::Node f = node["facets"]) read_facets(f);
         if (const YAML::Node o = node["overlay"]) read_overlay(o);
+        if (const YAML::Node a = node["arrows"]) read_arrows(a);
         return l_;
     }
 
@@ -98,6 +102,21 @@ private:
         if (o["outline"]) l_.outline = r_.boolean(o["outline"], "render overlay outline");
     }
 
+    // arrows: {ACTION: up|down|left|right|none}; an action left out has none.
+    void read_arrows(const YAML::Node& a) {
+        r_.require_map(a, "render arrows");
+        l_.arrows.assign(actions_.size(), Direction::none);
+        for (const auto& entry : a) {
+            const std::string name = r_.string(entry.first, "an action in render arrows");
+            const auto at = std::find(actions_.begin(), actions_.end(), name);
+            if (at == actions_.end())
+                r_.fail(entry.first, "'" + name + "' is not an action of the spec",
+                        did_you_mean(name, actions_) + "render arrows: {ACTION: up|down|left|right|none}");
+            l_.arrows[static_cast<std::size_t>(at - actions_.begin())] =
+                r_.named<Direction>(entry.second, "render arrows " + name);
+        }
+    }
+
     Wall wall(const YAML::Node& w) const {
         if (!w.IsSequence() || w.size() != 4) r_.fail(w, "a wall is [x0, y0, x1, y1] in cell edges");
         return {coordinate(w[0], "wall x", columns_), coordinate(w[1], "wall y", rows_),
@@ -116,6 +135,7 @@ private:
 
     const yaml::Reader& r_;
     const Space& space_;
+    const std::vector<std::string>& actions_;
     RenderLayout l_;
     std::vector<std::size_t> used_;
     int columns_ = 0, rows_ = 0;
@@ -123,8 +143,9 @@ private:
 
 }  // namespace
 
-RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Space& space) {
-    return LayoutReader(r, space).read(node);
+RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Space& space,
+                         const std::vector<std::string>& actions) {
+    return LayoutReader(r, space, actions).read(node);
 }
 
 }  // namespace rrcf

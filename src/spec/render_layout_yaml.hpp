@@ -5,7 +5,9 @@
 
 namespace rrcf {
 
-// Factors by name from `space`; throws rrcf::Error at the node's line.
-RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Space& space);
+// Factors by name from `space`, arrows by action name from `actions`; throws
+// rrcf::Error at the node's line.
+RenderLayout read_render(const yaml::Reader& r, const YAML::Node& node, const Space& space,
+                         const std::vector<std::string>& actions);
 
 }  // namespace rrcf

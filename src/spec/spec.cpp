@@ -202,7 +202,7 @@ Spec parse_spec(const std::string& text, const std::string& source) {
     }
     if (root["constraints"] || root["forbid"]) spec.validity = read_validity(r, root, spec.space);
     if (root["observation"]) spec.observation = read_observation(r, root["observation"], spec.space, "observation");
-    if (root["render"]) spec.render = read_render(r, root["render"], spec.space);
+    if (root["render"]) spec.render = read_render(r, root["render"], spec.space, spec.actions);
     return spec;
 }
 

@@ -27,6 +27,8 @@ def text_box(e, inherited_size):
     x, y = float(e.get("x")), float(e.get("y"))
     if e.get("text-anchor") == "middle":
         x -= width / 2
+    elif e.get("text-anchor") == "end":
+        x -= width
     return (x, y - ASCENT * size, x + width, y + DESCENT * size), text
 
 

@@ -248,6 +248,10 @@ def atlas_pictures_lay_out_and_colour_every_cell():
             check(text.count('class="cell"') + text.count('class="invalid"') > 0, "cells")
             if colour == "region":
                 check('class="border"' in text, "region borders")
+            # The spec's landmarks on every panel, as the explanation draws them, and the axes' values.
+            panels, marks = text.count('class="panel"'), text.count('class="landmark"')
+            expected = {TAXI: 4, "configs/taxi-v3-valid.yaml": 4, "configs/minigrid-empty-6x6.yaml": 1}[spec]
+            check(marks == panels * expected and text.count('class="tick"') > 0, (spec, panels, marks))
     png = os.path.join(TMP, "atlas.png")
     r = rrcf("atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--out", os.path.join(TMP, "pic"),
              "--overwrite", "--quiet", "--render", png)

@@ -9,6 +9,7 @@ import csv
 import io
 import json
 import os
+import struct
 import subprocess
 import sys
 import tempfile
@@ -125,6 +126,28 @@ def render_draws_every_seed_under_every_policy():
 
 
 @test
+def render_side_by_side_as_one_svg_or_png():
+    svg_path, png_path = os.path.join(TMP, "c.svg"), os.path.join(TMP, "c.png")
+    compare("--render", svg_path)
+    root = ET.parse(svg_path).getroot()
+    nested = [e for e in root if e.tag.endswith("svg")]
+    check(len(nested) == 9, f"{len(nested)} nested pictures, not 9 (3 seeds x 3 policies)")
+    # Rows are seeds, columns policies: three distinct x and three distinct y, none past the canvas.
+    xs = sorted({float(e.get("x")) for e in nested})
+    ys = sorted({float(e.get("y")) for e in nested})
+    check(len(xs) == 3 and len(ys) == 3, (xs, ys))
+    for e in nested:
+        check(float(e.get("x")) + float(e.get("width")) <= float(root.get("width")) and
+              float(e.get("y")) + float(e.get("height")) <= float(root.get("height")), "a picture past the canvas")
+    names = [t.text for t in root if t.tag.endswith("text") and t.get("class") == "policy-name"]
+    check(names == [os.path.basename(p) for p in POLICIES] * 3, names)
+    compare("--render", png_path)
+    png = open(png_path, "rb").read()
+    check(png[:8] == b"\x89PNG\r\n\x1a\n", "a PNG")
+    check(struct.unpack(">II", png[16:24]) == (int(root.get("width")), int(root.get("height"))), "the SVG's size")
+
+
+@test
 def bad_comparisons_are_one_line_errors():
     base = ["compare", "--spec", TAXI, "--state", "0,0,0,2"]
     for args, fragment in (
@@ -132,7 +155,7 @@ def bad_comparisons_are_one_line_errors():
         (["--policy", POLICIES[0], "--policy", POLICIES[0]], "two policies are named 'optimal.csv'"),
         (["--policy", POLICIES[0], "--policy", POLICIES[1], "--name", "a"], "1 names for 2 policies"),
         (["--policy", POLICIES[0], "--policy", POLICIES[1], "-o", "c.pdf"], "has the extension .pdf"),
-        (["--policy", POLICIES[0], "--policy", POLICIES[1], "--render", "c.svg"], "is not an .html file"),
+        (["--policy", POLICIES[0], "--policy", POLICIES[1], "--render", "c.pdf"], "has the extension .pdf"),
         (["--policy", POLICIES[0], "--policy", "policies/tag-4x4/greedy.csv"], "policies/tag-4x4/greedy.csv"),
         (["--policy", POLICIES[0], "--policy", POLICIES[1], "-o", "c.csv", "--format", "json"],
          "json contradicts the extension of --output c.csv"),

@@ -117,7 +117,10 @@ def a_new_spec_and_policy_explain_batch_and_render():
         check(r.returncode == 0, r.stderr)
     svg = rrcf("render", report, "--spec", SPEC, "--policy", POLICY).stdout
     check(picture_problems(svg) == [], picture_problems(svg))
-    check("underneath: the actions of " + POLICY in svg.replace("\n", " ") or "the actions of" in svg, "underlay")
+    import xml.etree.ElementTree as ET
+    caption = " ".join(e.text for e in ET.fromstring(svg).iter("{http://www.w3.org/2000/svg}text")
+                       if e.get("class") == "caption")
+    check("underneath: the actions of " + POLICY in caption, ("underlay", caption))
     html = open(os.path.join(TMP, "rover.html")).read()
     check(svg in html and "drawn underneath: the actions of" in html, "the HTML holds the SVG and names the underlay")
     root = ET.fromstring(svg)

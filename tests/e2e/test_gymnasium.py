@@ -121,7 +121,11 @@ def a_spec_from_gymnasiums_taxi_gives_the_shipped_reports_byte_for_byte():
     os.makedirs(os.path.join(tree, "configs"))
     os.symlink(os.path.join(SRC, "policies"), os.path.join(tree, "policies"))
     gym_spec("Taxi-v3", os.path.join(tree, "configs", "taxi-v3.yaml"))
-    files = [f for f in golden.REPORTS]  # the JSON, CSV and text reports (the picture needs the map, not in Gymnasium)
+    umask = os.umask(0)
+    os.umask(umask)
+    mode = os.stat(os.path.join(tree, "configs", "taxi-v3.yaml")).st_mode & 0o777
+    check(mode == 0o666 & ~umask, f"the spec is written {oct(mode)}, not as open() makes a file")
+    files = golden.REPORTS + golden.PICTURES  # the reports, and the picture from the map gym_spec reads off the env
     for name, content in golden.produce(RRCF, tree, files):
         expected = open(os.path.join(SRC, golden.DIR, name)).read()
         check(content == expected, f"{name}: the report from the generated spec differs from the shipped one")
@@ -147,6 +151,17 @@ def value_iteration(env, gamma=0.99):
     return q.argmax(1), q
 
 
+def flood(seed, neighbours, joins):
+    """The states reachable from `seed` through neighbours for which joins(state) holds."""
+    region, frontier = {seed}, [seed]
+    while frontier:
+        for t in neighbours(frontier.pop()):
+            if t not in region and joins(t):
+                region.add(t)
+                frontier.append(t)
+    return region
+
+
 def definitional(spec_factors, valid, action, seed):
     """Region by flood fill over unit perturbations between valid states of one action, and the metric rho."""
     sizes = [hi - lo + 1 for _, (lo, hi) in spec_factors]
@@ -156,12 +171,7 @@ def definitional(spec_factors, valid, action, seed):
             for d in (-1, 1):
                 if 0 <= pos[j] + d < n:
                     yield pos[:j] + (pos[j] + d,) + pos[j + 1:]
-    region, frontier = {seed}, [seed]
-    while frontier:
-        for t in neighbours(frontier.pop()):
-            if t in valid and t not in region and action[t] == action[seed]:
-                region.add(t)
-                frontier.append(t)
+    region = flood(seed, neighbours, lambda t: t in valid and action[t] == action[seed])
     others = [t for t in valid if action[t] != action[seed]]
     rho = min((sum(abs(a - b) for a, b in zip(t, seed)) for t in others), default=None)
     return region, rho
@@ -238,6 +248,230 @@ def minigrid_full_observations_are_indexed_x_then_y():
             off_diagonal += 1
             check(list(image[y][x]) != agent, f"seed {seed}: the image is symmetric at the agent")
     check(off_diagonal > 0, "no seed put the agent off the diagonal: the test proves nothing")
+
+
+@conditional
+def the_example_cnns_view_is_minigrids_own():
+    """examples/policies/minigrid_cnn.py builds MiniGrid's egocentric 7x7x3 view from the factored state; in
+    every state of configs/minigrid-empty-6x6.yaml with the goal at (4, 4) it equals MiniGrid's gen_obs image."""
+    if not under_the_venv("the_example_cnns_view_is_minigrids_own"):
+        return
+    import gymnasium as gym
+    import minigrid  # noqa: F401 - registers the MiniGrid environments
+    sys.path.insert(0, os.path.join(SRC, "examples", "policies"))
+    import minigrid_cnn
+    env = gym.make("MiniGrid-Empty-6x6-v0")
+    env.reset(seed=0)
+    inner, compared = env.unwrapped, 0
+    for x in range(1, 5):
+        for y in range(1, 5):
+            for d, heading in enumerate(["right", "down", "left", "up"]):
+                if (x, y) == (4, 4):
+                    continue
+                inner.agent_pos, inner.agent_dir = (x, y), d
+                theirs = inner.gen_obs()["image"].tolist()  # [column][row][channel]
+                mine = minigrid_cnn.image(x, y, heading, (4, 4)).permute(2, 1, 0).int().tolist()
+                check(theirs == mine, f"({x},{y},{heading}): the example's view differs from MiniGrid's")
+                compared += 1
+    check(compared == 60, compared)
+
+
+# The SB3 models tools/train_sb3_models.py trained on real environments: (file, spec, the side-car's encoding).
+SB3_FIXTURES = [("dqn-frozenlake", "tests/fixtures/sb3/frozenlake-4x4.yaml", "one_hot_index"),
+                ("ppo-taxi-multidiscrete", SPEC, "one_hot_factors"),
+                ("a2c-taxi-box", SPEC, "factors")]
+
+
+@conditional
+def sb3_models_of_real_environments_convert_to_what_sb3_predicts():
+    """DQN, PPO and A2C, trained by SB3 on FrozenLake and Taxi with Discrete, MultiDiscrete and Box observations:
+    SB3's own predict (live, and as recorded at training) equals the converted network's action through rrcf in
+    every valid state."""
+    if not under_the_venv("sb3_models_of_real_environments_convert_to_what_sb3_predicts"):
+        return
+    import numpy as np
+    from stable_baselines3 import A2C, DQN, PPO
+    sys.path.insert(0, os.path.join(SRC, "tools"))
+    from train_sb3_models import Decoded
+    import gymnasium as gym
+    live_observation = {"dqn-frozenlake": lambda s: s,
+                        "ppo-taxi-multidiscrete": Decoded(gym.make("Taxi-v3"), box=False).encode,
+                        "a2c-taxi-box": Decoded(gym.make("Taxi-v3"), box=True).encode}
+    for name, spec, encoding in SB3_FIXTURES:
+        model = os.path.join(SRC, "tests", "fixtures", "sb3", name + ".zip")
+        recorded = json.load(open(os.path.join(SRC, "tests", "fixtures", "sb3", name + ".predict.json")))["actions"]
+        sb3 = {"dqn": DQN, "ppo": PPO, "a2c": A2C}[name.split("-")[0]].load(model, device="cpu")
+        live = [int(sb3.predict(live_observation[name](s), deterministic=True)[0]) for s in range(len(recorded))]
+        check(live == recorded, f"{name}: SB3's predict now differs from the one recorded at training")
+        onnx = os.path.join(TMP, name + ".onnx")
+        r = subprocess.run([sys.executable, os.path.join(SRC, "tools", "sb3_to_onnx.py"), model, onnx],
+                           capture_output=True, text=True, timeout=300)
+        check(r.returncode == 0 and f"encoding: {encoding}" in open(onnx + ".yaml").read(), (name, r.stderr))
+        out = os.path.join(TMP, name + "-atlas")
+        r = rrcf("atlas", "--spec", spec, "--policy", onnx, "--out", out, "--quiet", "--overwrite")
+        check(r.returncode == 0, r.stderr)
+        actions = np.load(os.path.join(out, "action.npy")).tolist()
+        valid = [s for s, a in enumerate(actions) if a >= 0]
+        check(len(valid) >= 11 and all(actions[s] == recorded[s] for s in valid),
+              f"{name}: the converted network differs from SB3 in "
+              f"{sum(actions[s] != recorded[s] for s in valid)} of {len(valid)} states")
+        check(len({recorded[s] for s in valid}) > 1, f"{name}: one action everywhere proves little")
+
+
+# The thesis' Tables 8.4-8.6, in its labels: region size, visited and opened, and the minimal
+# counterfactuals as ((x, y, direction), action).
+THESIS_MINIGRID = {
+    "s36": (16, 43, 43, {((2, 2, "down"), "right"), ((1, 1, "down"), "right")}),
+    "s37": (15, 39, 39, {((3, 3, "left"), "left"), ((3, 2, "down"), "right")}),
+    "s38": (2, 10, 10, {((2, 1, "left"), "left"), ((1, 1, "down"), "right"), ((3, 1, "down"), "right"),
+                        ((2, 2, "down"), "right")}),
+}
+THESIS_SPEC = "configs/minigrid-thesis.yaml"
+
+
+def thesis_model():
+    from harness import shared_dir
+    model = os.path.join(shared_dir(SRC), "reference", "minigrid-empty-random-6x6", "ppo", "model.zip")
+    return model
+
+
+def imitation(*flags):
+    r = subprocess.run([sys.executable, os.path.join(SRC, "tools", "thesis_minigrid_imitation.py"), thesis_model(),
+                        "--json", *flags], capture_output=True, text=True, timeout=300)
+    check(r.returncode == 0, r.stderr)
+    return json.loads(r.stdout)
+
+
+@conditional
+def the_imitation_of_the_thesis_code_reproduces_tables_8_4_to_8_6():
+    """tools/thesis_minigrid_imitation.py (the thesis code's search, rebuilt) gives the thesis' numbers exactly;
+    with its two quirks switched off it gives rrcf's answer on the spec without the goal constraint."""
+    results = imitation()
+    for name, (region, visited, opened, minimal) in THESIS_MINIGRID.items():
+        r = results[name]
+        check(r["action"] == "forward", (name, r["action"]))
+        check((r["region"], r["visited"], r["opened"]) == (region, visited, opened), (name, r))
+        got = {((m["x"], m["y"], m["direction"]), m["action"]) for m in r["minimal"]}
+        check(got == minimal, f"{name}: minimal {sorted(got)}, the thesis {sorted(minimal)}")
+    onnx = convert_thesis_model()
+    spec = os.path.join(TMP, "thesis-unconstrained.yaml")
+    text = open(os.path.join(SRC, THESIS_SPEC)).read()
+    open(spec, "w").write(text.replace("forbid:\n  - {x: 4, y: 4}\n", ""))
+    check(text != open(spec).read(), "the spec's forbid entry was not found")
+    both_off = imitation("--sorted-as-wrapper", "--state-follows-direction")
+    for name, (x, y, d) in (("s36", (1, 2, "down")), ("s37", (3, 3, "down")), ("s38", (2, 1, "down"))):
+        r = rrcf("explain", "--spec", spec, "--policy", onnx, "--state", f"{x},{y},{d}", "--format", "json")
+        check(r.returncode == 0, r.stderr)
+        rep = json.loads(r.stdout)
+        stats = rep["stats"]
+        check((rep["region"]["size"], stats["visited"], stats["opened"]) ==
+              (both_off[name]["region"], both_off[name]["visited"], both_off[name]["opened"]),
+              (name, rep["region"]["size"], stats, both_off[name]))
+
+
+def convert_thesis_model():
+    onnx = os.path.join(TMP, "thesis-ppo.onnx")
+    if not os.path.exists(onnx):
+        r = subprocess.run([sys.executable, os.path.join(SRC, "tools", "sb3_to_onnx.py"), thesis_model(), onnx,
+                            "--spec", os.path.join(SRC, THESIS_SPEC)], capture_output=True, text=True, timeout=300)
+        check(r.returncode == 0, r.stderr)
+    return onnx
+
+
+@conditional
+def the_thesis_minigrid_model_is_fed_the_observation_minigrid_and_the_thesis_wrapper_make():
+    """For every state of configs/minigrid-thesis.yaml: the vector rrcf feeds the converted network equals what
+    MiniGrid's FullyObsWrapper and the thesis' wrapper (rebuilt in tools/thesis_minigrid_imitation.py) make with
+    the agent placed there; the network's actions through rrcf equal the model's; s36-s38 explained through the
+    binary equal the definitions over those actions."""
+    if not under_the_venv("the_thesis_minigrid_model_is_fed_the_observation_minigrid_and_the_thesis_wrapper_make"):
+        return
+    import gymnasium as gym
+    import minigrid  # noqa: F401 - registers the MiniGrid environments
+    from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
+    from minigrid.wrappers import FullyObsWrapper
+    sys.path.insert(0, os.path.join(SRC, "tools"))
+    import thesis_minigrid_imitation as thesis
+    check({k: OBJECT_TO_IDX[k] for k in thesis.TYPES} == thesis.TYPES and
+          {k: COLOR_TO_IDX[k] for k in thesis.COLOURS} == thesis.COLOURS, "the imitation's codes are MiniGrid's")
+    onnx = convert_thesis_model()
+    r = rrcf("check", "--spec", THESIS_SPEC, "--policy", onnx, "--observation", "all")
+    check(r.returncode == 0, r.stderr)
+    fed = {}
+    for line in r.stdout.splitlines():
+        row = json.loads(line)
+        values = dict(part.split("=") for part in row["state"].strip("()").split(","))
+        fed[(int(values["x"]), int(values["y"]), values["dir"])] = row["observation"]
+    check(len(fed) == 60, f"{len(fed)} states, not 60 (4 x 4 x 4, the agent off the goal)")
+    env = FullyObsWrapper(gym.make("MiniGrid-Empty-Random-6x6-v0"))
+    env.reset(seed=0)
+    inner = env.unwrapped
+    predict = thesis.load_network(thesis_model())
+    actions = {}
+    for (x, y, d), vector in fed.items():
+        inner.agent_pos, inner.agent_dir = (y, x), thesis.DIRECTIONS.index(d)  # the thesis' x is MiniGrid's row
+        obs = env.observation(inner.gen_obs())
+        made = thesis.to_array(thesis.wrapper_state(obs["image"], obs["direction"], obs["mission"]))
+        check(made == vector, f"({x},{y},{d}): rrcf feeds {vector[:12]}..., the wrappers make {made[:12]}...")
+        actions[(x, y, d)] = thesis.ACTIONS[predict(made)]
+    atlas = os.path.join(TMP, "thesis-atlas")
+    r = rrcf("atlas", "--spec", THESIS_SPEC, "--policy", onnx, "--out", atlas, "--quiet", "--overwrite")
+    check(r.returncode == 0, r.stderr)
+    import numpy as np
+    table = np.load(os.path.join(atlas, "action.npy")).reshape(4, 4, 4)
+    for (x, y, d), a in actions.items():
+        check(thesis.ACTIONS[table[x - 1][y - 1][thesis.DIRECTIONS.index(d)]] == a, f"({x},{y},{d}): rrcf's action")
+    for name, seed in (("s36", (1, 2, "down")), ("s37", (3, 3, "down")), ("s38", (2, 1, "down"))):
+        r = rrcf("explain", "--spec", THESIS_SPEC, "--policy", onnx, "--state", ",".join(map(str, seed)),
+                 "--format", "json")
+        check(r.returncode == 0, r.stderr)
+        rep = json.loads(r.stdout)
+        check(rep["seed"]["action_label"] == "forward", (name, rep["seed"]))
+        region, rho = definitional_cyclic(actions, seed, thesis.DIRECTIONS)
+        check({tuple(s) for s in rep["region"]["states"]} == region, f"{name}: rrcf's region differs")
+        minimal = {tuple(c["state"]) for c in rep["counterfactuals"]["minimal"]}
+        check(minimal == {t for t, a in actions.items() if a != "forward" and
+                          definitional_distance(t, seed, thesis.DIRECTIONS) == rho}, f"{name}: minimal differ")
+        check(rep["counterfactuals"]["rho"] == rho, f"{name}: rho {rep['counterfactuals']['rho']}, not {rho}")
+
+
+@conditional
+def the_thesis_model_run_by_sb3_itself_answers_as_its_converted_network():
+    """The process-policy route (examples/policies/sb3_minigrid_thesis.py: the real environment, the thesis'
+    wrapper and SB3's own model.predict) and the network route (sb3_to_onnx.py --spec, the spec's template)
+    give the same atlas: every state's action, region and rho."""
+    if not under_the_venv("the_thesis_model_run_by_sb3_itself_answers_as_its_converted_network"):
+        return
+    import numpy as np
+    program = f"exec:{sys.executable} examples/policies/sb3_minigrid_thesis.py {thesis_model()}"
+    arrays = []
+    for name, policy in (("onnx", convert_thesis_model()), ("sb3", program)):
+        out = os.path.join(TMP, f"thesis-atlas-{name}")
+        r = rrcf("atlas", "--spec", THESIS_SPEC, "--policy", policy, "--out", out, "--quiet", "--overwrite")
+        check(r.returncode == 0, r.stderr)
+        arrays.append({a: np.load(os.path.join(out, f"{a}.npy")).tolist() for a in ("action", "region", "rho")})
+    check(arrays[0] == arrays[1], "SB3's own predict and the converted network disagree somewhere")
+    r = rrcf("explain", "--spec", THESIS_SPEC, "--policy", program, "--state", "2,1,down", "--format", "json")
+    check(r.returncode == 0 and json.loads(r.stdout)["region"]["size"] == 23, r.stderr)
+
+
+def definitional_cyclic(action, seed, directions):
+    """Region by flood fill over unit moves of x and y and the cyclic direction (states (x, y, name), those in
+    `action` valid); the hybrid rho (Manhattan in x and y, the shorter way round in the direction)."""
+    def neighbours(p):
+        for j in (0, 1):
+            for d in (-1, 1):
+                yield p[:j] + (p[j] + d,) + p[j + 1:]
+        for d in (-1, 1):
+            yield p[:2] + (directions[(directions.index(p[2]) + d) % 4],)
+    region = flood(seed, neighbours, lambda t: t in action and action[t] == action[seed])
+    rho = min(definitional_distance(t, seed, directions) for t in action if action[t] != action[seed])
+    return region, rho
+
+
+def definitional_distance(a, b, directions):
+    turn = (directions.index(a[2]) - directions.index(b[2])) % 4
+    return abs(a[0] - b[0]) + abs(a[1] - b[1]) + min(turn, 4 - turn)
 
 
 if __name__ == "__main__":

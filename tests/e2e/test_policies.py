@@ -482,6 +482,18 @@ serve(lambda states, space: [space.agent["index"]] * len(states))
         check(rep["seed"]["action_label"] == label, rep["seed"])
 
 
+def torch_or_rerun(name):
+    """torch when this python has it; else runs test `name` under Debian's python3 (which has it), checks that
+    run, and returns None."""
+    py = torch_python()
+    if py == sys.executable:
+        import torch
+        return torch
+    r = subprocess.run([py, __file__, RRCF, SRC, f"--only={name}"], capture_output=True, text=True)
+    check(r.returncode == 0, r.stdout + r.stderr)
+    return None
+
+
 def torch_python():
     """Debian's python3 with torch; skips when absent, fails in CI."""
     for py in ("/usr/bin/python3", PY):
@@ -506,7 +518,7 @@ def a_pytorch_cnn_program_explains_as_its_table():
 TAXI_LABELS = (["R", "G", "Y", "B", "InTaxi"], ["R", "G", "Y", "B"])
 
 
-def every_taxi_action(policy):
+def every_taxi_action(policy, spec=TAXI):
     """The policy's action in each of the 500 Taxi-v3 states, by index (one batch, one step per seed)."""
     seeds = os.path.join(TMP, "all-taxi.txt")
     with open(seeds, "w") as f:
@@ -514,8 +526,7 @@ def every_taxi_action(policy):
             x, y, p, d = i // 100, i // 20 % 5, i // 4 % 5, i % 4
             f.write(f"{x},{y},{TAXI_LABELS[0][p]},{TAXI_LABELS[1][d]}\n")
     out = tempfile.mkdtemp(dir=TMP)
-    r = rrcf("batch", "--spec", TAXI, "--policy", policy, "--seeds", seeds, "--out", out, "--max-expanded", "1",
-)
+    r = rrcf("batch", "--spec", spec, "--policy", policy, "--seeds", seeds, "--out", out, "--max-expanded", "1")
     check(r.returncode == 3, r.stderr)  # 3: every seed stopped by its budget of one step, as asked
     actions = {}
     for rep in seed_reports(out):
@@ -540,6 +551,12 @@ def sb3_models_convert_to_their_reference_maps():
             shared, f"{model}.state_action_mapping.yaml")) if ":" in l)}
         check(every_taxi_action(out) == mapping, f"{model}: the converted network differs from its map")
         same_explanations(TAXI, out, os.path.join(shared, f"{model}.onnx"), ["0,0,0,2", "0,1,2,1", "1,1,1,2"])
+
+
+def sb3_box(width, high):
+    """A flat float32 Box observation space as SB3 writes it into `data`."""
+    return {":type:": "<class 'gymnasium.spaces.box.Box'>", ":serialized:": "", "dtype": "float32",
+            "_shape": [width], "low_repr": "0.0", "high_repr": high}
 
 
 def fake_sb3_zip(path, weights, observation_space, policy_class="stable_baselines3.common.policies",
@@ -571,17 +588,12 @@ def fake_sb3_zip(path, weights, observation_space, policy_class="stable_baseline
 
 @conditional
 def sb3_actor_critic_and_refusals():
-    py = torch_python()
-    import importlib
-    torch = importlib.import_module("torch") if py == sys.executable else None
+    torch = torch_or_rerun("sb3_actor_critic_and_refusals")
     if torch is None:
-        r = subprocess.run([py, __file__, RRCF, SRC, "--only=sb3_actor_critic_and_refusals"], capture_output=True,
-                           text=True)
-        check(r.returncode == 0, r.stdout + r.stderr)
         return
+    py = sys.executable
     torch.manual_seed(1)
-    box = {":type:": "<class 'gymnasium.spaces.box.Box'>", ":serialized:": "", "dtype": "float32", "_shape": [4],
-           "low_repr": "0.0", "high_repr": "4.0"}
+    box = sb3_box(4, "4.0")
     layers = [torch.nn.Linear(4, 16), torch.nn.Linear(16, 16), torch.nn.Linear(16, 6)]
     weights = {"mlp_extractor.policy_net.0.weight": layers[0].weight.data, "mlp_extractor.policy_net.0.bias": layers[0].bias.data,
                "mlp_extractor.policy_net.2.weight": layers[1].weight.data, "mlp_extractor.policy_net.2.bias": layers[1].bias.data,
@@ -645,22 +657,87 @@ def sb3_actor_critic_and_refusals():
     check(r.returncode == 2 and "not a plain state dict" in r.stderr, r.stderr)
 
 
+@test
+def check_observation_prints_what_the_network_is_fed():
+    r = rrcf("check", "--spec", TAXI, "--policy", "policies/taxi-v3/mlp-0.onnx", "--observation", "0,1,2,1",
+             "--observation", "4,4,InTaxi,B")
+    check(r.returncode == 0, r.stderr)
+    rows = [json.loads(line) for line in r.stdout.splitlines()]
+    check([row["state"] for row in rows] == ["(x=0,y=1,P=Y,D=G)", "(x=4,y=4,P=InTaxi,D=B)"], rows)
+    for row, index in zip(rows, (29, 499)):  # one_hot_index: a single 1 at the state's index
+        check(len(row["observation"]) == 500 and row["observation"][index] == 1 and sum(row["observation"]) == 1,
+              (row["state"], index))
+    r = rrcf("check", "--spec", TAXI, "--policy", "policies/taxi-v3/mlp-0.onnx", "--observation", "all")
+    check(r.returncode == 0 and len(r.stdout.splitlines()) == 500, "all: one line per state")
+    r = rrcf("check", "--spec", "configs/taxi-v3-valid.yaml", "--policy", "policies/taxi-v3/mlp-0.onnx",
+             "--observation", "all")
+    check(r.returncode == 0 and len(r.stdout.splitlines()) == 400, "all: one line per valid state (400)")
+    for args, fragment in ((["--policy", OPTIMAL, "--observation", "0,1,2,1"], "--observation: shows what a network "
+                                                                                  "is fed (give an .onnx policy)"),
+                           (["--policy", "policies/taxi-v3/mlp-0.onnx", "--observation", "9,0,R,G"],
+                            "--observation: value 9 is out of domain for factor 'x'")):
+        r = rrcf("check", "--spec", TAXI, *args)
+        check(r.returncode == 2 and fragment in r.stderr and not r.stdout, r.stderr)
+
+
+@conditional
+def sb3_converter_keeps_a_specs_observation_block():
+    """--spec SPEC: the side-car sets no encoding, so the spec's observation block (here a template with the taxi
+    row at two positions, as the thesis' MiniGrid vector holds the direction twice) is what the network is fed;
+    a network of another width or action count, a spec without the block, and --spec with --encoding are refused."""
+    torch = torch_or_rerun("sb3_converter_keeps_a_specs_observation_block")
+    if torch is None:
+        return
+    py = sys.executable
+    torch.manual_seed(2)
+    box = sb3_box(6, "9.0")
+    layers = [torch.nn.Linear(6, 16), torch.nn.Linear(16, 6)]
+    weights = {"mlp_extractor.policy_net.0.weight": layers[0].weight.data,
+               "mlp_extractor.policy_net.0.bias": layers[0].bias.data,
+               "action_net.weight": layers[1].weight.data, "action_net.bias": layers[1].bias.data}
+    model = os.path.join(TMP, "template.zip")
+    fake_sb3_zip(model, weights, box)
+    text = open(os.path.join(SRC, TAXI)).read()
+    block = "observation:\n  encoding: template\n  base: [7, 0, 0, 0, 0, 9]\n  slots: {x: [1, 4], y: 2, P: 3}\n"
+    spec = os.path.join(TMP, "taxi-template.yaml")
+    open(spec, "w").write(text + block)
+    out = os.path.join(TMP, "template.onnx")
+    r = convert(py, model, out, "--spec", spec)
+    check(r.returncode == 0, r.stderr)
+    sidecar = open(out + ".yaml").read()
+    check("encoding" not in sidecar.replace("# The observation", "") and "action_from: argmax" in sidecar, sidecar)
+    umask = os.umask(0)
+    os.umask(umask)
+    for path in (out, out + ".yaml"):  # as any file the user makes, not a temporary file's 0600
+        check(os.stat(path).st_mode & 0o777 == 0o666 & ~umask, (path, oct(os.stat(path).st_mode)))
+    net = torch.nn.Sequential(layers[0], torch.nn.Tanh(), layers[1])
+    vectors = [[7, i // 100, i // 20 % 5, i // 4 % 5, i // 100, 9] for i in range(500)]
+    expected = dict(enumerate(net(torch.tensor(vectors, dtype=torch.float32)).argmax(dim=1).tolist()))
+    check(every_taxi_action(out, spec) == expected, "the network is not fed the spec's template")
+    for name, body, fragment in (
+            ("wide.yaml", text + block.replace("9]", "9, 0]"), "the network takes 6 inputs; "),
+            ("none.yaml", text, "has no observation block with an encoding"),
+            ("five.yaml", text.replace(", DROPOFF]", "]") + block, "the network gives 6 actions; ")):
+        path = os.path.join(TMP, name)
+        open(path, "w").write(body)
+        r = convert(py, model, os.path.join(TMP, "refused.onnx"), "--spec", path)
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1 and
+              not os.path.exists(os.path.join(TMP, "refused.onnx")), (name, r.stderr))
+    r = convert(py, model, os.path.join(TMP, "refused.onnx"), "--spec", spec, "--encoding", "factors")
+    check(r.returncode == 2 and "--spec and --encoding: give one" in r.stderr, r.stderr)
+
+
 @conditional
 def sb3_converter_refuses_hostile_files_and_links():
     """Malformed, ambiguous or damaged model files, and planted links at OUT:
     one line on stderr, exit 2, nothing written (never a traceback)."""
-    py = torch_python()
-    import importlib
-    torch = importlib.import_module("torch") if py == sys.executable else None
+    torch = torch_or_rerun("sb3_converter_refuses_hostile_files_and_links")
     if torch is None:
-        r = subprocess.run([py, __file__, RRCF, SRC, "--only=sb3_converter_refuses_hostile_files_and_links"],
-                           capture_output=True, text=True)
-        check(r.returncode == 0, r.stdout + r.stderr)
         return
+    py = sys.executable
     import zipfile
     d = tempfile.mkdtemp(dir=TMP, prefix="hostile-sb3-")
-    box = {":type:": "<class 'gymnasium.spaces.box.Box'>", ":serialized:": "", "dtype": "float32", "_shape": [4],
-           "low_repr": "0.0", "high_repr": "4.0"}
+    box = sb3_box(4, "4.0")
     good = {"q_net.q_net.0.weight": torch.ones(8, 4), "q_net.q_net.0.bias": torch.zeros(8),
             "q_net.q_net.2.weight": torch.ones(6, 8), "q_net.q_net.2.bias": torch.zeros(6)}
     discrete = {":type:": "<class 'gymnasium.spaces.discrete.Discrete'>", ":serialized:": "", "n": 6}

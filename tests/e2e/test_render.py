@@ -91,6 +91,113 @@ def png_scale_sizes_the_picture():
     check(r.returncode == 2 and not os.path.exists(os.path.join(TMP, "big.png")), r.stderr)
 
 
+def ticks(svg_text):
+    root = ET.fromstring(svg_text)
+    return [(e.text, e.get("text-anchor")) for e in root.iter(NS + "text") if e.get("class") == "tick"]
+
+
+@test
+def axes_carry_the_grid_factors_values():
+    path, _ = report("0,1,2,1")
+    t = ticks(rrcf("render", path, "--spec", SPEC).stdout)
+    # 20 panels, each 5 column values (y) above and 5 row values (x) to its left.
+    check(t.count(("0", "middle")) == 20 and t.count(("4", "end")) == 20 and len(t) == 200, t[:12])
+    # A 1-row grid has no row ticks; long column values are thinned so none overlap.
+    spec = os.path.join(TMP, "long.yaml")
+    open(spec, "w").write("name: long\nfactors:\n  - {name: colour, kind: categorical, values: "
+                          "[crimson-red, ocean-blue, forest-green, lemon-yellow]}\nactions: [a, b]\n")
+    pol = os.path.join(TMP, "long.csv")
+    open(pol, "w").write("colour,action\ncrimson-red,a\nocean-blue,a\nforest-green,b\nlemon-yellow,b\n")
+    out = os.path.join(TMP, "long.json")
+    r = rrcf("explain", "--spec", spec, "--policy", pol, "--state", "crimson-red", "-o", out, "--overwrite")
+    check(r.returncode == 0, r.stderr)
+    svg = rrcf("render", out, "--spec", spec).stdout
+    t = ticks(svg)
+    check(all(anchor == "middle" for _, anchor in t) and 1 <= len(t) < 4, t)
+    import picture_check
+    check(not picture_check.picture_problems(svg), picture_check.picture_problems(svg))
+
+
+def delta_e(a, b):
+    """CIE76 colour difference of two sRGB colours (0-255 each), through CIE Lab (D65)."""
+    def lab(c):
+        lin = [((u / 255 + 0.055) / 1.055) ** 2.4 if u / 255 > 0.04045 else u / 255 / 12.92 for u in c]
+        x = (0.4124 * lin[0] + 0.3576 * lin[1] + 0.1805 * lin[2]) / 0.95047
+        y = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+        z = (0.0193 * lin[0] + 0.1192 * lin[1] + 0.9505 * lin[2]) / 1.08883
+        f = [t ** (1 / 3) if t > 0.008856 else 7.787 * t + 16 / 116 for t in (x, y, z)]
+        return 116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])
+    return sum((p - q) ** 2 for p, q in zip(lab(a), lab(b))) ** 0.5
+
+
+@test
+def the_first_four_action_colours_stay_apart_also_underneath():
+    """A grid world's four moves get the first four colours: pairwise at least 15 (CIE76) apart at the underlay's
+    25% on white (the old UP yellow and LEFT orange were 7.5), and none is the pale yellow, faint on white."""
+    path, _ = report("0,1,2,1")
+    root = ET.fromstring(rrcf("render", path, "--spec", SPEC).stdout)
+    fills = [e.get("fill") for e in root.iter(NS + "rect") if e.get("class") == "swatch"][:4]
+    rgb = [tuple(int(f[i:i + 2], 16) for i in (1, 3, 5)) for f in fills]
+    under = [tuple(255 * 0.75 + v * 0.25 for v in c) for c in rgb]
+    worst = min(delta_e(a, b) for i, a in enumerate(under) for b in under[i + 1:])
+    check(worst >= 15, (fills, round(worst, 1)))
+    check(min(delta_e(c, (255, 255, 255)) for c in rgb) > 50, (fills, "one is faint on white"))
+
+
+@test
+def arrows_show_each_known_action():
+    path, rep = report("0,1,2,1")
+    svg = rrcf("render", path, "--spec", SPEC, "--arrows").stdout
+    c = classes(svg)
+    # Every region state has SOUTH's arrow; the boundary and minimal states their own (PICKUP and DROPOFF none).
+    names = rep["spec"]["actions"]
+    compass = sum(names[b["action"]] in ("SOUTH", "NORTH", "EAST", "WEST") for b in rep["counterfactuals"]["boundary"])
+    check(compass > 0 and c.get("arrow") == rep["region"]["size"] + compass, (c.get("arrow"), compass))
+    # Which way each points: SOUTH down (the shape, pointing right, turned 90 degrees), WEST left (180).
+    turned = {}
+    for e in ET.fromstring(svg).iter(NS + "path"):
+        if e.get("class") == "arrow":
+            angle = (e.get("transform") or "rotate(0 ").split()[0][len("rotate("):]
+            turned[angle] = turned.get(angle, 0) + 1
+    boundary = [names[b["action"]] for b in rep["counterfactuals"]["boundary"]]
+    check(turned.get("90") == rep["region"]["size"] + boundary.count("SOUTH") and
+          turned.get("180", 0) == boundary.count("WEST") and turned.get("270", 0) == boundary.count("NORTH") and
+          turned.get("0", 0) == boundary.count("EAST"), turned)
+    legend = " ".join(e.text for e in ET.fromstring(svg).iter(NS + "text") if e.text)
+    check("(SOUTH ↓, NORTH ↑, EAST →, WEST ←)" in legend, "the legend names each arrow")
+    check("arrow" not in classes(rrcf("render", path, "--spec", SPEC).stdout), "no arrows without --arrows")
+    under = classes(rrcf("render", path, "--spec", SPEC, "--arrows", "--policy", OPTIMAL).stdout)
+    table = [line.split(",")[-1] for line in open(os.path.join(SRC, OPTIMAL)).read().split()[1:]]
+    check(under.get("arrow") == sum(a in ("SOUTH", "NORTH", "EAST", "WEST") for a in table), "the underlay's arrows")
+    # A spec whose actions name no compass direction: refused before any work, unless its render block says.
+    spec = os.path.join(TMP, "turns.yaml")
+    base = open(os.path.join(SRC, "configs/minigrid-empty-6x6.yaml")).read()
+    open(spec, "w").write(base)
+    with_arrows = os.path.join(TMP, "turns-arrows.yaml")
+    open(with_arrows, "w").write(base.replace("  facets: {cols: dir}\n",
+                                              "  facets: {cols: dir}\n  arrows: {forward: up, left: none}\n"))
+    r = rrcf("explain", "--spec", spec, "--policy", "policies/minigrid-empty-6x6/shortest-path.csv", "--state",
+             "1,1,right,4,4", "--render", os.path.join(TMP, "t.svg"), "--arrows")
+    check(r.returncode == 2 and "--arrows: cannot tell which way the spec's actions point" in r.stderr
+          and not os.path.exists(os.path.join(TMP, "t.svg")), r.stderr)
+    r = rrcf("explain", "--spec", with_arrows, "--policy", "policies/minigrid-empty-6x6/shortest-path.csv",
+             "--state", "1,1,right,4,4", "--render", os.path.join(TMP, "t.svg"), "--arrows")
+    check(r.returncode == 0 and "(forward ↑)" in open(os.path.join(TMP, "t.svg")).read(), r.stderr)
+    bad = os.path.join(TMP, "bad-arrows.yaml")
+    open(bad, "w").write(base.replace("  facets: {cols: dir}\n", "  facets: {cols: dir}\n  arrows: {forwrd: up}\n"))
+    r = rrcf("check", "--spec", bad)
+    check(r.returncode == 2 and "'forwrd' is not an action of the spec (did you mean 'forward'?" in r.stderr, r.stderr)
+    open(bad, "w").write(base.replace("  facets: {cols: dir}\n", "  facets: {cols: dir}\n  arrows: {forward: ahead}\n"))
+    r = rrcf("check", "--spec", bad)
+    check(r.returncode == 2 and "unknown direction 'ahead'" in r.stderr, r.stderr)
+    r = rrcf("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1", "--arrows")
+    check(r.returncode == 2 and "--arrows: draws on a picture" in r.stderr, r.stderr)
+    r = rrcf("explain", "--spec", SPEC, "--policy", OPTIMAL, "--state", "0,1,2,1", "--render",
+             os.path.join(TMP, "a.svg"), "--arrows", "--overwrite")
+    check(r.returncode == 0 and classes(open(os.path.join(TMP, "a.svg")).read()).get("arrow") == c.get("arrow"),
+          r.stderr)
+
+
 @test
 def golden_svg_is_byte_stable():
     path, _ = report("0,1,2,1")
@@ -120,8 +227,16 @@ def html_self_contained_and_explain_render():
 @test
 def render_from_the_report_alone_and_errors():
     path, rep = report("0,0,0,2")
-    r = rrcf("render", path)  # no --spec: the report's own factors, default layout
+    r = rrcf("render", path)  # no --spec: the report keeps the spec's render block
     check(r.returncode == 0 and classes(r.stdout).get("region") == rep["region"]["size"], r.stderr)
+    check(r.stdout == rrcf("render", path, "--spec", SPEC).stdout, "the report alone draws what the spec draws")
+    check(rep["spec"]["render"]["grid"] == {"x": "y", "y": "x", "origin": "top-left"}, rep["spec"]["render"])
+    bare = dict(rep)
+    bare["spec"] = {k: v for k, v in rep["spec"].items() if k != "render"}
+    bare_path = os.path.join(TMP, "bare.json")
+    json.dump(bare, open(bare_path, "w"))
+    r = rrcf("render", bare_path)  # a report without one: the default layout, columns x
+    check(r.returncode == 0 and "columns x (first on the left)" in r.stdout, r.stderr)
     summary, _ = report("0,0,0,2", OPTIMAL, "--region-output", "summary")
     r = rrcf("render", summary, "--spec", SPEC)
     check(r.returncode == 2 and "does not list its region" in r.stderr, r.stderr)

@@ -3,6 +3,11 @@
 // claims true, and names the claim a report edited to lie makes.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <random>
+
 #include "random_case.hpp"
 #include "random_validity.hpp"
 #include "rrcf/report.hpp"
@@ -183,4 +188,35 @@ TEST_CASE("verify names the claim a report edited to lie makes", "[verify]") {
                }),
                Catch::StartsWith("target C:") && Catch::Contains("is not listed"));
     CHECK_THAT(lie([](StoredReport& r) { r.seed_action = r.seed_labelled = 1; }), Catch::StartsWith("seed"));
+}
+
+TEST_CASE("the region mask is the region, byte for byte, from a sparse list or from dense bit words",
+          "[report]") {
+    // Past two of the writer's 1 MiB chunks and not a multiple of 64, so every edge is met.
+    const StateIndex n = 2 * (StateIndex{1} << 20) + 37;
+    const Space space = make_space({numeric("a", 0, static_cast<std::int64_t>(n) - 1)}, Metric::hybrid);
+    std::mt19937_64 random(7);
+    for (const StateIndex count : {StateIndex{0}, StateIndex{3}, StateIndex{5000}, StateIndex{200000}, n}) {
+        std::vector<StateIndex> states;
+        if (count == n)
+            for (StateIndex s = 0; s < n; ++s) states.push_back(s);
+        else
+            for (StateIndex i = 0; i < count; ++i) states.push_back(random() % n);
+        states.push_back(n - 1);  // the last state, in the short last chunk
+        std::sort(states.begin(), states.end());
+        states.erase(std::unique(states.begin(), states.end()), states.end());
+        StateSet region(n);
+        region.insert_all(states);
+        region.finish();
+        CHECK(region.dense() == (states.size() > n / 64 + 1024));
+        const std::string path = temp_dir() + "/m.npy";
+        region_mask_output(path, space, region, true).commit();
+        std::ifstream in(path, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::size_t body = bytes.size() - static_cast<std::size_t>(n);
+        REQUIRE(bytes.size() > n);
+        std::string expected(static_cast<std::size_t>(n), '\0');
+        for (const StateIndex s : states) expected[static_cast<std::size_t>(s)] = 1;
+        CHECK(bytes.substr(body) == expected);
+    }
 }

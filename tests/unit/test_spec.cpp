@@ -3,6 +3,7 @@
 #include "helpers.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/spec.hpp"
+#include "rrcf/state.hpp"
 
 using namespace rrcf;
 
@@ -105,4 +106,21 @@ TEST_CASE("YAML inputs must be UTF-8, and error lines stay UTF-8", "[spec][utf8]
     }
     const Error e("f\xff.csv", "unknown value 'caf\xc3\xa9\xc3'");
     CHECK(e.one_line() == "f\\xff.csv: unknown value 'caf\xc3\xa9\\xc3'");
+}
+
+TEST_CASE("template slots: a factor at several positions, each position for one factor", "[spec]") {
+    const std::string head = std::string(kHead) +
+                             "factors:\n  - {name: x, kind: numeric, range: [1, 4]}\n"
+                             "  - {name: d, kind: cyclic, values: [r, d, l, u]}\n"
+                             "observation:\n  encoding: template\n  base: [9, 9, 9, 9, 9]\n";
+    const Spec spec = parse_spec(head + "  slots: {d: [0, 3], x: 4}\n", "s.yaml");
+    const Observation obs = resolve(spec.observation, spec.space);
+    std::vector<float> row(5);
+    encode(obs, spec.space, parse_state(spec.space, "3,l", "s"), row.data());
+    CHECK(row == std::vector<float>{2, 9, 9, 2, 3});  // d = l (position 2) at 0 and 3, x = 3 at 4
+    CHECK(spec_error(head + "  slots: {d: [0, 3], x: 3}\n") ==
+          "9: observation slot 3 is given to 'd' already");
+    CHECK(spec_error(head + "  slots: {d: [1, 1]}\n") == "9: observation slot 1 is given to 'd' already");
+    CHECK(spec_error(head + "  slots: {d: []}\n") == "9: observation slot list is empty");
+    CHECK(spec_error(head + "  slots: {d: [0, x]}\n").find("9: observation slot") == 0);
 }

@@ -71,9 +71,16 @@ std::vector<PolicySetting> observation_settings(const Observation& o, const std:
     }
     if (o.encoding == Encoding::template_slots) {
         keys.emplace_back("base", numbers_text(o.base));
-        std::string slots;
-        for (const auto& [factor, slot] : o.slots)
-            slots += (slots.empty() ? "" : ", ") + space.factors[factor].name + ": " + std::to_string(slot);
+        std::string slots;  // {x: 4, dir: [0, 3]}: a factor's positions together, as the YAML gives them
+        for (std::size_t j = 0; j < space.factors.size(); ++j) {
+            std::vector<std::string> at;
+            for (const auto& [factor, slot] : o.slots)
+                if (factor == j) at.push_back(std::to_string(slot));
+            if (at.empty()) continue;
+            std::string list = at.front();
+            for (std::size_t i = 1; i < at.size(); ++i) list += ", " + at[i];
+            slots += (slots.empty() ? "" : ", ") + space.factors[j].name + ": " + (at.size() > 1 ? "[" + list + "]" : list);
+        }
         keys.emplace_back("slots", "{" + slots + "}");
     }
     std::vector<PolicySetting> out;
