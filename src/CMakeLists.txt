@@ -75,6 +75,8 @@ add_library(rrcf_policy
   policy/index_map_policy.cpp
   policy/npy_policy.cpp
   policy/cached_policy.cpp
+  policy/decision_margin.cpp
+  policy/clear_winner.cpp
   policy/process_policy.cpp
   policy/process_protocol.cpp
   policy/check.cpp)

@@ -61,6 +61,8 @@ foreach(check
     "cli_sb3_reference_models:test_policies.py:sb3_models_convert_to_their_reference_maps"
     "cli_sb3_converter:test_policies.py:sb3_actor_critic_and_refusals"
     "cli_sb3_converter_spec:test_policies.py:sb3_converter_keeps_a_specs_observation_block"
+    "cli_decision_margins:test_policies.py:margins_are_the_networks_outputs_as_torch_computes_them"
+    "cli_min_margin:test_policies.py:min_margin_regions_hold_only_clear_winners"
     "cli_sb3_converter_hostile:test_policies.py:sb3_converter_refuses_hostile_files_and_links"
     "cli_policy_recipes:test_policies.py:the_recipes_in_docs_policies_run"
     "cli_gymnasium_taxi:test_gymnasium.py:taxi_state_index_actions_and_map_are_gymnasiums"

@@ -16,7 +16,7 @@ HEADERS = {
     "core": "space state_set state_array policy state_filter search names atlas",
     "util": "error output spelling version",
     "spec": "spec state validity observation render_layout",
-    "policy": "policy_file policy_options cached_policy inference network check",
+    "policy": "policy_file policy_options cached_policy inference network check decision_margin clear_winner",
     "report": "report report_reader region_output atlas_files comparison",
     "render": "render",
     "batch": "batch seeds diff checkpoint batch_status",

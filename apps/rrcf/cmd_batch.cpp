@@ -39,7 +39,7 @@ public:
 
     int run() override {
         const Stopwatch watch;
-        const Spec spec = load_spec(policy_.spec);
+        const Spec spec = policy_.load_spec();
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
         PolicyOptions popt = policy_.options();
         popt.jobs = jobs_ ? jobs_ : std::max(1u, std::thread::hardware_concurrency());  // as the seeds' threads

@@ -23,7 +23,7 @@ public:
     }
 
     int run() override {
-        const Spec spec = load_spec(policy_.spec);
+        const Spec spec = policy_.load_spec();
         if (policy_.policy.empty()) {
             std::cout << check_spec_text(spec, check_spec(spec)) << std::flush;
             return 0;

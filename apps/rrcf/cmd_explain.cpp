@@ -76,7 +76,7 @@ private:
     // Reads and checks every input, and every output path, before the search.
     void prepare() {
         const Stopwatch watch;
-        spec_ = load_spec(policy_.spec);
+        spec_ = policy_.load_spec();
         spdlog::debug("spec {}: {} factors, {} states, {} actions ({:.3f} s)", spec_.path, spec_.space.factors.size(),
                       spec_.space.size, spec_.actions.size(), watch.seconds());
         file_ = identify_policy_file(policy_.policy, policy_.policy_format);
@@ -190,7 +190,8 @@ private:
                              region_output_,
                              mask_,
                              policy_object_->settings(),
-                             to_stdout && ::isatty(STDOUT_FILENO)};
+                             to_stdout && ::isatty(STDOUT_FILENO),
+                             decision_margin(*policy_object_, spec_, ex.seed, ex.seed_action)};
         const std::string report = write_report(format_kind_, in);
         std::vector<PendingOutput> staged;
         if (!render_.empty())

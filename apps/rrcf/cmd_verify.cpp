@@ -20,7 +20,7 @@ public:
     }
 
     int run() override {
-        const Spec spec = load_spec(policy_.spec);
+        const Spec spec = policy_.load_spec();
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
         const StoredReport report =
             read_report(read_text_file(report_, "give a report written by rrcf explain"), spec, report_);

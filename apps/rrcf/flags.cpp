@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "rrcf/atlas.hpp"
+#include "rrcf/clear_winner.hpp"
 #include "rrcf/output.hpp"
 
 namespace rrcf::cli {
@@ -58,22 +59,17 @@ std::uint64_t default_max_memory() {
                : std::uint64_t{1} << 34;
 }
 
-class SignalAfter final : public Policy {
+class SignalAfter final : public ForwardingPolicy {
 public:
     SignalAfter(std::unique_ptr<Policy> inner, std::uint64_t after, int signal)
-        : inner_(std::move(inner)), after_(after), signal_(signal) {}
+        : ForwardingPolicy(std::move(inner)), after_(after), signal_(signal) {}
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
-        inner_->act(states, actions);
+        inner().act(states, actions);
         if (answered_.fetch_add(states.size()) + states.size() >= after_ && !sent_.exchange(true))
             ::kill(::getpid(), signal_);
     }
-    PolicyCounters counters() const override { return inner_->counters(); }
-    bool answers_from_memory() const override { return inner_->answers_from_memory(); }
-    bool answers_concurrently() const override { return inner_->answers_concurrently(); }
-    std::vector<PolicySetting> settings() const override { return inner_->settings(); }
 
 private:
-    std::unique_ptr<Policy> inner_;
     const std::uint64_t after_;
     const int signal_;
     std::atomic<std::uint64_t> answered_{0};
@@ -117,6 +113,8 @@ void PolicyFlags::add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Optio
     cmd.add_option("--agent", agent, "Markov games: whose decision, a name or index of the spec's agents");
     cmd.add_option("--policy-timeout", policy_timeout, "programs: seconds to answer one call (default 60)")
         ->check(CLI::PositiveNumber);
+    cmd.add_option("--min-margin", min_margin,
+                   "networks: a state takes an action only when it wins by at least M (else no-clear-winner)");
     cmd.add_option("--policy-format", policy_format, policy_format_names() + " (default: from the extension)");
     cmd.add_option("--onnx-input", onnx_input, "network input tensor (default: the first)");
     cmd.add_option("--onnx-output", onnx_output, "network output tensor (default: the first)");
@@ -145,8 +143,16 @@ PolicyOptions PolicyFlags::options() const {
         throw Error("--policy-timeout", "must be a finite number of seconds, at most 1000000",
                     "e.g. --policy-timeout 120");
     o.policy_timeout_s = policy_timeout;
+    if (min_margin && !(std::isfinite(*min_margin) && *min_margin >= 0))
+        throw Error("--min-margin", "must be a finite number, at least 0", "e.g. --min-margin 0.5");
+    o.min_margin = min_margin;
     o.interrupt = &g_interrupted;
     return o;
+}
+
+Spec PolicyFlags::load_spec() const {
+    Spec s = rrcf::load_spec(spec);
+    return min_margin ? with_no_clear_winner(std::move(s), spec) : s;
 }
 
 const char* const kCfSearchHelp =

@@ -50,9 +50,11 @@ struct PolicyFlags {
     std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto", agent;
     std::size_t batch_size = 1024;
     std::uint64_t materialize_threshold = 1'000'000;
-    std::optional<double> policy_timeout;
+    std::optional<double> policy_timeout, min_margin;
     void add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Option*)>& require, bool policy_required = true);
     PolicyOptions options() const;
+    // --spec, with the no-clear-winner action when --min-margin is given.
+    Spec load_spec() const;
 };
 
 // The help of --cf-search, for every command that takes it (explain, batch, compare).

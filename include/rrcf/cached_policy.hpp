@@ -39,6 +39,10 @@ public:
     bool answers_from_memory() const override { return full_.load() || inner_->answers_from_memory(); }
     bool answers_concurrently() const override { return answers_from_memory() || inner_->answers_concurrently(); }
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
+    // Not memoized: asked for a seed or two, not for the search.
+    bool scores(std::span<const StateIndex> states, std::span<float> out) override {
+        return inner_->scores(states, out);
+    }
 
 private:
     static constexpr std::int16_t kAsking = -2;  // in dense_answers_: a call is asking the state now

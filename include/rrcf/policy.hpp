@@ -1,6 +1,7 @@
 #pragma once
 // The policy as a black box: rrcf only asks it for actions, many states at a time.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -50,6 +51,36 @@ public:
     // instance per call; false: one call at a time (a program).
     virtual bool answers_concurrently() const { return answers_from_memory(); }
     virtual std::vector<PolicySetting> settings() const { return {}; }
+    // Every action's score for each state, the numbers the action is the argmax
+    // of (a network's logits or Q-values): scores[i * actions + a]. False, the
+    // span untouched, for a policy without them (tables, programs, a network
+    // whose output is the action). Throws as act().
+    virtual bool scores(std::span<const StateIndex> states, std::span<float> scores) {
+        (void)states, (void)scores;
+        return false;
+    }
+};
+
+// A policy in front of another that forwards every question it does not
+// change, so that a question added to Policy reaches the inner policy through
+// every wrapper (a wrapper that forgot scores() hid a network's margin).
+class ForwardingPolicy : public Policy {
+public:
+    explicit ForwardingPolicy(std::unique_ptr<Policy> inner) : inner_(std::move(inner)) {}
+    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override { inner_->act(states, actions); }
+    PolicyCounters counters() const override { return inner_->counters(); }
+    bool answers_from_memory() const override { return inner_->answers_from_memory(); }
+    bool answers_concurrently() const override { return inner_->answers_concurrently(); }
+    std::vector<PolicySetting> settings() const override { return inner_->settings(); }
+    bool scores(std::span<const StateIndex> states, std::span<float> out) override {
+        return inner_->scores(states, out);
+    }
+
+protected:
+    Policy& inner() const { return *inner_; }
+
+private:
+    std::unique_ptr<Policy> inner_;
 };
 
 }  // namespace rrcf

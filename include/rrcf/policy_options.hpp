@@ -27,6 +27,8 @@ struct PolicyOptions {
     unsigned jobs = 1;                             // materializing: network calls at once (the command's --jobs)
     std::string agent;                             // Markov games: whose decision (a name or index of spec.agents)
     std::optional<double> policy_timeout_s;        // programs: seconds to answer one call (default 60)
+    std::optional<double> min_margin;              // networks: only clear winners (clear_winner.hpp); the spec
+                                                   // then ends with the no-clear-winner action
     const std::atomic<bool>* interrupt = nullptr;  // programs: stop waiting when it becomes true
     // Materializing: told the states done of the total after each batch (the loading thread).
     std::function<void(std::uint64_t done, std::uint64_t total)> progress;

@@ -35,8 +35,8 @@ PictureFormat picture_format_of(const std::string& path, const std::string& flag
 
 struct RenderOptions {
     RenderShow show = RenderShow::both;
-    std::vector<ActionId> policy;  // when not empty: every state's action, drawn lightly underneath
-    std::string policy_name;       // the underlay's policy, as the picture names it
+    std::vector<ActionId> policy = {};  // when not empty: every state's action, drawn lightly underneath
+    std::string policy_name = {};  // the underlay's policy, as the picture names it
     bool arrows = false;           // an arrow for each state's action where the picture shows it
     double scale = 1;              // PNG only: pixels per SVG unit (0.25 to 8; 2 doubles width and height)
 };

@@ -1,7 +1,9 @@
 #pragma once
 // Reports: an explanation written as JSON (stable, diffable), CSV or text.
+#include <optional>
 #include <string>
 
+#include "rrcf/decision_margin.hpp"
 #include "rrcf/output.hpp"
 
 #include "rrcf/policy_file.hpp"
@@ -25,6 +27,7 @@ struct ReportInput {
     std::string mask_path;                       // for RegionOutput::mask, as the report names it
     std::vector<PolicySetting> policy_settings;  // Policy::settings(): written under policy.settings when any
     bool terminal = false;                       // text for a terminal: each list a screenful at most
+    std::optional<DecisionMargin> margin = {};   // the seed's, when the policy supplies scores
 };
 
 // JSON: schema rrcf.report/1, keys in a fixed order, states sorted, so two runs

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/decision_margin.hpp"
 #include "rrcf/policy_file.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/spec.hpp"
@@ -55,6 +56,7 @@ struct StoredReport {
     // Keys added to rrcf.report/1 after its first writer: nullopt when absent.
     std::optional<CfSearch> cf_search;
     std::optional<bool> metric_minimal;
+    std::optional<DecisionMargin> margin;  // seed.margin and seed.tied_with, when the policy had scores
     CounterfactualStatus status = CounterfactualStatus::unknown;
     std::optional<Distance> rho;
     std::optional<Distance> nearest_invalid;

@@ -373,8 +373,9 @@ private:
             const Explanation ex = explain(spec_.space, policy_, *seed.state, o_.search);
             if (ex.stopped == StopReason::interrupted || (ex.walk && ex.walk->stopped == StopReason::interrupted))
                 return std::nullopt;  // abandoned whole, recorded by no file
-            const std::string report =
-                json_report({spec_, file_, o_.search, ex, o_.region_output, {}, policy_.settings()});
+            const std::string report = json_report(
+                {spec_, file_, o_.search, ex, o_.region_output, {}, policy_.settings(), false,
+                 decision_margin(policy_, spec_, ex.seed, ex.seed_action)});
             // The picture goes in before the report: a seed with a report is done.
             std::optional<PendingOutput> picture = o_.render ? draw(seed, report) : std::nullopt;
             PendingOutput report_file(report_path, true, report);

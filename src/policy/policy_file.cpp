@@ -5,6 +5,7 @@
 
 #include "policy/formats.hpp"
 #include "rrcf/cached_policy.hpp"
+#include "rrcf/clear_winner.hpp"
 #include "rrcf/error.hpp"
 #include "util/files.hpp"
 
@@ -120,28 +121,37 @@ namespace {
 
 // In a Markov game, the agent whose decisions a policy gives is one of its
 // settings, whatever the format, so that every report names it.
-class AgentPolicy final : public Policy {
+class AgentPolicy final : public ForwardingPolicy {
 public:
     AgentPolicy(std::unique_ptr<Policy> inner, std::string agent)
-        : inner_(std::move(inner)), agent_(std::move(agent)) {}
-    void act(std::span<const StateIndex> states, std::span<ActionId> actions) override { inner_->act(states, actions); }
-    PolicyCounters counters() const override { return inner_->counters(); }
-    bool answers_from_memory() const override { return inner_->answers_from_memory(); }
-    bool answers_concurrently() const override { return inner_->answers_concurrently(); }
+        : ForwardingPolicy(std::move(inner)), agent_(std::move(agent)) {}
     std::vector<PolicySetting> settings() const override {
-        std::vector<PolicySetting> out = inner_->settings();
+        std::vector<PolicySetting> out = inner().settings();
         out.push_back({"agent", agent_, SettingSource::flag});
         return out;
     }
 
 private:
-    std::unique_ptr<Policy> inner_;
     std::string agent_;
 };
 
 std::unique_ptr<Policy> with_agent(std::unique_ptr<Policy> policy, const Spec& spec, std::optional<std::size_t> agent) {
     if (!agent || spec.agents.empty()) return policy;
     return std::make_unique<AgentPolicy>(std::move(policy), spec.agents[*agent]);
+}
+
+// --min-margin: the network loaded for the spec without the pseudo-action,
+// answering its clear winners (behind the cache, as any network).
+std::unique_ptr<Policy> load_clear_winners(const Spec& spec, const PolicyFile& file, const PolicyOptions& options,
+                                           const PolicyFormatInfo& format) {
+    if (!format.network || format.name == std::string("exec"))
+        throw Error(file.path, "--min-margin needs the policy's scores, and this " + file.format + " policy gives only actions",
+                    "use a network whose action is the argmax of its outputs, or drop --min-margin");
+    if (spec.actions.empty() || spec.actions.back() != kNoClearWinner)
+        throw Error(file.path, "--min-margin needs the spec with its no-clear-winner action", "load it with with_no_clear_winner");
+    auto base = std::make_shared<Spec>(spec);  // the network keeps a reference to it: the wrapper owns it
+    base->actions.pop_back();
+    return clear_winners_only(base, format.load(*base, file.path, options), *options.min_margin, file.path);
 }
 
 }  // namespace
@@ -155,7 +165,8 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
                     "a " + file.format + " table holds one action per state, the spec has " +
                         std::to_string(spec.agents.size()) + " agents",
                     "use a CSV table with one action.<agent> column per agent, a network or a program");
-    auto policy = format.load(spec, file.path, options);
+    auto policy = options.min_margin ? load_clear_winners(spec, file, options, format)
+                                     : format.load(spec, file.path, options);
     if (!format.network) return with_agent(std::move(policy), spec, agent);
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);
     if (materializes(spec.space.size, options, format.name))

@@ -59,7 +59,15 @@ private:
         field("seed", {{"state", state_json(spec_.space, ex_.seed)},
                        {"index", ex_.seed},
                        {"action", ex_.seed_action},
-                       {"action_label", label(spec_, ex_.seed_action)}});
+                       {"action_label", label(spec_, ex_.seed_action)},
+                       {"margin", in_.margin ? Json(in_.margin->margin) : Json(nullptr)},
+                       {"tied_with", in_.margin ? tied_labels() : Json(nullptr)}});
+    }
+
+    Json tied_labels() const {
+        Json list = Json::array();
+        for (const ActionId a : in_.margin->tied) list.push_back(label(spec_, a));
+        return list;
     }
 
     void region() {

@@ -46,6 +46,10 @@ Listing listing(const ReportInput& in) {
                               " boundary counterfactuals not listed (--region-output " + to_string(in.region_output) +
                               ")");
     }
+    for (const PolicySetting& s : in.policy_settings)
+        if (s.key == "min_margin")
+            l.notes.push_back("--min-margin " + s.value + ": a state takes an action only when it wins by at least " +
+                              s.value + " (no exact tie); where none does, it takes no-clear-winner");
     if (in.region_output == RegionOutput::mask) {
         l.notes.push_back("region mask in " + in.mask_path);
         l.notes.push_back("minimal counterfactuals' state indices in " + minimal_path(in.mask_path));

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "report/json_field.hpp"
+#include "rrcf/clear_winner.hpp"
 #include "rrcf/error.hpp"
 
 namespace rrcf {
@@ -74,12 +75,36 @@ public:
                    std::to_string(spec_.actions.size() - 1) + ")");
         return static_cast<ActionId>(id);
     }
-    ActionId labelled(const Field& object) const {
-        const Field label = object.at("action_label");
+    ActionId labelled(const Field& object) const { return action_named(object.at("action_label")); }
+    ActionId action_named(const Field& label) const {
         const std::string text = label.string();
         for (std::size_t a = 0; a < spec_.actions.size(); ++a)
             if (spec_.actions[a] == text) return static_cast<ActionId>(a);
         label.fail("'" + text + "' is not an action of the spec");
+    }
+
+    // seed.margin and seed.tied_with (later writers; null for a policy without scores):
+    // the chosen action is the argmax, so the margin is >= 0, 0 exactly on a tie,
+    // and the tied actions come after it (the argmax takes the first).
+    std::optional<DecisionMargin> margin(const Field& seed, ActionId chosen) const {
+        const auto m = seed.optional("margin");
+        const auto tied = seed.optional("tied_with");
+        if (!m || m->is_null()) {
+            if (tied && !tied->is_null()) tied->fail("a tie without a margin");
+            return std::nullopt;
+        }
+        if (!tied || tied->is_null()) m->fail("a margin without tied_with");
+        DecisionMargin out{m->number(), {}};
+        if (out.margin < 0) m->fail("a negative margin: the action taken is the highest score's");
+        for (const Field& t : tied->items()) {
+            const ActionId a = action_named(t);
+            if (a <= chosen || (!out.tied.empty() && a <= out.tied.back()))
+                t.fail("tied actions follow the one taken, in order");
+            out.tied.push_back(a);
+        }
+        if ((out.margin == 0) != !out.tied.empty())
+            m->fail(out.margin == 0 ? "a margin of 0 with no tied action" : "tied actions with a margin above 0");
+        return out;
     }
 
     Distance distance(const Field& f) const {
@@ -145,6 +170,25 @@ void read_header(const Field& r, StoredReport& out) {
     out.complete = {complete.at("region").boolean(), complete.at("boundary").boolean(), complete.at("radius").boolean(),
                     complete.at("tied_minima").boolean()};
     if (const Field stopped = r.at("stopped"); !stopped.is_null()) out.stopped = stopped.named<StopReason>();
+}
+
+// The report's spec section names the spec's actions and factors: a report
+// made with another spec (or with --min-margin's no-clear-winner action) is
+// refused, not read against the wrong labels.
+void check_spec_section(const Spec& spec, const Field& r) {
+    const Field s = r.at("spec");
+    const Field actions = s.at("actions");
+    if (actions.strings() != spec.actions) {
+        const auto listed = actions.strings();
+        const bool margin = !listed.empty() && listed.back() == kNoClearWinner && spec.actions.size() + 1 == listed.size();
+        actions.fail(margin ? "the report was made with --min-margin (its actions end with no-clear-winner); give the same --min-margin"
+                            : "the report's actions are not the spec's; give the spec the report was made with");
+    }
+    const auto factors = s.at("factors").items();
+    bool same = factors.size() == spec.space.factors.size();
+    for (std::size_t j = 0; same && j < factors.size(); ++j)
+        same = factors[j].at("name").string() == spec.space.factors[j].name;
+    if (!same) s.at("factors").fail("the report's factors are not the spec's; give the spec the report was made with");
 }
 
 void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
@@ -240,10 +284,12 @@ StoredReport read_report(const std::string& text, const Spec& spec, const std::s
     StoredReport out;
     const SectionReader in(spec);
     read_header(r, out);
+    check_spec_section(spec, r);
     const Field seed = r.at("seed");
     out.seed = in.indexed_state(seed);
     out.seed_action = in.action(seed);
     out.seed_labelled = in.labelled(seed);
+    out.margin = in.margin(seed, out.seed_action);
     read_region(in, r, out);
     read_counterfactuals(in, r, out);
     read_targets(in, r, out);

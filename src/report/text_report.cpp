@@ -1,4 +1,5 @@
 // The text report: a short summary for a person at a terminal.
+#include <iomanip>
 #include <sstream>
 
 #include "report/listing.hpp"
@@ -34,6 +35,24 @@ std::string change_text(const Space& space, StateIndex seed, StateIndex state) {
     return out;
 }
 
+namespace {
+
+// "margin: SOUTH wins by 0.418 (its score minus the best other's)", or the exact tie.
+void margin_line(std::ostringstream& out, const ReportInput& in) {
+    if (!in.margin) return;
+    const std::string chosen = label(in.spec, in.explanation.seed_action);
+    if (in.margin->tied.empty()) {
+        out << "margin: " << chosen << " wins by " << std::setprecision(6) << in.margin->margin
+            << " (its score minus the best other's)\n";
+        return;
+    }
+    std::string others;
+    for (const ActionId a : in.margin->tied) others += (others.empty() ? "" : ", ") + label(in.spec, a);
+    out << "margin: 0, an exact tie with " << others << " (" << chosen << " taken as the first of them)\n";
+}
+
+}  // namespace
+
 std::string text_report(const ReportInput& in) {
     const Spec& spec = in.spec;
     const Explanation& ex = in.explanation;
@@ -66,6 +85,7 @@ std::string text_report(const ReportInput& in) {
         out << (ex.metric_minimal ? "metric-minimal: no invalid state nearer than ρ\n"
                                   : "not proven metric-minimal: an invalid state at distance " +
                                         std::to_string(*ex.nearest_invalid) + " (try --cf-search ball)\n");
+    margin_line(out, in);
     for (std::size_t i = 0; i < ex.targets.size(); ++i) {
         const TargetResult& t = ex.targets[i];
         out << "why not " << label(spec, t.action) << "? ";

@@ -4,9 +4,12 @@
 #include "rrcf/verify.hpp"
 
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
+#include "rrcf/decision_margin.hpp"
 #include "rrcf/validity.hpp"
 #include "util/utf8.hpp"
 
@@ -148,6 +151,27 @@ private:
         if (a != r_.seed_action)
             fail("seed " + state(r_.seed) + ": takes " + label(a) + ", not " + label(r_.seed_action));
         holds("seed " + state(r_.seed) + " takes " + label(a));
+        check_margin();
+    }
+
+    // The seed's margin, asked of the policy's scores again: the same numbers give the same margin exactly.
+    void check_margin() {
+        if (!r_.margin) return;
+        const auto m = decision_margin(policy_, spec_, r_.seed, r_.seed_action);
+        if (!m) {
+            result_.unchecked.push_back("the seed's margin (the policy gives no scores)");
+            return;
+        }
+        if (m->margin != r_.margin->margin || m->tied != r_.margin->tied)
+            fail("seed: margin " + number(r_.margin->margin) + ", but the policy's scores give " + number(m->margin) +
+                 (m->tied.empty() ? "" : " (a tie)"));
+        holds("seed: " + label(r_.seed_action) + " wins by " + number(m->margin) +
+              (m->tied.empty() ? "" : " (an exact tie)"));
+    }
+    static std::string number(double v) {
+        std::ostringstream out;
+        out << std::setprecision(17) << v;
+        return out.str();
     }
 
     void check_region() {

@@ -120,3 +120,14 @@ def main(scratch=None):
             shutil.rmtree(scratch, ignore_errors=True)
     print(f"{passed} passed, {failed} failed")
     sys.exit(1 if failed or not passed else 0)
+
+
+def flood(seed, neighbours, joins):
+    """The states reachable from `seed` through neighbours for which joins(state) holds."""
+    region, frontier = {seed}, [seed]
+    while frontier:
+        for t in neighbours(frontier.pop()):
+            if t not in region and joins(t):
+                region.add(t)
+                frontier.append(t)
+    return region

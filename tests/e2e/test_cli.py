@@ -48,7 +48,8 @@ def json_report_fields():
     rep = json.loads(r.stdout)
     check(rep["schema"] == "rrcf.report/1", "schema")
     check(list(rep)[:4] == ["schema", "tool", "spec", "policy"], "key order")
-    check(rep["seed"] == {"state": [0, 0, "R", "Y"], "index": 2, "action": 4, "action_label": "PICKUP"}, rep["seed"])
+    check(rep["seed"] == {"state": [0, 0, "R", "Y"], "index": 2, "action": 4, "action_label": "PICKUP",
+                          "margin": None, "tied_with": None}, rep["seed"])
     check(rep["mode"] == "exact" and rep["stopped"] is None, "mode")
     check(all(rep["complete"].values()), rep["complete"])
     cf = rep["counterfactuals"]
@@ -180,10 +181,11 @@ def reference_map_through_the_cli():
 
 
 def content(report):
-    """A report without the parts that name the policy or time the run."""
+    """A report without the parts that name the policy or time the run, or that only a network has (the margin)."""
     rep = json.loads(report)
     rep.pop("policy")
     rep.pop("stats")
+    rep["seed"] = {k: v for k, v in rep["seed"].items() if k not in ("margin", "tied_with")}
     return rep
 
 

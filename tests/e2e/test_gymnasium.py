@@ -13,7 +13,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, conditional, in_ci, main, skip  # noqa: E402
+from harness import check, conditional, flood, in_ci, main, skip  # noqa: E402
 
 RRCF, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 TMP = tempfile.mkdtemp(prefix="rrcf-gym-")
@@ -149,17 +149,6 @@ def value_iteration(env, gamma=0.99):
             break
         values = q.max(1)
     return q.argmax(1), q
-
-
-def flood(seed, neighbours, joins):
-    """The states reachable from `seed` through neighbours for which joins(state) holds."""
-    region, frontier = {seed}, [seed]
-    while frontier:
-        for t in neighbours(frontier.pop()):
-            if t not in region and joins(t):
-                region.add(t)
-                frontier.append(t)
-    return region
 
 
 def definitional(spec_factors, valid, action, seed):

@@ -14,7 +14,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, conditional, in_ci, main, shared_dir, skip, test  # noqa: E402
+from harness import check, conditional, flood, in_ci, main, shared_dir, skip, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-policies-")
@@ -43,10 +43,11 @@ def report(*args):
 
 
 def answer(rep):
-    """A report without what names the policy or times the run."""
+    """A report without what names the policy or times the run, or what only some policies have (a margin)."""
     rep = dict(rep)
     for key in ("policy", "stats"):
         rep.pop(key, None)
+    rep["seed"] = {k: v for k, v in rep["seed"].items() if k not in ("margin", "tied_with")}
     return rep
 
 
@@ -516,22 +517,12 @@ def a_pytorch_cnn_program_explains_as_its_table():
 
 
 TAXI_LABELS = (["R", "G", "Y", "B", "InTaxi"], ["R", "G", "Y", "B"])
+TAXI_ACTIONS = ["SOUTH", "NORTH", "EAST", "WEST", "PICKUP", "DROPOFF"]
 
 
 def every_taxi_action(policy, spec=TAXI):
     """The policy's action in each of the 500 Taxi-v3 states, by index (one batch, one step per seed)."""
-    seeds = os.path.join(TMP, "all-taxi.txt")
-    with open(seeds, "w") as f:
-        for i in range(500):
-            x, y, p, d = i // 100, i // 20 % 5, i // 4 % 5, i % 4
-            f.write(f"{x},{y},{TAXI_LABELS[0][p]},{TAXI_LABELS[1][d]}\n")
-    out = tempfile.mkdtemp(dir=TMP)
-    r = rrcf("batch", "--spec", spec, "--policy", policy, "--seeds", seeds, "--out", out, "--max-expanded", "1")
-    check(r.returncode == 3, r.stderr)  # 3: every seed stopped by its budget of one step, as asked
-    actions = {}
-    for rep in seed_reports(out):
-        actions[rep["seed"]["index"]] = rep["seed"]["action"]
-    return actions
+    return {index: rep["seed"]["action"] for index, rep in every_taxi_report(policy, spec).items()}
 
 
 def convert(py, model, out, *extra):
@@ -678,6 +669,140 @@ def check_observation_prints_what_the_network_is_fed():
                             "--observation: value 9 is out of domain for factor 'x'")):
         r = rrcf("check", "--spec", TAXI, *args)
         check(r.returncode == 2 and fragment in r.stderr and not r.stdout, r.stderr)
+
+
+def every_taxi_report(policy, spec=TAXI):
+    """The report of each of the 500 Taxi-v3 states as a seed, by index (one step of search each)."""
+    seeds = os.path.join(TMP, "all-taxi.txt")
+    with open(seeds, "w") as f:
+        for i in range(500):
+            f.write(f"{i // 100},{i // 20 % 5},{TAXI_LABELS[0][i // 4 % 5]},{TAXI_LABELS[1][i % 4]}\n")
+    out = tempfile.mkdtemp(dir=TMP)
+    r = rrcf("batch", "--spec", spec, "--policy", policy, "--seeds", seeds, "--out", out, "--max-expanded", "1")
+    check(r.returncode == 3, r.stderr)  # 3: every seed stopped by its budget of one step, as asked
+    return {rep["seed"]["index"]: rep for rep in seed_reports(out)}
+
+
+@conditional
+def margins_are_the_networks_outputs_as_torch_computes_them():
+    """seed.margin for every state of the three shipped networks equals the chosen output minus the best other as
+    PyTorch computes it from the ONNX file's own weights (Gemm, ReLU, Gemm over the one-hot state); a network
+    whose outputs tie exactly reports margin 0 and the tied actions, in the text report too."""
+    torch = torch_or_rerun("margins_are_the_networks_outputs_as_torch_computes_them")
+    if torch is None:
+        return
+    import onnx
+    from onnx import numpy_helper
+    for net in ("mlp-0", "mlp-50", "mlp-100"):
+        path = f"policies/taxi-v3/{net}.onnx"
+        weights = {i.name: torch.tensor(numpy_helper.to_array(i)) for i in onnx.load(os.path.join(SRC, path)).graph.initializer}
+        logits = torch.relu(torch.eye(500) @ weights["0.weight"].T + weights["0.bias"]) @ weights["2.weight"].T + \
+            weights["2.bias"]
+        reports = every_taxi_report(path)
+        worst = 0.0
+        for s, rep in reports.items():
+            a0 = rep["seed"]["action"]
+            others = torch.cat([logits[s][:a0], logits[s][a0 + 1:]])
+            expected = float(logits[s][a0] - others.max())
+            check(int(logits[s].argmax()) == a0 or abs(expected) < 1e-5, (net, s, "argmax"))
+            worst = max(worst, abs(rep["seed"]["margin"] - expected))
+            check(rep["seed"]["tied_with"] == [], (net, s, rep["seed"]))
+        check(len(reports) == 500 and worst < 1e-5, (net, len(reports), worst))
+    # Exact ties: zero weights, equal biases for SOUTH and EAST.
+    tied = torch.nn.Linear(500, 6)
+    with torch.no_grad():
+        tied.weight.zero_()
+        tied.bias.copy_(torch.tensor([2.0, 1.0, 2.0, 0.0, 2.0, -1.0]))
+    onnx_path = os.path.join(TMP, "tied.onnx")
+    torch.onnx.export(tied, torch.zeros(1, 500), onnx_path, input_names=["obs"], output_names=["q"],
+                      dynamic_axes={"obs": {0: "N"}, "q": {0: "N"}}, opset_version=13)
+    open(onnx_path + ".yaml", "w").write("encoding: one_hot_index\n")
+    r = rrcf("explain", "--spec", TAXI, "--policy", onnx_path, "--state", "0,1,2,1", "--format", "json")
+    check(r.returncode == 0, r.stderr)
+    seed = json.loads(r.stdout)["seed"]
+    check(seed["action_label"] == "SOUTH" and seed["margin"] == 0 and seed["tied_with"] == ["EAST", "PICKUP"], seed)
+    r = rrcf("explain", "--spec", TAXI, "--policy", onnx_path, "--state", "0,1,2,1", "--format", "text")
+    check("margin: 0, an exact tie with EAST, PICKUP (SOUTH taken as the first of them)" in r.stdout, r.stdout)
+
+
+def taxi_neighbours(i):
+    """Taxi-v3's unit perturbations of state index i: x, y by one, P and D to any other value."""
+    x, y, p, d = i // 100, i // 20 % 5, i // 4 % 5, i % 4
+    for nx, ny in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
+        if 0 <= nx < 5 and 0 <= ny < 5:
+            yield ((nx * 5 + ny) * 5 + p) * 4 + d
+    for q in range(5):
+        if q != p:
+            yield ((x * 5 + y) * 5 + q) * 4 + d
+    for e in range(4):
+        if e != d:
+            yield ((x * 5 + y) * 5 + p) * 4 + e
+
+
+def taxi_distance(i, j):
+    a, b = (i // 100, i // 20 % 5, i // 4 % 5, i % 4), (j // 100, j // 20 % 5, j // 4 % 5, j % 4)
+    return abs(a[0] - b[0]) + abs(a[1] - b[1]) + (a[2] != b[2]) + (a[3] != b[3])
+
+
+@conditional
+def min_margin_regions_hold_only_clear_winners():
+    """--min-margin M: the region is the flood fill over states where the seed action wins by at least M (by the
+    network's logits, computed with PyTorch from the ONNX weights), its minimal counterfactuals are the nearest
+    boundary states, labelled no-clear-winner exactly where no action wins by M; verify needs the same flag, the
+    atlas counts the pseudo-action, and a table is refused."""
+    torch = torch_or_rerun("min_margin_regions_hold_only_clear_winners")
+    if torch is None:
+        return
+    import onnx
+    from onnx import numpy_helper
+    path = "policies/taxi-v3/mlp-100.onnx"
+    w = {i.name: torch.tensor(numpy_helper.to_array(i)) for i in onnx.load(os.path.join(SRC, path)).graph.initializer}
+    logits = (torch.relu(torch.eye(500) @ w["0.weight"].T + w["0.bias"]) @ w["2.weight"].T + w["2.bias"]).tolist()
+
+    def clear(s, m):
+        best = max(range(6), key=lambda a: (logits[s][a], -a))
+        gaps = [float(logits[s][best]) - float(logits[s][a]) for a in range(6) if a != best]
+        return best if min(gaps) > 0 and min(gaps) >= m else 6
+
+    checked, unclear_minima, clear_seeds = 0, 0, 0
+    for m in (0.0, 0.5, 2.0):
+        for seed in range(0, 500, 37):
+            a0 = clear(seed, m)
+            state = f"{seed // 100},{seed // 20 % 5},{TAXI_LABELS[0][seed // 4 % 5]},{TAXI_LABELS[1][seed % 4]}"
+            report_path = os.path.join(TMP, f"margin-{m}-{seed}.json")
+            r = rrcf("explain", "--spec", TAXI, "--policy", path, "--state", state, "--min-margin", str(m),
+                     "--region-output", "list", "-o", report_path)
+            check(r.returncode in (0, 3), (m, seed, r.returncode, r.stderr))
+            rep = json.load(open(report_path))
+            check(rep["seed"]["action"] == a0, (m, seed, rep["seed"]))
+            region = flood(seed, taxi_neighbours, lambda t: clear(t, m) == a0)
+            listed = {((x * 5 + y) * 5 + TAXI_LABELS[0].index(p)) * 4 + TAXI_LABELS[1].index(d)
+                      for x, y, p, d in rep["region"]["states"]}
+            check(listed == region and rep["region"]["size"] == len(region), (m, seed, "region"))
+            boundary = {t for s in region for t in taxi_neighbours(s) if t not in region}
+            rho = min((taxi_distance(seed, t) for t in boundary), default=None)
+            minimal = {t for t in boundary if taxi_distance(seed, t) == rho}
+            check(rep["counterfactuals"]["rho"] == rho, (m, seed, rep["counterfactuals"]["rho"], rho))
+            check({c["index"]: c["action_label"] for c in rep["counterfactuals"]["minimal"]} ==
+                  {t: (TAXI_ACTIONS + ["no-clear-winner"])[clear(t, m)] for t in minimal}, (m, seed, "minimal"))
+            check(any(f"--min-margin {m:g}" in n for n in rep["notes"]), rep["notes"])
+            checked += 1
+            unclear_minima += sum(clear(t, m) == 6 for t in minimal)
+            clear_seeds += a0 != 6
+            if seed == 0:
+                r = rrcf("verify", report_path, "--spec", TAXI, "--policy", path, "--min-margin", str(m))
+                check(r.returncode == 0, r.stdout + r.stderr)
+                r = rrcf("verify", report_path, "--spec", TAXI, "--policy", path)
+                check(r.returncode == 2 and "no-clear-winner" in r.stderr, r.stderr)
+    check(checked == 42 and unclear_minima >= 5 and 20 <= clear_seeds < 42, (checked, unclear_minima, clear_seeds))
+    out = os.path.join(TMP, "margin-atlas")
+    r = rrcf("atlas", "--spec", TAXI, "--policy", path, "--min-margin", "2", "--out", out)
+    check(r.returncode == 0, r.stderr)
+    import numpy
+    check(numpy.load(os.path.join(out, "action.npy")).tolist() == [clear(s, 2.0) for s in range(500)], "atlas")
+    r = rrcf("explain", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--state", "0,1,2,1",
+             "--min-margin", "1")
+    check(r.returncode == 2 and "gives only actions" in r.stderr and r.stdout == "", r.stderr)
 
 
 @conditional

@@ -186,6 +186,48 @@ def a_retrained_policy_fails_the_claims_of_the_old_report():
 
 
 @test
+def a_networks_margin_is_checked_and_a_damaged_one_refused():
+    """seed.margin and seed.tied_with: verify asks the network's scores again; a margin that is not the scores' is
+    a false claim, one the argmax rules out (negative, a tie without tied actions, tied actions before the one
+    taken) a damaged report; a table's report has null there, and a network's margin checked against a table is
+    said not checked."""
+    net = "policies/taxi-v3/mlp-50.onnx"
+    path = os.path.join(TMP, "margin.json")
+    r = rrcf("explain", "--spec", TAXI, "--policy", net, "--state", "0,1,2,1", "--output", path, "--overwrite")
+    check(r.returncode == 0, r.stderr)
+    rep = json.load(open(path))
+    check(rep["seed"]["margin"] > 0 and rep["seed"]["tied_with"] == [], rep["seed"])
+    r = verify(path, policy=net)
+    check(r.returncode == 0 and f"holds        seed: SOUTH wins by {rep['seed']['margin']:.17g}"[:40] in r.stdout,
+          r.stdout)
+    imitation = os.path.join(TMP, "margin-100.json")  # mlp-100 takes the optimal table's action everywhere
+    r = rrcf("explain", "--spec", TAXI, "--policy", "policies/taxi-v3/mlp-100.onnx", "--state", "0,1,2,1",
+             "--output", imitation, "--overwrite")
+    check(r.returncode == 0, r.stderr)
+    r = verify(imitation)  # checked against the table, which has no scores
+    check(r.returncode == 0 and "the seed's margin (the policy gives no scores)" in r.stdout, r.stdout)
+    golden = json.load(open(os.path.join(SRC, "tests/golden/taxi-optimal-0_0_0_2.json")))
+    check(golden["seed"]["margin"] is None and golden["seed"]["tied_with"] is None, golden["seed"])
+
+    def edited(name, edit):
+        changed = json.loads(json.dumps(rep))
+        edit(changed["seed"])
+        out = os.path.join(TMP, f"margin-{name}.json")
+        json.dump(changed, open(out, "w"))
+        return verify(out, policy=net)
+    r = edited("higher", lambda seed: seed.update(margin=seed["margin"] + 0.5))
+    false = [line for line in r.stdout.splitlines() if line.startswith("FALSE")]
+    check(r.returncode == 1 and len(false) == 1 and "seed: margin" in false[0], r.stdout)
+    for name, edit, fragment in (
+            ("negative", lambda seed: seed.update(margin=-0.25), "seed.margin: a negative margin"),
+            ("zero", lambda seed: seed.update(margin=0), "seed.margin: a margin of 0 with no tied action"),
+            ("before", lambda seed: seed.update(margin=0, tied_with=["SOUTH"]), "tied actions follow the one taken"),
+            ("alone", lambda seed: seed.update(margin=None), "seed.tied_with: a tie without a margin")):
+        r = edited(name, edit)
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (name, r.stderr))
+
+
+@test
 def unlisted_regions_are_said_not_checked():
     out = os.path.join(TMP, "summary.json")
     r = rrcf("explain", "--spec", TAXI, "--policy", OPTIMAL, "--state", "0,1,2,1", "--region-output", "summary",

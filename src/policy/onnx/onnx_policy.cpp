@@ -233,18 +233,54 @@ public:
     bool answers_concurrently() const override { return true; }
 
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
+        run(states, [&](const Tensor& t, std::size_t first, std::size_t n) {
+            read_actions(t, states.subspan(first, n), actions.subspan(first, n));
+        });
+    }
+
+    // The outputs argmax reads, checked as act() checks them (shape, finite, in range).
+    bool scores(std::span<const StateIndex> states, std::span<float> out) override {
+        if (r_.obs.action_from != ActionFrom::argmax) return false;
+        std::vector<ActionId> checked;
+        run(states, [&](const Tensor& t, std::size_t first, std::size_t n) {
+            checked.resize(n);
+            read_actions(t, states.subspan(first, n), checked);
+            const Rows rows = rows_of(t);
+            if (rows.width != actions_)
+                throw Error(path_,
+                            "output '" + r_.output.name + "' came back with " + std::to_string(rows.width) +
+                                " values per state, the spec declares " + std::to_string(actions_) + " actions",
+                            "declare one action per network output");
+            for (std::size_t i = 0; i < n; ++i)
+                std::copy_n(t.data.data() + i * rows.stride + rows.offset, actions_, out.data() + (first + i) * actions_);
+        });
+        return true;
+    }
+
+private:
+    // Runs the network on `states`, a batch at a time: f(output, first, n).
+    template <class F>
+    void run(std::span<const StateIndex> states, F&& f) {
         Lease w(*this);
         for (std::size_t first = 0; first < states.size(); first += batch_) {
             const std::size_t n = std::min(batch_, states.size() - first);
             w->rows.resize(n * r_.width);
             for (std::size_t i = 0; i < n; ++i)
                 encode(r_.obs, space_, states[first + i], w->rows.data() + i * r_.width);
-            const Tensor t = w->backend->run(w->rows.data(), n, r_.width);
-            read_actions(t, states.subspan(first, n), actions.subspan(first, n));
+            f(w->backend->run(w->rows.data(), n, r_.width), first, n);
         }
     }
 
-private:
+    // Where state i's outputs are in the tensor: row i * stride + offset (the agent's block of a joint output).
+    struct Rows {
+        std::size_t width = 1, stride = 1, offset = 0;
+    };
+    Rows rows_of(const Tensor& t) const {
+        const std::size_t m = t.shape.size() >= 2 ? static_cast<std::size_t>(t.shape.back()) : 1;
+        const bool joint = r_.agents > 1;
+        return {m, joint ? r_.agents * m : m, joint ? *r_.agent * m : 0};
+    }
+
     void read_actions(const Tensor& t, std::span<const StateIndex> states, std::span<ActionId> actions) const {
         const std::size_t n = states.size();
         const bool joint = r_.agents > 1;
@@ -259,8 +295,8 @@ private:
                             " states; rrcf needs " + (joint ? "[N, agents, actions]" : "[N] or [N, actions]"),
                         "flatten the output in the exported graph");
         }
-        const std::size_t m = t.shape.size() >= 2 ? static_cast<std::size_t>(t.shape.back()) : 1;
-        const std::size_t row_stride = joint ? r_.agents * m : m, row_offset = joint ? *r_.agent * m : 0;
+        const Rows rows = rows_of(t);
+        const std::size_t m = rows.width, row_stride = rows.stride, row_offset = rows.offset;
         if (r_.obs.action_from == ActionFrom::value && m != 1)
             throw Error(path_,
                         "action_from: value needs an output of shape [N] or [N,1], got width " + std::to_string(m),
