@@ -39,11 +39,34 @@ def run(output, *extra):
     return elapsed, r.stderr
 
 
+def mask_bytes():
+    """The bytes of the .npy files the mask run wrote (the mask and the minimal indices)."""
+    return sum(os.path.getsize(os.path.join(TMP, n)) for n in os.listdir(TMP) if n.startswith("mask") and
+               n.endswith(".npy"))
+
+
+def disk_floor(nbytes):
+    """As many bytes written in 1 MiB writes and fsynced by Python: what any writer of these files pays."""
+    path, block = os.path.join(TMP, "floor.bin"), bytes(1 << 20)
+    start = time.perf_counter()
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    for _ in range(nbytes >> 20):
+        os.write(fd, block)
+    os.write(fd, bytes(nbytes & ((1 << 20) - 1)))
+    os.fsync(fd)
+    os.close(fd)
+    elapsed = time.perf_counter() - start
+    os.unlink(path)
+    return elapsed
+
+
 def measure():
-    times = {"summary": [], "mask": []}
+    times = {"summary": [], "mask": [], "floor": []}
     phases = {"search": [], "mask": []}
     for r in range(ROUNDS):
         for output in (("summary", "mask") if r % 2 == 0 else ("mask", "summary")):
+            if output == "mask" and r > 0:
+                times["floor"].append(disk_floor(mask_bytes()))
             elapsed, log = run(output, "-v")
             times[output].append(elapsed)
             if output == "mask":
@@ -61,11 +84,15 @@ def write(times, phases):
              "| output | wall | of which, from `-v` |", "|---|---|---|",
              f"| `summary` (the report alone) | {times['summary']:.2f} s | |",
              f"| `mask` (the report, a 100 MB mask and the minimal indices, each fsynced) | {times['mask']:.2f} s | "
-             f"search {phases['search']:.2f} s, mask written and fsynced {phases['mask']:.2f} s |", "",
+             f"search {phases['search']:.2f} s, mask written and fsynced {phases['mask']:.2f} s |",
+             f"| the floor: as many zero bytes ({mask_bytes() / 1e6:.0f} MB) written in 1 MiB writes and fsynced "
+             "(Python, same disk) | "
+             f"{times['floor']:.2f} s | |", "",
              f"Mask / summary: **{ratio:.2f}×** (target ≤ {TARGET}×: {'met' if ratio <= TARGET else 'missed'}). "
              "The mask is built a megabyte at a time from the region's bit words (a byte per state, branch-free) "
              "and written in 1 MiB writes; what remains is the kernel taking 100 MB and fsync putting it on the "
-             "disk, which rrcf does for every file it writes (docs/reliability.md)."]
+             "disk, which rrcf does for every file it writes (docs/reliability.md): the mask phase is "
+             f"{phases['mask'] / times['floor']:.2f}× the floor's write and fsync of the same bytes."]
     with open(os.path.join(ROOT, "bench", "mask.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(ROOT, "bench", "mask.json"), "w") as f:
