@@ -70,6 +70,17 @@ set(RRCF_APP_SOURCES
   apps/rrcf/cmd_status.cpp
   apps/rrcf/cmd_atlas.cpp
   apps/rrcf/cmd_compare.cpp)
+# The Python package (pip install ./python, through scikit-build-core): every
+# layer and both backends linked into one module, with the CLI's flag checks.
+if(SKBUILD)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(nanobind CONFIG REQUIRED)
+  nanobind_add_module(_rrcf python/src/rrcf_python.cpp apps/rrcf/flags.cpp)
+  target_link_libraries(_rrcf PRIVATE rrcf_lib CLI11::CLI11 spdlog::spdlog fmt::fmt)
+  install(TARGETS _rrcf LIBRARY DESTINATION rrcf)
+  return()
+endif()
+
 add_executable(rrcf ${RRCF_APP_SOURCES})
 target_link_libraries(rrcf PRIVATE rrcf_layers rrcf_backend_loaders CLI11::CLI11 spdlog::spdlog fmt::fmt)
 add_dependencies(rrcf rrcf-onnx rrcf-png)  # loaded from lib/rrcf/ beside it

@@ -30,7 +30,7 @@ python_packages=(gymnasium==1.0.0 minigrid==3.0.0 pygame==2.6.1 cloudpickle==3.1
 with_venv=0
 for option in "$@"; do
   case "$option" in
-    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml python3-venv python3-pandas
+    --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml python3-venv python3-dev python3-pandas
                              python3-matplotlib); with_venv=1 ;;
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;

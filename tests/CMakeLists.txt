@@ -84,6 +84,11 @@ foreach(check
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
 
+# The Python package, built by pip into a fresh venv (minutes the first time: the core compiles again).
+add_test(NAME python_package COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_python.py
+  $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR} --only=the_python_package_installs_and_answers_as_the_cli)
+set_tests_properties(python_package PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800)
+
 add_executable(rrcf_conformance conformance/main.cpp conformance/test_reference_regions.cpp
   conformance/test_reference_networks.cpp)
 target_link_libraries(rrcf_conformance PRIVATE rrcf_lib Catch2::Catch2 yaml-cpp)

@@ -213,7 +213,7 @@ MUTANTS = [
     ("tools/sb3_to_onnx.py", "        os.fchmod(fd, 0o666 & ~current_umask())", "        pass",
      "the converter's outputs are left at mkstemp's 0600"),
     ("tools/gym_spec.py", "        os.fchmod(fd, 0o666 & ~mask)", "        pass", "gym_spec's spec left at mkstemp's 0600"),
-    ("tools/gym_spec.py", "runs.setdefault(x, [y, y])[1] = y + 1", "runs.setdefault(x, [y, y])[1] = y",
+    ("python/rrcf/gym_spec.py", "runs.setdefault(x, [y, y])[1] = y + 1", "runs.setdefault(x, [y, y])[1] = y",
      "gym_spec's Taxi walls one row short"),
     ("tools/thesis_minigrid_imitation.py", "                n[\"objects\"].sort(key=lambda o: (o[0], o[3], o[4]))",
      "                n[\"objects\"].sort(key=lambda o: (-o[0], o[4], o[3]))",
@@ -252,6 +252,34 @@ MUTANTS = [
      "a report made with another spec's actions read against the wrong labels"),
     ("src/policy/decision_margin.cpp", "const std::size_t actions = scored_actions(spec);",
      "const std::size_t actions = spec.actions.size();", "a no-clear-winner seed given a margin against a score it has not"),
+    # the Python package
+    ("python/src/rrcf_python.cpp", "if (nb::len(answer) != actions.size())", "if (nb::len(answer) < actions.size())",
+     "a callable's extra actions ignored"),
+    ("python/src/rrcf_python.cpp", "            raised.emplace(e);\n", "",
+     "a callable's exception turned into rrcf.Error"),
+    ("python/src/rrcf_python.cpp", "actions[i] = checked(id, states[i]);", "actions[i] = static_cast<ActionId>(id);",
+     "an out-of-range action in a NumPy answer accepted"),
+    ("python/src/rrcf_python.cpp", "f.search.targets.push_back(v);", "f.search.targets = {v};",
+     "target=[A, B] keeps only the last"),
+    ("python/src/rrcf_python.cpp", "if (used == 0 || used != v.size())", "if (used == 0)",
+     "time_limit='2s' read as 2"),
+    ("python/src/rrcf_python.cpp", "            if (g_sigint.load()) PyErr_SetNone(PyExc_KeyboardInterrupt);\n", "",
+     "a callable asked on after Ctrl-C"),
+    ("python/src/rrcf_python.cpp", "    o.interrupt = interrupt.flag();\n    LoadedPolicy p = load(spec, policy, popt, f.policy.policy_format);\n    return",
+     "    LoadedPolicy p = load(spec, policy, popt, f.policy.policy_format);\n    return",
+     "Ctrl-C not seen by explain's search"),
+    ("python/src/rrcf_python.cpp", "        sigaction(SIGINT, &before_, nullptr);\n", "",
+     "Python's SIGINT handler not put back after a call"),
+    ("python/src/rrcf_python.cpp", "if (!atlas.interrupted) write_atlas_dir(", "write_atlas_dir(",
+     "an interrupted atlas written as if whole"),
+    ("python/src/rrcf_python.cpp", "if (ex.stopped) return std::string();", "",
+     "compare's interrupted search reported"),
+    ("python/rrcf/__init__.py", "strides = numpy.concatenate([numpy.cumprod(sizes[::-1])[::-1][1:], [1]])",
+     "strides = numpy.concatenate([[1], numpy.cumprod(sizes)[:-1]])", "sb3_policy's index with the first factor fastest"),
+    ("python/rrcf/__init__.py", "return out.argmax(dim=-1).cpu().numpy()", "return out.argmin(dim=-1).cpu().numpy()",
+     "torch_policy takes the worst action"),
+    ("python/rrcf/__init__.py", "return \",\".join(str(state[f]) for f in spec.factors)",
+     "return \",\".join(str(v) for v in state.values())", "a dict state read in its own key order"),
 ]
 
 
@@ -273,6 +301,8 @@ LAYER_TESTS = [
     ("tools/thesis_minigrid_imitation.py", ["cli_thesis_minigrid_imitation", "cli_thesis_minigrid_model"]),
     ("apps/rrcf/cmd_check.cpp", ["cli_policies", "cli_thesis_minigrid_model"]),
     ("examples/ci-regression/", ["cli_ci_regression_update"]),
+    ("python/rrcf/gym_spec.py", ["cli_gymnasium_spec", "cli_gymnasium_grid_worlds", "python_package"]),
+    ("python/", ["python_package"]),
 ]
 
 
