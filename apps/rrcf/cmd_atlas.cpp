@@ -32,6 +32,8 @@ public:
                        "the slice --render draws: a state whose held factors' values it takes (default: "
                        "the first state)");
         cmd.add_option("--jobs,-j", jobs_, "threads of the distance transform (default 1)")->check(kCount);
+        cmd.add_flag("--margins", margins_,
+                     "also margin.npy: each state's decision margin (a network's chosen output minus the best other)");
         cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
     }
 
@@ -74,6 +76,7 @@ public:
                            1, "--spec", "explain seeds with rrcf explain or rrcf batch instead");
         const auto validity = make_state_filter(spec.space, spec.validity);
         const auto policy = with_test_signal(load_policy(spec, file, popt));
+        const AtlasMargins margins = margins_ ? atlas_margins(*policy, spec, popt.batch_size) : AtlasMargins();
         ProgressLine progress(quiet_);
         o.validity = validity.get();
         // A table answers from memory: large calls; a network or program as --batch-size says.
@@ -94,7 +97,7 @@ public:
         Atlas atlas;
         if (streamed) {
             atlas = write_streamed_atlas_dir(
-                out_, {spec, file, policy->settings()}, overwrite_,
+                out_, {spec, file, policy->settings(), margins}, overwrite_,
                 [&](AtlasStream& stream) {
                     Atlas computed = compute(&stream);
                     progress.phase("writing " + out_);  // the region labels, rho, regions.csv, atlas.json
@@ -111,7 +114,7 @@ public:
             PendingOutput picture(
                 render_, overwrite_,
                 render_atlas(picture_format_of(render_, "--render"), spec, atlas, view, at, file.path));
-            if (!write_atlas_dir(out_, {spec, file, policy->settings(), atlas}, overwrite_, &g_interrupted))
+            if (!write_atlas_dir(out_, {spec, file, policy->settings(), atlas, margins}, overwrite_, &g_interrupted))
                 return interrupted();
             picture.commit();
         }
@@ -148,7 +151,7 @@ private:
     PolicyFlags policy_;
     std::string out_, render_, colour_ = "rho", at_;
     unsigned jobs_ = 1;
-    bool overwrite_ = false, quiet_ = false;
+    bool overwrite_ = false, quiet_ = false, margins_ = false;
 };
 
 }  // namespace

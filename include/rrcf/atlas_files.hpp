@@ -3,9 +3,12 @@
 // state index (action.npy, region.npy, rho.npy, nearest.npy, the smallest
 // signed integer type that fits, -1 for an invalid state, rho -2 and nearest -1
 // where no other action lies in the slice), regions.csv, and atlas.json
-// (schema rrcf.atlas/1).
+// (schema rrcf.atlas/1); with margins, margin.npy (float64, NaN where a state
+// has none).
 #include <atomic>
+#include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -16,11 +19,23 @@
 
 namespace rrcf {
 
+// The decision margins (decision_margin.hpp) of states [first, first + n)
+// that took `actions` (-1: invalid) into `out`, NaN where there is none; called
+// in state order from the thread that asks the policy. Empty: no margin.npy.
+using AtlasMargins =
+    std::function<void(StateIndex first, std::span<const std::int16_t> actions, std::span<double> out)>;
+
+// The margins of a policy that supplies scores, asked `batch` states at a time.
+// Throws Error (--margins) at once where the policy has no scores (it asks
+// state 0's), as the function does should it answer without them later.
+AtlasMargins atlas_margins(Policy& policy, const Spec& spec, std::size_t batch);
+
 struct AtlasInput {
     const Spec& spec;
     const PolicyFile& policy;
     std::vector<PolicySetting> settings;
     const Atlas& atlas;
+    AtlasMargins margins = {};
 };
 
 // How many regions atlas.json lists as the most fragile and the most robust.
@@ -40,6 +55,7 @@ struct AtlasSource {
     const Spec& spec;
     const PolicyFile& policy;
     std::vector<PolicySetting> settings;
+    AtlasMargins margins = {};
 };
 // Computes and writes DIR at once, as write_atlas_dir: compute(stream) is to
 // run compute_atlas with `stream` as its AtlasOptions::stream, whose arrays go

@@ -110,17 +110,19 @@ def verify(report, spec, policy, **options):
     return {"holds": holds, "false_claim": false_claim or None, "checked": checked, "unchecked": unchecked}
 
 
-def atlas(spec, policy, out=None, **options):
+def atlas(spec, policy, out=None, margins=False, **options):
     """Every valid state at once, as `rrcf atlas --out` writes it: a dict of NumPy arrays over the state index
-    (action, region, rho, nearest: the .npy files), `regions` (regions.csv's columns as arrays) and `summary`
-    (atlas.json). The files are written by the CLI's own writer, into `out` (a directory that must not exist)
+    (action, region, rho, nearest: the .npy files; with margins=True also `margin`, a network's decision margin
+    per state, NaN where none), `regions` (regions.csv's columns as arrays) and `summary` (atlas.json). The files are written by the CLI's own writer, into `out` (a directory that must not exist)
     when given, else into a temporary directory removed before returning."""
     import numpy
     spec = _spec(spec)
     with tempfile.TemporaryDirectory(prefix="rrcf-atlas-") as scratch:
         where = os.fspath(out) if out is not None else os.path.join(scratch, "atlas")
-        atlas_dir(spec.path, spec._yaml, _policy(policy), where, _options(options))
+        atlas_dir(spec.path, spec._yaml, _policy(policy), where, bool(margins), _options(options))
         result = {name: numpy.load(os.path.join(where, name + ".npy")) for name in ATLAS_ARRAYS}
+        if margins:
+            result["margin"] = numpy.load(os.path.join(where, "margin.npy"))
         with open(os.path.join(where, "atlas.json")) as f:
             result["summary"] = json.load(f)
         with open(os.path.join(where, "regions.csv"), newline="") as f:

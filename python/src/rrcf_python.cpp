@@ -388,7 +388,7 @@ std::vector<std::string> explain_json(const std::string& spec_path, const std::s
 // The atlas of every valid state, written to `dir` (a directory that must not
 // exist) by the CLI's writer: the same files, byte for byte, as `rrcf atlas --out`.
 void atlas_dir(const std::string& spec_path, const std::string& spec_yaml, nb::handle policy, const std::string& dir,
-               const std::vector<std::pair<std::string, std::string>>& options) {
+               bool margins, const std::vector<std::pair<std::string, std::string>>& options) {
     const Flags f = flags_from(options);
     const Spec spec = spec_of(spec_path, spec_yaml, f.policy);
     const InterruptScope interrupt;
@@ -407,13 +407,15 @@ void atlas_dir(const std::string& spec_path, const std::string& spec_yaml, nb::h
     o.batch_size = !p.callable && is_network(p.file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
     o.interrupt = interrupt.flag();
     without_gil(p, interrupt, [&] {
+        const AtlasMargins margin_of = margins ? atlas_margins(*p.policy, spec, popt.batch_size) : AtlasMargins();
         Atlas atlas;
         try {
             atlas = compute_atlas(spec.space, *p.policy, o);
         } catch (const std::invalid_argument& e) {
             throw Error(spec.path, e.what(), "an atlas needs a smaller space");
         }
-        if (!atlas.interrupted) write_atlas_dir(dir, {spec, p.file, p.policy->settings(), atlas}, false, o.interrupt);
+        if (!atlas.interrupted)
+            write_atlas_dir(dir, {spec, p.file, p.policy->settings(), atlas, margin_of}, false, o.interrupt);
         return 0;
     });
 }

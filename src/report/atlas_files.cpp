@@ -6,13 +6,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <span>
 
 #include "report/json_text.hpp"
 #include "report/npy_writer.hpp"
+#include "rrcf/decision_margin.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
 #include "rrcf/version.hpp"
@@ -77,9 +82,15 @@ Json size_histogram(const Atlas& atlas) {
 }
 
 // What the writer counts as the per-state arrays pass through it.
+// Of margin.npy: the valid states with a margin, and those of them tied exactly (margin 0).
+struct MarginCounts {
+    std::uint64_t with_margin = 0, tied = 0;
+};
+
 struct AtlasTotals {
     std::vector<std::uint64_t> per_action;  // valid states of each action
     RhoHistogram rho;
+    std::optional<MarginCounts> margins;  // with margin.npy
 };
 
 std::string atlas_json(const AtlasInput& in, const AtlasTotals& totals) {
@@ -119,6 +130,10 @@ std::string atlas_json(const AtlasInput& in, const AtlasTotals& totals) {
                 {"rho", "rho.npy"},
                 {"nearest", "nearest.npy"},
                 {"regions", "regions.csv"}}}};
+    if (totals.margins) {
+        j["files"]["margin"] = "margin.npy";
+        j["margins"] = {{"states", totals.margins->with_margin}, {"tied", totals.margins->tied}};
+    }
     std::string out;
     report_json::emit(out, j, 0);
     return out + "\n";
@@ -222,8 +237,8 @@ void write_ints_at(const OffsetFile& file, std::uint64_t at, npy::IntType type, 
 // transform's cells to another; the rest at finish().
 class AtlasFilesWriter final : public AtlasStream {
 public:
-    AtlasFilesWriter(const fs::path& dir, const std::string& shown, const Spec& spec)
-        : dir_(dir), shown_(shown), n_(spec.space.size),
+    AtlasFilesWriter(const fs::path& dir, const std::string& shown, const Spec& spec, AtlasMargins margins)
+        : dir_(dir), shown_(shown), n_(spec.space.size), margins_(std::move(margins)),
           action_type_(npy::smallest_signed(-1, static_cast<std::int64_t>(spec.actions.size()))),
           nearest_type_(npy::smallest_signed(-1, static_cast<std::int64_t>(n_))),
           action_file_(dir / "action.npy", shown, false), nearest_file_(dir / "nearest.npy", shown, false),
@@ -234,6 +249,12 @@ public:
         nearest_file_.write(0, b.data(), b.size());
         action_at_ = a.size();
         nearest_at_ = b.size();
+        if (margins_) {
+            margin_file_.emplace(dir / "margin.npy", shown, false);
+            const std::string m = npy::header("<f8", n_);
+            margin_file_->write(0, m.data(), m.size());
+            margin_at_ = m.size();
+        }
     }
 
     void actions(StateIndex first, const std::int16_t* action, std::size_t count) override {
@@ -242,6 +263,7 @@ public:
                 ++per_action_[static_cast<std::size_t>(action[i])];
         write_ints_at(action_file_, action_at_ + first * static_cast<std::uint64_t>(action_type_.bytes), action_type_,
                       count, [&](std::uint64_t i) { return action[i]; });
+        if (margins_) write_margins(first, std::span(action, count));
     }
     void rho(StateIndex first, const std::uint32_t* rho, const std::uint32_t* nearest, std::size_t count) override {
         write_ints_at(
@@ -275,7 +297,8 @@ public:
             counter.add(rho);
             if (regions_rho) (*regions_rho)[a.region[s]].offer_rho(rho);
         });
-        const AtlasTotals totals{per_action_, counter.histogram()};
+        const AtlasTotals totals{per_action_, counter.histogram(),
+                                 margins_ ? std::optional(margin_counts_) : std::nullopt};
         const std::int64_t max_rho = totals.rho.counts.empty() ? 0 : totals.rho.counts.back().first;
         check();
         std::vector<std::uint32_t> buffer;
@@ -291,9 +314,28 @@ public:
         write_file("atlas.json", [&](const ByteSink& sink) { sink(json.data(), json.size()); });
         action_file_.close();
         nearest_file_.close();
+        if (margin_file_) margin_file_->close();
     }
 
 private:
+    // The margins of states [first, first + actions.size()), a chunk at a time, little-endian doubles in place.
+    void write_margins(StateIndex first, std::span<const std::int16_t> actions) {
+        static_assert(std::endian::native == std::endian::little);
+        constexpr std::size_t kChunk = 1 << 16;
+        std::vector<double> out;
+        for (std::size_t i = 0; i < actions.size(); i += kChunk) {
+            const std::size_t n = std::min(kChunk, actions.size() - i);
+            out.assign(n, 0.0);
+            margins_(first + i, actions.subspan(i, n), out);
+            for (std::size_t k = 0; k < n; ++k)
+                if (actions[i + k] >= 0 && !std::isnan(out[k])) {
+                    ++margin_counts_.with_margin;
+                    margin_counts_.tied += out[k] == 0;
+                }
+            margin_file_->write(margin_at_ + (first + i) * sizeof(double), out.data(), n * sizeof(double));
+        }
+    }
+
     // One file of the directory, whole: produce(sink) writes its bytes.
     template <class Produce>
     void write_file(const char* name, Produce&& produce) const {
@@ -323,8 +365,12 @@ private:
     fs::path dir_;
     std::string shown_;
     std::uint64_t n_;
+    AtlasMargins margins_;
     npy::IntType action_type_, nearest_type_;
     OffsetFile action_file_, nearest_file_, rho_file_, transform_file_;
+    std::optional<OffsetFile> margin_file_;
+    std::uint64_t margin_at_ = 0;
+    MarginCounts margin_counts_;
     std::uint64_t action_at_ = 0, nearest_at_ = 0;
     std::vector<std::uint64_t> per_action_;
 };
@@ -367,8 +413,8 @@ void write_in_staging(const std::string& dir, bool overwrite, const std::functio
 namespace {
 
 // What an atlas directory holds (rrcf.atlas/1); --overwrite replaces nothing else.
-constexpr const char* kAtlasFileNames[] = {"atlas.json", "action.npy",  "region.npy",
-                                           "rho.npy",    "nearest.npy", "regions.csv"};
+constexpr const char* kAtlasFileNames[] = {"atlas.json",  "action.npy",  "region.npy", "rho.npy",
+                                           "nearest.npy", "regions.csv", "margin.npy"};
 
 // Why DIR is not an atlas that --overwrite may replace (empty when it is one,
 // or empty): a directory of other files is never removed.
@@ -395,6 +441,31 @@ std::string not_an_atlas(const fs::path& dir) {
 
 }  // namespace
 
+AtlasMargins atlas_margins(Policy& policy, const Spec& spec, std::size_t batch) {
+    batch = std::max<std::size_t>(batch, 1);
+    AtlasMargins margins = [&policy, &spec, batch](StateIndex first, std::span<const std::int16_t> actions,
+                                                   std::span<double> out) {
+        std::vector<StateIndex> states;
+        std::vector<ActionId> chosen;
+        for (std::size_t i = 0; i < actions.size(); i += batch) {
+            const std::size_t n = std::min(batch, actions.size() - i);
+            states.resize(n);
+            chosen.resize(n);
+            for (std::size_t k = 0; k < n; ++k) {
+                states[k] = first + i + k;
+                chosen[k] = actions[i + k];
+            }
+            if (!decision_margins(policy, spec, states, chosen, out.subspan(i, n)))
+                throw Error("--margins", "the policy gives only actions, no scores to take a margin of",
+                            "margins are a network's (ONNX): drop --margins for a table or a program");
+        }
+    };
+    const std::int16_t first_action = 0;
+    double probe = 0;  // refused now, before any work, where the policy has no scores
+    margins(0, std::span(&first_action, 1), std::span(&probe, 1));
+    return margins;
+}
+
 void check_atlas_dir(const std::string& dir, bool overwrite) {
     const fs::path target = directory_path(dir);
     std::error_code ec;
@@ -420,7 +491,7 @@ bool write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrit
     try {
         write_in_staging(dir, overwrite, [&](const fs::path& staging) {
             const Atlas& a = in.atlas;
-            AtlasFilesWriter writer(staging, dir, in.spec);
+            AtlasFilesWriter writer(staging, dir, in.spec, in.margins);
             writer.actions(0, a.action.data(), a.action.size());
             writer.rho(0, a.rho.data(), a.nearest.data(), a.rho.size());
             writer.finish(in, nullptr, stop);
@@ -438,10 +509,10 @@ Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source
     const auto stop = [&] { return atlas.interrupted || (interrupt && interrupt->load()); };
     try {
         write_in_staging(dir, overwrite, [&](const fs::path& staging) {
-            AtlasFilesWriter writer(staging, dir, source.spec);
+            AtlasFilesWriter writer(staging, dir, source.spec, source.margins);
             atlas = compute(writer);
             if (stop()) throw Interrupted{};
-            writer.finish({source.spec, source.policy, source.settings, atlas}, &atlas.regions, stop);
+            writer.finish({source.spec, source.policy, source.settings, atlas, source.margins}, &atlas.regions, stop);
             if (stop()) throw Interrupted{};
         });
     } catch (const Interrupted&) {

@@ -699,8 +699,14 @@ def margins_are_the_networks_outputs_as_torch_computes_them():
         logits = torch.relu(torch.eye(500) @ weights["0.weight"].T + weights["0.bias"]) @ weights["2.weight"].T + \
             weights["2.bias"]
         reports = every_taxi_report(path)
+        out = os.path.join(TMP, f"margins-{net}")
+        r = rrcf("atlas", "--spec", TAXI, "--policy", path, "--margins", "--out", out, "--quiet", "--batch-size", "64")
+        check(r.returncode == 0, r.stderr)
+        atlas_margin = numpy_load(os.path.join(out, "margin.npy"))
+        check(json.load(open(os.path.join(out, "atlas.json")))["margins"] == {"states": 500, "tied": 0}, net)
         worst = 0.0
         for s, rep in reports.items():
+            check(float(atlas_margin[s]) == rep["seed"]["margin"], (net, s, "atlas margin"))
             a0 = rep["seed"]["action"]
             others = torch.cat([logits[s][:a0], logits[s][a0 + 1:]])
             expected = float(logits[s][a0] - others.max())
@@ -723,6 +729,19 @@ def margins_are_the_networks_outputs_as_torch_computes_them():
     check(seed["action_label"] == "SOUTH" and seed["margin"] == 0 and seed["tied_with"] == ["EAST", "PICKUP"], seed)
     r = rrcf("explain", "--spec", TAXI, "--policy", onnx_path, "--state", "0,1,2,1", "--format", "text")
     check("margin: 0, an exact tie with EAST, PICKUP (SOUTH taken as the first of them)" in r.stdout, r.stdout)
+    out = os.path.join(TMP, "margins-tied")
+    r = rrcf("atlas", "--spec", TAXI, "--policy", onnx_path, "--margins", "--out", out, "--quiet")
+    check(r.returncode == 0, r.stderr)
+    check(numpy_load(os.path.join(out, "margin.npy")).tolist() == [0.0] * 500, "tied atlas margins")
+    check(json.load(open(os.path.join(out, "atlas.json")))["margins"] == {"states": 500, "tied": 500}, "tied count")
+    out = os.path.join(TMP, "margins-table")
+    r = rrcf("atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--margins", "--out", out)
+    check(r.returncode == 2 and "no scores" in r.stderr and not os.path.exists(out), r.stderr)
+
+
+def numpy_load(path):
+    import numpy
+    return numpy.load(path)
 
 
 def taxi_neighbours(i):
@@ -796,10 +815,15 @@ def min_margin_regions_hold_only_clear_winners():
                 check(r.returncode == 2 and "no-clear-winner" in r.stderr, r.stderr)
     check(checked == 42 and unclear_minima >= 5 and 20 <= clear_seeds < 42, (checked, unclear_minima, clear_seeds))
     out = os.path.join(TMP, "margin-atlas")
-    r = rrcf("atlas", "--spec", TAXI, "--policy", path, "--min-margin", "2", "--out", out)
+    r = rrcf("atlas", "--spec", TAXI, "--policy", path, "--min-margin", "2", "--out", out, "--margins")
     check(r.returncode == 0, r.stderr)
     import numpy
     check(numpy.load(os.path.join(out, "action.npy")).tolist() == [clear(s, 2.0) for s in range(500)], "atlas")
+    margin = numpy.load(os.path.join(out, "margin.npy"))  # none where no action wins by 2: no chosen score
+    check(numpy.isnan(margin).tolist() == [clear(s, 2.0) == 6 for s in range(500)], "atlas margins' NaN")
+    check(all(margin[s] >= 2.0 for s in range(500) if clear(s, 2.0) != 6), "a clear winner's margin")
+    check(json.load(open(os.path.join(out, "atlas.json")))["margins"]["states"] ==
+          sum(clear(s, 2.0) != 6 for s in range(500)), "atlas.json's count of margins")
     r = rrcf("explain", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--state", "0,1,2,1",
              "--min-margin", "1")
     check(r.returncode == 2 and "gives only actions" in r.stderr and r.stdout == "", r.stderr)

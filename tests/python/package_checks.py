@@ -226,6 +226,14 @@ def atlas_gives_the_clis_files_as_arrays():
         rows = open(os.path.join(theirs, "regions.csv")).read().splitlines()
         check(len(ours["regions"]["size"]) == len(rows) - 1 == ours["summary"]["regions"]["count"], policy)
         check(int(ours["regions"]["size"].sum()) == ours["summary"]["valid_states"], policy)
+    ours = rrcf.atlas(TAXI, NET, margins=True)
+    theirs = cli_atlas(NET, os.path.join(TMP, "atlas-margins"), "--margins")
+    check(ours["margin"].tobytes() == numpy.load(os.path.join(theirs, "margin.npy")).tobytes(), "margins")
+    try:
+        rrcf.atlas(TAXI, TABLE, margins=True)
+        check(False, "a table's margins")
+    except rrcf.Error as e:
+        check("no scores" in str(e), e)
     kept = os.path.join(TMP, "kept-atlas")
     ours = rrcf.atlas(TAXI, act, out=kept)  # a callable equal to the table: the table's arrays
     table = rrcf.atlas(TAXI, TABLE)
@@ -280,7 +288,7 @@ def ctrl_c_interrupts_a_search_with_keyboard_interrupt():
         os.kill(os.getpid(), signal.SIGINT)  # delivered while rrcf runs: its flag, not Python's handler
         return numpy.zeros(len(positions), dtype=numpy.int64)
     for run in (lambda: rrcf.explain(TAXI, interrupting, SEEDS[0], batch_size=1),
-                lambda: rrcf.atlas(TAXI, interrupting, batch_size=1),
+                lambda: rrcf.atlas(TAXI, interrupting, out=os.path.join(TMP, "interrupted-atlas"), batch_size=1),
                 lambda: rrcf.batch(TAXI, interrupting, SEEDS, batch_size=1)):
         calls.clear()
         try:
@@ -290,6 +298,7 @@ def ctrl_c_interrupts_a_search_with_keyboard_interrupt():
             pass
         check(1 <= len(calls) <= 2, calls)  # stopped at the next question, not at the end
         check(signal.getsignal(signal.SIGINT) is handler, "Python's handler not restored")
+        check(not os.path.exists(os.path.join(TMP, "interrupted-atlas")), "an interrupted atlas left its files")
     program = os.path.join(TMP, "slow.py")
     with open(program, "w") as f:
         f.write(SLOW_PROGRAM.format(python=os.path.join(SRC, "python"), pid=os.getpid()))
