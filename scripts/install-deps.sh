@@ -13,7 +13,8 @@ packages=(
 
 # Options, any number of them:
 #   --with-tests    what `make test` needs besides: PyTorch and ONNX for the SB3 converter and the PyTorch example,
-#                   and a virtual environment .venv/ (reusing Debian's PyTorch and NumPy) with the real
+#                   Slurm and MUNGE for the real single-node cluster of tests/slurm/cluster.sh (no daemon is
+#                   started by the install), and a virtual environment .venv/ (reusing Debian's PyTorch and NumPy) with the real
 #                   environments the tests check against, pinned: see python_packages below
 #   --with-bench    what `make bench` needs besides (the per-state baseline, the generators)
 #   --with-browser  Debian's chromium, for the headless screenshot test of rendered HTML
@@ -31,7 +32,7 @@ with_venv=0
 for option in "$@"; do
   case "$option" in
     --with-tests) packages+=(python3-torch python3-onnx python3-numpy python3-yaml python3-venv python3-dev python3-pandas
-                             python3-matplotlib); with_venv=1 ;;
+                             python3-matplotlib slurm-wlm munge); with_venv=1 ;;
     --with-bench) packages+=(python3-torch python3-onnx python3-numpy time) ;;
     --with-browser) packages+=(chromium) ;;
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;

@@ -154,6 +154,12 @@ add_test(NAME cli_hostile
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_hostile.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR}
     $<TARGET_FILE:rrcf_fault_shim>)
 
+# examples/slurm/ on a real single-node Slurm (tests/slurm/cluster.sh): 500 seeds in 4 tasks, a scancel and its
+# rerun, a stepped array; skipped without slurm-wlm, failing in CI.
+add_test(NAME cli_slurm_real
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_slurm_real.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR}
+  --only=the_shipped_workflow_on_a_real_slurm)
+set_tests_properties(cli_slurm_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 # examples/slurm/ (the sbatch template and submit.sh) under a stand-in sbatch: merged equals one batch, reruns.
 add_test(NAME cli_slurm_workflow
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_slurm.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})

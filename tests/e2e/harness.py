@@ -131,3 +131,23 @@ def flood(seed, neighbours, joins):
                 region.add(t)
                 frontier.append(t)
     return region
+
+
+BATCH_VOLATILE = ("elapsed_s", "stats", "tool", "created", "out_dir", "shard", "policy_evaluations")
+
+
+def without_timing(obj):
+    """A batch file's JSON without what two runs of one batch may differ in (times, the tool, where and which shard)."""
+    if isinstance(obj, dict):
+        return {k: without_timing(v) for k, v in obj.items() if k not in BATCH_VOLATILE}
+    if isinstance(obj, list):
+        return [without_timing(v) for v in obj]
+    return obj
+
+
+def batch_reports(d):
+    """A batch directory's reports by file name, without their timings."""
+    import json
+    import os
+    return {name: without_timing(json.load(open(os.path.join(d, "reports", name))))
+            for name in sorted(os.listdir(os.path.join(d, "reports")))}

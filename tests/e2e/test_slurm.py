@@ -14,7 +14,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, main, test  # noqa: E402
+from harness import batch_reports as reports, check, main, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-slurm-")
@@ -49,20 +49,6 @@ else:
             f.write(f"{task} {code}\n")
     print(job)
 '''
-
-
-def without_timing(obj):
-    if isinstance(obj, dict):
-        return {k: without_timing(v) for k, v in obj.items()
-                if k not in ("elapsed_s", "stats", "tool", "created", "out_dir", "shard", "policy_evaluations")}
-    if isinstance(obj, list):
-        return [without_timing(v) for v in obj]
-    return obj
-
-
-def reports(d):
-    return {name: without_timing(json.load(open(os.path.join(d, "reports", name))))
-            for name in sorted(os.listdir(os.path.join(d, "reports")))}
 
 
 def setup(name):
