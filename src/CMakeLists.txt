@@ -91,6 +91,7 @@ add_library(rrcf_report
   report/text_report.cpp
   report/region_mask.cpp
   report/atlas_files.cpp
+  report/atlas_shard.cpp
   report/comparison.cpp
   report/json_field.cpp
   report/report_reader.cpp)
@@ -114,6 +115,7 @@ add_library(rrcf_batch
   batch/batch.cpp
   batch/batch_files.cpp
   batch/merge.cpp
+  batch/atlas_merge.cpp
   batch/batch_status.cpp
   batch/diff.cpp
   batch/seeds.cpp

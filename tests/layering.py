@@ -17,9 +17,9 @@ HEADERS = {
     "util": "error output spelling version",
     "spec": "spec state validity observation render_layout",
     "policy": "policy_file policy_options cached_policy inference network check decision_margin clear_winner",
-    "report": "report report_reader region_output atlas_files comparison",
+    "report": "report report_reader region_output atlas_files atlas_shard comparison",
     "render": "render",
-    "batch": "batch seeds diff checkpoint batch_status",
+    "batch": "batch seeds diff checkpoint batch_status atlas_merge",
     "verify": "verify",
 }
 LAYER_OF_HEADER = {f"rrcf/{h}.hpp": layer for layer, hs in HEADERS.items() for h in hs.split()}

@@ -10,6 +10,7 @@
 #include "progress.hpp"
 #include "rrcf/atlas.hpp"
 #include "rrcf/atlas_files.hpp"
+#include "rrcf/atlas_merge.hpp"
 #include "rrcf/render.hpp"
 #include "rrcf/state.hpp"
 #include "rrcf/validity.hpp"
@@ -32,6 +33,10 @@ public:
                        "the slice --render draws: a state whose held factors' values it takes (default: "
                        "the first state)");
         cmd.add_option("--jobs,-j", jobs_, "threads of the distance transform (default 1)")->check(kCount);
+        cmd.add_option("--shard", shard_,
+                       "K/N: ask the policy for the states of index range K of N only, into a shard directory for "
+                       "rrcf merge; auto: from Slurm or Kubernetes");
+        cmd.add_option("--shard-count", shard_count_, "N for --shard auto (the task ID is the shard)")->check(kCount);
         cmd.add_flag("--margins", margins_,
                      "also margin.npy: each state's decision margin (a network's chosen output minus the best other)");
         cmd.add_flag("--quiet,-q", quiet_, "no progress line, warnings only");
@@ -41,6 +46,7 @@ public:
     bool interruptible() const override { return true; }
 
     int run() override {
+        if (!shard_.empty()) return run_shard();
         const Stopwatch watch;
         const Spec spec = policy_.load_spec();
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
@@ -128,6 +134,40 @@ public:
     }
 
 private:
+    // --shard: the range's actions only, into a shard directory (rrcf merge finishes the atlas).
+    int run_shard() {
+        for (const auto& [set, flag] : {std::pair{!render_.empty(), "--render"},
+                                        {margins_, "--margins"},
+                                        {!at_.empty(), "--at"},
+                                        {colour_ != "rho", "--colour"}})
+            if (set)
+                throw Error(flag, "is not for a shard, which holds only its states' actions",
+                            "give it to the whole atlas, or draw the merged one with rrcf render");
+        const Shard shard = shard_ == "auto" ? shard_from_environment(shard_count_) : parse_shard(shard_);
+        const Spec spec = policy_.load_spec();
+        const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
+        PolicyOptions popt = policy_.options();
+        popt.materialize = Materialize::never;
+        popt.interrupt = &g_interrupted;
+        check_atlas_dir(out_, overwrite_);
+        const auto validity = make_state_filter(spec.space, spec.validity);
+        const auto policy = with_test_signal(load_policy(spec, file, popt));
+        ProgressLine progress(quiet_);
+        const std::size_t batch = is_network(file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
+        std::optional<AtlasShard> part = ask_atlas_shard(
+            spec, *policy, validity.get(), shard, batch, &g_interrupted, [&](std::uint64_t done, std::uint64_t total) {
+                if (progress.on()) progress.states("asking the policy", done, total, "", "states");
+            });
+        progress.clear();
+        if (!part || g_interrupted.load()) return interrupted();
+        part->policy = file;
+        part->settings = policy->settings();
+        write_atlas_shard_dir(out_, spec, *part, overwrite_);
+        spdlog::info("{}: shard {} of {}, states [{}, {})", out_, shard.index, shard.count, part->range.first,
+                     part->range.end);
+        return 0;
+    }
+
     // The transform's cells a thread holds at once while the atlas streams to
     // its files (docs/atlas.md, "Memory"): above it, slab by slab.
     static constexpr std::uint64_t kSlabBytes = std::uint64_t{32} << 20;
@@ -149,7 +189,8 @@ private:
     }
 
     PolicyFlags policy_;
-    std::string out_, render_, colour_ = "rho", at_;
+    std::string out_, render_, colour_ = "rho", at_, shard_;
+    std::optional<std::size_t> shard_count_;
     unsigned jobs_ = 1;
     bool overwrite_ = false, quiet_ = false, margins_ = false;
 };

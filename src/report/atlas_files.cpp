@@ -17,6 +17,7 @@
 
 #include "report/json_text.hpp"
 #include "report/npy_writer.hpp"
+#include "report/staged_dir.hpp"
 #include "rrcf/decision_margin.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/output.hpp"
@@ -97,9 +98,7 @@ std::string atlas_json(const AtlasInput& in, const AtlasTotals& totals) {
     const Atlas& a = in.atlas;
     const RhoHistogram& histogram = totals.rho;
     const std::vector<std::uint64_t>& per_action = totals.per_action;
-    Json policy = {{"path", in.policy.path}, {"format", in.policy.format}, {"sha256", in.policy.sha256}};
-    for (const PolicySetting& s : in.settings)
-        policy["settings"].push_back({{"key", s.key}, {"value", s.value}, {"from", to_string(s.source)}});
+    const Json policy = report_json::policy_json(in.policy, in.settings);
     Json actions = Json::array();
     for (std::size_t i = 0; i < per_action.size(); ++i)
         actions.push_back({{"action", i}, {"action_label", in.spec.actions[i]}, {"states", per_action[i]}});
@@ -375,46 +374,14 @@ private:
     std::vector<std::uint64_t> per_action_;
 };
 
-// Runs fill(staging) on a sibling of DIR, then puts it in DIR's place (an
-// existing DIR moved aside first, and back where the second rename fails).
-void write_in_staging(const std::string& dir, bool overwrite, const std::function<void(const fs::path&)>& fill) {
-    check_atlas_dir(dir, overwrite);
-    const fs::path target = directory_path(dir);
-    std::error_code ec;
-    const bool exists = fs::exists(fs::symlink_status(target, ec));
-    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    const std::string tag = "." + target.filename().string() + ".rrcf-" + std::to_string(::getpid());
-    const fs::path staging = parent / (tag + ".partial"), old = parent / (tag + ".old");
-    fs::remove_all(staging, ec);
-    if (!fs::create_directory(staging, ec))
-        throw OutputError(dir, "cannot create a directory beside it (" + ec.message() + ")",
-                          "check that its parent exists and is writable");
-    try {
-        fill(staging);
-        if (exists) fs::rename(target, old);
-        fs::rename(staging, target, ec);
-        if (ec) {
-            if (exists) fs::rename(old, target);
-            throw fs::filesystem_error("rename", staging, target, ec);
-        }
-    } catch (const fs::filesystem_error& e) {
-        fs::remove_all(staging, ec);
-        throw OutputError(dir, std::string("cannot put the atlas in place (") + e.code().message() + ")",
-                          "check the permissions of its directory");
-    } catch (...) {
-        fs::remove_all(staging, ec);
-        throw;
-    }
-    fs::remove_all(old, ec);
-}
-
 }  // namespace
 
 namespace {
 
-// What an atlas directory holds (rrcf.atlas/1); --overwrite replaces nothing else.
+// What an atlas directory (rrcf.atlas/1) or an atlas shard's (rrcf.atlas-shard/1)
+// holds; --overwrite replaces nothing else.
 constexpr const char* kAtlasFileNames[] = {"atlas.json",  "action.npy",  "region.npy", "rho.npy",
-                                           "nearest.npy", "regions.csv", "margin.npy"};
+                                           "nearest.npy", "regions.csv", "margin.npy", "atlas-shard.json"};
 
 // Why DIR is not an atlas that --overwrite may replace (empty when it is one,
 // or empty): a directory of other files is never removed.
@@ -430,11 +397,14 @@ std::string not_an_atlas(const fs::path& dir) {
     }
     if (ec) return "it cannot be listed (" + ec.message() + ")";
     if (!any) return {};
+    const bool shard = fs::exists(dir / "atlas-shard.json", ec);  // described by its own file
+    const std::string file = shard ? "atlas-shard.json" : "atlas.json";
     try {
-        const Json j = json_input::parse(files::read((dir / "atlas.json").string(), "", std::uint64_t{64} << 20));
-        if (!j.is_object() || j.value("schema", "") != "rrcf.atlas/1") return "its atlas.json is not an rrcf atlas's";
+        const Json j = json_input::parse(files::read((dir / file).string(), "", std::uint64_t{64} << 20));
+        if (!j.is_object() || j.value("schema", "") != (shard ? "rrcf.atlas-shard/1" : "rrcf.atlas/1"))
+            return "its " + file + " is not an rrcf atlas's";
     } catch (const std::exception&) {
-        return "it has no readable atlas.json";
+        return "it has no readable " + file;
     }
     return {};
 }
@@ -486,10 +456,45 @@ void check_atlas_dir(const std::string& dir, bool overwrite) {
         throw OutputError(dir, "its parent directory is not writable", "choose another --out");
 }
 
+namespace report {
+
+void write_dir_whole(const std::string& dir, bool overwrite, const std::function<void(const fs::path&)>& fill) {
+    check_atlas_dir(dir, overwrite);
+    const fs::path target = directory_path(dir);
+    std::error_code ec;
+    const bool exists = fs::exists(fs::symlink_status(target, ec));
+    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    const std::string tag = "." + target.filename().string() + ".rrcf-" + std::to_string(::getpid());
+    const fs::path staging = parent / (tag + ".partial"), old = parent / (tag + ".old");
+    fs::remove_all(staging, ec);
+    if (!fs::create_directory(staging, ec))
+        throw OutputError(dir, "cannot create a directory beside it (" + ec.message() + ")",
+                          "check that its parent exists and is writable");
+    try {
+        fill(staging);
+        if (exists) fs::rename(target, old);
+        fs::rename(staging, target, ec);
+        if (ec) {
+            if (exists) fs::rename(old, target);
+            throw fs::filesystem_error("rename", staging, target, ec);
+        }
+    } catch (const fs::filesystem_error& e) {
+        fs::remove_all(staging, ec);
+        throw OutputError(dir, std::string("cannot put the directory in place (") + e.code().message() + ")",
+                          "check the permissions of its directory");
+    } catch (...) {
+        fs::remove_all(staging, ec);
+        throw;
+    }
+    fs::remove_all(old, ec);
+}
+
+}  // namespace report
+
 bool write_atlas_dir(const std::string& dir, const AtlasInput& in, bool overwrite, const std::atomic<bool>* interrupt) {
     const auto stop = [&] { return interrupt && interrupt->load(); };
     try {
-        write_in_staging(dir, overwrite, [&](const fs::path& staging) {
+        report::write_dir_whole(dir, overwrite, [&](const fs::path& staging) {
             const Atlas& a = in.atlas;
             AtlasFilesWriter writer(staging, dir, in.spec, in.margins);
             writer.actions(0, a.action.data(), a.action.size());
@@ -508,7 +513,7 @@ Atlas write_streamed_atlas_dir(const std::string& dir, const AtlasSource& source
     Atlas atlas;
     const auto stop = [&] { return atlas.interrupted || (interrupt && interrupt->load()); };
     try {
-        write_in_staging(dir, overwrite, [&](const fs::path& staging) {
+        report::write_dir_whole(dir, overwrite, [&](const fs::path& staging) {
             AtlasFilesWriter writer(staging, dir, source.spec, source.margins);
             atlas = compute(writer);
             if (stop()) throw Interrupted{};

@@ -42,10 +42,7 @@ private:
         field("schema", "rrcf.report/1");
         field("tool", {{"name", "rrcf"}, {"version", kVersion}});
         field("spec", spec_json(spec_));
-        Json policy = {{"path", in_.policy.path}, {"format", in_.policy.format}, {"sha256", in_.policy.sha256}};
-        for (const PolicySetting& s : in_.policy_settings)
-            policy["settings"].push_back({{"key", s.key}, {"value", s.value}, {"from", to_string(s.source)}});
-        field("policy", policy);
+        field("policy", policy_json(in_.policy, in_.policy_settings));
         field("mode", to_string(ex_.mode));
         field("limits", {{"max_distance", optional_json(in_.options.max_distance)},
                          {"max_expanded", optional_json(in_.options.max_expanded)},

@@ -23,7 +23,8 @@ Json render_json(const Spec& spec) {
     const RenderLayout& L = *spec.render;
     const auto name = [&](std::size_t j) { return spec.space.factors[j].name; };
     Json r;
-    r["grid"] = {{"x", name(L.grid_x)}, {"y", name(L.grid_y)}, {"origin", L.origin_bottom ? "bottom-left" : "top-left"}};
+    r["grid"] = {
+        {"x", name(L.grid_x)}, {"y", name(L.grid_y)}, {"origin", L.origin_bottom ? "bottom-left" : "top-left"}};
     Json facets = Json::object();
     if (L.facet_rows) facets["rows"] = name(*L.facet_rows);
     if (L.facet_cols) facets["cols"] = name(*L.facet_cols);
@@ -41,6 +42,13 @@ Json render_json(const Spec& spec) {
 }
 
 }  // namespace
+
+Json policy_json(const PolicyFile& file, const std::vector<PolicySetting>& settings) {
+    Json policy = {{"path", file.path}, {"format", file.format}, {"sha256", file.sha256}};
+    for (const PolicySetting& s : settings)
+        policy["settings"].push_back({{"key", s.key}, {"value", s.value}, {"from", to_string(s.source)}});
+    return policy;
+}
 
 Json spec_json(const Spec& spec) {
     Json factors = Json::array();

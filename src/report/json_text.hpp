@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "report/json_field.hpp"
+#include "rrcf/policy.hpp"
+#include "rrcf/policy_file.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/spec.hpp"
 
@@ -87,6 +89,8 @@ private:
 Json value_json(const Factor& f, std::uint64_t p);
 Json state_json(const Space& space, StateIndex s);
 Json spec_json(const Spec& spec);
+// The policy block of a report, an atlas and an atlas shard: path, format, sha256, and its settings when it has any.
+Json policy_json(const PolicyFile& file, const std::vector<PolicySetting>& settings);
 std::string compact(const Json& j);
 // Pretty-printing for diffs: arrays of scalars and objects inside arrays stay on
 // one line, so each state and each counterfactual is one line.

@@ -232,6 +232,157 @@ def bad_atlas_setups_write_nothing():
     check(open(os.path.join(out, "action.npy"), "rb").read() != before["action.npy"], "--overwrite replaced it")
 
 
+def files_of(d):
+    return {n: open(os.path.join(d, n), "rb").read() for n in sorted(os.listdir(d))}
+
+
+def shards(spec, policy, count, name, *extra):
+    dirs = []
+    for k in range(count):
+        d = os.path.join(TMP, f"{name}-shard-{k}")
+        r = rrcf("atlas", "--spec", spec, "--policy", policy, "--shard", f"{k}/{count}", "--out", d, "--quiet", *extra)
+        check(r.returncode == 0, r.stderr)
+        dirs.append(d)
+    return dirs
+
+
+def merged(spec, dirs, out, *extra):
+    r = rrcf("merge", *dirs, "--spec", spec, "--out", out, "--quiet", *extra)
+    check(r.returncode == 0, r.stderr)
+    return files_of(out)
+
+
+@test
+def atlas_shards_merge_to_the_single_machine_atlas():
+    """rrcf atlas --shard K/N on N machines, rrcf merge --spec: the single machine's files byte for byte, for a
+    table, a network and a constrained spec, shards given in any order, N from 1 to the state count."""
+    cases = ((TAXI, "policies/taxi-v3/optimal.csv", (1, 3, 7)), (TAXI, "policies/taxi-v3/mlp-100.onnx", (4,)),
+             ("configs/taxi-v3-valid.yaml", "policies/taxi-v3/mlp-0.onnx", (2, 5)),
+             (TAXI, "policies/taxi-v3/optimal.csv", (500,)))
+    for spec, policy, counts in cases:
+        single = os.path.join(TMP, "single-" + os.path.basename(spec) + os.path.basename(policy))
+        if not os.path.exists(single):
+            atlas(spec, policy, single)
+        for count in counts:
+            name = f"{os.path.basename(spec)}-{os.path.basename(policy)}-{count}"
+            dirs = shards(spec, policy, count, name)
+            sizes = [json.load(open(os.path.join(d, "atlas-shard.json")))["end"] -
+                     json.load(open(os.path.join(d, "atlas-shard.json")))["first"] for d in dirs]
+            check(sum(sizes) == 500 and max(sizes) - min(sizes) <= 1, sizes)
+            out = os.path.join(TMP, f"{name}-merged")
+            check(merged(spec, dirs[::-1], out, "--jobs", "2") == files_of(single), (spec, policy, count))
+    # --shard auto under a Slurm array of 3 tasks, rerun-safe with --shard-count
+    dirs = []
+    for task in range(3):
+        d = os.path.join(TMP, f"auto-{task}")
+        env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_ARRAY_TASK_COUNT="1", SLURM_ARRAY_TASK_MIN=str(task),
+                   SLURM_ARRAY_TASK_MAX=str(task))
+        r = subprocess.run([RRCF, "atlas", "--spec", TAXI, "--policy", "policies/taxi-v3/optimal.csv", "--shard",
+                            "auto", "--shard-count", "3", "--out", d], cwd=SRC, env=env, capture_output=True,
+                           text=True)
+        check(r.returncode == 0, r.stderr)
+        dirs.append(d)
+    single = os.path.join(TMP, "single-taxi-v3.yamloptimal.csv")
+    check(merged(TAXI, dirs, os.path.join(TMP, "auto-merged")) == files_of(single), "--shard auto")
+
+
+@test
+def bad_atlas_shards_are_refused_and_write_nothing():
+    table, net = "policies/taxi-v3/optimal.csv", "policies/taxi-v3/mlp-50.onnx"
+    good = shards(TAXI, table, 3, "bad-base")
+    other_policy = shards(TAXI, net, 3, "bad-net")
+    other_count = shards(TAXI, table, 2, "bad-count")
+    out = os.path.join(TMP, "bad-merged")
+
+    def damaged(name, edit):
+        d = os.path.join(TMP, "bad-" + name)
+        subprocess.run(["cp", "-r", good[1], d], check=True)
+        edit(d)
+        return d
+
+    def flip_byte(d):
+        path = os.path.join(d, "action.npy")
+        data = bytearray(open(path, "rb").read())
+        data[-1] ^= 1
+        open(path, "wb").write(bytes(data))
+
+    def edit_json(key, value):
+        def edit(d):
+            path = os.path.join(d, "atlas-shard.json")
+            j = json.load(open(path))
+            j[key] = value
+            json.dump(j, open(path, "w"))
+        return edit
+
+    def resealed(value):
+        """An entry of action.npy changed and its sha256 recorded anew: only the reader's own checks can tell."""
+        def edit(d):
+            import hashlib
+            path = os.path.join(d, "action.npy")
+            data = bytearray(open(path, "rb").read())
+            data[-1] = value
+            open(path, "wb").write(bytes(data))
+            j = json.load(open(os.path.join(d, "atlas-shard.json")))
+            j["files"]["action"]["sha256"] = hashlib.sha256(bytes(data)).hexdigest()
+            json.dump(j, open(os.path.join(d, "atlas-shard.json"), "w"))
+        return edit
+
+    def truncate(d):
+        path = os.path.join(d, "action.npy")
+        data = open(path, "rb").read()
+        open(path, "wb").write(data[:-3])
+    cases = [
+        ([good[0], good[2]], "shard 1 of 3 is missing"),
+        ([good[0], good[1], good[1], good[2]], "is shard 1, as"),
+        ([good[0], other_policy[1], good[2]], "was made with another policy"),
+        ([good[0], other_count[1], good[2]], "of 2, "),
+        ([good[0], damaged("flipped", flip_byte), good[2]], "its bytes are not the ones atlas-shard.json records"),
+        ([good[0], damaged("truncated", truncate), good[2]], "its bytes are not the ones"),
+        ([good[0], damaged("no-action", resealed(0xFF)), good[2]], "has no action, yet the spec allows it"),
+        ([good[0], damaged("action-9", resealed(9)), good[2]], "is action 9, not one of the spec's"),
+        ([good[0], damaged("range", edit_json("first", 0)), good[2]], "the range is not shard 1 of 3"),
+        ([good[0], damaged("index", edit_json("shard", {"index": 3, "count": 3})), good[2]], "is no shard"),
+        ([good[0], damaged("schema", edit_json("schema", "rrcf.atlas/1")), good[2]], "not an rrcf atlas shard"),
+        ([good[0], os.path.join(TMP, "no-such-shard"), good[2]], "no-such-shard"),
+    ]
+    for dirs, fragment in cases:
+        r = rrcf("merge", *dirs, "--spec", TAXI, "--out", out)
+        check(r.returncode == 2 and fragment in r.stderr and len(r.stderr.splitlines()) == 1, (fragment, r.stderr))
+        check(not os.path.exists(out), f"{fragment}: a refused merge wrote {out}")
+    edited = os.path.join(TMP, "edited.csv")  # one path, two versions of the file: two policies
+    lines = open(os.path.join(SRC, table)).read().splitlines(keepends=True)
+    open(edited, "w").write("".join(lines))
+    before_edit = shards(TAXI, edited, 2, "bad-edited")
+    open(edited, "w").write("".join(lines[:1] + [lines[1].replace("PICKUP", "SOUTH")] + lines[2:]))
+    after_edit = shards(TAXI, edited, 2, "bad-edited-after")
+    r = rrcf("merge", before_edit[0], after_edit[1], "--spec", TAXI, "--out", out)
+    check(r.returncode == 2 and "was made with another policy" in r.stderr and not os.path.exists(out), r.stderr)
+    r = rrcf("merge", *good, "--spec", "configs/taxi-v3-valid.yaml", "--out", out)
+    check(r.returncode == 2 and "made with another spec" in r.stderr and not os.path.exists(out), r.stderr)
+    r = rrcf("merge", *good, "--out", out)
+    check(r.returncode == 2 and "--spec" in r.stderr and not os.path.exists(out), r.stderr)
+    batch = os.path.join(TMP, "a-batch")
+    r = rrcf("batch", "--spec", TAXI, "--policy", table, "--seeds", "all", "--out", batch, "--quiet",
+             "--max-expanded", "1")
+    r = rrcf("merge", batch, "--spec", TAXI, "--out", out)
+    check(r.returncode == 2 and "--spec: is for atlas shards" in r.stderr, r.stderr)
+    for flags, fragment in ((["--render", os.path.join(TMP, "s.svg")], "--render: is not for a shard"),
+                            (["--margins"], "--margins: is not for a shard"), (["--shard", "3/3"], "--shard"),
+                            (["--shard", "auto"], "--shard: auto found neither")):
+        d = os.path.join(TMP, "bad-shard-out")
+        r = rrcf("atlas", "--spec", TAXI, "--policy", net, "--out", d, *(["--shard", "0/2"] if "--shard" not in flags
+                                                                        else []), *flags)
+        check(r.returncode == 2 and fragment in r.stderr and not os.path.exists(d), (flags, r.stderr))
+    r = rrcf("atlas", "--spec", TAXI, "--policy", table, "--shard", "1/3", "--out", good[1])
+    check(r.returncode == 2 and "already exists" in r.stderr, r.stderr)
+    before = files_of(good[1])
+    r = rrcf("atlas", "--spec", TAXI, "--policy", table, "--shard", "1/3", "--out", good[1], "--overwrite")
+    check(r.returncode == 0 and files_of(good[1]) == before, r.stderr)  # the same shard again, the same bytes
+    r = rrcf("atlas", "--spec", TAXI, "--policy", table, "--shard", "1/3", "--out", batch, "--overwrite")
+    check(r.returncode == 2 and "is not an atlas rrcf wrote" in r.stderr, r.stderr)
+    check([n for n in os.listdir(TMP) if ".rrcf-" in n] == [], "staging directories left")
+
+
 @test
 def atlas_pictures_lay_out_and_colour_every_cell():
     for spec, policy, extra in ((TAXI, "policies/taxi-v3/optimal.csv", []),
