@@ -313,10 +313,10 @@ MUTANTS = [
 # prefix matches runs every entry.
 LAYER_TESTS = [  # the first prefix that matches a mutant's file
     ("src/policy/decision_margin.cpp", ["cli_decision_margins", "cli_min_margin", "cli_verify", "python_package"]),
-    ("src/report/atlas_files.cpp", ["cli_atlas", "cli_decision_margins", "cli_min_margin", "cli_compare",
-                                    "python_package"]),
-    ("src/report/atlas_shard.cpp", ["cli_atlas"]),
-    ("src/batch/atlas_merge.cpp", ["cli_atlas"]),
+    ("src/report/atlas_files.cpp", ["cli_atlas", "cli_bad_inputs", "cli_hostile", "cli_decision_margins",
+                                    "cli_min_margin", "cli_compare", "python_package"]),
+    ("src/report/atlas_shard.cpp", ["cli_atlas", "cli_bad_inputs"]),
+    ("src/batch/atlas_merge.cpp", ["cli_atlas", "cli_bad_inputs"]),
     ("src/core/", ["cli_end_to_end", "cli_atlas", "cli_constraints_targets", "conformance_taxi_reference"]),
     ("include/rrcf/space.hpp", ["cli_end_to_end", "cli_atlas", "cli_constraints_targets"]),
     ("src/spec/", ["cli_end_to_end", "cli_constraints_targets", "cli_bad_inputs", "fuzz_corpus_replay"]),

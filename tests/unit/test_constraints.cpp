@@ -3,9 +3,11 @@
 // minimum (--cf-search ball) and --target compared set by set.
 #include <catch2/catch.hpp>
 
+#include "helpers.hpp"
 #include "oracle.hpp"
 #include "random_case.hpp"
 #include "random_validity.hpp"
+#include "rrcf/checkpoint.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/spec.hpp"
 #include "rrcf/validity.hpp"
@@ -327,13 +329,16 @@ TEST_CASE("constraint errors name the line and the problem", "[constraints]") {
     REQUIRE(!invalid_reason(ok.space, ok.validity, state_index(ok.space, std::vector<std::uint64_t>{1, 0, 0})));
 }
 
-TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrupted one", "[constraints][checkpoint]") {
+TEST_CASE("a constrained search resumed from a checkpoint file ends as the uninterrupted one",
+          "[constraints][checkpoint]") {
+    const std::string dir = temp_dir();
     int resumed = 0;
     for_constrained_cases(
         11, 400, [&](std::mt19937_64& rng, int iteration, const Case& c, const RandomValidity& v, const Oracle&) {
             SearchOptions opt;
-            opt.mode = static_cast<Mode>(iteration % 2);
-            opt.cf_search = iteration % 3 ? CfSearch::region : CfSearch::ball;
+            opt.mode = static_cast<Mode>(iteration % 3);  // exact, cutoff, radius
+            if (opt.mode == Mode::radius) opt.max_distance = std::uniform_int_distribution<Distance>(0, 4)(rng);
+            opt.cf_search = iteration % 4 < 2 ? CfSearch::region : CfSearch::ball;
             const Run whole = run(c, v, opt);
             SearchOptions first = opt;
             first.keep_continuation = true;
@@ -341,11 +346,19 @@ TEST_CASE("a constrained search resumed from a checkpoint ends as the uninterrup
             const Run stopped = run(c, v, first);
             if (!stopped.ex.continuation) return;
             INFO("iteration " << iteration);
+            // Through the file, as rrcf explain --checkpoint and --resume-from go.
+            const std::string path = dir + "/c" + std::to_string(iteration);
+            CheckpointKey key;
+            key.seed = c.seed;
+            key.mode = to_string(opt.mode);
+            key.max_distance = opt.max_distance;
+            write_checkpoint(path, key, *stopped.ex.continuation, true);
+            const Continuation from = read_checkpoint(path, key);
             const auto filter = make_state_filter(c.space, v.validity);
             SearchOptions rest = opt;
             rest.validity = filter.get();
             FunctionPolicy policy([&](StateIndex s) { return c.actions[s]; });
-            const Explanation ex = resume(c.space, policy, *stopped.ex.continuation, rest);
+            const Explanation ex = resume(c.space, policy, from, rest);
             REQUIRE(states_of(ex.region) == states_of(whole.ex.region));
             REQUIRE(states_of(ex.boundary) == states_of(whole.ex.boundary));
             REQUIRE(states_of(ex.minimal) == states_of(whole.ex.minimal));
