@@ -264,6 +264,8 @@ MUTANTS = [
      "margin_of(&scores[actions * i], actions, chosen[i], nullptr)", "a batch's margins read from the wrong rows"),
     ("src/policy/decision_margin.cpp", ": std::numeric_limits<double>::quiet_NaN();", ": 0.0;",
      "a state without a margin given margin 0 (a tie)"),
+    ("src/batch/checkpoint.cpp", "c.nearest_invalid = json_optional<Distance>(head.at(\"nearest_invalid\"));",
+     "c.nearest_invalid = std::nullopt;", "a checkpoint forgets the nearest invalid state (constraints)"),
     # atlas shards and their merge
     ("src/report/atlas_shard.cpp", "return k * q + (k > longer_from ? k - longer_from : 0);", "return k * q;",
      "the remainder's states in no shard"),
