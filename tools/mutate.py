@@ -264,6 +264,9 @@ MUTANTS = [
      "margin_of(&scores[actions * i], actions, chosen[i], nullptr)", "a batch's margins read from the wrong rows"),
     ("src/policy/decision_margin.cpp", ": std::numeric_limits<double>::quiet_NaN();", ": 0.0;",
      "a state without a margin given margin 0 (a tie)"),
+    ("src/core/region_fill.cpp",
+     "if (distance_from_seed(s) == nearest && !(opt_.validity && !opt_.validity->valid(s))) ties.push_back(s);",
+     "if (distance_from_seed(s) == nearest) ties.push_back(s);", "ties found again include forbidden states"),
     ("src/batch/checkpoint.cpp", "c.nearest_invalid = json_optional<Distance>(head.at(\"nearest_invalid\"));",
      "c.nearest_invalid = std::nullopt;", "a checkpoint forgets the nearest invalid state (constraints)"),
     # atlas shards and their merge

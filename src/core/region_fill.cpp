@@ -46,11 +46,16 @@ constexpr std::uint64_t kAll = ~std::uint64_t{0};
 constexpr std::uint64_t kChunkWordsMin = 64;
 constexpr std::uint64_t kChunksPerJob = 256;
 constexpr std::uint64_t kCheckEvery = 1 << 12;  // words filled between looks at the interrupt flag
+}  // namespace
+
 // In index order the nearest counterfactuals often come late, so a thread keeps
 // at most this many ties at its nearest distance so far; past it, the ties are
 // found again at the end from the visited and region bits, and asked again
 // (policy_queries still counts distinct states).
-constexpr std::size_t kTiesKept = 1 << 16;
+std::size_t fill_testing::ties_kept = std::size_t{1} << 16;
+std::atomic<std::uint64_t> fill_testing::ties_found_again{0};
+
+namespace {
 
 // Bits [a, b) of a word, clamped to 0..64.
 std::uint64_t range_mask(std::int64_t a, std::int64_t b) {
@@ -221,7 +226,7 @@ struct FillOutput {
     std::uint64_t reported = 0;  // of which added to RegionFill::asked_
     std::vector<Counterfactual> boundary, minimal;
     bool listing = true;
-    bool ties_dropped = false;  // more than kTiesKept at `nearest`: minimal is empty
+    bool ties_dropped = false;  // more than fill_testing::ties_kept at `nearest`: minimal is empty
     std::uint64_t boundary_size = 0;
     std::optional<Distance> nearest;
     std::optional<Distance> nearest_invalid;
@@ -240,7 +245,7 @@ struct FillOutput {
             ties_dropped = false;
         }
         if (c.distance != *nearest || ties_dropped) return;
-        if (minimal.size() == kTiesKept) {
+        if (minimal.size() >= fill_testing::ties_kept) {
             ties_dropped = true;
             std::vector<Counterfactual>().swap(minimal);
             return;
@@ -600,6 +605,7 @@ void RegionFill::gather(Explanation& ex) {
 // Every counterfactual at `nearest`, from the bits: the states met, not in the
 // region, valid, at that distance. Each was asked already, and is asked again.
 void RegionFill::find_ties(Explanation& ex, Distance nearest) {
+    fill_testing::ties_found_again.fetch_add(1, std::memory_order_relaxed);
     ex.minimal.clear();
     std::vector<StateIndex> ties;
     for (std::uint64_t w = 0; w < words_; ++w)

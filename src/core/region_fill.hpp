@@ -2,9 +2,22 @@
 // Exact mode as a flood fill over bitsets (private to src/core): the robustness
 // region is the seed's connected component, so it can be found in index order,
 // a word of 64 states at a time, instead of in metric order. See region_fill.cpp.
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+
 #include "rrcf/search.hpp"
 
 namespace rrcf {
+
+// Test hooks, for the unit tests alone: how many ties at its nearest distance
+// one thread keeps before it drops them to find them again at the end (2^16),
+// and how many fills have found their ties again, so that a test can lower the
+// cap to reach that path on small spaces and show it was taken.
+namespace fill_testing {
+extern std::size_t ties_kept;
+extern std::atomic<std::uint64_t> ties_found_again;
+}  // namespace fill_testing
 
 // Whether the fill can answer these options: exact mode without a distance or
 // depth bound, count budgets, a time limit or a continuation, on a space whose

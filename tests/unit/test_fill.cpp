@@ -6,6 +6,7 @@
 #include "helpers.hpp"
 #include "oracle.hpp"
 #include "random_case.hpp"
+#include "core/region_fill.hpp"
 #include "random_validity.hpp"
 #include "rrcf/search.hpp"
 #include "rrcf/validity.hpp"
@@ -84,12 +85,14 @@ Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, co
     return ex;
 }
 
-// The fill, with one and two threads, against the definitions and the queue.
-void check_case(const Case& c, const Oracle& o, const SearchOptions& opt, const StateFilter* validity) {
+// The fill, with one and two threads, against the definitions and the queue;
+// `asked_again` as for run() (nullopt where a lowered tie cap re-asks ties).
+void check_case(const Case& c, const Oracle& o, const SearchOptions& opt, const StateFilter* validity,
+                std::optional<std::uint64_t> asked_again = 0) {
     const Explanation queue = run(c, opt, Engine::queue, 1, validity);
     for (unsigned jobs : {1u, 2u}) {
         INFO("jobs " << jobs);
-        const Explanation fill = run(c, opt, Engine::fill, jobs, validity);
+        const Explanation fill = run(c, opt, Engine::fill, jobs, validity, asked_again);
         // By the definitions: the region, its boundary, and the nearest of the boundary.
         const auto R = o.region();
         const auto C = o.boundary(R);
@@ -182,6 +185,39 @@ TEST_CASE("more ties than a thread keeps are found again, all of them, and count
         REQUIRE(fill.rho == Distance{2});
         require_same(fill, queue);
     }
+}
+
+// The cap on the ties a thread keeps, lowered for one test and put back.
+struct TiesKept {
+    explicit TiesKept(std::size_t n) : before(fill_testing::ties_kept) { fill_testing::ties_kept = n; }
+    ~TiesKept() { fill_testing::ties_kept = before; }
+    std::size_t before;
+};
+
+TEST_CASE("ties past a lowered cap are found again exactly, with constraints and two threads", "[fill][crosscheck]") {
+    // The path that needs 65,536 ties, reached on small spaces by lowering the
+    // cap to 0..3; the counter shows it taken, not left to how threads overlap.
+    std::mt19937_64 rng(36);
+    const std::uint64_t before = fill_testing::ties_found_again.load();
+    int constrained = 0;
+    for (int iteration = 0; iteration < 300; ++iteration) {
+        const TiesKept cap(static_cast<std::size_t>(iteration % 4));
+        INFO("iteration " << iteration << " cap " << fill_testing::ties_kept);
+        if (iteration % 2) {
+            Case c;
+            RandomValidity v;
+            if (!constrained_case(rng, c, v)) continue;
+            const auto filter = make_state_filter(c.space, v.validity);
+            check_case(c, Oracle{c.space, c.actions, c.seed, v.mask}, random_options(rng), filter.get(),
+                       std::nullopt);
+            ++constrained;
+        } else {
+            const Case c = iteration % 6 ? random_case(rng) : large_case(rng);
+            check_case(c, Oracle{c.space, c.actions, c.seed}, random_options(rng), nullptr, std::nullopt);
+        }
+    }
+    CHECK(constrained > 50);
+    CHECK(fill_testing::ties_found_again.load() - before > 100);  // 160 with this seed
 }
 
 TEST_CASE("an interrupted fill certifies nothing, with one thread or two", "[fill]") {
