@@ -269,6 +269,10 @@ MUTANTS = [
      "if (distance_from_seed(s) == nearest) ties.push_back(s);", "ties found again include forbidden states"),
     ("src/batch/checkpoint.cpp", "c.nearest_invalid = json_optional<Distance>(head.at(\"nearest_invalid\"));",
      "c.nearest_invalid = std::nullopt;", "a checkpoint forgets the nearest invalid state (constraints)"),
+    ("src/util/output.cpp", "if (!failure && ::fsync(fd) != 0) failure = errno;", "",
+     "an output renamed into place unsynced"),
+    ("src/report/atlas_files.cpp", "const int synced = ::fsync(fd_) != 0 ? errno : 0, closed",
+     "const int synced = 0, closed", "the atlas' files renamed into place unsynced"),
     # atlas shards and their merge
     ("src/report/atlas_shard.cpp", "return k * q + (k > longer_from ? k - longer_from : 0);", "return k * q;",
      "the remainder's states in no shard"),

@@ -7,6 +7,8 @@ SIGKILLed, and terminal escapes in a spec's labels.
 Usage: test_hostile.py RRCF_BINARY SOURCE_DIR FAULT_SHIM"""
 import json
 import os
+import shutil
+import stat
 import signal
 import subprocess
 import sys
@@ -143,6 +145,53 @@ def a_failed_rename_part_way_leaves_none_of_the_outputs():
             check(leftovers(d, before) == sorted(files), f"{what}: left {leftovers(d, before)}")
         for f in files:
             os.remove(os.path.join(d, f))
+
+
+def fails_until_it_succeeds(variable, args, target, what):
+    """Runs args with the Nth call of `variable`'s function failing, N = 1, 2, ... until a run succeeds: each
+    failing run is one error line with nothing at `target` and no staging left beside it. Returns how many
+    calls failed before."""
+    parent = os.path.dirname(target)
+    before = leftovers(parent, [])
+    for n in range(1, 60):
+        r = rrcf(*args, env=shim_env(**{variable: n}))
+        if r.returncode == 0:
+            check(os.path.exists(target), f"{what}: exit 0 and no {target}")
+            return n - 1
+        one_error(r, "cannot", f"{what}, {variable}={n}")
+        check(not os.path.exists(target), f"{what}, {variable}={n}: {target} was left")
+        check(leftovers(parent, before) == [], f"{what}, {variable}={n}: left {leftovers(parent, before)}")
+    raise AssertionError(f"{what}: still failing at the 60th call")
+
+
+@test
+def atlases_shards_merges_and_checkpoints_write_nothing_when_a_fsync_or_rename_fails():
+    """Every fsync and every rename of the directory writers (atlas, atlas shard, merge) and of a checkpoint,
+    failing in turn: one error line, nothing at the target, nothing staged beside it; then 0644 files."""
+    d = scratch("directories")
+    shard_dirs = []
+    for k in range(2):
+        shard_dirs.append(os.path.join(d, f"keep-{k}"))
+        r = rrcf("atlas", "--spec", SPEC, "--policy", TABLE, "--shard", f"{k}/2", "--out", shard_dirs[-1], "--quiet")
+        check(r.returncode == 0, r.stderr)
+    cases = {
+        "atlas": (("atlas", "--spec", SPEC, "--policy", TABLE, "--out", f"{d}/atlas", "--quiet"), f"{d}/atlas"),
+        "atlas shard": (("atlas", "--spec", SPEC, "--policy", TABLE, "--shard", "1/2", "--out", f"{d}/shard",
+                         "--quiet"), f"{d}/shard"),
+        "merge": (("merge", *shard_dirs, "--spec", SPEC, "--out", f"{d}/merged", "--quiet"), f"{d}/merged"),
+        # the checkpoint alone (the report on stdout): it is written first, on its own (docs/reliability.md)
+        "checkpoint": (("explain", "--spec", SPEC, "--policy", TABLE, "--state", "0,1,2,1", "--max-expanded", "3",
+                        "--checkpoint", f"{d}/c.ckpt"), f"{d}/c.ckpt"),
+    }
+    for what, (args, target) in cases.items():
+        fsyncs = fails_until_it_succeeds("RRCF_FAIL_FSYNC", args, target, what)
+        check(fsyncs >= 1, f"{what}: no fsync was made before it succeeded")
+        shutil.rmtree(target) if os.path.isdir(target) else os.remove(target)
+        renames = fails_until_it_succeeds("RRCF_FAIL_RENAME", args, target, what)
+        check(renames >= 1, f"{what}: no rename was made before it succeeded")
+        files = [os.path.join(target, n) for n in os.listdir(target)] if os.path.isdir(target) else [target]
+        for f in files:
+            check(stat.S_IMODE(os.stat(f).st_mode) == 0o644, f"{what}: {f} has mode {oct(os.stat(f).st_mode)}")
 
 
 PROGRAM = r'''
