@@ -8,6 +8,7 @@ import glob
 import os
 import re
 import sys
+import tempfile
 
 SRC = sys.argv[1]
 
@@ -52,6 +53,25 @@ PACKAGES = {
 MODULE_PACKAGES = {"opencv2": "src/policy/onnx/", "librsvg": "src/render/png/", "cairo": "src/render/png/"}
 KNOWN_PACKAGES = {"tbb", "openssl", "yaml-cpp", "muParser", "opencv2", "nlohmann", "spdlog", "CLI", "catch2", "librsvg",
                   "cairo"}
+# System headers of files, processes, signals and modules: only the layers that
+# do such things may include them. The core (and the spec and verify layers)
+# compute on memory only: a file or process header there is a design error
+# even when nothing of it is called yet. unistd.h and sys/mman.h serve the
+# core's anonymous memory pages (rrcf/state_array.hpp) and nothing else there.
+SYSTEM_HEADERS = {"fstream", "filesystem", "cstdio", "stdio.h", "iostream", "fcntl.h", "sys/stat.h", "unistd.h",
+                  "sys/mman.h", "dlfcn.h", "sys/wait.h", "spawn.h", "csignal", "signal.h", "sys/socket.h"}
+SYSTEM_ALLOWED = {
+    "core": set(),
+    "spec": set(),
+    "verify": set(),
+    "util": SYSTEM_HEADERS,
+    "policy": {"fstream", "filesystem", "csignal", "cstdio"},
+    "report": {"filesystem", "fcntl.h", "sys/stat.h", "unistd.h", "cstdio"},
+    "render": {"filesystem", "cstdio"},
+    "batch": {"filesystem", "iostream", "fcntl.h", "sys/stat.h", "unistd.h", "cstdio"},
+    "apps": SYSTEM_HEADERS,
+}
+SYSTEM_EXCEPTIONS = {("include/rrcf/state_array.hpp", "unistd.h"), ("include/rrcf/state_array.hpp", "sys/mman.h")}
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
@@ -85,6 +105,11 @@ def problems_of(path):
             target = name.split("/")[0]
             if target not in BELOW[layer]:
                 out.append(f"{path}:{n}: the {layer} layer includes {name}, private to {target}")
+        elif kind == "<" and name in SYSTEM_HEADERS:
+            rel = os.path.relpath(path, SRC)
+            if name not in SYSTEM_ALLOWED[layer] and (rel, name) not in SYSTEM_EXCEPTIONS:
+                out.append(f"{path}:{n}: the {layer} layer must not include <{name}> (files, processes, signals or "
+                           "modules are not its work)")
         elif kind == "<":
             package = name.split("/")[0].split(".")[0]
             if package in KNOWN_PACKAGES and package not in PACKAGES[layer]:
@@ -94,10 +119,46 @@ def problems_of(path):
     return out
 
 
+# Violations planted in a scratch tree, each of which the check must report: a
+# check that passes everything would pass the real tree too.
+PLANTED = [
+    ("src/core/planted.cpp", "#include <fstream>", "the core layer must not include <fstream>"),
+    ("src/core/planted.cpp", "#include <unistd.h>", "the core layer must not include <unistd.h>"),
+    ("src/spec/planted.cpp", "#include <dlfcn.h>", "the spec layer must not include <dlfcn.h>"),
+    ("src/core/planted.cpp", '#include "rrcf/spec.hpp"', "of the spec layer above it"),
+    ("src/core/planted.cpp", "#include <yaml-cpp/yaml.h>", "the core layer must not use yaml-cpp"),
+    ("src/report/planted.cpp", '#include "policy/table.hpp"', None),  # allowed: the policy layer is below
+]
+
+
+def planted_problems():
+    """The planted violations the check missed (and allowed includes it refused)."""
+    global SRC
+    missed = []
+    real = SRC
+    with tempfile.TemporaryDirectory() as tree:
+        SRC = tree
+        try:
+            for rel, line, expected in PLANTED:
+                path = os.path.join(tree, rel)
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+                with open(path, "w") as f:
+                    f.write(line + "\n")
+                found = problems_of(path)
+                if expected is None and found:
+                    missed.append(f"{rel}: '{line}' is allowed, yet refused: {found}")
+                elif expected is not None and not any(expected in p for p in found):
+                    missed.append(f"{rel}: '{line}' planted, not reported")
+        finally:
+            SRC = real
+    return missed
+
+
 def main():
     files = [f for pattern in ("src/**/*.[ch]pp", "include/rrcf/*.hpp", "apps/**/*.[ch]pp")
              for f in glob.glob(os.path.join(SRC, pattern), recursive=True)]
     problems = [p for f in sorted(files) for p in problems_of(f)]
+    problems += [f"the check itself: {m}" for m in planted_problems()]
     for p in problems:
         print("FAIL", p)
     print(f"{len(files)} files checked, {len(problems)} problems")
