@@ -69,7 +69,7 @@ public:
         spdlog::info("{} seed{}: {} ok, {} failed{}{}", r.seeds, r.seeds == 1 ? "" : "s", r.ok, r.failed,
                      r.resumed ? ", " + std::to_string(r.resumed) + " resumed" : "",
                      r.policy_evaluations ? ", " + std::to_string(*r.policy_evaluations) + " states answered by the " +
-                                                (is_network(file) && file.format != "exec" ? "network" : "program")
+                                                (is_computed(file) && file.format != "exec" ? "network" : "program")
                                           : "");
         return r.failed ? kExitSeedsFailed : 0;
     }

@@ -33,8 +33,9 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
 std::string policy_format_names();
 std::string policy_format_extensions();
 
-// Whether the format is a network or a program: answers cached, materialized.
-bool is_network(const PolicyFile& file);
+// Whether the policy computes its answers per call, a network or a program (not
+// a table read from memory): answers cached, asked in batches, materialized.
+bool is_computed(const PolicyFile& file);
 
 // Loads the policy for the spec's space and actions. Table entries are checked
 // against the spec as they are read (CSV, YAML, JSON) or when asked for (NPY,

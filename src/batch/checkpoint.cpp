@@ -7,6 +7,7 @@
 
 #include "report/json_field.hpp"
 
+#include <bit>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -23,6 +24,10 @@ namespace {
 constexpr const char* kMagic = "rrcf.checkpoint/2";
 constexpr const char* kOldMagic = "rrcf.checkpoint/1";
 const char* const kHint = "give a file written by rrcf explain --checkpoint";
+
+// The words are copied in host order, which the format says is little-endian:
+// a big-endian build would write files no other machine reads right.
+static_assert(std::endian::native == std::endian::little, "the checkpoint format is little-endian");
 
 class Body {
 public:
@@ -144,7 +149,7 @@ CheckpointKey checkpoint_key(const Spec& spec, const PolicyFile& policy, const P
     CheckpointKey k;
     k.spec_sha256 = spec.path.empty() ? "" : files::sha256(spec.path);
     k.policy_sha256 = policy.sha256;
-    if (is_network(policy) && std::filesystem::exists(sidecar_path(policy.path)))
+    if (is_computed(policy) && std::filesystem::exists(sidecar_path(policy.path)))
         k.sidecar_sha256 = files::sha256(sidecar_path(policy.path));
     const ObservationConfig& o = policy_options.observation;
     k.observation = "input=" + o.input.value_or("") + " output=" + o.output.value_or("") +

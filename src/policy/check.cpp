@@ -137,7 +137,7 @@ CheckResult check_policy(const Spec& spec, const PolicyFile& file, const PolicyO
     result.settings = policy->settings();
     // A table answers from memory: counted at any size. A network or a program
     // is asked every state only up to the materialize threshold.
-    if (!(format && format->network) || spec.space.size <= options.materialize_threshold)
+    if (!(format && format->computed) || spec.space.size <= options.materialize_threshold)
         result.histogram = action_histogram(spec, *policy);
     return result;
 }

@@ -13,9 +13,10 @@ struct PolicyFormatInfo {
     const char* name;        // --policy-format and the report's policy.format
     const char* extensions;  // space-separated, without the leading dot; the longest matching suffix wins
     std::unique_ptr<Policy> (*load)(const Spec& spec, const std::string& path, const PolicyOptions& options);
-    // Networks: the answers sit behind a cache (one evaluation per state) and may
-    // be materialized; describe() says what rrcf check shows of the network.
-    bool network = false;
+    // Networks and programs: the answers are computed per call, so they sit
+    // behind a cache (one evaluation per state), are asked in batches and may be
+    // materialized; describe() says what rrcf check shows of a network.
+    bool computed = false;
     NetworkSummary (*describe)(const Spec& spec, const std::string& path, const PolicyOptions& options) = nullptr;
     // Markov games: whether one file can hold several agents' decisions (--agent picks one).
     bool agents = false;

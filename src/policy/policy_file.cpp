@@ -95,7 +95,7 @@ PolicyFile identify_policy_file(const std::string& path, const std::string& over
     return file;
 }
 
-bool is_network(const PolicyFile& file) { return format_of(file).network; }
+bool is_computed(const PolicyFile& file) { return format_of(file).computed; }
 
 std::vector<ActionId> all_actions(const Spec& spec, const PolicyFile& file, const PolicyOptions& options) {
     if (spec.space.size > options.materialize_threshold)
@@ -144,7 +144,7 @@ std::unique_ptr<Policy> with_agent(std::unique_ptr<Policy> policy, const Spec& s
 // answering its clear winners (behind the cache, as any network).
 std::unique_ptr<Policy> load_clear_winners(const Spec& spec, const PolicyFile& file, const PolicyOptions& options,
                                            const PolicyFormatInfo& format) {
-    if (!format.network || format.name == std::string("exec"))
+    if (!format.computed || format.name == std::string("exec"))
         throw Error(file.path, "--min-margin needs the policy's scores, and this " + file.format + " policy gives only actions",
                     "use a network whose action is the argmax of its outputs, or drop --min-margin");
     if (spec.actions.empty() || spec.actions.back() != kNoClearWinner)
@@ -167,7 +167,7 @@ std::unique_ptr<Policy> load_policy(const Spec& spec, const PolicyFile& file, co
                     "use a CSV table with one action.<agent> column per agent, a network or a program");
     auto policy = options.min_margin ? load_clear_winners(spec, file, options, format)
                                      : format.load(spec, file.path, options);
-    if (!format.network) return with_agent(std::move(policy), spec, agent);
+    if (!format.computed) return with_agent(std::move(policy), spec, agent);
     auto cached = std::make_unique<CachedPolicy>(std::move(policy), spec.space.size);
     if (materializes(spec.space.size, options, format.name))
         cached->fill_all(options.batch_size, make_state_filter(spec.space, spec.validity).get(), options.progress,
