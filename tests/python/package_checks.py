@@ -379,6 +379,22 @@ def adapters_for_torch_and_sb3_answer_as_the_models_do():
 
 
 @test
+def the_code_blocks_of_docs_python_md_run():
+    """Every ```python block of docs/python.md, run in order in one namespace as a notebook would, from the
+    checkout (the callable's with a table it can load): what the page shows is what the package does."""
+    text = open(os.path.join(SRC, "docs", "python.md")).read()
+    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+    check(len(blocks) >= 2, len(blocks))
+    table = os.path.join(TMP, "my-actions.npy")
+    act, _ = table_callable()
+    numpy.save(table, act(numpy.array([[i // 100, i // 20 % 5, i // 4 % 5, i % 4] for i in range(500)])))
+    namespace = {}
+    for block in blocks:
+        exec(compile(block.replace('"my-actions.npy"', repr(table)), "docs/python.md", "exec"), namespace)
+    check(namespace["atlas"]["action"].shape == (500,) and namespace["report"]["region"]["size"] > 0, "the blocks")
+
+
+@test
 def the_example_runs():
     env = dict(os.environ, PYTHONPATH=REAL_WORLD) if REAL_WORLD else dict(os.environ)
     out = os.path.join(TMP, "example")
