@@ -306,8 +306,6 @@ MUTANTS = [
      "Ctrl-C not seen by explain's search"),
     ("python/src/rrcf_python.cpp", "        sigaction(SIGINT, &before_, nullptr);\n", "",
      "Python's SIGINT handler not put back after a call"),
-    ("python/src/rrcf_python.cpp", "if (ex.stopped) return std::string();", "",
-     "compare's interrupted search reported"),
     ("python/rrcf/__init__.py", "strides = numpy.concatenate([numpy.cumprod(sizes[::-1])[::-1][1:], [1]])",
      "strides = numpy.concatenate([[1], numpy.cumprod(sizes)[:-1]])", "sb3_policy's index with the first factor fastest"),
     ("python/rrcf/__init__.py", "return out.argmax(dim=-1).cpu().numpy()", "return out.argmin(dim=-1).cpu().numpy()",

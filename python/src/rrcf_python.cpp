@@ -272,7 +272,7 @@ LoadedPolicy load(const Spec& spec, nb::handle policy, const PolicyOptions& opti
     LoadedPolicy out;
     if (nb::isinstance<nb::str>(policy)) {
         out.file = identify_policy_file(nb::cast<std::string>(policy), format);
-        out.policy = load_policy(spec, out.file, options);
+        out.policy = cli::with_test_signal(load_policy(spec, out.file, options));  // RRCF_TEST_SIGNAL_AFTER, as the CLI
         return out;
     }
     if (options.min_margin) throw Error("min_margin", "needs a network's scores; a callable gives only actions");
@@ -404,7 +404,8 @@ void atlas_dir(const std::string& spec_path, const std::string& spec_yaml, nb::h
     o.jobs = f.search.jobs ? f.search.jobs : 1;
     o.validity = validity.get();
     // A table answers from memory: large calls; a network or program as batch_size says (a callable splits its own).
-    o.batch_size = !p.callable && is_computed(p.file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
+    o.batch_size =
+        !p.callable && is_computed(p.file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
     o.interrupt = interrupt.flag();
     without_gil(p, interrupt, [&] {
         const AtlasMargins margin_of = margins ? atlas_margins(*p.policy, spec, popt.batch_size) : AtlasMargins();

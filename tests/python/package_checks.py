@@ -309,6 +309,26 @@ def ctrl_c_interrupts_a_search_with_keyboard_interrupt():
     except KeyboardInterrupt:
         pass
     check(time.monotonic() - started < 10, time.monotonic() - started)  # the program sleeps 60 s
+    # A search of a table, no callable or program in it: SIGINT comes from rrcf's own test hook after the first
+    # states are answered (RRCF_TEST_SIGNAL_AFTER, as the CLI's tests use it), and only the search's own look at
+    # the flag can stop it: interrupted, the queue over 9 * 10^6 states ends in a fraction of its whole run.
+    big = os.path.join(TMP, "big.yaml")
+    open(big, "w").write("name: big\nfactors:\n  - {name: a, kind: numeric, range: [0, 2999]}\n"
+                         "  - {name: b, kind: numeric, range: [0, 2999]}\nactions: [stay, go]\n")
+    numpy.save(os.path.join(TMP, "big.npy"), numpy.zeros(9_000_000, dtype=numpy.int8))
+    started = time.monotonic()
+    rrcf.explain(big, os.path.join(TMP, "big.npy"), (0, 0), engine="queue", region_output="summary")
+    whole = time.monotonic() - started
+    os.environ["RRCF_TEST_SIGNAL_AFTER"] = "1"
+    try:
+        started = time.monotonic()
+        rrcf.explain(big, os.path.join(TMP, "big.npy"), (0, 0), engine="queue", region_output="summary")
+        check(False, "the table's search not interrupted")
+    except KeyboardInterrupt:
+        check(time.monotonic() - started < whole / 4, f"interrupted after {time.monotonic() - started:.3f} s of "
+                                                      f"{whole:.3f} s")
+    finally:
+        del os.environ["RRCF_TEST_SIGNAL_AFTER"]
     check(answer(rrcf.explain(TAXI, TABLE, SEEDS[0])) == answer(cli_report("--spec", TAXI, "--policy", TABLE,
                                                                            "--state", SEEDS[0])), "after")
     try:  # and Python's own Ctrl-C still works between calls
