@@ -13,7 +13,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, conditional, flood, in_ci, main, skip  # noqa: E402
+from harness import SKIPPED, check, conditional, flood, in_ci, main, skip  # noqa: E402
 
 RRCF, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 TMP = tempfile.mkdtemp(prefix="rrcf-gym-")
@@ -35,6 +35,8 @@ def under_the_venv(name):
         skip(f"{venv} is absent (scripts/install-deps.sh --with-tests makes it)")
     r = subprocess.run([venv, os.path.abspath(__file__), RRCF, SRC, f"--only={name}"], capture_output=True, text=True,
                        timeout=600)
+    if r.returncode == SKIPPED:  # the run under the venv skipped (no ../shared): so does this one, for its reason
+        skip(r.stdout.strip().splitlines()[-1] if r.stdout.strip() else f"skipped under {venv}")
     check(r.returncode == 0, f"under {venv}: {r.stdout}{r.stderr}")
     return False
 

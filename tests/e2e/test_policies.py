@@ -14,7 +14,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, conditional, flood, in_ci, main, shared_dir, skip, test  # noqa: E402
+from harness import SKIPPED, check, conditional, flood, in_ci, main, shared_dir, skip, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-policies-")
@@ -491,6 +491,8 @@ def torch_or_rerun(name):
         import torch
         return torch
     r = subprocess.run([py, __file__, RRCF, SRC, f"--only={name}"], capture_output=True, text=True)
+    if r.returncode == SKIPPED:  # the rerun skipped (no ../shared): so does this run, for its reason
+        skip(r.stdout.strip().splitlines()[-1] if r.stdout.strip() else f"skipped under {py}")
     check(r.returncode == 0, r.stdout + r.stderr)
     return None
 
