@@ -85,8 +85,7 @@ public:
         const AtlasMargins margins = margins_ ? atlas_margins(*policy, spec, popt.batch_size) : AtlasMargins();
         ProgressLine progress(quiet_);
         o.validity = validity.get();
-        // A table answers from memory: large calls; a network or program as --batch-size says.
-        o.batch_size = is_computed(file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
+        o.batch_size = atlas_batch_size(file, popt);
         o.interrupt = &g_interrupted;
         if (progress.on())
             o.progress = [&progress](const char* phase, std::uint64_t done, std::uint64_t total, const char* unit) {
@@ -153,7 +152,7 @@ private:
         const auto validity = make_state_filter(spec.space, spec.validity);
         const auto policy = with_test_signal(load_policy(spec, file, popt));
         ProgressLine progress(quiet_);
-        const std::size_t batch = is_computed(file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
+        const std::size_t batch = atlas_batch_size(file, popt);
         std::optional<AtlasShard> part = ask_atlas_shard(
             spec, *policy, validity.get(), shard, batch, &g_interrupted, [&](std::uint64_t done, std::uint64_t total) {
                 if (progress.on()) progress.states("asking the policy", done, total, "", "states");

@@ -246,6 +246,10 @@ PendingOutput picture_output(const std::string& path, const std::string& flag, c
     return PendingOutput(path, overwrite, render_picture(picture_format_of(path, flag), spec, report, o, source));
 }
 
+std::size_t atlas_batch_size(const PolicyFile& file, const PolicyOptions& options) {
+    return is_computed(file) ? std::max<std::size_t>(options.batch_size, 1) : std::size_t{1} << 16;
+}
+
 void check_atlas_memory(const Spec& spec, std::uint64_t bytes, std::size_t atlases, const char* flag,
                         const char* hint) {
     const Space& space = spec.space;

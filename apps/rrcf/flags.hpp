@@ -111,6 +111,10 @@ void check_engine(const Space& space, const SearchOptions& options);
 // naming `flag`, with `hint`, before any work.
 void check_atlas_memory(const Spec& spec, std::uint64_t bytes, std::size_t atlases, const char* flag, const char* hint);
 
+// States per policy call when an atlas asks every state: a table answers from
+// memory, so large calls; a network or program as --batch-size says.
+std::size_t atlas_batch_size(const PolicyFile& file, const PolicyOptions& options);
+
 // A picture file in the format its extension names (else rrcf::Error(flag)),
 // staged; commit() puts it in place.
 PendingOutput picture_output(const std::string& path, const std::string& flag, const Spec& spec,

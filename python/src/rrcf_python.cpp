@@ -403,9 +403,8 @@ void atlas_dir(const std::string& spec_path, const std::string& spec_yaml, nb::h
     AtlasOptions o;
     o.jobs = f.search.jobs ? f.search.jobs : 1;
     o.validity = validity.get();
-    // A table answers from memory: large calls; a network or program as batch_size says (a callable splits its own).
-    o.batch_size =
-        !p.callable && is_computed(p.file) ? std::max<std::size_t>(popt.batch_size, 1) : std::size_t{1} << 16;
+    // As the CLI's; a callable splits its own calls by batch_size.
+    o.batch_size = p.callable ? std::size_t{1} << 16 : cli::atlas_batch_size(p.file, popt);
     o.interrupt = interrupt.flag();
     without_gil(p, interrupt, [&] {
         const AtlasMargins margin_of = margins ? atlas_margins(*p.policy, spec, popt.batch_size) : AtlasMargins();
