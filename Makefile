@@ -91,13 +91,14 @@ mutate: deps
 bench: deps
 	@scripts/install-deps.sh --with-bench
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
-	@cmake --build $(BUILD) --target rrcf rrcf_bench_inference rrcf_bench_protocol rrcf_bench_linked -j $(JOBS)
+	@cmake --build $(BUILD) --target rrcf rrcf_bench_inference rrcf_bench_protocol rrcf_bench_backends rrcf_bench_linked -j $(JOBS)
 	/usr/bin/python3 bench/run.py $(BUILD)
 	/usr/bin/python3 bench/constraints.py $(BUILD)
 	/usr/bin/python3 bench/protocol.py $(BUILD)
 	/usr/bin/python3 bench/atlas.py $(BUILD)
 	/usr/bin/python3 bench/start.py $(BUILD)
 	/usr/bin/python3 bench/mask.py $(BUILD)
+	/usr/bin/python3 bench/backends.py $(BUILD)
 	@test -x $(BUILD)/python-venv/bin/python || { echo "bench/python.py skipped: make test installs the package into $(BUILD)/python-venv"; exit 0; }; \
 	  cd bench && ../$(BUILD)/python-venv/bin/python python.py ../$(BUILD)
 

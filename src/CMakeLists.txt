@@ -61,11 +61,13 @@ target_link_libraries(rrcf_spec PUBLIC rrcf_core rrcf_util yaml-cpp PRIVATE mupa
 
 add_library(rrcf_policy_onnx
   policy/onnx/onnx_model.cpp
+  policy/onnx/dense_network.cpp
   policy/onnx/onnx_policy.cpp
+  policy/onnx/native_backend.cpp
   policy/onnx/opencv_backend.cpp
   policy/onnx/onnx_backend.cpp)
-target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
-target_link_libraries(rrcf_policy_onnx PUBLIC rrcf_spec PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB})
+target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR} ${OPENBLAS_INCLUDE_DIR})
+target_link_libraries(rrcf_policy_onnx PUBLIC rrcf_spec PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB} ${OPENBLAS_LIB})
 
 add_library(rrcf_policy
   policy/formats.cpp

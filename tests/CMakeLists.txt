@@ -35,6 +35,7 @@ add_executable(rrcf_tests
   unit/test_atlas.cpp
   unit/test_fill.cpp
   unit/test_inputs.cpp
+  unit/test_native.cpp
 )
 target_link_libraries(rrcf_tests PRIVATE rrcf_lib Catch2::Catch2)
 target_include_directories(rrcf_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -74,7 +75,8 @@ foreach(check
     "cli_minigrid_egocentric_view:test_gymnasium.py:the_example_cnns_view_is_minigrids_own"
     "cli_thesis_minigrid_imitation:test_gymnasium.py:the_imitation_of_the_thesis_code_reproduces_tables_8_4_to_8_6"
     "cli_thesis_minigrid_sb3_predict:test_gymnasium.py:the_thesis_model_run_by_sb3_itself_answers_as_its_converted_network"
-    "cli_thesis_minigrid_model:test_gymnasium.py:the_thesis_minigrid_model_is_fed_the_observation_minigrid_and_the_thesis_wrapper_make")
+    "cli_thesis_minigrid_model:test_gymnasium.py:the_thesis_minigrid_model_is_fed_the_observation_minigrid_and_the_thesis_wrapper_make"
+    "cli_backends_reference:test_backends.py:the_thesis_reference_networks_run_alike_on_both_runtimes")
   string(REPLACE ":" ";" parts "${check}")
   list(GET parts 0 name)
   list(GET parts 1 script)
@@ -104,6 +106,9 @@ add_test(NAME cli_batch_merge_diff
 add_test(NAME cli_policies
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_policies.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 
+add_test(NAME cli_backends
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_backends.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_backends PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli_render
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_render.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 

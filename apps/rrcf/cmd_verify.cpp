@@ -24,7 +24,7 @@ public:
         const PolicyFile file = identify_policy_file(policy_.policy, policy_.policy_format);
         const StoredReport report =
             read_report(read_text_file(report_, "give a report written by rrcf explain"), spec, report_);
-        const auto policy = load_policy(spec, file, policy_.options());
+        const auto policy = load_policy(spec, file, options_to_reproduce(report, policy_.options()));
         const VerifyResult r = verify_report(spec, *policy, report);
         for (const std::string& line : r.checked) std::cout << "holds        " << line << "\n";
         for (const std::string& line : r.unchecked) std::cout << "not checked  " << line << "\n";

@@ -121,6 +121,8 @@ void PolicyFlags::add(CLI::App& cmd, const std::function<CLI::Option*(CLI::Optio
     cmd.add_option("--encoding", encoding, name_bars<Encoding>());
     cmd.add_option("--action-from", action_from, name_bars<ActionFrom>() + " (default argmax)");
     cmd.add_option("--batch-size", batch_size, "states per network call (default 1024)")->check(kCount);
+    cmd.add_option("--backend", backend,
+                   name_bars<Backend>() + " (default auto: native for dense networks, else opencv); docs/policies.md#backends");
     cmd.add_option("--materialize", materialize,
                    name_bars<Materialize>() + " (default auto): compute the whole network table first");
     cmd.add_option("--materialize-threshold", materialize_threshold,
@@ -138,6 +140,7 @@ PolicyOptions PolicyFlags::options() const {
     o.batch_size = batch_size;
     o.materialize = parse_named<Materialize>(materialize, "--materialize");
     o.materialize_threshold = materialize_threshold;
+    o.backend = parse_named<Backend>(backend, "--backend");
     o.agent = agent;
     if (policy_timeout && !(std::isfinite(*policy_timeout) && *policy_timeout <= 1e6))
         throw Error("--policy-timeout", "must be a finite number of seconds, at most 1000000",

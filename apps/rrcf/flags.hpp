@@ -47,7 +47,7 @@ E parse_named(const std::string& text, const char* flag) {
 // --spec, --policy and how a network policy is run: explain, batch, check, verify.
 struct PolicyFlags {
     std::string spec, policy, policy_format;
-    std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto", agent;
+    std::string onnx_input, onnx_output, encoding, action_from, materialize = "auto", backend = "auto", agent;
     std::size_t batch_size = 1024;
     std::uint64_t materialize_threshold = 1'000'000;
     std::optional<double> policy_timeout, min_margin;

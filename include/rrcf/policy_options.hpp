@@ -18,11 +18,19 @@ inline constexpr Named<Materialize> kMaterializeNames[] = {
     {Materialize::automatic, "auto"}, {Materialize::always, "always"}, {Materialize::never, "never"}};
 constexpr NameTable<Materialize> names_of(Materialize) { return {"value", kMaterializeNames}; }
 
+// Which runtime evaluates an ONNX network: auto takes the native evaluator
+// where the graph is dense (every node a dense layer) and OpenCV DNN otherwise.
+enum class Backend { automatic, opencv, native };
+inline constexpr Named<Backend> kBackendNames[] = {
+    {Backend::automatic, "auto"}, {Backend::opencv, "opencv"}, {Backend::native, "native"}};
+constexpr NameTable<Backend> names_of(Backend) { return {"backend", kBackendNames}; }
+
 // How network policies are run; tables ignore these.
 struct PolicyOptions {
     ObservationConfig observation;  // flags: override the spec and the side-car
     std::size_t batch_size = 1024;  // states per network call
     Materialize materialize = Materialize::automatic;
+    Backend backend = Backend::automatic;          // networks: the runtime (reported as the setting "backend")
     StateIndex materialize_threshold = 1'000'000;  // automatic: whole table when |S| <= this
     unsigned jobs = 1;                             // materializing: network calls at once (the command's --jobs)
     std::string agent;                             // Markov games: whose decision (a name or index of spec.agents)

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "rrcf/policy.hpp"
+#include "rrcf/policy_options.hpp"
 #include "rrcf/report_reader.hpp"
 #include "rrcf/spec.hpp"
 
@@ -38,5 +39,11 @@ struct VerifyResult {
 
 // Throws rrcf::Error when the policy cannot answer; never throws for a false claim.
 VerifyResult verify_report(const Spec& spec, Policy& policy, const StoredReport& report);
+
+// The options a report's claims are checked under: with `backend` left to auto,
+// the network runtime the report names (its setting "backend"; OpenCV DNN for a
+// report written before rrcf chose runtimes), since another runtime's sums can
+// move a margin in its last digits. Tables and programs ignore it.
+PolicyOptions options_to_reproduce(const StoredReport& report, PolicyOptions options);
 
 }  // namespace rrcf

@@ -227,6 +227,7 @@ constexpr Option kOptions[] = {
     {"min_margin", [](Flags& f, const std::string& n, const std::string& v) { f.policy.min_margin = number(n, v); }},
     {"batch_size", [](Flags& f, const std::string& n, const std::string& v) { f.policy.batch_size = count(n, v); }},
     {"materialize", [](Flags& f, const std::string&, const std::string& v) { f.policy.materialize = v; }},
+    {"backend", [](Flags& f, const std::string&, const std::string& v) { f.policy.backend = v; }},
     {"encoding", [](Flags& f, const std::string&, const std::string& v) { f.policy.encoding = v; }},
     {"onnx_input", [](Flags& f, const std::string&, const std::string& v) { f.policy.onnx_input = v; }},
     {"onnx_output", [](Flags& f, const std::string&, const std::string& v) { f.policy.onnx_output = v; }},
@@ -495,7 +496,7 @@ nb::tuple verify_json(const std::string& report, const std::string& spec_path, c
     const Spec spec = spec_of(spec_path, spec_yaml, f.policy);
     const StoredReport stored = read_report(report, spec, "report");
     const InterruptScope interrupt;
-    PolicyOptions popt = f.policy.options();
+    PolicyOptions popt = options_to_reproduce(stored, f.policy.options());
     popt.interrupt = interrupt.flag();
     LoadedPolicy p = load(spec, policy, popt, f.policy.policy_format);
     const VerifyResult r = without_gil(p, interrupt, [&] { return verify_report(spec, *p.policy, stored); });

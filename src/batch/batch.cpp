@@ -156,6 +156,7 @@ batch_files::Manifest manifest(const Spec& spec, const PolicyFile& file, const P
     m.policy_sha256 = file.sha256;
     for (const PolicySetting& s : policy.settings())
         if (s.key == "agent") m.agent = s.value;
+        else if (s.key == "backend") m.backend = from_name<Backend>(s.value);
     m.mode = o.search.mode;
     m.cf_search = o.search.cf_search;
     m.targets = o.search.targets;

@@ -61,6 +61,7 @@ Json manifest_json(const Manifest& m) {
     j["spec"] = m.spec;
     j["policy"] = {{"path", m.policy_path}, {"sha256", m.policy_sha256}};
     if (m.agent) j["policy"]["agent"] = *m.agent;
+    if (m.backend) j["policy"]["backend"] = to_string(*m.backend);
     j["mode"] = to_string(m.mode);
     if (m.cf_search) j["cf_search"] = to_string(*m.cf_search);
     if (m.targets) j["targets"] = *m.targets;
@@ -90,6 +91,7 @@ Manifest read_manifest(const std::string& path) {
     m.policy_path = r.at("policy").at("path").string();
     m.policy_sha256 = r.at("policy").at("sha256").string();
     if (const auto agent = r.at("policy").optional("agent")) m.agent = agent->string();
+    if (const auto backend = r.at("policy").optional("backend")) m.backend = backend->named<Backend>();
     m.mode = r.at("mode").named<Mode>();
     if (const auto cf = r.optional("cf_search")) m.cf_search = cf->named<CfSearch>();
     if (const auto targets = r.optional("targets")) {
@@ -120,6 +122,10 @@ std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b
     if (a.spec != b.spec) return "its spec differs";
     if (a.policy_path != b.policy_path || a.policy_sha256 != b.policy_sha256) return "its policy differs";
     if (a.agent != b.agent) return "its agent differs";
+    // A network's batch from before runtimes were chosen ran on OpenCV DNN.
+    if (a.backend.value_or(Backend::opencv) != b.backend.value_or(Backend::opencv) && (a.backend || b.backend))
+        return "its network backend differs (rerun with --backend " +
+               std::string(to_string(a.backend.value_or(Backend::opencv))) + ")";
     if (a.mode != b.mode) return "its mode differs";
     if (a.cf_search != b.cf_search) return "its cf_search differs";
     if (a.targets != b.targets) return "its targets differ";

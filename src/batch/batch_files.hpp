@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "rrcf/batch.hpp"
+#include "rrcf/policy_options.hpp"
 #include "rrcf/report_reader.hpp"
 #include "rrcf/seeds.hpp"
 #include "rrcf/spec.hpp"
@@ -23,6 +24,7 @@ struct Manifest {
     std::string spec;  // the --spec path given
     std::string policy_path, policy_sha256;
     std::optional<std::string> agent;  // Markov games: whose decisions (policy.agent; absent otherwise)
+    std::optional<Backend> backend;    // networks: the runtime (policy.backend; absent for others and before it was kept)
     Mode mode = Mode::exact;
     // Keys added after the first writer: nullopt when a batch.json lacks them.
     std::optional<CfSearch> cf_search;

@@ -152,6 +152,8 @@ std::string check_text(const Spec& spec, const PolicyFile& file, const CheckResu
         out << "  input  " << n.input << " " << n.input_type << " " << n.input_shape << "\n";
         out << "  output " << n.output << " " << n.output_type << " " << n.output_shape << ", action by "
             << to_string(n.observation.action_from) << "\n";
+        out << "  backend " << n.backend << (n.backend_note.empty() ? "" : " (not native: " + n.backend_note + ")")
+            << "\n";
     }
     if (!r.settings.empty()) {
         std::size_t key_width = 0, source_width = 0;  // the value last: a long one breaks no column

@@ -452,3 +452,16 @@ VerifyResult verify_report(const Spec& spec, Policy& policy, const StoredReport&
 }
 
 }  // namespace rrcf
+
+namespace rrcf {
+
+PolicyOptions options_to_reproduce(const StoredReport& report, PolicyOptions options) {
+    if (options.backend != Backend::automatic) return options;
+    options.backend = Backend::opencv;
+    for (const PolicySetting& s : report.policy_settings)
+        if (s.key == "backend")
+            if (const auto named = from_name<Backend>(s.value)) options.backend = *named;
+    return options;
+}
+
+}  // namespace rrcf

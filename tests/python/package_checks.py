@@ -83,7 +83,8 @@ def explain_and_batch_give_the_clis_reports():
     for policy in (TABLE, NET):
         for options, flags in (({}, []), ({"mode": "cutoff"}, ["--mode", "cutoff"]),
                                ({"cf_search": "ball", "target": ["NORTH", "EAST"]},
-                                ["--cf-search", "ball", "--target", "NORTH", "--target", "EAST"])):
+                                ["--cf-search", "ball", "--target", "NORTH", "--target", "EAST"]),
+                               ({"backend": "opencv"}, ["--backend", "opencv"])):
             ours = rrcf.batch(spec, policy, SEEDS, **options)
             for seed, report in zip(SEEDS, ours):
                 theirs = cli_report("--spec", TAXI, "--policy", policy, "--state", seed, *flags)
@@ -91,6 +92,10 @@ def explain_and_batch_give_the_clis_reports():
                     check(answer(report) == answer(theirs), (policy, seed, options))
                 else:
                     check(untimed(report) == untimed(theirs), (policy, seed, options))
+            if policy == NET:  # the runtime is a setting of the report
+                backend = options.get("backend", "native")
+                check(any(x == {"key": "backend", "value": backend, "from": "flag" if "backend" in options else "default"}
+                          for x in ours[0]["policy"]["settings"]), (backend, ours[0]["policy"]))
             one = rrcf.explain(spec, policy, SEEDS[0], **options)
             check(untimed(one) == untimed(cli_report("--spec", TAXI, "--policy", policy, "--state", SEEDS[0], *flags)),
                   (policy, options))

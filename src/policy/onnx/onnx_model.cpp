@@ -1,5 +1,6 @@
 #include "policy/onnx/onnx_model.hpp"
 
+#include <bit>
 #include <optional>
 #include <set>
 #include <string_view>
@@ -25,6 +26,15 @@ std::uint64_t take_varint(std::string_view& rest) {
     throw NotOnnx{};
 }
 
+// A fixed-width field's bytes as the little-endian integer they are.
+std::uint64_t little_endian(std::string_view b) {
+    std::uint64_t v = 0;
+    for (std::size_t i = b.size(); i-- > 0;) v = v << 8 | static_cast<unsigned char>(b[i]);
+    return v;
+}
+float float_of(std::string_view b) { return std::bit_cast<float>(static_cast<std::uint32_t>(little_endian(b))); }
+double double_of(std::string_view b) { return std::bit_cast<double>(little_endian(b)); }
+
 // A protobuf message: a sequence of (field number, wire type, value) records.
 class Message {
 public:
@@ -38,7 +48,7 @@ public:
         wire_ = static_cast<int>(key & 7);
         switch (wire_) {
             case 0: value_ = varint(); break;
-            case 1: skip(8); break;
+            case 1: fixed(8); break;
             case 2: {
                 const std::uint64_t n = varint();
                 if (n > rest_.size()) throw NotOnnx{};
@@ -46,7 +56,7 @@ public:
                 rest_.remove_prefix(n);
                 break;
             }
-            case 5: skip(4); break;
+            case 5: fixed(4); break;
             default: throw NotOnnx{};
         }
         if (field_ == 0) throw NotOnnx{};
@@ -56,13 +66,14 @@ public:
     int wire() const { return wire_; }
     bool is_bytes() const { return wire_ == 2; }
     bool is_varint() const { return wire_ == 0; }
-    std::string_view bytes() const { return bytes_; }
+    std::string_view bytes() const { return bytes_; }  // a length-delimited or fixed-width field's bytes
     std::uint64_t value() const { return value_; }
 
 private:
     std::uint64_t varint() { return take_varint(rest_); }
-    void skip(std::size_t n) {
+    void fixed(std::size_t n) {
         if (n > rest_.size()) throw NotOnnx{};
+        bytes_ = rest_.substr(0, n);
         rest_.remove_prefix(n);
     }
     std::string_view rest_, bytes_;
@@ -197,7 +208,117 @@ void check_node_tensors(std::string_view node, const std::string& node_name, con
     }
 }
 
+// AttributeProto: name 1, f 2 (fixed32), i 3, t 5, ints 8 (packed or not).
+OnnxAttribute attribute_of(std::string_view bytes) {
+    OnnxAttribute a;
+    for (Message m(bytes); m.next();) {
+        if (m.field() == 1 && m.is_bytes()) a.name = m.bytes();
+        if (m.field() == 2 && m.wire() == 5) a.number = static_cast<double>(float_of(m.bytes()));
+        if (m.field() == 3 && m.is_varint()) a.number = static_cast<double>(static_cast<std::int64_t>(m.value()));
+        if (m.field() == 5 && m.is_bytes()) a.tensor = m.bytes();
+        if (m.field() == 8 && m.is_varint()) a.ints.push_back(static_cast<std::int64_t>(m.value()));
+        if (m.field() == 8 && m.is_bytes())
+            for (std::string_view rest = m.bytes(); !rest.empty();)
+                a.ints.push_back(static_cast<std::int64_t>(take_varint(rest)));
+    }
+    return a;
+}
+
+// NodeProto: input 1, output 2, name 3, op_type 4, attribute 5.
+OnnxNode node_of(std::string_view bytes) {
+    OnnxNode n;
+    for (Message m(bytes); m.next();) {
+        if (!m.is_bytes()) continue;
+        switch (m.field()) {
+            case 1: n.inputs.emplace_back(m.bytes()); break;
+            case 2: n.outputs.emplace_back(m.bytes()); break;
+            case 3: n.name = m.bytes(); break;
+            case 4: n.op = m.bytes(); break;
+            case 5: n.attributes.push_back(attribute_of(m.bytes())); break;
+            default: break;
+        }
+    }
+    return n;
+}
+
+// Appends a repeated numeric field's values (packed or one per record).
+void append_values(const Message& m, std::uint64_t type, std::vector<double>& out) {
+    if (m.is_varint()) {
+        out.push_back(static_cast<double>(static_cast<std::int64_t>(m.value())));
+        return;
+    }
+    if (m.wire() == 5 || m.wire() == 1) {
+        out.push_back(m.wire() == 5 ? float_of(m.bytes()) : double_of(m.bytes()));
+        return;
+    }
+    std::string_view rest = m.bytes();
+    if (type == 1)
+        for (; rest.size() >= 4; rest.remove_prefix(4)) out.push_back(float_of(rest.substr(0, 4)));
+    else if (type == 11)
+        for (; rest.size() >= 8; rest.remove_prefix(8)) out.push_back(double_of(rest.substr(0, 8)));
+    else
+        while (!rest.empty()) out.push_back(static_cast<double>(static_cast<std::int64_t>(take_varint(rest))));
+}
+
+// raw_data: little-endian values of the element type.
+std::optional<std::vector<double>> raw_values(std::string_view raw, std::uint64_t type) {
+    std::vector<double> out;
+    const std::size_t width = element_bytes(type);
+    if (!width || raw.size() % width) return std::nullopt;
+    for (; !raw.empty(); raw.remove_prefix(width)) {
+        const std::string_view v = raw.substr(0, width);
+        switch (type) {
+            case 1: out.push_back(float_of(v)); break;
+            case 11: out.push_back(double_of(v)); break;
+            case 6: out.push_back(static_cast<std::int32_t>(little_endian(v))); break;
+            case 7: out.push_back(static_cast<double>(static_cast<std::int64_t>(little_endian(v)))); break;
+            default: return std::nullopt;
+        }
+    }
+    return out;
+}
+
 }  // namespace
+
+const OnnxAttribute* OnnxNode::attribute(std::string_view key) const {
+    for (const OnnxAttribute& a : attributes)
+        if (a.name == key) return &a;
+    return nullptr;
+}
+
+std::optional<OnnxConstant> read_onnx_constant(std::string_view tensor) {
+    try {
+        OnnxConstant c;
+        std::uint64_t type = 0;
+        std::optional<std::string_view> raw;
+        std::vector<double> typed;
+        for (Message t(tensor); t.next();)  // the type first: a writer may put it after the values
+            if (t.field() == 2 && t.is_varint()) type = t.value();
+        for (Message t(tensor); t.next();) {
+            if (t.field() == 1 && t.is_varint()) c.dims.push_back(static_cast<std::int64_t>(t.value()));
+            if (t.field() == 1 && t.is_bytes())
+                for (std::string_view rest = t.bytes(); !rest.empty();)
+                    c.dims.push_back(static_cast<std::int64_t>(take_varint(rest)));
+            if (t.field() == 9 && t.is_bytes()) raw = t.bytes();
+            if (t.field() == 4 || t.field() == 5 || t.field() == 7 || t.field() == 10) append_values(t, type, typed);
+        }
+        if (type != 1 && type != 6 && type != 7 && type != 11) return std::nullopt;
+        if (raw) {
+            auto values = raw_values(*raw, type);
+            if (!values) return std::nullopt;
+            c.values = std::move(*values);
+        } else {
+            c.values = std::move(typed);
+        }
+        std::uint64_t count = 1;
+        for (std::int64_t d : c.dims)
+            if (d < 0 || __builtin_mul_overflow(count, static_cast<std::uint64_t>(d), &count)) return std::nullopt;
+        if (count != c.values.size()) return std::nullopt;
+        return c;
+    } catch (const NotOnnx&) {
+        return std::nullopt;
+    }
+}
 
 OnnxModelInfo read_onnx_info(const std::string& bytes, const std::string& path) {
     const char* const hint = "export the policy with torch.onnx.export or an ONNX converter";
@@ -214,15 +335,12 @@ OnnxModelInfo read_onnx_info(const std::string& bytes, const std::string& path) 
             for (Message graph(model.bytes()); graph.next();) {
                 if (!graph.is_bytes()) continue;
                 if (graph.field() == 1) {  // node
-                    std::string name, op;
-                    for (Message node(graph.bytes()); node.next();) {
-                        if (node.field() == 3 && node.is_bytes()) name = node.bytes();
-                        if (node.field() == 4 && node.is_bytes()) op = node.bytes();
-                    }
-                    info.nodes.emplace_back(name, op);
-                    check_node_tensors(graph.bytes(), name, path);
+                    info.nodes.push_back(node_of(graph.bytes()));
+                    check_node_tensors(graph.bytes(), info.nodes.back().name, path);
                 } else if (graph.field() == 5) {  // initializer: TensorProto, name = 8
-                    initializers.insert(check_tensor(graph.bytes(), path));
+                    const std::string name = check_tensor(graph.bytes(), path);
+                    initializers.insert(name);
+                    info.initializers[name] = graph.bytes();
                 } else if (graph.field() == 11) {
                     inputs.push_back(value_info(graph.bytes()));
                 } else if (graph.field() == 12) {

@@ -8,8 +8,11 @@
 #include <filesystem>
 #include <mutex>
 #include <sstream>
+#include <variant>
 
 #include "core/threads.hpp"
+#include "policy/onnx/dense_network.hpp"
+#include "policy/onnx/native_backend.hpp"
 #include "policy/onnx/onnx_model.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/inference.hpp"
@@ -28,6 +31,8 @@ struct Resolved {
     std::optional<std::size_t> agent;     // Markov games: the slice [N, agent, :] of a rank-3 output
     std::size_t agents = 1;               // the output's agent axis (1 without one)
     std::vector<PolicySetting> settings;  // the effective observation, key by key with its source
+    std::shared_ptr<const DenseNetwork> dense;  // the native evaluator's network; null: OpenCV DNN runs it
+    std::string backend_note;                   // why auto fell back to OpenCV DNN
 };
 
 // The observation's layers, lowest first, each with the name it is reported under.
@@ -126,6 +131,25 @@ void check_output_width(const Resolved& r, const Spec& spec, const std::string& 
                 "declare one action per network output");
 }
 
+// The native evaluator where the graph is dense and the options allow it; the
+// choice is a setting, so that reports say which runtime gave the answers.
+void choose_backend(Resolved& r, const PolicyOptions& options, const std::string& path) {
+    if (options.backend != Backend::opencv) {
+        auto dense = read_dense_network(r.info, r.input.name, r.output.name, r.width);
+        if (auto* net = std::get_if<DenseNetwork>(&dense)) {
+            r.dense = std::make_shared<const DenseNetwork>(std::move(*net));
+        } else {
+            const DenseRefusal& why = std::get<DenseRefusal>(dense);
+            if (options.backend == Backend::native)
+                throw Error(path, "the native evaluator cannot run this network: " + why.text(),
+                            "use --backend opencv, or auto (which falls back to it)");
+            r.backend_note = why.text();
+        }
+    }
+    r.settings.push_back({"backend", r.dense ? "native" : "opencv",
+                          options.backend == Backend::automatic ? SettingSource::defaulted : SettingSource::flag});
+}
+
 Resolved resolve_network(const Spec& spec, const std::string& path, const PolicyOptions& options) {
     const std::string hint = "export the policy with torch.onnx.export";
     Resolved r;
@@ -195,6 +219,7 @@ Resolved resolve_network(const Spec& spec, const std::string& path, const Policy
                     "export one output [N, agents, actions], or one output per agent in the spec's order");
     }
     check_output_width(r, spec, path);
+    choose_backend(r, options, path);
     return r;
 }
 
@@ -210,7 +235,9 @@ public:
           batch_(std::clamp<std::size_t>(
               batch, 1, std::max<std::size_t>(1, (std::size_t{16} << 20) / std::max<std::size_t>(r_.width, 1)))) {
         idle_.push_back(std::make_unique<Worker>(Worker{
-            open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1, workers), {}}));
+            r_.dense ? open_native_backend(r_.dense, workers)
+                     : open_opencv_backend(path_, r_.input.name, r_.output.name, r_.info.outputs.size() == 1, workers),
+            {}}));
         first_ = idle_.back()->backend.get();
         while (idle_.size() < workers) idle_.push_back(std::make_unique<Worker>(Worker{first_->copy(), {}}));
         workers_ = idle_.size();
@@ -395,6 +422,8 @@ NetworkSummary describe_onnx(const Spec& spec, const std::string& path, const Po
     s.input_type = onnx_type_name(r.input.elem_type);
     s.output_type = onnx_type_name(r.output.elem_type);
     if (r.output.shape.size() == 2 && r.output.shape[1] >= 0) s.output_width = r.output.shape[1];
+    s.backend = r.dense ? "native" : "opencv";
+    s.backend_note = r.backend_note;
     return s;
 }
 
