@@ -93,28 +93,34 @@ DenseStep random_step(std::mt19937& rng, std::size_t width) {
 TEST_CASE("the native evaluator computes each step as its definition, in float32", "[native]") {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> value(-3, 3);
-    int gemms = 0;
+    int gemms = 0, sparse_products = 0;  // a one-hot input into a product: what the sparse path computes
     for (int trial = 0; trial < 300; ++trial) {
         auto net = std::make_shared<DenseNetwork>();
-        net->inputs = 1 + rng() % 6;
+        const bool one_hot = trial % 2;  // rows of zeros but one value, 16 to 47 wide: the sparse product
+        net->inputs = one_hot ? 16 + rng() % 32 : 1 + rng() % 6;
         std::size_t width = net->inputs;
         for (int k = 0, steps = 1 + static_cast<int>(rng() % 6); k < steps; ++k) {
             net->steps.push_back(random_step(rng, width));
+            while (one_hot && k == 0 && net->steps.back().op != DenseStep::Op::gemm)  // a one-hot input's product
+                net->steps.back() = random_step(rng, width);
             width = net->steps.back().out;
             gemms += net->steps.back().op == DenseStep::Op::gemm;
+            sparse_products += one_hot && k == 0 && net->steps.back().op == DenseStep::Op::gemm;
         }
         net->row_shape = {static_cast<int>(width)};
         const std::size_t rows = 1 + rng() % 300;  // past one chunk of rows at times
         std::vector<float> input(rows * net->inputs);
-        const bool one_hot = trial % 2;  // rows of zeros with one value: the sparse product
-        for (std::size_t i = 0; i < input.size(); ++i)
-            input[i] = !one_hot ? value(rng) : i % net->inputs == rng() % net->inputs ? value(rng) : 0.0f;
+        for (std::size_t r = 0; r < rows; ++r)
+            for (std::size_t i = 0; i < net->inputs; ++i) input[r * net->inputs + i] = one_hot ? 0.0f : value(rng);
+        if (one_hot)
+            for (std::size_t r = 0; r < rows; ++r) input[r * net->inputs + rng() % net->inputs] = value(rng);
         const Tensor t = open_native_backend(net, 1)->run(input.data(), rows, net->inputs);
         REQUIRE(t.shape == std::vector<int>{static_cast<int>(rows), static_cast<int>(width)});
         const std::vector<double> want = reference(*net, {input.begin(), input.end()}, rows);
         for (std::size_t i = 0; i < want.size(); ++i) REQUIRE(t.data[i] == Approx(want[i]).margin(1e-4).epsilon(1e-4));
     }
     CHECK(gemms > 100);
+    CHECK(sparse_products == 150);
 }
 
 TEST_CASE("an infinite weight times a zero input is NaN, as in the dense product, also for one-hot inputs",
