@@ -17,7 +17,7 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BUILD = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build"))
 BENCH = os.path.join(BUILD, "bench", "rrcf_bench_protocol")
-TARGET = 2e6  # states per second at batch 1024
+TARGET = 20e6  # states per second at batch 1024 (issue 34; 2e6 before)
 
 
 def rate(program, batch):
@@ -43,8 +43,8 @@ def main():
           "| program | batch | states/s | µs per state |", "|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['program']} | {r['batch']} | {r['states_per_s'] / 1e6:.1f} M | {1e6 / r['states_per_s']:.3f} |")
-    md += ["", f"Target ≥ 2 M states/s (≤ 0.5 µs per state) at batch 1024 with the trivial program: "
-           f"{'met' if ok else '**missed**'} ({at_target['states_per_s'] / 1e6:.1f} M states/s).", ""]
+    md += ["", f"Target ≥ {TARGET / 1e6:.0f} M states/s ({1e6 / TARGET:.2f} µs per state) at batch 1024 with the "
+           f"trivial program: {'met' if ok else '**missed**'} ({at_target['states_per_s'] / 1e6:.1f} M states/s).", ""]
     with open(os.path.join(ROOT, "bench", "protocol.md"), "w") as f:
         f.write("\n".join(md))
     with open(os.path.join(ROOT, "bench", "protocol.json"), "w") as f:

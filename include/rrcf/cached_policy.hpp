@@ -47,6 +47,7 @@ public:
 private:
     static constexpr std::int16_t kAsking = -2;  // in dense_answers_: a call is asking the state now
     bool lookup(StateIndex s, ActionId& a) const;
+    bool lookup_hashed(StateIndex s, ActionId& a) const;
     void store(StateIndex s, ActionId a);
     bool in_flight(StateIndex s) const;
     void set_in_flight(StateIndex s, bool asking);

@@ -20,11 +20,15 @@ CachedPolicy::CachedPolicy(std::unique_ptr<Policy> inner, StateIndex space_size)
     if (dense_) dense_answers_.assign(space_size, -1);
 }
 
-bool CachedPolicy::lookup(StateIndex s, ActionId& a) const {
-    if (dense_) {
+inline bool CachedPolicy::lookup(StateIndex s, ActionId& a) const {
+    if (dense_) [[likely]] {
         a = dense_answers_[s];
         return a >= 0;
     }
+    return lookup_hashed(s, a);
+}
+
+bool CachedPolicy::lookup_hashed(StateIndex s, ActionId& a) const {
     const auto it = hashed_answers_.find(s);
     if (it == hashed_answers_.end()) return false;
     a = it->second;
@@ -65,8 +69,10 @@ void CachedPolicy::ask(std::unique_lock<std::mutex>& lock, const std::vector<Sta
     struct Unmark {  // unmarking cannot throw: an assignment, or an erase
         CachedPolicy& cache;
         const std::vector<StateIndex>& states;
+        bool stored = false;  // every state answered: the stores unmarked them
         ~Unmark() {
-            for (StateIndex s : states) cache.set_in_flight(s, false);
+            if (!stored)
+                for (StateIndex s : states) cache.set_in_flight(s, false);
             cache.answered_.notify_all();
         }
     } unmark{*this, mine};
@@ -83,10 +89,11 @@ void CachedPolicy::ask(std::unique_lock<std::mutex>& lock, const std::vector<Sta
     lock.lock();
     if (failure) std::rethrow_exception(failure);
     for (std::size_t i = 0; i < mine.size(); ++i) {
-        set_in_flight(mine[i], false);
-        store(mine[i], answers[i]);
-        ++inner_queries_;
+        if (!dense_) asking_.erase(mine[i]);
+        store(mine[i], answers[i]);  // dense: over the in-flight mark
     }
+    inner_queries_ += mine.size();
+    unmark.stored = true;
 }
 
 // Each state is asked once per process: a state another call is asking is
@@ -100,7 +107,8 @@ void CachedPolicy::act(std::span<const StateIndex> states, std::span<ActionId> a
     std::vector<StateIndex> open, mine, others;
     for (std::size_t i = 0; i < states.size(); ++i)
         if (!lookup(states[i], actions[i])) open.push_back(states[i]);
-    std::sort(open.begin(), open.end());  // a state may repeat within one call; ask it once
+    if (!std::is_sorted(open.begin(), open.end()))  // most calls ask in index order already
+        std::sort(open.begin(), open.end());       // a state may repeat within one call; ask it once
     open.erase(std::unique(open.begin(), open.end()), open.end());
     while (!open.empty()) {
         mine.clear();

@@ -61,13 +61,6 @@ std::uint32_t get32(const char* at) {
     return v;
 }
 
-void put32(std::string& out, std::uint32_t v) {
-    if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
-    char bytes[4];
-    std::memcpy(bytes, &v, 4);
-    out.append(bytes, 4);
-}
-
 [[noreturn]] void out_of_range(const Spec& spec, const std::string& a, StateIndex s) {
     throw ProtocolError{"chose action " + a + " for state " + state_text(spec.space, s) + ", outside the " +
                         std::to_string(spec.actions.size()) + " declared actions"};
@@ -82,6 +75,50 @@ void check_id(std::uint64_t got, std::uint32_t id) {
     if (got != id)
         throw ProtocolError{"answered request " + std::to_string(got) + " when asked request " + std::to_string(id) +
                             " (output nobody asked for, or an answer out of turn)"};
+}
+
+// The positions of the states of one request, factor by factor: one division
+// per factor for a state, an increment with carry for the state right after the
+// one before (materializing and whole-space calls ask states in index order).
+// Row-major: the last factor varies fastest.
+class PositionRun {
+public:
+    explicit PositionRun(const Space& space) : space_(space), positions_(space.factors.size()) {}
+
+    const std::vector<std::uint64_t>& of(StateIndex s) {
+        if (started_ && s == last_ + 1)
+            next();
+        else
+            compute(s);
+        started_ = true;
+        last_ = s;
+        return positions_;
+    }
+
+private:
+    void compute(StateIndex s) {
+        for (std::size_t j = positions_.size(); j-- > 0;) {
+            const std::uint64_t size = space_.factors[j].size;
+            positions_[j] = s % size;
+            s /= size;
+        }
+    }
+    void next() {
+        for (std::size_t j = positions_.size(); j-- > 0;) {
+            if (++positions_[j] < space_.factors[j].size) return;
+            positions_[j] = 0;
+        }
+    }
+
+    const Space& space_;
+    std::vector<std::uint64_t> positions_;
+    StateIndex last_ = 0;
+    bool started_ = false;
+};
+
+void write32(char* at, std::uint32_t v) {
+    if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
+    std::memcpy(at, &v, 4);
 }
 
 void decode_binary(const Spec& spec, std::string_view reply, std::uint32_t id, std::span<const StateIndex> states,
@@ -192,18 +229,25 @@ void encode(Framing framing, const Space& space, std::uint32_t id, std::span<con
             std::string& out) {
     const std::size_t k = space.factors.size();
     out.clear();
+    PositionRun run(space);
     if (framing == Framing::binary) {  // u32 id, u32 count, then count x factors u32 positions, little-endian
-        out.reserve(8 + states.size() * k * 4);
-        put32(out, id);
-        put32(out, static_cast<std::uint32_t>(states.size()));
+        out.resize(8 + states.size() * k * 4);
+        char* at = out.data();
+        write32(at, id);
+        write32(at + 4, static_cast<std::uint32_t>(states.size()));
+        at += 8;
         for (StateIndex s : states)
-            for (std::size_t j = 0; j < k; ++j) put32(out, static_cast<std::uint32_t>(position(space, s, j)));
+            for (const std::uint64_t p : run.of(s)) {
+                write32(at, static_cast<std::uint32_t>(p));
+                at += 4;
+            }
         return;
     }
     out += "{\"id\":" + std::to_string(id) + ",\"states\":[";  // one line {"id":N,"states":[[p0,p1,...],...]}
     for (std::size_t i = 0; i < states.size(); ++i) {
         out += i ? ",[" : "[";
-        for (std::size_t j = 0; j < k; ++j) out += (j ? "," : "") + std::to_string(position(space, states[i], j));
+        const std::vector<std::uint64_t>& positions = run.of(states[i]);
+        for (std::size_t j = 0; j < k; ++j) out += (j ? "," : "") + std::to_string(positions[j]);
         out += ']';
     }
     out += "]}\n";

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "helpers.hpp"
+#include "policy/process_protocol.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
 
@@ -262,4 +263,31 @@ TEST_CASE("a CSV table carries one action column per agent", "[policy][agents]")
     CHECK(actions == std::vector<ActionId>{1, 0});
     o.agent = "";
     CHECK_THROWS_WITH(load_policy(game, file, o), Catch::Contains("say whose decision"));
+}
+
+TEST_CASE("a request holds each state's positions, in runs of consecutive states and out of order alike", "[protocol]") {
+    const Spec spec = parse_spec(
+        "name: p\nfactors:\n  - {name: a, kind: numeric, range: [0, 2]}\n  - {name: b, kind: categorical, values: [x, y]}\n"
+        "  - {name: c, kind: cyclic, size: 5}\nactions: [u, v]\n",
+        "p.yaml");
+    // every state in order (the carries), then jumps, repeats and the way back
+    std::vector<StateIndex> states;
+    for (StateIndex s = 0; s < spec.space.size; ++s) states.push_back(s);
+    for (StateIndex s : {29, 0, 0, 1, 7, 6, 7, 8, 14, 15, 3}) states.push_back(s);
+    std::string binary, json;
+    protocol::encode(protocol::Framing::binary, spec.space, 9, states, binary);
+    protocol::encode(protocol::Framing::json, spec.space, 9, states, json);
+    REQUIRE(binary.size() == 8 + states.size() * 3 * 4);
+    std::string want_json = "{\"id\":9,\"states\":[";
+    for (std::size_t i = 0; i < states.size(); ++i) {
+        want_json += i ? ",[" : "[";
+        for (std::size_t j = 0; j < 3; ++j) {
+            std::uint32_t got;
+            std::memcpy(&got, binary.data() + 8 + (i * 3 + j) * 4, 4);  // little-endian on this machine
+            CHECK(got == position(spec.space, states[i], j));
+            want_json += (j ? "," : "") + std::to_string(position(spec.space, states[i], j));
+        }
+        want_json += "]";
+    }
+    CHECK(json == want_json + "]}\n");
 }
