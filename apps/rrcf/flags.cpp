@@ -68,6 +68,7 @@ public:
         if (answered_.fetch_add(states.size()) + states.size() >= after_ && !sent_.exchange(true))
             ::kill(::getpid(), signal_);
     }
+    bool action_word(std::uint64_t, ActionId, std::uint64_t&) override { return false; }  // every answer counted
 
 private:
     const std::uint64_t after_;

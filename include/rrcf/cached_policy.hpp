@@ -39,6 +39,8 @@ public:
     bool answers_from_memory() const override { return full_.load() || inner_->answers_from_memory(); }
     bool answers_concurrently() const override { return answers_from_memory() || inner_->answers_concurrently(); }
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
+    // Once materialized (every state answered), from the dense answers.
+    bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) override;
     // Not memoized: asked for a seed or two, not for the search.
     bool scores(std::span<const StateIndex> states, std::span<float> out) override {
         return inner_->scores(states, out);

@@ -59,6 +59,15 @@ public:
         (void)states, (void)scores;
         return false;
     }
+    // The states word * 64 .. word * 64 + 63 that choose `action`, as bits (bit i:
+    // state word * 64 + i; none past the space's end), when the policy can tell
+    // without a call per state (a dense table in memory: one compare of 64
+    // entries). False, `mask` untouched, otherwise. A bit it sets is a state act()
+    // answers `action` for; a state it leaves clear must still be asked.
+    virtual bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) {
+        (void)word, (void)action, (void)mask;
+        return false;
+    }
 };
 
 // A policy in front of another that forwards every question it does not
@@ -74,6 +83,10 @@ public:
     std::vector<PolicySetting> settings() const override { return inner_->settings(); }
     bool scores(std::span<const StateIndex> states, std::span<float> out) override {
         return inner_->scores(states, out);
+    }
+    // A wrapper whose act() changes or counts the answers overrides this too.
+    bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) override {
+        return inner_->action_word(word, action, mask);
     }
 
 protected:

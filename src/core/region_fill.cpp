@@ -179,30 +179,52 @@ struct Access {
     }
 };
 
+// Each factor's distance term to the seed's position, by position, for factors
+// of at most 2^16 values (the others computed each time): a boundary state's
+// distance, the fill's most frequent sum, becomes table reads.
+class SeedTerms {
+public:
+    SeedTerms(const Space& space, const Positions& seed) : space_(space), seed_(seed), by_factor_(seed.size()) {
+        for (std::size_t j = 0; j < seed.size(); ++j)
+            if (space.factors[j].size <= (1u << 16))
+                for (std::uint64_t p = 0; p < space.factors[j].size; ++p)
+                    by_factor_[j].push_back(factor_distance(space, j, seed[j], p));
+    }
+    Distance operator()(std::size_t j, std::uint64_t p) const {
+        return by_factor_[j].empty() ? factor_distance(space_, j, seed_[j], p) : by_factor_[j][p];
+    }
+
+private:
+    const Space& space_;
+    const Positions& seed_;
+    std::vector<std::vector<Distance>> by_factor_;
+};
+
 // The distances from the seed of one word's states: the word's first state in
 // positions once (when one is needed), then each by adding its bit offset to the
 // last factors, which takes a division only where a carry moves on.
 class WordDistances {
 public:
-    void start(StateIndex base) {
+    void start(StateIndex base, const SeedTerms& terms) {
         base_ = base;
         ready_ = false;
+        terms_ = &terms;
     }
-    Distance of(const Space& space, const Positions& seed, unsigned bit) {
-        if (!ready_) decompose(space, seed);
+    Distance of(const Space& space, unsigned bit) {
+        if (!ready_) decompose(space);
         Distance d = base_distance_;
         std::uint64_t carry = bit;
         for (std::size_t j = positions_.size(); carry && j-- > 0;) {
             const std::uint64_t n = space.factors[j].size, v = positions_[j] + carry;
-            carry = v / n;
-            d -= factor_distance(space, j, seed[j], positions_[j]);
-            d += factor_distance(space, j, seed[j], v - carry * n);
+            carry = v < n ? 0 : v / n;  // most offsets stay inside the last factor: no division
+            d -= (*terms_)(j, positions_[j]);
+            d += (*terms_)(j, v - carry * n);
         }
         return d;
     }
 
 private:
-    void decompose(const Space& space, const Positions& seed) {
+    void decompose(const Space& space) {
         positions_.resize(space.factors.size());
         base_distance_ = 0;
         StateIndex rest = base_;
@@ -210,11 +232,12 @@ private:
             const std::uint64_t n = space.factors[j].size, next = rest / n;
             positions_[j] = rest - next * n;
             rest = next;
-            base_distance_ += factor_distance(space, j, seed[j], positions_[j]);
+            base_distance_ += (*terms_)(j, positions_[j]);
         }
         ready_ = true;
     }
     StateIndex base_ = 0;
+    const SeedTerms* terms_ = nullptr;
     bool ready_ = false;
     Distance base_distance_ = 0;
     std::vector<std::uint64_t> positions_;
@@ -290,6 +313,7 @@ private:
     void fill_word(std::uint64_t w, bool remote, FillOutput& out);
     template <bool Shared>
     std::uint64_t ask(std::uint64_t w, std::uint64_t states, FillOutput& out);
+    std::uint64_t ask_each(std::uint64_t w, std::uint64_t states, FillOutput& out);
     template <bool Shared>
     std::uint64_t spread(std::uint64_t w, std::uint64_t from, const std::uint64_t* offsets);
     template <bool Shared>
@@ -306,6 +330,7 @@ private:
     StateIndex seed_;
     const SearchOptions& opt_;
     Positions seed_pos_;
+    SeedTerms seed_terms_{space_, seed_pos_};  // after seed_pos_, which it reads
     ActionId seed_action_ = 0;
     std::vector<Axis> axes_;
     std::uint64_t words_;
@@ -388,16 +413,29 @@ std::uint64_t RegionFill::spread(std::uint64_t w, std::uint64_t from, const std:
 }
 
 // Asks the policy for `states` of word w; returns those choosing the seed's
-// action and records the others as counterfactuals.
+// action and records the others as counterfactuals. A table in memory says
+// which take the seed's action in one compare (Policy::action_word); only the
+// others, the boundary, are then asked state by state. Counted alike.
 template <bool Shared>
 std::uint64_t RegionFill::ask(std::uint64_t w, std::uint64_t states, FillOutput& out) {
+    std::uint64_t seed_action_bits;
+    if (!opt_.validity && policy_.action_word(w, seed_action_, seed_action_bits)) {
+        const std::uint64_t same = states & seed_action_bits;
+        out.asked += static_cast<std::uint64_t>(std::popcount(same));
+        if (states & ~same) ask_each(w, states & ~same, out);
+        return same;
+    }
+    return ask_each(w, states, out);
+}
+
+std::uint64_t RegionFill::ask_each(std::uint64_t w, std::uint64_t states, FillOutput& out) {
     StateIndex asked[64];
     ActionId actions[64];
     std::size_t n = 0;
     for (std::uint64_t x = states; x; x &= x - 1) {
         const StateIndex s = w * 64 + static_cast<unsigned>(std::countr_zero(x));
         if (opt_.validity && !opt_.validity->valid(s)) {
-            const Distance d = out.distances.of(space_, seed_pos_, static_cast<unsigned>(s & 63));
+            const Distance d = out.distances.of(space_, static_cast<unsigned>(s & 63));
             if (!out.nearest_invalid || d < *out.nearest_invalid) out.nearest_invalid = d;
             continue;
         }
@@ -411,7 +449,7 @@ std::uint64_t RegionFill::ask(std::uint64_t w, std::uint64_t states, FillOutput&
         if (actions[i] == seed_action_)
             same |= std::uint64_t{1} << (asked[i] & 63);
         else
-            out.add({asked[i], actions[i], out.distances.of(space_, seed_pos_, static_cast<unsigned>(asked[i] & 63))},
+            out.add({asked[i], actions[i], out.distances.of(space_, static_cast<unsigned>(asked[i] & 63))},
                     opt_.boundary_limit);
     }
     return same;
@@ -429,7 +467,7 @@ void RegionFill::fill_word(std::uint64_t w, bool remote, FillOutput& out) {
     std::uint64_t offsets[64];  // a factor of one value is no axis, so 63 bits of index hold at most 63 axes
     const StateIndex base = w * 64;
     for (std::size_t a = 0; a < axes_.size(); ++a) offsets[a] = base % static_cast<std::uint64_t>(axes_[a].period);
-    out.distances.start(base);
+    out.distances.start(base, seed_terms_);
     while (fresh) {
         A::store(visited_[w], A::peek(visited_[w]) | fresh);
         const std::uint64_t same = ask<Shared>(w, fresh, out);

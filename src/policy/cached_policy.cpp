@@ -1,6 +1,7 @@
 #include "rrcf/cached_policy.hpp"
 
 #include "core/threads.hpp"
+#include "policy/word_mask.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -94,6 +95,13 @@ void CachedPolicy::ask(std::unique_lock<std::mutex>& lock, const std::vector<Sta
     }
     inner_queries_ += mine.size();
     unmark.stored = true;
+}
+
+bool CachedPolicy::action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) {
+    if (!dense_ || !full_.load(std::memory_order_acquire) || word >= (size_ + 63) / 64) return false;
+    const std::size_t n = static_cast<std::size_t>(std::min<StateIndex>(64, size_ - word * 64));
+    mask = equal_mask(dense_answers_.data() + word * 64, n, action);  // an invalid state's -1 never equals
+    return true;
 }
 
 // Each state is asked once per process: a state another call is asking is

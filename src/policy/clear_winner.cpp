@@ -47,6 +47,9 @@ public:
         for (std::size_t i = 0; i < states.size(); ++i) out[i] = clear_winner(scores.data() + i * actions_);
     }
 
+    // Its answers are not the inner policy's.
+    bool action_word(std::uint64_t, ActionId, std::uint64_t&) override { return false; }
+
     std::vector<PolicySetting> settings() const override {
         auto s = inner().settings();
         std::ostringstream m;

@@ -1,9 +1,11 @@
 // NumPy .npy tables (format versions 1-3), memory-mapped: one integer action per
 // state index, C order, shape (|S|,) or the factor sizes.
 #include <cctype>
+#include <algorithm>
 #include <cstring>
 #include <string_view>
 
+#include "policy/word_mask.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
 #include "util/files.hpp"
@@ -191,6 +193,14 @@ public:
     }
 
     bool answers_from_memory() const override { return true; }
+    // One-byte tables: the entries compared 64 at a time (wider ones are asked per state).
+    bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) override {
+        if (h_.itemsize != 1 || word >= (space_.size + 63) / 64) return false;
+        const std::size_t n = static_cast<std::size_t>(std::min<StateIndex>(64, space_.size - word * 64));
+        const unsigned char* at = data_ + word * 64;
+        mask = h_.kind == 'u' ? equal_mask(at, n, action) : equal_mask(reinterpret_cast<const std::int8_t*>(at), n, action);
+        return true;
+    }
     void act(std::span<const StateIndex> states, std::span<ActionId> out) override {
         switch (h_.itemsize * (h_.kind == 'u' ? -1 : 1)) {
             case 1: return read<std::int8_t>(states, out);

@@ -1,5 +1,8 @@
 #include "policy/table.hpp"
 
+#include <algorithm>
+
+#include "policy/word_mask.hpp"
 #include "rrcf/error.hpp"
 
 namespace rrcf {
@@ -19,6 +22,14 @@ int TablePolicy::set(StateIndex s, ActionId a, int line) {
     }
     lines_[s] = line;
     return 0;
+}
+
+// Dense tables only; a missing entry (-1) never equals an action, so act() meets it.
+bool TablePolicy::action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) {
+    if (!dense_ || word >= (space_.size + 63) / 64) return false;
+    const std::size_t n = static_cast<std::size_t>(std::min<StateIndex>(64, space_.size - word * 64));
+    mask = equal_mask(table_.data() + word * 64, n, action);
+    return true;
 }
 
 void TablePolicy::act(std::span<const StateIndex> states, std::span<ActionId> actions) {

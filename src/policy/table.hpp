@@ -26,6 +26,7 @@ public:
     // Throws rrcf::Error naming the first state that has no entry.
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override;
     bool answers_from_memory() const override { return true; }
+    bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) override;
 
 private:
     static constexpr std::int16_t kMissing = -1;

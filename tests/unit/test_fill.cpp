@@ -17,10 +17,21 @@ using namespace rrcf::test;
 
 namespace {
 
-// A table policy as the CLI's tables are: answers from memory, counted.
+// A table policy as the CLI's tables are: answers from memory, counted; with
+// `words`, also 64 states at a time (Policy::action_word), as dense tables do.
 class TablePolicy final : public Policy {
 public:
-    explicit TablePolicy(const std::vector<ActionId>& actions) : actions_(actions), asked_(actions.size()) {}
+    explicit TablePolicy(const std::vector<ActionId>& actions, bool words = false)
+        : actions_(actions), asked_(actions.size()), words_(words) {}
+    bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) override {
+        if (!words_) return false;
+        mask = 0;
+        for (std::uint64_t s = word * 64; s < std::min<std::uint64_t>(actions_.size(), word * 64 + 64); ++s)
+            mask |= std::uint64_t{actions_[s] == action} << (s & 63);
+        ++words_asked_;
+        return true;
+    }
+    std::uint64_t words_asked() const { return words_asked_; }
     void act(std::span<const StateIndex> states, std::span<ActionId> actions) override {
         for (std::size_t i = 0; i < states.size(); ++i) {
             actions[i] = actions_[states[i]];
@@ -35,6 +46,8 @@ public:
 private:
     const std::vector<ActionId>& actions_;
     std::vector<std::atomic<int>> asked_;
+    bool words_;
+    std::atomic<std::uint64_t> words_asked_{0};
 };
 
 // Up to 2^16 states in 2 to 5 factors of up to 60 values: strides of many words,
@@ -74,13 +87,16 @@ Factor factor(int j, FactorKind kind, std::uint64_t size) {
 }
 
 Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, const StateFilter* validity = nullptr,
-                std::optional<std::uint64_t> asked_again = 0) {
+                std::optional<std::uint64_t> asked_again = 0, bool words = false) {
     o.engine = engine;
     o.jobs = jobs;
     o.validity = validity;
-    TablePolicy policy(c.actions);
+    TablePolicy policy(c.actions, words);
     Explanation ex = explain(c.space, policy, c.seed, o);
-    if (asked_again) REQUIRE(policy.asked_twice() == *asked_again);  // every state asked once, whatever the threads
+    // Words: the fill takes them without constraints (a constraint is asked per state).
+    if (words && (engine != Engine::fill || validity)) REQUIRE(policy.words_asked() == 0);
+    if (words && engine == Engine::fill && !validity && ex.stats.opened > 1) REQUIRE(policy.words_asked() > 0);
+    if (asked_again && !words) REQUIRE(policy.asked_twice() == *asked_again);  // each state once, whatever the threads
     REQUIRE(ex.stats.policy_queries == ex.stats.opened);             // distinct states
     return ex;
 }
@@ -90,9 +106,9 @@ Explanation run(const Case& c, SearchOptions o, Engine engine, unsigned jobs, co
 void check_case(const Case& c, const Oracle& o, const SearchOptions& opt, const StateFilter* validity,
                 std::optional<std::uint64_t> asked_again = 0) {
     const Explanation queue = run(c, opt, Engine::queue, 1, validity);
-    for (unsigned jobs : {1u, 2u}) {
-        INFO("jobs " << jobs);
-        const Explanation fill = run(c, opt, Engine::fill, jobs, validity, asked_again);
+    for (const auto& [jobs, words] : {std::pair{1u, false}, {2u, false}, {1u, true}, {2u, true}}) {
+        INFO("jobs " << jobs << (words ? ", 64 states a word" : ""));
+        const Explanation fill = run(c, opt, Engine::fill, jobs, validity, asked_again, words);
         // By the definitions: the region, its boundary, and the nearest of the boundary.
         const auto R = o.region();
         const auto C = o.boundary(R);

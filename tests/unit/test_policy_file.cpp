@@ -6,6 +6,7 @@
 
 #include "helpers.hpp"
 #include "policy/process_protocol.hpp"
+#include "policy/word_mask.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/policy_file.hpp"
 
@@ -290,4 +291,36 @@ TEST_CASE("a request holds each state's positions, in runs of consecutive states
         want_json += "]";
     }
     CHECK(json == want_json + "]}\n");
+}
+
+TEST_CASE("a table's words of 64 states name the states act() answers an action for", "[words]") {
+    // 130 states: two full words and a word of 2, read past by none
+    const Spec spec = parse_spec("name: w\nfactors:\n  - {name: a, kind: numeric, range: [0, 129]}\nactions: [p, q, r]\n",
+                                 "w.yaml");
+    std::vector<std::uint8_t> u8(130);
+    std::vector<std::int8_t> i8(130);
+    std::string csv = "a,action\n";
+    for (std::size_t s = 0; s < 130; ++s) {
+        u8[s] = static_cast<std::uint8_t>((s * 7 + s / 9) % 3);
+        i8[s] = static_cast<std::int8_t>(u8[s]);
+        csv += std::to_string(s) + "," + "pqr"[u8[s]] + "\n";
+    }
+    const std::string data = std::string(reinterpret_cast<const char*>(u8.data()), 130);
+    for (const std::string& path : {write_temp("w.npy", npy("|u1", "(130,)", data)),
+                                    write_temp("w8.npy", npy("|i1", "(130,)", raw(i8))), write_temp("w.csv", csv)}) {
+        INFO(path);
+        const auto policy = load_policy(spec, identify_policy_file(path));
+        for (std::uint64_t word = 0; word < 3; ++word)
+            for (ActionId a = 0; a < 4; ++a) {  // 3: no state takes it
+                std::uint64_t mask = ~std::uint64_t{0};
+                REQUIRE(policy->action_word(word, a, mask));
+                for (unsigned bit = 0; bit < 64; ++bit) {
+                    const StateIndex s = word * 64 + bit;
+                    CHECK(((mask >> bit) & 1) == (s < 130 && u8[s] == a));
+                }
+            }
+        std::uint64_t mask = 0;
+        CHECK_FALSE(policy->action_word(3, 0, mask));  // past the space
+    }
+    CHECK(equal_mask(u8.data(), 64, 300) == 0);  // an action no byte can hold
 }
