@@ -85,6 +85,9 @@ inline Distance factor_distance(const Space& space, std::size_t j, std::uint64_t
 }
 Distance distance(const Space& space, StateIndex a, StateIndex b);
 
+// Whether a unit perturbation may change factor f: not frozen, more than one value.
+inline bool perturbable(const Factor& f) { return !f.frozen && f.size > 1; }
+
 // The largest distance a single unit perturbation can add (the largest weight of
 // a perturbable factor); 0 when every factor is frozen or has one value.
 Distance max_step(const Space& space);
@@ -101,7 +104,7 @@ inline __attribute__((always_inline)) void for_each_neighbour(const Space& space
         const std::uint64_t next = rest / f.size;
         const std::uint64_t p = rest - next * f.size;
         rest = next;
-        if (f.frozen || f.size < 2) continue;
+        if (!perturbable(f)) continue;
         const StateIndex stride = space.strides[j];
         const StateIndex base = s - p * stride;
         switch (space.metric_kinds[j]) {

@@ -129,16 +129,25 @@ Lines lines_of(const Space& space, std::size_t j) {
     return {space.strides[j], n, space.size / n};
 }
 
-bool perturbable(const Space& space, std::size_t j) { return !space.factors[j].frozen && space.factors[j].size > 1; }
-
-// The factors' passes in the order the transform runs them under `plan`: in
-// index order for one slab; the inner factors', then the outer ones' for several.
-std::vector<std::size_t> pass_order(const Space& space, const SlabPlan& plan) {
-    std::vector<std::size_t> order;
-    for (std::size_t i = 0; i < space.factors.size(); ++i) {
-        const std::size_t j = (plan.inner + i) % space.factors.size();
-        if (perturbable(space, j)) order.push_back(j);
+// The factors' passes in the order the transform runs them under `plan`: for
+// one slab every factor in index order; for several the inner factors' (from
+// plan.inner on) slab by slab, then the outer ones'. The distance bound
+// (widest_distance) and the work (transform_whole, transform_slabs) both take
+// it from here: a bound of another order than the work's gave a wrong rho once.
+struct PassOrder {
+    std::vector<std::size_t> inner, outer;
+    std::vector<std::size_t> all() const {
+        std::vector<std::size_t> out = inner;
+        out.insert(out.end(), outer.begin(), outer.end());
+        return out;
     }
+};
+
+PassOrder pass_order(const Space& space, const SlabPlan& plan) {
+    PassOrder order;
+    const std::size_t split = plan.slabs == 1 ? 0 : plan.inner;
+    for (std::size_t j = 0; j < space.factors.size(); ++j)
+        if (perturbable(space.factors[j])) (j >= split ? order.inner : order.outer).push_back(j);
     return order;
 }
 
@@ -173,7 +182,7 @@ void check_fits(const Space& space) {
     if (space.size > kMaxAtlasStates)
         throw std::invalid_argument("the space has " + std::to_string(space.size) + " states; an atlas holds at most " +
                                     std::to_string(kMaxAtlasStates));
-    if (!widest_distance(space, pass_order(space, {})))
+    if (!widest_distance(space, pass_order(space, {}).all()))
         throw std::invalid_argument(
             "distances in this space pass 2^32 - 2 (the largest in a slice, plus one round of a factor's values "
             "that the transform may take): too far for an atlas");
@@ -194,7 +203,7 @@ TransformChoice choose_transform(const Space& space, std::int64_t actions, std::
             if (compact && actions - 1 > CompactCandidate::kMaxAction) continue;
             const std::uint64_t cell = 2 * (compact ? sizeof(CompactCandidate) : sizeof(WideCandidate));
             const SlabPlan plan = plan_slabs(space, cell, b);
-            const auto widest = widest_distance(space, pass_order(space, plan));
+            const auto widest = widest_distance(space, pass_order(space, plan).all());
             if (widest && *widest <= (compact ? CompactCandidate::kMaxDistance : WideCandidate::kMaxDistance))
                 return {compact, plan};
         }
@@ -380,17 +389,10 @@ private:
         }
     }
 
-    std::vector<std::size_t> passes(std::size_t from, std::size_t to) const {
-        std::vector<std::size_t> out;
-        for (std::size_t j = from; j < to; ++j)
-            if (perturbable(space_, j)) out.push_back(j);
-        return out;
-    }
-
     template <class C>
     bool transform(const SlabPlan& plan) {
         const RhoOut out = rho_out(plan);
-        if (plan.slabs == 1) return transform_whole<C>(out);
+        if (plan.slabs == 1) return transform_whole<C>(pass_order(space_, plan).inner, out);
         return transform_slabs<C>(plan, out);
     }
 
@@ -421,11 +423,10 @@ private:
     // transform's pages handed back behind it, so that its memory falls as
     // rho's grows.
     template <class C>
-    bool transform_whole(const RhoOut& out) {
+    bool transform_whole(const std::vector<std::size_t>& all, const RhoOut& out) {
         StateArray<Nearest<C>> cells;
         cells.reserve(space_.size);  // filled once (a sized vector would write every cell twice)
         for (StateIndex s = 0; s < space_.size; ++s) cells.push_back(seed<C>(s));
-        const std::vector<std::size_t> all = passes(0, space_.factors.size());
         for (std::size_t i = 0; i < all.size(); ++i) {
             if (stop()) return false;
             pass(cells.data(), all[i], space_.strides[all[i]], space_.size, true);
@@ -457,7 +458,7 @@ private:
             if (o_.stream) return o_.stream->read_scratch(at, data, bytes);
             std::memcpy(data, memory.data() + at, bytes);
         };
-        const std::vector<std::size_t> inner = passes(plan.inner, space_.factors.size());
+        const auto [inner, outer] = pass_order(space_, plan);
         struct Buffers {
             StateArray<Nearest<C>> cells;  // a slab, then a block of columns
             RhoBuffers rho;
@@ -478,7 +479,6 @@ private:
         });
         if (stopped || stop()) return false;
         done = 0;
-        const std::vector<std::size_t> outer = passes(0, plan.inner);
         const StateIndex columns = (plan.slab + plan.width - 1) / plan.width;
         run(columns, 1, [&](StateIndex begin, StateIndex end) {
             auto& [cells, rho] = buffers.local();
@@ -564,7 +564,7 @@ private:
         while (k < space_.factors.size() && space_.factors[k].size < 2) ++k;
         if (k == space_.factors.size()) return;
         const StateIndex n = space_.factors[k].size, slab = space_.strides[k];
-        const bool joins_k = perturbable(space_, k);
+        const bool joins_k = perturbable(space_.factors[k]);
         const bool split_k = joins_k && space_.metric_kinds[k] != FactorKind::categorical;
         // Two pieces a thread: one that ends early takes another.
         const StateIndex pieces = o_.jobs <= 1 ? 1 : std::min<StateIndex>(2 * arena_threads(o_.jobs), n);
@@ -573,7 +573,7 @@ private:
             for (StateIndex c = begin; c < end; ++c) {
                 const StateIndex v0 = cut(c), v1 = cut(c + 1);
                 for (std::size_t j = k + 1; j < space_.factors.size(); ++j) {
-                    if (!perturbable(space_, j)) continue;
+                    if (!perturbable(space_.factors[j])) continue;
                     const StateIndex group = space_.factors[j].size * space_.strides[j];
                     join_along(j, {v0 * slab / group, v1 * slab / group, 0, space_.factors[j].size, true});
                 }

@@ -289,7 +289,7 @@ public:
         }
         bitset_bytes_ = 8 * (visited_.size() + region_.size() + offered_.size() + remote_.size());
         for (std::size_t j = 0; j < space.factors.size(); ++j)
-            if (!space.factors[j].frozen && space.factors[j].size > 1)
+            if (perturbable(space.factors[j]))
                 axes_.emplace_back(space.metric_kinds[j], space.strides[j], space.factors[j].size);
         const std::uint64_t jobs = std::max(1u, opt.jobs);
         // Chunks are whole words of pending bits (64 words at least); one thread sweeps a single chunk.

@@ -66,7 +66,7 @@ Distance distance(const Space& space, StateIndex a, StateIndex b) {
 Distance max_step(const Space& space) {
     Distance m = 0;
     for (const Factor& f : space.factors)
-        if (!f.frozen && f.size > 1 && f.weight > m) m = f.weight;
+        if (perturbable(f) && f.weight > m) m = f.weight;
     return m;
 }
 

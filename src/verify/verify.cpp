@@ -275,7 +275,7 @@ private:
                 return;
             }
             const Factor& f = space_.factors[j];
-            if (f.frozen) return self(self, j + 1, d);
+            if (!perturbable(f)) return self(self, j + 1, d);
             for (std::uint64_t p = 0; p < f.size; ++p) {
                 const Distance dj = factor_distance(space_, j, seed_pos_[j], p);
                 if (d + dj > radius) continue;
