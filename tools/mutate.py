@@ -347,6 +347,8 @@ MUTANTS = [
      "if (++positions_[j] <= space_.factors[j].size) return;", "a request's positions carried one late"),
     ("src/policy/process_protocol.cpp", "if (started_ && s == last_ + 1)", "if (started_ && s > last_)",
      "a jump forward sent as the next state"),
+    ("src/util/spelling.cpp", "        if (same_ignoring_case(word, c)) return c;\n", "",
+     "a name that differs only in case gets no suggestion"),
     # tables 64 states at a time
     ("src/core/region_fill.cpp", "const std::uint64_t same = states & seed_action_bits;",
      "const std::uint64_t same = seed_action_bits;", "a word's states taken into the region unoffered"),

@@ -1,6 +1,7 @@
 #include "rrcf/spelling.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <numeric>
 
 namespace rrcf {
@@ -24,7 +25,20 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     return above[b.size()];
 }
 
+namespace {
+
+bool same_ignoring_case(std::string_view a, std::string_view b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+               return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+           });
+}
+
+}  // namespace
+
 std::optional<std::string> nearest_word(std::string_view word, const std::vector<std::string>& candidates) {
+    // A word that differs only in case is what was meant, however short ('p' for 'P').
+    for (const std::string& c : candidates)
+        if (same_ignoring_case(word, c)) return c;
     std::optional<std::string> best;
     std::size_t best_distance = 4;  // at most 3 edits
     for (const std::string& c : candidates) {

@@ -109,6 +109,9 @@ TEST_CASE("did you mean: a swap of two letters is one edit", "[inputs]") {
     CHECK(did_you_mean("rnage", {"name", "kind", "range", "values"}) == "did you mean 'range'? ");
     CHECK(did_you_mean("coll", {"row", "col"}) == "did you mean 'col'? ");
     CHECK(did_you_mean("zzzzzz", {"row", "col"}).empty());
+    CHECK(did_you_mean("p", {"x", "y", "P", "D"}) == "did you mean 'P'? ");  // only the case differs: however short
+    CHECK(did_you_mean("intaxi", {"R", "InTaxi"}) == "did you mean 'InTaxi'? ");
+    CHECK(did_you_mean("q", {"x", "y", "P", "D"}).empty());
 }
 
 TEST_CASE("CSV cells: every special character quoted, formulas neutralised, read back as written", "[inputs]") {
