@@ -349,6 +349,10 @@ MUTANTS = [
      "a jump forward sent as the next state"),
     ("src/util/spelling.cpp", "        if (same_ignoring_case(word, c)) return c;\n", "",
      "a name that differs only in case gets no suggestion"),
+    ("src/core/search.cpp", "if (budget && *budget == 0) return OptionsRefusal", "if (budget && *budget == 1) return OptionsRefusal",
+     "a budget of one state refused, a budget of none searched"),
+    ("apps/rrcf/flags.cpp", "{\"max_expanded\", \"--max-expanded\",", "{\"max-expanded\", \"--max-expanded\",",
+     "a refused budget said in the core's words, not the flag's"),
     # tables 64 states at a time
     ("src/core/region_fill.cpp", "const std::uint64_t same = states & seed_action_bits;",
      "const std::uint64_t same = seed_action_bits;", "a word's states taken into the region unoffered"),

@@ -211,17 +211,43 @@ SearchOptions SearchFlags::options(const PolicyOptions& policy, const Spec& spec
         throw Error("--time-limit", "must be a finite number of seconds", "e.g. --time-limit 60");
     o.time_limit_s = time_limit;
     o.max_memory = max_memory.empty() ? default_max_memory() : memory_size(max_memory);
-    if (o.mode == Mode::radius && !o.max_distance)
-        throw Error("--mode", "radius mode needs --max-distance", "e.g. --mode radius --max-distance 2");
-    if (o.max_depth && spec.space.size > (StateIndex{1} << 40))
-        throw Error("--max-depth",
-                    "works on spaces of at most 2^40 states; this one has " + std::to_string(spec.space.size),
-                    "bound the search with --max-distance or --max-expanded instead");
-    for (const auto& [name, value] :
-         {std::pair{"--max-expanded", max_expanded}, std::pair{"--max-policy-queries", max_policy_queries}})
-        if (value && *value == 0) throw Error(name, "must be at least 1", "the seed itself needs one");
+    check_search_options(spec.space, o);
     check_engine(spec.space, o);
     return o;
+}
+
+namespace {
+
+// The core's refusals of search options (options_refusal) as the command line
+// says them: the flag, its words and a hint, by the option the core names.
+struct RefusalText {
+    const char* option;
+    const char* flag;
+    std::string (*message)(const Space& space);
+    const char* hint;
+};
+const RefusalText kRefusalTexts[] = {
+    {"mode", "--mode", [](const Space&) { return std::string("radius mode needs --max-distance"); },
+     "e.g. --mode radius --max-distance 2"},
+    {"max_expanded", "--max-expanded", [](const Space&) { return std::string("must be at least 1"); },
+     "the seed itself needs one"},
+    {"max_policy_queries", "--max-policy-queries", [](const Space&) { return std::string("must be at least 1"); },
+     "the seed itself needs one"},
+    {"max_depth", "--max-depth",
+     [](const Space& space) {
+         return "works on spaces of at most 2^40 states; this one has " + std::to_string(space.size);
+     },
+     "bound the search with --max-distance or --max-expanded instead"},
+};
+
+}  // namespace
+
+void check_search_options(const Space& space, const SearchOptions& o) {
+    const auto refusal = options_refusal(space, o);
+    if (!refusal) return;
+    for (const RefusalText& t : kRefusalTexts)
+        if (refusal->option == t.option) throw Error(t.flag, t.message(space), t.hint);
+    throw Error("search options", refusal->why);  // an option the table lacks: the core's own words
 }
 
 void check_engine(const Space& space, const SearchOptions& o) {

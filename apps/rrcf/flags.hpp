@@ -102,6 +102,8 @@ std::optional<E> output_format(const std::string& format, const std::string& out
 // Throws rrcf::Error naming the later flag when two outputs (flag, path) are one
 // file, or a path is empty: the check before any work.
 void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs);
+// The core's refusal of these options (options_refusal), in the flags' words (exit 2).
+void check_search_options(const Space& space, const SearchOptions& o);
 // --engine fill where the fill cannot answer the options: an error naming why (exit 2).
 void check_engine(const Space& space, const SearchOptions& options);
 

@@ -205,6 +205,15 @@ struct Explanation {
 // policy answers_concurrently(); otherwise the search runs on one thread.
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& options);
 
+// Why these options cannot be searched at all, or nullopt: the option at fault,
+// as SearchOptions names it ("mode", "max_expanded", "max_policy_queries",
+// "max_depth"), and why. The command line names its flag from `option`.
+// explain() and resume() throw std::invalid_argument with `why`. Never throws.
+struct OptionsRefusal {
+    std::string option, why;
+};
+std::optional<OptionsRefusal> options_refusal(const Space& space, const SearchOptions& options);
+
 // Why Engine::fill cannot answer these options ("a count budget", "a time
 // limit", ...), or nullopt when it can. Never throws.
 std::optional<std::string> fill_refusal(const Space& space, const SearchOptions& options);

@@ -513,15 +513,21 @@ void Search::certify() {
 }
 
 void validate(const Space& space, const SearchOptions& opt) {
-    if (opt.mode == Mode::radius && !opt.max_distance)
-        throw std::invalid_argument("radius mode needs a maximum distance");
-    if ((opt.max_expanded && *opt.max_expanded == 0) || (opt.max_policy_queries && *opt.max_policy_queries == 0))
-        throw std::invalid_argument("budgets must allow at least the seed state");
-    if (opt.max_depth && space.size > (StateIndex{1} << kHopShift))
-        throw std::invalid_argument("max_depth is supported on spaces of at most 2^40 states");
+    if (const auto refusal = options_refusal(space, opt)) throw std::invalid_argument(refusal->why);
 }
 
 }  // namespace
+
+std::optional<OptionsRefusal> options_refusal(const Space& space, const SearchOptions& opt) {
+    if (opt.mode == Mode::radius && !opt.max_distance) return OptionsRefusal{"mode", "radius mode needs a maximum distance"};
+    for (const auto& [name, budget] : {std::pair{"max_expanded", opt.max_expanded},
+                                       std::pair{"max_policy_queries", opt.max_policy_queries}})
+        if (budget && *budget == 0) return OptionsRefusal{name, "a budget must allow at least the seed state"};
+    if (opt.max_depth && space.size > (StateIndex{1} << kHopShift))
+        return OptionsRefusal{"max_depth", "max_depth is supported on spaces of at most 2^40 states; this one has " +
+                                               std::to_string(space.size)};
+    return std::nullopt;
+}
 
 Explanation explain(const Space& space, Policy& policy, StateIndex seed, const SearchOptions& opt) {
     if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");

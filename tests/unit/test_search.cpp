@@ -163,3 +163,31 @@ TEST_CASE("batch size does not change the answer", "[search]") {
     CHECK(a.region.size() == 180);
     CHECK(a.rho == 1);
 }
+
+TEST_CASE("options that cannot be searched are refused by name, before any search", "[search]") {
+    const Space small = make_space({numeric("x", 0, 3)}, Metric::hybrid);
+    SearchOptions o;
+    CHECK_FALSE(options_refusal(small, o));
+    o.mode = Mode::radius;
+    REQUIRE(options_refusal(small, o));
+    CHECK(options_refusal(small, o)->option == "mode");
+    o.max_distance = 1;
+    CHECK_FALSE(options_refusal(small, o));
+    for (auto budget : {&SearchOptions::max_expanded, &SearchOptions::max_policy_queries}) {
+        SearchOptions b;
+        b.*budget = 0;
+        REQUIRE(options_refusal(small, b));
+        CHECK(options_refusal(small, b)->option ==
+              (budget == &SearchOptions::max_expanded ? "max_expanded" : "max_policy_queries"));
+        b.*budget = 1;  // the seed alone
+        CHECK_FALSE(options_refusal(small, b));
+    }
+    SearchOptions depth;
+    depth.max_depth = 3;
+    CHECK_FALSE(options_refusal(small, depth));
+    const Space huge = make_space({numeric("a", 0, (1 << 21) - 1), numeric("b", 0, (1 << 20) - 1)}, Metric::hybrid);  // 2^41 states
+    REQUIRE(options_refusal(huge, depth));
+    CHECK(options_refusal(huge, depth)->option == "max_depth");
+    FunctionPolicy policy([](StateIndex) { return 0; });
+    CHECK_THROWS_AS(explain(huge, policy, 0, depth), std::invalid_argument);
+}
