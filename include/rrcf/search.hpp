@@ -141,6 +141,20 @@ struct SearchStats {
     double materialize_s = 0;          // of which computing a network's whole table
 };
 
+// What the queue search has established towards its claims, as one piece: held
+// by the search, copied into a Continuation by a stop, assigned back by
+// resume(), written and read field by field by the checkpoint codec (its one
+// table, kClaimFields in src/batch/checkpoint.cpp). A field added here is one
+// row there.
+struct SearchClaims {
+    std::optional<Distance> nearest;          // the nearest counterfactual met
+    Distance cut_below = ~Distance{0};        // the smallest distance a bound cut off (none: the largest)
+    bool truncated = false;                   // a bound (not a budget) cut something off
+    std::optional<StopReason> cut_stop;       // the first bound that cut: max_depth or max_distance
+    std::optional<Distance> nearest_invalid;  // the nearest invalid state met
+    bool operator==(const SearchClaims&) const = default;
+};
+
 // Where a stopped search stands, so that resume() can go on from there: the
 // visited set, the queue, the part of a layer not yet opened, and the answers
 // and counts so far. Only the count budgets, time, memory and interrupts may
@@ -166,11 +180,7 @@ struct Continuation {
     std::vector<Counterfactual> boundary, minimal;
     bool boundary_listed = true;
     std::uint64_t boundary_size = 0;
-    std::optional<Distance> nearest;
-    Distance cut_below = 0;              // smallest distance a bound cut off
-    bool truncated = false;              // a bound (not a budget) cut something off
-    std::optional<StopReason> cut_stop;  // max_depth / max_distance, when one cut
-    std::optional<Distance> nearest_invalid;
+    SearchClaims claims;
     SearchStats stats;
 };
 

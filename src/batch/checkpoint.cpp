@@ -97,6 +97,34 @@ std::optional<T> json_optional(const Json& j) {
     return j.is_null() ? std::nullopt : std::optional<T>(j.get<T>());
 }
 
+std::optional<StopReason> stop_reason(const Json& j) {
+    const auto name = json_optional<std::string>(j);
+    if (!name) return std::nullopt;
+    const auto reason = from_name<StopReason>(*name);
+    if (!reason) throw std::invalid_argument("an unknown stop reason '" + *name + "'");
+    return reason;
+}
+
+// SearchClaims in the header, field by field: its name, how it is written and
+// how it is read back, side by side (a field added to SearchClaims is one row).
+struct ClaimField {
+    const char* name;
+    Json (*write)(const SearchClaims& c);
+    void (*read)(const Json& j, SearchClaims& c);
+};
+const ClaimField kClaimFields[] = {
+    {"nearest", [](const SearchClaims& c) { return optional_json(c.nearest); },
+     [](const Json& j, SearchClaims& c) { c.nearest = json_optional<Distance>(j); }},
+    {"cut_below", [](const SearchClaims& c) { return Json(c.cut_below); },
+     [](const Json& j, SearchClaims& c) { c.cut_below = j.get<Distance>(); }},
+    {"truncated", [](const SearchClaims& c) { return Json(c.truncated); },
+     [](const Json& j, SearchClaims& c) { c.truncated = j.get<bool>(); }},
+    {"cut_stop", [](const SearchClaims& c) { return c.cut_stop ? Json(to_string(*c.cut_stop)) : Json(nullptr); },
+     [](const Json& j, SearchClaims& c) { c.cut_stop = stop_reason(j); }},
+    {"nearest_invalid", [](const SearchClaims& c) { return optional_json(c.nearest_invalid); },
+     [](const Json& j, SearchClaims& c) { c.nearest_invalid = json_optional<Distance>(j); }},
+};
+
 Json key_json(const CheckpointKey& k) {
     return {{"spec_sha256", k.spec_sha256},
             {"policy_sha256", k.policy_sha256},
@@ -187,11 +215,7 @@ void write_checkpoint(const std::string& path, const CheckpointKey& key, const C
     head["region_dense"] = c.region.dense();
     head["boundary_listed"] = c.boundary_listed;
     head["boundary_size"] = c.boundary_size;
-    head["nearest"] = optional_json(c.nearest);
-    head["cut_below"] = c.cut_below;
-    head["truncated"] = c.truncated;
-    head["cut_stop"] = c.cut_stop ? Json(to_string(*c.cut_stop)) : Json(nullptr);
-    head["nearest_invalid"] = optional_json(c.nearest_invalid);
+    for (const ClaimField& f : kClaimFields) head[f.name] = f.write(c.claims);
     head["stats"] = {{"visited", c.stats.visited},
                      {"opened", c.stats.opened},
                      {"policy_queries", c.stats.policy_queries},
@@ -215,14 +239,7 @@ void read_head(const Json& head, Continuation& c) {
     c.unfinished_nearest = json_optional<Distance>(head.at("unfinished_nearest"));
     c.boundary_listed = head.at("boundary_listed").get<bool>();
     c.boundary_size = head.at("boundary_size").get<std::uint64_t>();
-    c.nearest = json_optional<Distance>(head.at("nearest"));
-    c.cut_below = head.at("cut_below").get<Distance>();
-    c.truncated = head.at("truncated").get<bool>();
-    if (const auto stop = json_optional<std::string>(head.at("cut_stop"))) {
-        c.cut_stop = from_name<StopReason>(*stop);
-        if (!c.cut_stop) throw std::invalid_argument("an unknown stop reason '" + *stop + "'");
-    }
-    c.nearest_invalid = json_optional<Distance>(head.at("nearest_invalid"));
+    for (const ClaimField& f : kClaimFields) f.read(head.at(f.name), c.claims);
     const Json& stats = head.at("stats");
     c.stats.visited = stats.at("visited").get<std::uint64_t>();
     c.stats.opened = stats.at("opened").get<std::uint64_t>();

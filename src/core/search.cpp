@@ -133,11 +133,7 @@ private:
     VisitedSet visited_;
     BucketQueue queue_;
     Explanation ex_;
-    std::optional<Distance> nearest_;
-    Distance cut_below_ = kInfinity;
-    Distance nearest_invalid_ = kInfinity;   // the nearest invalid state met
-    bool truncated_ = false;                 // a bound cut something off (a budget stop is not counted here)
-    std::optional<StopReason> cut_stop_;     // the first bound that cut: max_depth or max_distance
+    SearchClaims claims_;  // what it has established towards its claims (a budget stop is not counted in truncated)
     std::vector<std::uint64_t> unfinished_;  // on resuming: the rest of the layer at `current`
     std::optional<Distance> unfinished_nearest_;
     double earlier_s_ = 0;                   // on resuming: the time the search had already run
@@ -277,19 +273,20 @@ void Search::merge(LayerOutput& out, Distance) {
                 ex_.boundary.push_back(c);
             }
         }
-        if (!nearest_ || c.distance < *nearest_) {
-            nearest_ = c.distance;
+        if (!claims_.nearest || c.distance < *claims_.nearest) {
+            claims_.nearest = c.distance;
             ex_.minimal.clear();
         }
-        if (c.distance == *nearest_) ex_.minimal.push_back(c);
+        if (c.distance == *claims_.nearest) ex_.minimal.push_back(c);
     }
     ex_.stats.visited += out.visited;
-    cut_below_ = std::min(cut_below_, out.cut_below);
-    nearest_invalid_ = std::min(nearest_invalid_, out.nearest_invalid);
-    truncated_ = truncated_ || out.cut_by_depth || out.cut_by_distance || out.skipped;
+    claims_.cut_below = std::min(claims_.cut_below, out.cut_below);
+    if (out.nearest_invalid != kInfinity)
+        claims_.nearest_invalid = std::min(claims_.nearest_invalid.value_or(kInfinity), out.nearest_invalid);
+    claims_.truncated = claims_.truncated || out.cut_by_depth || out.cut_by_distance || out.skipped;
     // In radius mode the ball is the question asked, not a budget.
-    if (!cut_stop_ && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
-        cut_stop_ = out.cut_by_depth ? StopReason::max_depth : StopReason::max_distance;
+    if (!claims_.cut_stop && (out.cut_by_depth || (out.cut_by_distance && opt_.mode != Mode::radius)))
+        claims_.cut_stop = out.cut_by_depth ? StopReason::max_depth : StopReason::max_distance;
     out.region.clear();
     out.counterfactuals.clear();
     out.visited = 0;
@@ -324,11 +321,7 @@ void Search::restore(const Continuation& from, Distance& current) {
     ex_.minimal = from.minimal;
     ex_.boundary_listed = from.boundary_listed;
     ex_.boundary_size = from.boundary_size;
-    nearest_ = from.nearest;
-    cut_below_ = from.cut_below;
-    truncated_ = from.truncated;
-    cut_stop_ = from.cut_stop;
-    nearest_invalid_ = from.nearest_invalid.value_or(kInfinity);
+    claims_ = from.claims;
     ex_.stats = from.stats;
     earlier_s_ = from.stats.elapsed_s;
 }
@@ -350,11 +343,7 @@ Continuation Search::capture(Distance current, std::span<const std::uint64_t> un
     c.minimal = ex_.minimal;
     c.boundary_listed = ex_.boundary_listed;
     c.boundary_size = ex_.boundary_size;
-    c.nearest = nearest_;
-    c.cut_below = cut_below_;
-    c.truncated = truncated_;
-    c.cut_stop = cut_stop_;
-    if (nearest_invalid_ != kInfinity) c.nearest_invalid = nearest_invalid_;
+    c.claims = claims_;
     c.stats = ex_.stats;
     c.stats.elapsed_s = earlier_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     c.visited_dense = visited_.dense();
@@ -424,8 +413,8 @@ bool Search::open_next_layer() {
     const bool resumed_layer = !unfinished_.empty();
     if (!resumed_layer) {
         if (!queue_.advance(current_)) return false;
-        if (opt_.mode == Mode::cutoff && nearest_ && current_ > *nearest_) {
-            truncated_ = true;  // the remaining entries all lie beyond rho
+        if (opt_.mode == Mode::cutoff && claims_.nearest && current_ > *claims_.nearest) {
+            claims_.truncated = true;  // the remaining entries all lie beyond rho
             settled_below_ = current_;
             return false;
         }
@@ -436,7 +425,7 @@ bool Search::open_next_layer() {
         return false;
     }
     std::vector<std::uint64_t> layer;
-    std::optional<Distance> nearest = nearest_;  // fixed for the layer: the same for any order
+    std::optional<Distance> nearest = claims_.nearest;  // fixed for the layer: the same for any order
     if (resumed_layer) {
         layer.swap(unfinished_);
         nearest = unfinished_nearest_;
@@ -507,9 +496,9 @@ std::size_t Search::open_in_chunks(std::span<const std::uint64_t> todo, std::siz
 
 // What the search may claim, from what it opened and what cut it short.
 void Search::certify() {
-    if (!ex_.stopped) ex_.stopped = cut_stop_;
-    rrcf::certify(ex_, {nearest_, std::min(settled_below_, cut_below_), truncated_ || budget_stopped_,
-                        nearest_invalid_ == kInfinity ? std::nullopt : std::optional<Distance>(nearest_invalid_)});
+    if (!ex_.stopped) ex_.stopped = claims_.cut_stop;
+    rrcf::certify(ex_, {claims_.nearest, std::min(settled_below_, claims_.cut_below),
+                        claims_.truncated || budget_stopped_, claims_.nearest_invalid});
 }
 
 void validate(const Space& space, const SearchOptions& opt) {
