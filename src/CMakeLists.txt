@@ -64,6 +64,7 @@ add_library(rrcf_policy_onnx
   policy/onnx/dense_network.cpp
   policy/onnx/onnx_policy.cpp
   policy/onnx/native_backend.cpp
+  policy/onnx/network_bounds.cpp
   policy/onnx/opencv_backend.cpp
   policy/onnx/onnx_backend.cpp)
 target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR} ${OPENBLAS_INCLUDE_DIR})

@@ -358,6 +358,17 @@ MUTANTS = [
      "a budget of one state refused, a budget of none searched"),
     ("apps/rrcf/flags.cpp", "{\"max_expanded\", \"--max-expanded\",", "{\"max-expanded\", \"--max-expanded\",",
      "a refused budget said in the core's words, not the flag's"),
+    # bounds on a dense network's outputs
+    ("src/policy/onnx/network_bounds.cpp", "        y[j] = {down(v.lo - error), up(v.hi + error)};\n",
+     "        y[j] = v;\n", "a product's bounds without its float32 rounding"),
+    ("src/policy/onnx/network_bounds.cpp", "    return widened(r, kUnit, kTiny);  // one float32 rounding",
+     "    return r;  // one float32 rounding", "an elementwise step's bounds without its float32 rounding"),
+    ("src/policy/onnx/network_bounds.cpp", "const Interval t = product(x[i], w);",
+     "const Interval t = {x[i].lo * w, x[i].hi * w};", "a negative weight's interval not swapped"),
+    ("src/policy/onnx/network_bounds.cpp", "wins = b == a || outputs[a].lo - margin > outputs[b].hi;",
+     "wins = b == a || outputs[a].hi - margin > outputs[b].hi;", "an action certified by its upper bound"),
+    ("src/policy/onnx/network_bounds.cpp", "const double zero = x.lo < 0 && x.hi > 0 ? 0 : f(x.lo);",
+     "const double zero = f(x.lo);", "LeakyRelu's bounds without the turn at 0"),
     # tables 64 states at a time
     ("src/core/region_fill.cpp", "const std::uint64_t same = states & seed_action_bits;",
      "const std::uint64_t same = seed_action_bits;", "a word's states taken into the region unoffered"),

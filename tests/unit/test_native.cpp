@@ -9,6 +9,7 @@
 
 #include "policy/onnx/dense_network.hpp"
 #include "policy/onnx/native_backend.hpp"
+#include "policy/onnx/network_bounds.hpp"
 #include "policy/onnx/onnx_model.hpp"
 #include "util/files.hpp"
 
@@ -80,7 +81,7 @@ DenseStep random_step(std::mt19937& rng, std::size_t width) {
         for (std::size_t i = 0; i < n; ++i)
             s.constant.push_back(s.op == Op::divide ? 0.5f + std::abs(value(rng)) : value(rng));
     } else if (s.op == Op::leaky_relu) {
-        s.alpha = 0.1f;
+        s.alpha = rng() % 2 ? 0.1f : -0.5f;  // a negative slope too: not monotone
     } else if (s.op == Op::clip) {
         s.alpha = -0.5f;
         s.beta = 0.75f;
@@ -198,4 +199,88 @@ TEST_CASE("the native evaluator and OpenCV DNN give the same outputs on the ship
         REQUIRE(a.shape == b.shape);
         for (std::size_t i = 0; i < a.data.size(); ++i) CHECK(a.data[i] == Approx(b.data[i]).margin(1e-5));
     }
+}
+
+namespace {
+
+// Every input vector of a box whose intervals run over whole numbers (lo..hi).
+std::vector<std::vector<float>> lattice(const std::vector<Interval>& box) {
+    std::vector<std::vector<float>> points{{}};
+    for (const Interval& v : box) {
+        std::vector<std::vector<float>> next;
+        for (const auto& p : points)
+            for (double x = v.lo; x <= v.hi; ++x) {
+                next.push_back(p);
+                next.back().push_back(static_cast<float>(x));
+            }
+        points = std::move(next);
+    }
+    return points;
+}
+
+}  // namespace
+
+TEST_CASE("a network's bounds over a box hold every float32 output in it, and a certified action is every one's",
+          "[native][bounds]") {
+    std::mt19937 rng(29);
+    int certified = 0, boxes = 0, points_checked = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        auto net = std::make_shared<DenseNetwork>();
+        net->inputs = 1 + rng() % 3;
+        std::size_t width = net->inputs;
+        for (int k = 0, steps = 1 + static_cast<int>(rng() % 5); k < steps; ++k) {
+            net->steps.push_back(random_step(rng, width));
+            width = net->steps.back().out;
+        }
+        net->row_shape = {static_cast<int>(width)};
+        std::vector<Interval> box;
+        for (std::size_t i = 0; i < net->inputs; ++i) {
+            const double lo = static_cast<double>(static_cast<int>(rng() % 7) - 3);
+            box.push_back({lo, lo + (trial % 3 == 0 ? 0 : static_cast<double>(rng() % 3))});  // a third: single points
+        }
+        const std::vector<Interval> bounds = output_bounds(*net, box);
+        REQUIRE(bounds.size() == width);
+        const auto action = certified_argmax(bounds);
+        ++boxes;
+        certified += action.has_value();
+        auto backend = open_native_backend(net, 1);
+        for (const std::vector<float>& p : lattice(box)) {
+            const Tensor t = backend->run(p.data(), 1, p.size());
+            for (std::size_t j = 0; j < width; ++j) {
+                INFO("trial " << trial << " output " << j);
+                REQUIRE(t.data[j] >= bounds[j].lo);
+                REQUIRE(t.data[j] <= bounds[j].hi);
+            }
+            if (action) REQUIRE(static_cast<std::size_t>(std::max_element(t.data.begin(), t.data.end()) - t.data.begin()) == *action);
+            ++points_checked;
+        }
+    }
+    CHECK(certified > boxes / 5);  // the bounds prove something, not only hold
+    CHECK(points_checked > 1000);
+}
+
+TEST_CASE("the bounds of single Taxi states hold OpenCV DNN's outputs and certify its actions", "[native][bounds]") {
+    const std::string path = kSource + "/policies/taxi-v3/mlp-100.onnx";
+    const OnnxModelInfo info = read_onnx_info(files::read(path, ""), path);
+    const DenseNetwork net = std::get<DenseNetwork>(read_dense_network(info, "obs", "logits", 500));
+    auto opencv = open_opencv_backend(path, "obs", "logits", true);
+    std::vector<float> rows(500 * 500, 0.0f);
+    for (std::size_t s = 0; s < 500; ++s) rows[s * 500 + s] = 1;
+    const Tensor out = opencv->run(rows.data(), 500, 500);
+    int certified = 0;
+    for (std::size_t s = 0; s < 500; ++s) {
+        std::vector<Interval> box(500, Interval{0, 0});
+        box[s] = {1, 1};
+        const std::vector<Interval> b = output_bounds(net, box);
+        const float* q = out.data.data() + s * 6;
+        for (std::size_t a = 0; a < 6; ++a) {
+            REQUIRE(q[a] >= b[a].lo);
+            REQUIRE(q[a] <= b[a].hi);
+        }
+        if (const auto action = certified_argmax(b)) {
+            REQUIRE(*action == static_cast<std::size_t>(std::max_element(q, q + 6) - q));
+            ++certified;
+        }
+    }
+    CHECK(certified == 500);  // a point's bounds are tight: every state's action proven
 }
