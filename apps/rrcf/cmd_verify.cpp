@@ -17,6 +17,8 @@ public:
     void add_flags(CLI::App& cmd) override {
         require(cmd.add_option("report", report_, "a report written by rrcf explain or rrcf batch"));
         policy_.add(cmd, [this](CLI::Option* o) { return require(o); });
+        cmd.get_option("--backend")
+            ->description("auto (default: the runtime the report names, opencv for older reports) | opencv | native");
     }
 
     int run() override {

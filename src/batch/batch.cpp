@@ -305,7 +305,8 @@ private:
                     batch_files::batch_difference(batch_files::read_manifest(manifest_path), manifest_, false))
                 throw Error(
                     manifest_path, "holds a different batch (" + *key + ")",
-                    "resume with the same spec, policy, --agent, seeds, mode, --cf-search, --target and shard, or "
+                    "resume with the same spec, policy, --agent, --backend, seeds, mode, --cf-search, --target and "
+                    "shard, or "
                     "choose another --out");
         }
         for (const char* sub : {"reports", "errors"}) {

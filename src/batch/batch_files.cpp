@@ -124,8 +124,8 @@ std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b
     if (a.agent != b.agent) return "its agent differs";
     // A network's batch from before runtimes were chosen ran on OpenCV DNN.
     if (a.backend.value_or(Backend::opencv) != b.backend.value_or(Backend::opencv) && (a.backend || b.backend))
-        return "its network backend differs (rerun with --backend " +
-               std::string(to_string(a.backend.value_or(Backend::opencv))) + ")";
+        return "its network ran on " + std::string(to_string(a.backend.value_or(Backend::opencv))) +
+               ", this run's on " + std::string(to_string(b.backend.value_or(Backend::opencv)));
     if (a.mode != b.mode) return "its mode differs";
     if (a.cf_search != b.cf_search) return "its cf_search differs";
     if (a.targets != b.targets) return "its targets differ";

@@ -43,7 +43,7 @@ struct Manifest {
 std::string manifest_text(const Manifest& m);
 Manifest read_manifest(const std::string& path);
 // The first part in which two batches differ, said as a phrase ("its targets
-// differ"; spec, policy, agent, mode, cf_search, targets, seeds, shard), or nullopt. `any_shard`: shards of one batch
+// differ"; spec, policy, agent, backend, mode, cf_search, targets, seeds, shard), or nullopt. `any_shard`: shards of one batch
 // match (merge); else the shard must be the same too (resume). The seed list's path may differ.
 std::optional<std::string> batch_difference(const Manifest& a, const Manifest& b, bool any_shard);
 

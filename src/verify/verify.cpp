@@ -442,8 +442,24 @@ private:
 
 }  // namespace
 
+namespace {
+
+std::string backend_of(const std::vector<PolicySetting>& settings) {
+    for (const PolicySetting& s : settings)
+        if (s.key == "backend") return s.value;
+    return "";
+}
+
+}  // namespace
+
 VerifyResult verify_report(const Spec& spec, Policy& policy, const StoredReport& report) {
     VerifyResult r = Verifier(spec, policy, report).run();
+    // A network checked on another runtime than the report's: margins differ in their last digits.
+    const std::string checked_on = backend_of(policy.settings());
+    const std::string written_on = backend_of(report.policy_settings).empty() ? "opencv" : backend_of(report.policy_settings);
+    if (!r.holds && !checked_on.empty() && checked_on != written_on)
+        r.false_claim += " (the report's network ran on " + written_on + ", this check on " + checked_on +
+                         ", whose sums differ in the last digits: check on the report's runtime, backend auto)";
     // What it says is printed for a person: labels from the spec, shown without terminal escapes.
     for (std::string& line : r.checked) line = utf8::printable(line);
     for (std::string& line : r.unchecked) line = utf8::printable(line);

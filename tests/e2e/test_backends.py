@@ -197,7 +197,8 @@ def verify_checks_a_report_on_the_runtime_that_wrote_it():
     check(reports["opencv"]["seed"]["margin"] != reports["native"]["seed"]["margin"],
           "the runtimes' margins are equal to the last digit: this check shows nothing")
     r = rrcf("verify", f"{TMP}/opencv.json", *base, "--backend", "native")  # asked for: the other runtime
-    check(r.returncode == 1 and "margin" in r.stdout, r.stdout + r.stderr)
+    check(r.returncode == 1 and "margin" in r.stdout and "the report's network ran on opencv, this check on native"
+          in r.stdout, r.stdout + r.stderr)
     older = dict(reports["opencv"])  # a report of a writer before runtimes were chosen: OpenCV DNN's
     older["policy"] = dict(older["policy"], settings=[x for x in older["policy"]["settings"] if x["key"] != "backend"])
     with open(f"{TMP}/older.json", "w") as f:
@@ -217,7 +218,8 @@ def a_batch_resumes_only_on_the_runtime_it_began_with():
     check(r.returncode == 0, r.stderr)
     check(json.load(open(out + "/batch.json"))["policy"]["backend"] == "opencv", "batch.json lacks the backend")
     r = rrcf(*base, "--resume", "--quiet")  # auto is native for this network
-    check(r.returncode == 2 and "its network backend differs (rerun with --backend opencv)" in r.stderr, r.stderr)
+    check(r.returncode == 2 and "its network ran on opencv, this run's on native" in r.stderr
+          and "--backend" in r.stderr, r.stderr)
     r = rrcf(*base, "--resume", "--backend", "opencv", "--quiet")
     check(r.returncode == 0, r.stderr)
 
