@@ -24,11 +24,6 @@ pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0 cairo)  # PNG pictur
 find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_DNN_LIB opencv_dnn REQUIRED)
 find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
-# OpenBLAS (libopenblas-dev) for the native network evaluator: its cblas.h, not
-# the reference BLAS's, and libopenblas itself (not the libblas.so alternative).
-find_path(OPENBLAS_INCLUDE_DIR cblas.h PATHS /usr/include/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread
-          /usr/include/openblas NO_DEFAULT_PATH REQUIRED)
-find_library(OPENBLAS_LIB openblas REQUIRED)
 
 
 option(RRCF_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)

@@ -100,6 +100,7 @@ bench: deps
 	/usr/bin/python3 bench/mask.py $(BUILD)
 	/usr/bin/python3 bench/backends.py $(BUILD)
 	/usr/bin/python3 bench/fill_words.py $(BUILD)
+	/usr/bin/python3 bench/bounds.py $(BUILD)
 	@test -x $(BUILD)/python-venv/bin/python || { echo "bench/python.py skipped: make test installs the package into $(BUILD)/python-venv"; exit 0; }; \
 	  cd bench && ../$(BUILD)/python-venv/bin/python python.py ../$(BUILD)
 

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config python3
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libspdlog-dev
-  catch2 libssl-dev libopencv-dnn-dev libopenblas-dev libtbb-dev libmuparser-dev
+  catch2 libssl-dev libopencv-dnn-dev libtbb-dev libmuparser-dev
   librsvg2-dev fonts-dejavu-core
   help2man bash-completion  # the man page, written at build time; the completion and its test
 )

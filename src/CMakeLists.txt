@@ -15,6 +15,8 @@
 
 add_library(rrcf_core
   core/space.cpp
+  core/box.cpp
+  core/box_search.cpp
   core/atlas.cpp
   core/slab_plan.cpp
   core/search.cpp
@@ -67,8 +69,8 @@ add_library(rrcf_policy_onnx
   policy/onnx/network_bounds.cpp
   policy/onnx/opencv_backend.cpp
   policy/onnx/onnx_backend.cpp)
-target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR} ${OPENBLAS_INCLUDE_DIR})
-target_link_libraries(rrcf_policy_onnx PUBLIC rrcf_spec PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB} ${OPENBLAS_LIB})
+target_include_directories(rrcf_policy_onnx SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(rrcf_policy_onnx PUBLIC rrcf_spec PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_CORE_LIB})
 
 add_library(rrcf_policy
   policy/formats.cpp

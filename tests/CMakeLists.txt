@@ -34,6 +34,7 @@ add_executable(rrcf_tests
   unit/test_pictures.cpp
   unit/test_atlas.cpp
   unit/test_fill.cpp
+  unit/test_box_search.cpp
   unit/test_inputs.cpp
   unit/test_native.cpp
 )
@@ -109,6 +110,9 @@ add_test(NAME cli_policies
 add_test(NAME cli_backends
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_backends.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_backends PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME cli_bounds
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_bounds.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_bounds PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli_render
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_render.py $<TARGET_FILE:rrcf> ${PROJECT_SOURCE_DIR})
 

@@ -14,7 +14,7 @@ SRC = sys.argv[1]
 
 # Public headers by layer.
 HEADERS = {
-    "core": "space state_set state_array policy state_filter search names atlas",
+    "core": "space box state_set state_array policy state_filter search names atlas",
     "util": "error output spelling version",
     "spec": "spec state validity observation render_layout",
     "policy": "policy_file policy_options cached_policy inference network check decision_margin clear_winner",
@@ -41,7 +41,7 @@ PACKAGES = {
     "core": {"tbb"},
     "util": {"openssl", "nlohmann"},
     "spec": {"yaml-cpp", "muParser", "tbb"},
-    "policy": {"yaml-cpp", "opencv2", "cblas", "nlohmann", "tbb"},
+    "policy": {"yaml-cpp", "opencv2", "nlohmann", "tbb"},
     "report": {"nlohmann"},
     "render": {"librsvg", "cairo"},
     "batch": {"nlohmann", "spdlog", "tbb"},
@@ -50,9 +50,9 @@ PACKAGES = {
 }
 # Packages only a backend built as a module may use (src/util/plugin.hpp): the
 # binary must not link them, so they stay in these folders.
-MODULE_PACKAGES = {"opencv2": "src/policy/onnx/", "cblas": "src/policy/onnx/", "librsvg": "src/render/png/",
+MODULE_PACKAGES = {"opencv2": "src/policy/onnx/", "librsvg": "src/render/png/",
                    "cairo": "src/render/png/"}
-KNOWN_PACKAGES = {"tbb", "openssl", "yaml-cpp", "muParser", "opencv2", "cblas", "nlohmann", "spdlog", "CLI", "catch2",
+KNOWN_PACKAGES = {"tbb", "openssl", "yaml-cpp", "muParser", "opencv2", "nlohmann", "spdlog", "CLI", "catch2",
                   "librsvg", "cairo"}
 # System headers of files, processes, signals and modules: only the layers that
 # do such things may include them. The core (and the spec and verify layers)

@@ -57,6 +57,7 @@ public:
         const Stopwatch loading;
         const auto policy = with_test_signal(load_policy(spec, file, popt));
         progress.clear();
+        check_bounds_engine(*policy, o.search);
         spdlog::debug("policy {} ({}) loaded in {:.3f} s", file.path, file.format, loading.seconds());
         const Stopwatch running;
         const BatchResult r = run_batch(spec, file, *policy, seeds, o);

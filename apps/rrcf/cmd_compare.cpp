@@ -47,7 +47,10 @@ public:
         prepare();
         Comparison c{spec_, policies_, {}, std::nullopt, search_.cf_search};
         std::vector<std::unique_ptr<Policy>> loaded;
-        for (const ComparedPolicy& p : policies_) loaded.push_back(with_test_signal(load_policy(spec_, p.file, popt_)));
+        for (const ComparedPolicy& p : policies_) {
+            loaded.push_back(with_test_signal(load_policy(spec_, p.file, popt_)));
+            check_bounds_engine(*loaded.back(), search_);
+        }
         std::vector<std::vector<std::string>> reports(seeds_list_.size());
         for (std::size_t i = 0; i < seeds_list_.size(); ++i) {
             c.seeds.push_back({seeds_list_[i], {}});
@@ -55,7 +58,7 @@ public:
                 const Explanation ex = explain(spec_.space, *loaded[p], seeds_list_[i], search_);
                 if (ex.stopped) return interrupted();
                 c.seeds.back().results.push_back(
-                    {ex.seed_action, ex.region.size(), ex.rho, ex.status, ex.metric_minimal, ex.minimal});
+                    {ex.seed_action, ex.region_size(), ex.rho, ex.status, ex.metric_minimal, ex.minimal});
                 if (!render_.empty()) {
                     const ReportInput in{spec_, policies_[p].file, search_, ex, RegionOutput::list, {}, {}};
                     reports[i].push_back(json_report(in));

@@ -146,6 +146,7 @@ private:
         const auto load_started = std::chrono::steady_clock::now();
         policy_object_ = with_test_signal(load_policy(spec_, file_, popt_));
         const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_started).count();
+        check_bounds_engine(*policy_object_, options_);
         Explanation ex;
         if (from_) {
             try {
@@ -164,7 +165,7 @@ private:
         spdlog::debug("policy {} ({}) loaded in {:.3f} s, of which materializing {:.3f} s", file_.path, file_.format,
                       load_s, ex.stats.materialize_s);
         spdlog::debug("search: {} opened, {} visited, {} policy queries, region {}, in {:.3f} s", ex.stats.opened,
-                      ex.stats.visited, ex.stats.policy_queries, ex.region.size(), ex.stats.elapsed_s);
+                      ex.stats.visited, ex.stats.policy_queries, ex.region_size(), ex.stats.elapsed_s);
         return ex;
     }
 
@@ -200,7 +201,7 @@ private:
                                             RenderOptions{.arrows = arrows_}, "--render", overwrite_));
         if (!mask_.empty()) {
             const auto started = std::chrono::steady_clock::now();
-            staged.push_back(region_mask_output(mask_, spec_.space, ex.region, overwrite_));
+            staged.push_back(region_mask_output(mask_, spec_.space, region_states(spec_.space, ex), overwrite_));
             staged.push_back(state_indices_output(minimal_path(mask_), ex.minimal, overwrite_));
             spdlog::debug("mask: {} states and {} minimal counterfactuals written in {:.3f} s", spec_.space.size,
                           ex.minimal.size(),

@@ -175,8 +175,9 @@ void SearchFlags::add(CLI::App& cmd, bool mask) {
     cmd.add_option("--max-memory", max_memory, "bound the search's own memory, e.g. 512M, 4G (default: 80% of RAM)");
     cmd.add_option(
         "--engine", engine,
-        "how exact mode finds the region: auto (default: fill where it applies, see docs/usage.md#search-engines) | "
-        "queue (in metric order) | fill (a bitset flood fill)");
+        "how exact mode finds the region: auto (default: fill or bounds where they apply, see "
+        "docs/usage.md#search-engines) | queue (in metric order) | fill (a bitset flood fill) | bounds (boxes a "
+        "dense network is proved to answer alike)");
     cmd.add_option("--cf-search", cf_search, kCfSearchHelp);
     cmd.add_option("--target", targets,
                    "why not ACTION? the nearest valid states choosing it (label or index; repeatable)")
@@ -255,6 +256,13 @@ void check_engine(const Space& space, const SearchOptions& o) {
     if (const auto why = fill_refusal(space, o))
         throw Error("--engine", "fill cannot answer with " + *why,
                     "--engine auto takes the queue for it; see docs/usage.md#search-engines");
+}
+
+void check_bounds_engine(const Policy& policy, const SearchOptions& o) {
+    if (o.engine != Engine::bounds) return;
+    if (const auto why = bounds_refusal(policy, o))
+        throw Error("--engine", "bounds cannot answer with " + *why,
+                    "--engine auto takes another engine for it; see docs/usage.md#search-engines");
 }
 
 void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs) {

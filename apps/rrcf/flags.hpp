@@ -106,6 +106,9 @@ void check_distinct_outputs(const std::vector<std::pair<std::string, std::string
 void check_search_options(const Space& space, const SearchOptions& o);
 // --engine fill where the fill cannot answer the options: an error naming why (exit 2).
 void check_engine(const Space& space, const SearchOptions& options);
+// --engine bounds where the bounds engine cannot answer these options with
+// this policy (once loaded): an error naming why (exit 2).
+void check_bounds_engine(const Policy& policy, const SearchOptions& options);
 
 // `atlases` atlases of the spec's space, holding `bytes` at once (atlas_memory_bytes,
 // streamed_atlas_memory_bytes), where their arrays

@@ -45,6 +45,10 @@ public:
     bool scores(std::span<const StateIndex> states, std::span<float> out) override {
         return inner_->scores(states, out);
     }
+    std::optional<ActionId> box_action(const Box& box, double margin) override {
+        return inner_->box_action(box, margin);
+    }
+    std::optional<std::string> box_refusal() const override { return inner_->box_refusal(); }
 
 private:
     static constexpr std::int16_t kAsking = -2;  // in dense_answers_: a call is asking the state now

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rrcf/box.hpp"
 #include "rrcf/names.hpp"
 #include "rrcf/space.hpp"
 
@@ -68,6 +69,16 @@ public:
         (void)word, (void)action, (void)mask;
         return false;
     }
+    // The action every state of `box` is answered, when the policy proves it
+    // without asking each state (a dense network's output bounds), winning by
+    // more than `margin` over every other score; nullopt when it cannot. The
+    // bounds engine believes it: a box it names answers that action, always.
+    virtual std::optional<ActionId> box_action(const Box& box, double margin) {
+        (void)box, (void)margin;
+        return std::nullopt;
+    }
+    // Why box_action() never proves anything here, or nullopt when it may.
+    virtual std::optional<std::string> box_refusal() const { return std::string("a policy that answers state by state (a table or a program)"); }
 };
 
 // A policy in front of another that forwards every question it does not
@@ -88,6 +99,10 @@ public:
     bool action_word(std::uint64_t word, ActionId action, std::uint64_t& mask) override {
         return inner_->action_word(word, action, mask);
     }
+    std::optional<ActionId> box_action(const Box& box, double margin) override {
+        return inner_->box_action(box, margin);
+    }
+    std::optional<std::string> box_refusal() const override { return inner_->box_refusal(); }
 
 protected:
     Policy& inner() const { return *inner_; }

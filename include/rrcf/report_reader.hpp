@@ -53,6 +53,7 @@ struct StoredReport {
     ActionId seed_labelled = 0;
     std::uint64_t region_size = 0;
     std::optional<std::vector<StateIndex>> region;  // as listed (ascending when written by rrcf); nullopt: not listed
+    std::optional<std::vector<Box>> region_boxes;   // region.boxes (the bounds engine's large regions): disjoint, by lowest state
     // Keys added to rrcf.report/1 after its first writer: nullopt when absent.
     std::optional<CfSearch> cf_search;
     std::optional<bool> metric_minimal;

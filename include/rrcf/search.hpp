@@ -44,14 +44,24 @@ inline constexpr Named<StopReason> kStopReasonNames[] = {{StopReason::max_expand
 constexpr NameTable<StopReason> names_of(StopReason) { return {"stop reason", kStopReasonNames}; }
 
 // How exact mode finds the region. queue: layer by layer in metric order (Dial's
-// bucket queue), the only engine for cutoff, radius, bounds, budgets, a time limit
-// and checkpoints. fill: a flood fill over bitsets, a word of 64 states at a time,
+// bucket queue), the only engine for cutoff, radius, distance and depth bounds,
+// constraints with budgets, and checkpoints. fill: a flood fill over bitsets, a word of 64 states at a time,
 // in index order; the same explanation and counts, faster on large spaces.
-// automatic: fill where it applies and the policy answers from memory, else queue.
-enum class Engine { automatic, queue, fill };
+// bounds: over boxes of states the policy proves one action for at once (a
+// dense network's output bounds), split down to single states near a decision
+// boundary; the same explanation, on spaces far too large to ask state by state.
+// automatic: fill where it applies and the policy answers from memory; bounds
+// where it applies on a space of more than kBoundsAutoStates states; else queue.
+enum class Engine { automatic, queue, fill, bounds };
 inline constexpr Named<Engine> kEngineNames[] = {
-    {Engine::automatic, "auto"}, {Engine::queue, "queue"}, {Engine::fill, "fill"}};
+    {Engine::automatic, "auto"}, {Engine::queue, "queue"}, {Engine::fill, "fill"}, {Engine::bounds, "bounds"}};
 constexpr NameTable<Engine> names_of(Engine) { return {"engine", kEngineNames}; }
+// Where auto takes the bounds engine: spaces past what a network is
+// materialized for by default (--materialize-threshold).
+inline constexpr StateIndex kBoundsAutoStates = 1'000'000;
+// The bounds engine keeps a region of at most this many states as states
+// (Explanation::region); a larger one as its boxes (Explanation::boxes).
+inline constexpr std::uint64_t kRegionStatesKept = std::uint64_t{1} << 24;
 
 struct SearchProgress {
     std::uint64_t opened = 0, visited = 0;  // so far
@@ -139,6 +149,8 @@ struct SearchStats {
     double elapsed_s = 0;              // the search, policy queries included
     double load_s = 0;                 // loading the policy before it (materializing a network included)
     double materialize_s = 0;          // of which computing a network's whole table
+    std::uint64_t boxes_bounded = 0;   // bounds engine: boxes whose action the policy was asked to prove
+    std::uint64_t boxes_certified = 0;  // of which proved
 };
 
 // What the queue search has established towards its claims, as one piece: held
@@ -184,6 +196,11 @@ struct Continuation {
     SearchStats stats;
 };
 
+struct BoxedRegion {
+    std::vector<Box> boxes;  // by their lowest state
+    std::uint64_t size = 0;  // states in all
+};
+
 struct Explanation {
     Mode mode = Mode::exact;
     StateIndex seed = 0;
@@ -206,6 +223,10 @@ struct Explanation {
     SearchStats stats;
     std::optional<WalkStats> walk;
     std::optional<Continuation> continuation;  // when stopped early and options.keep_continuation
+    // The bounds engine, on a region of more than kRegionStatesKept states: the
+    // region as disjoint boxes, `region` then empty.
+    std::optional<BoxedRegion> boxes;
+    std::uint64_t region_size() const { return boxes ? boxes->size : region.size(); }
 };
 
 // Throws std::invalid_argument for inconsistent options (radius without a
@@ -227,6 +248,15 @@ std::optional<OptionsRefusal> options_refusal(const Space& space, const SearchOp
 // Why Engine::fill cannot answer these options ("a count budget", "a time
 // limit", ...), or nullopt when it can. Never throws.
 std::optional<std::string> fill_refusal(const Space& space, const SearchOptions& options);
+
+// The region's states: `region`, or the states of its boxes (a bitset over the
+// space; throws std::invalid_argument past 2^40 states).
+StateSet region_states(const Space& space, const Explanation& ex);
+
+// Why Engine::bounds cannot answer these options with this policy (another
+// mode, constraints, a distance bound; a policy that cannot bound a box: its
+// Policy::box_refusal()), or nullopt when it can. Never throws.
+std::optional<std::string> bounds_refusal(const Policy& policy, const SearchOptions& options);
 
 // Goes on from a stopped search with new budgets. When it ends without another
 // stop, its explanation is exactly that of one uninterrupted explain() (stats

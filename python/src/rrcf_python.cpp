@@ -457,7 +457,7 @@ std::string compare_json(const std::string& spec_path, const std::string& spec_y
                 const Explanation ex = explain(spec.space, *p.policy, seed, o);
                 if (ex.stopped) return std::string();
                 c.seeds.back().results.push_back(
-                    {ex.seed_action, ex.region.size(), ex.rho, ex.status, ex.metric_minimal, ex.minimal});
+                    {ex.seed_action, ex.region_size(), ex.rho, ex.status, ex.metric_minimal, ex.minimal});
             }
         }
         if (all) {

@@ -167,7 +167,7 @@ SummaryRow row_from_report(const StoredReport& r, const Spec& spec, const Seed& 
 }
 
 SummaryRow row_from_explanation(const Explanation& ex, const Spec& spec, const Seed& seed) {
-    return row_of(ex, ex.region.size(), spec, seed);
+    return row_of(ex, ex.region_size(), spec, seed);
 }
 
 std::string summary_json_line(const SummaryRow& row) { return row_json(row).dump(); }

@@ -14,6 +14,7 @@
 // states opened are the same for any order and any number of threads.
 #include "rrcf/search.hpp"
 
+#include "core/box_search.hpp"
 #include "core/certify.hpp"
 #include "core/frontier.hpp"
 #include "core/metric_walk.hpp"
@@ -501,6 +502,19 @@ void Search::certify() {
                         claims_.truncated || budget_stopped_, claims_.nearest_invalid});
 }
 
+// The engine that answers: the one asked for, or auto's choice; throws when
+// the one asked for cannot answer.
+Engine engine_for(const Space& space, const Policy& policy, const SearchOptions& opt) {
+    if (opt.engine == Engine::fill && !fill_applies(space, opt))
+        throw std::invalid_argument("the fill engine cannot answer with " + *fill_refusal(space, opt));
+    if (opt.engine == Engine::bounds)
+        if (const auto why = bounds_refusal(policy, opt)) throw std::invalid_argument("the bounds engine cannot answer: " + *why);
+    if (opt.engine != Engine::automatic) return opt.engine;
+    if (policy.answers_from_memory() && fill_applies(space, opt)) return Engine::fill;
+    if (space.size > kBoundsAutoStates && !bounds_refusal(policy, opt)) return Engine::bounds;
+    return Engine::queue;
+}
+
 void validate(const Space& space, const SearchOptions& opt) {
     if (const auto refusal = options_refusal(space, opt)) throw std::invalid_argument(refusal->why);
 }
@@ -522,13 +536,19 @@ Explanation explain(const Space& space, Policy& policy, StateIndex seed, const S
     if (seed >= space.size) throw std::invalid_argument("the seed state is outside the space");
     if (opt.validity && !opt.validity->valid(seed)) throw std::invalid_argument("the seed state is invalid");
     validate(space, opt);
-    const bool fill = opt.engine == Engine::fill ||
-                      (opt.engine == Engine::automatic && policy.answers_from_memory() && fill_applies(space, opt));
-    if (fill && !fill_applies(space, opt))
-        throw std::invalid_argument("the fill engine cannot answer with " + *fill_refusal(space, opt));
-    Explanation ex = fill ? fill_region(space, policy, seed, opt) : Search(space, policy, seed, opt).run(nullptr);
+    const Engine engine = engine_for(space, policy, opt);
+    std::optional<Explanation> boxed;
+    if (engine == Engine::bounds) boxed = bounds_region(space, policy, seed, opt, opt.engine == Engine::automatic);
+    Explanation ex = engine == Engine::fill ? fill_region(space, policy, seed, opt)
+                     : boxed                ? std::move(*boxed)
+                                            : Search(space, policy, seed, opt).run(nullptr);
     walk_by_metric(space, policy, opt, ex);
     return ex;
+}
+
+std::optional<std::string> bounds_refusal(const Policy& policy, const SearchOptions& opt) {
+    if (auto why = bounds_options_refusal(opt)) return why;
+    return policy.box_refusal();
 }
 
 Explanation resume(const Space& space, Policy& policy, const Continuation& from, const SearchOptions& opt) {

@@ -49,6 +49,12 @@ public:
 
     // Its answers are not the inner policy's.
     bool action_word(std::uint64_t, ActionId, std::uint64_t&) override { return false; }
+    // A box whose bounds give one action a lead above the margin (strictly, so
+    // never a tie) is that action's clear winner at every state; the
+    // pseudo-action is never proved for a box.
+    std::optional<ActionId> box_action(const Box& box, double margin) override {
+        return inner().box_action(box, std::max(margin, min_margin_));
+    }
 
     std::vector<PolicySetting> settings() const override {
         auto s = inner().settings();

@@ -68,7 +68,23 @@ private:
     }
 
     void region() {
-        out_ += "  \"region\": {\n    \"size\": " + std::to_string(ex_.region.size()) + ",\n";
+        out_ += "  \"region\": {\n    \"size\": " + std::to_string(ex_.region_size()) + ",\n";
+        if (ex_.boxes) {  // the bounds engine's region too large to hold as states: each box by its two corners
+            const auto& boxes = ex_.boxes->boxes;
+            emit_list(
+                out_, "boxes", true, boxes.size(),
+                [&](auto&& item) {
+                    for (const Box& b : boxes)
+                        item([&](std::string& o) {
+                            o += "{\"lo\": ";
+                            w_.state(o, state_index(spec_.space, b.lo));
+                            o += ", \"hi\": ";
+                            w_.state(o, state_index(spec_.space, b.hi));
+                            o += "}";
+                        });
+                },
+                false);
+        }
         emit_list(
             out_, "states", l_.region, ex_.region.size(),
             [&](auto&& item) {

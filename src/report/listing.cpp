@@ -12,7 +12,7 @@ std::string cut_note(const std::string& what, std::uint64_t listed, std::uint64_
 Listing listing(const ReportInput& in) {
     const Explanation& ex = in.explanation;
     Listing l;
-    const std::uint64_t n = ex.region.size();
+    const std::uint64_t n = ex.region_size();
     switch (in.region_output) {
         case RegionOutput::list: break;
         case RegionOutput::automatic:
@@ -23,7 +23,12 @@ Listing listing(const ReportInput& in) {
         case RegionOutput::mask: l.region = l.boundary = false; break;
     }
     l.boundary = l.boundary && ex.boundary_listed;
-    if (!l.region && in.region_output == RegionOutput::automatic)
+    if (ex.boxes) {  // never listed as states: written as boxes
+        l.region = false;
+        l.notes.push_back("region of " + std::to_string(n) + " states given as its " +
+                          std::to_string(ex.boxes->boxes.size()) + " boxes (region.boxes in the JSON report)");
+    }
+    if (!l.region && !ex.boxes && in.region_output == RegionOutput::automatic)
         l.notes.push_back("region of " + std::to_string(n) + " states not listed (more than " +
                           std::to_string(kListLimit) + "; --region-output list or mask gives them)");
     if (!l.boundary && in.region_output != RegionOutput::summary && in.region_output != RegionOutput::mask)
@@ -39,8 +44,9 @@ Listing listing(const ReportInput& in) {
                                        l.targets.back(), t.states.size()));
     }
     if (in.region_output == RegionOutput::summary || in.region_output == RegionOutput::mask) {
-        l.notes.push_back("region of " + std::to_string(n) + " states not listed (--region-output " +
-                          to_string(in.region_output) + "; list gives them)");
+        if (!ex.boxes)
+            l.notes.push_back("region of " + std::to_string(n) + " states not listed (--region-output " +
+                              to_string(in.region_output) + "; list gives them)");
         if (ex.boundary_size)
             l.notes.push_back(std::to_string(ex.boundary_size) +
                               " boundary counterfactuals not listed (--region-output " + to_string(in.region_output) +

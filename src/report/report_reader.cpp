@@ -191,14 +191,43 @@ void check_spec_section(const Spec& spec, const Field& r) {
     if (!same) s.at("factors").fail("the report's factors are not the spec's; give the spec the report was made with");
 }
 
+// Each box by its corners, lo <= hi in every factor; ordered by their lowest
+// states, disjoint (checked pair by pair up to kBoxesPaired), and as many
+// states in all as region.size.
+void read_boxes(const SectionReader& in, const Field& list, StoredReport& out) {
+    constexpr std::size_t kBoxesPaired = 4096;
+    const Space& space = in.space();
+    std::vector<Box> boxes;
+    std::uint64_t total = 0;
+    for (const Field& item : list.items()) {
+        Box b{positions_of(space, in.state(item.at("lo"))), positions_of(space, in.state(item.at("hi")))};
+        for (std::size_t j = 0; j < b.lo.size(); ++j)
+            if (b.lo[j] > b.hi[j]) item.fail("a box whose lo is past its hi in factor " + space.factors[j].name);
+        if (!boxes.empty() && state_index(space, boxes.back().lo) >= state_index(space, b.lo))
+            item.fail("boxes out of order (each after the one with the lower first state)");
+        total += box_size(b);  // each at most the space: no overflow before the check
+        if (total > space.size) item.fail("more states in the boxes than the space has");
+        boxes.push_back(std::move(b));
+    }
+    if (boxes.size() <= kBoxesPaired)
+        for (std::size_t i = 0; i < boxes.size(); ++i)
+            for (std::size_t k = i + 1; k < boxes.size(); ++k)
+                if (intersects(boxes[i], boxes[k])) list.fail("two boxes overlap");
+    if (total != out.region_size)
+        list.fail(std::to_string(total) + " states in the boxes, region.size says " + std::to_string(out.region_size));
+    out.region_boxes = std::move(boxes);
+}
+
 void read_region(const SectionReader& in, const Field& r, StoredReport& out) {
     const Field region = r.at("region");
     out.region_size = region.at("size").count();
     if (out.region_size > in.space().size)
         region.at("size").fail(std::to_string(out.region_size) + " states; the space has " +
                                std::to_string(in.space().size));
+    if (const auto boxes = region.optional("boxes")) read_boxes(in, *boxes, out);
     const Field states = region.at("states");
     if (states.is_null()) return;
+    if (out.region_boxes) states.fail("a region given as boxes lists no states");
     std::vector<StateIndex> list;
     list.reserve(states.size());
     for (const Field& s : states.items()) list.push_back(in.state(s));

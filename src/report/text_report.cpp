@@ -60,8 +60,8 @@ std::string text_report(const ReportInput& in) {
     std::ostringstream out;
     for (const PolicySetting& s : in.policy_settings)
         if (s.key == "agent") out << s.value << ": ";  // a Markov game: whose decision
-    out << label(spec, ex.seed_action) << " at " << state_text(spec.space, ex.seed) << "; region " << ex.region.size()
-        << (ex.region.size() == 1 ? " state" : " states") << (ex.complete.region ? "" : " (partial)") << "; ";
+    out << label(spec, ex.seed_action) << " at " << state_text(spec.space, ex.seed) << "; region " << ex.region_size()
+        << (ex.region_size() == 1 ? " state" : " states") << (ex.boxes ? " in " + std::to_string(ex.boxes->boxes.size()) + " boxes" : "") << (ex.complete.region ? "" : " (partial)") << "; ";
     switch (ex.status) {
         case CounterfactualStatus::found:
             out << "ρ=" << *ex.rho << "; " << ex.minimal.size() << " minimal counterfactual"

@@ -35,6 +35,8 @@ public:
                 check_region();
                 find_boundary();
                 check_region_closed();
+            } else if (r_.region_boxes) {
+                check_boxes();
             } else {
                 result_.unchecked.push_back("the region and its completeness (the report does not list the region)");
             }
@@ -172,6 +174,32 @@ private:
         std::ostringstream out;
         out << std::setprecision(17) << v;
         return out.str();
+    }
+
+    // A region given as boxes (the bounds engine's): each box proved again to
+    // take the seed's action, by the policy's own bounds (Policy::box_action)
+    // or, for a box of at most kBoxAskedStates, by asking its every state.
+    void check_boxes() {
+        constexpr std::uint64_t kBoxAskedStates = 4096;
+        bool has_seed = false;
+        for (const Box& b : *r_.region_boxes) {
+            has_seed = has_seed || contains(b, seed_pos_);
+            if (policy_.box_action(b, 0) == r_.seed_action) continue;
+            const std::string where = "region.boxes: the box " + state(state_index(space_, b.lo)) + " to " +
+                                      state(state_index(space_, b.hi));
+            if (box_size(b) > kBoxAskedStates)
+                fail(where + " is not proved to take " + label(r_.seed_action) + " by the policy's bounds");
+            std::vector<StateIndex> states;
+            for_each_state(space_, b, [&](StateIndex s) { states.push_back(s); });
+            ask(states);
+            for (StateIndex s : states)
+                if (action(s) != r_.seed_action)
+                    fail(where + " holds " + state(s) + ", which takes " + label(action(s)));
+        }
+        if (!has_seed) fail("region: the seed is not in it");
+        holds("region: " + std::to_string(r_.region_size) + " states in " + std::to_string(r_.region_boxes->size()) +
+              " boxes, each proved to take " + label(r_.seed_action));
+        result_.unchecked.push_back("that the region's boxes are connected and closed (region.boxes)");
     }
 
     void check_region() {

@@ -3,7 +3,9 @@
 // against OpenCV DNN's on the fixture and shipped networks.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -122,6 +124,52 @@ TEST_CASE("the native evaluator computes each step as its definition, in float32
     }
     CHECK(gemms > 100);
     CHECK(sparse_products == 150);
+}
+
+TEST_CASE("a state's outputs are the same bits in any batch, at any place in it", "[native]") {
+    // A near-tie must take one action whichever engine, batch size or order
+    // asked it: the products sum each row in one order, tiled or not.
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<float> value(-3, 3);
+    for (int trial = 0; trial < 60; ++trial) {
+        auto net = std::make_shared<DenseNetwork>();
+        net->inputs = 1 + rng() % 40;
+        std::size_t width = net->inputs;
+        for (int k = 0; k < 3; ++k) {
+            DenseStep s;
+            s.in = width;
+            s.out = std::vector<std::size_t>{3, 16, 20, 37, 64}[rng() % 5];
+            for (std::size_t i = 0; i < s.in * s.out; ++i) s.weights.push_back(value(rng));
+            s.constant.assign(s.out, value(rng));
+            net->steps.push_back(s);
+            width = s.out;
+            DenseStep act;
+            act.op = DenseStep::Op::tanh;
+            act.in = act.out = width;
+            net->steps.push_back(act);
+        }
+        net->row_shape = {static_cast<int>(width)};
+        const std::size_t rows = 1 + rng() % 300;
+        std::vector<float> input(rows * net->inputs);
+        for (float& v : input) v = value(rng);
+        const auto backend = open_native_backend(net, 1);
+        const Tensor all = backend->run(input.data(), rows, net->inputs);
+        std::vector<std::size_t> order(rows);
+        for (std::size_t r = 0; r < rows; ++r) order[r] = r;
+        std::shuffle(order.begin(), order.end(), rng);
+        std::vector<float> shuffled;
+        for (std::size_t r : order)
+            shuffled.insert(shuffled.end(), input.begin() + r * net->inputs, input.begin() + (r + 1) * net->inputs);
+        const Tensor again = backend->run(shuffled.data(), rows, net->inputs);
+        for (std::size_t k = 0; k < rows; ++k) {
+            const std::size_t r = order[k];
+            const Tensor alone = backend->run(input.data() + r * net->inputs, 1, net->inputs);
+            for (std::size_t j = 0; j < width; ++j) {
+                REQUIRE(std::memcmp(&alone.data[j], &all.data[r * width + j], sizeof(float)) == 0);
+                REQUIRE(std::memcmp(&again.data[k * width + j], &all.data[r * width + j], sizeof(float)) == 0);
+            }
+        }
+    }
 }
 
 TEST_CASE("an infinite weight times a zero input is NaN, as in the dense product, also for one-hot inputs",

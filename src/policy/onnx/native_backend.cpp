@@ -1,9 +1,8 @@
 #include "policy/onnx/native_backend.hpp"
 
-#include <cblas.h>
-
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace rrcf {
 
@@ -64,6 +63,68 @@ bool finite(const std::vector<float>& weights) {
     return std::all_of(weights.begin(), weights.end(), [](float w) { return std::isfinite(w); });
 }
 
+// y[r][j] = sum over i = 0, 1, ... of x[r][i] * w[i][j], each term rounded and
+// added in that order (no fused multiply-add: the same bits on every x86-64),
+// whatever the row's place in the batch. Not OpenBLAS: its sgemm sums a row in
+// an order that depends on where the row sits (on this EPYC, rows 6-11 of
+// every 12 differ from rows 0-5 in the last bit), so a near-tie would take
+// another action in another batch. A tile of 4 rows by 16 outputs is summed
+// in registers (GCC's vector types: AVX2 where the machine has it, else SSE2).
+using Floats8 = float __attribute__((vector_size(32)));
+constexpr std::size_t kTileRows = 4, kTileOutputs = 16;
+
+__attribute__((target_clones("avx2", "default"))) void product(const float* __restrict x, std::size_t rows,
+                                                                 std::size_t in, const float* __restrict w,
+                                                                 std::size_t out, float* __restrict y) {
+    const std::size_t full_rows = rows - rows % kTileRows, full_outputs = out - out % kTileOutputs;
+    for (std::size_t r = 0; r < full_rows; r += kTileRows)
+        for (std::size_t j = 0; j < full_outputs; j += kTileOutputs) {
+            Floats8 acc[kTileRows][2] = {};
+            for (std::size_t i = 0; i < in; ++i) {
+                Floats8 w0, w1;
+                std::memcpy(&w0, w + i * out + j, sizeof w0);
+                std::memcpy(&w1, w + i * out + j + 8, sizeof w1);
+#pragma GCC unroll 8
+                for (std::size_t k = 0; k < kTileRows; ++k) {
+                    const float a = x[(r + k) * in + i];
+                    acc[k][0] += a * w0;
+                    acc[k][1] += a * w1;
+                }
+            }
+            for (std::size_t k = 0; k < kTileRows; ++k) {
+                std::memcpy(y + (r + k) * out + j, &acc[k][0], sizeof(Floats8));
+                std::memcpy(y + (r + k) * out + j + 8, &acc[k][1], sizeof(Floats8));
+            }
+        }
+    // The outputs past the tiles (all of a narrow layer's: a head of a few
+    // actions), 8 rows at a time across the vector, in the same order.
+    const std::size_t row_blocks = rows - rows % 8;
+    std::vector<float> xt(in * 8);
+    for (std::size_t r = 0; r < row_blocks && full_outputs < out; r += 8) {
+        for (std::size_t i = 0; i < in; ++i)
+            for (std::size_t k = 0; k < 8; ++k) xt[i * 8 + k] = x[(r + k) * in + i];
+        for (std::size_t j = full_outputs; j < out; ++j) {
+            Floats8 acc = {};
+            for (std::size_t i = 0; i < in; ++i) {
+                Floats8 column;
+                std::memcpy(&column, xt.data() + i * 8, sizeof column);
+                acc += column * w[i * out + j];
+            }
+            for (std::size_t k = 0; k < 8; ++k) y[(r + k) * out + j] = acc[k];
+        }
+    }
+    // The rest, element by element in the same order.
+    const auto one = [&](std::size_t r, std::size_t j) {
+        float sum = 0.0f;
+        for (std::size_t i = 0; i < in; ++i) sum += x[r * in + i] * w[i * out + j];
+        y[r * out + j] = sum;
+    };
+    for (std::size_t r = row_blocks; r < full_rows; ++r)
+        for (std::size_t j = full_outputs; j < out; ++j) one(r, j);
+    for (std::size_t r = full_rows; r < rows; ++r)
+        for (std::size_t j = 0; j < out; ++j) one(r, j);
+}
+
 class NativeBackend final : public InferenceBackend {
 public:
     explicit NativeBackend(std::shared_ptr<const DenseNetwork> net) : net_(std::move(net)) {
@@ -94,23 +155,24 @@ public:
     }
 
 private:
-    // y = alpha * x W + beta * c: y starts as c on every row, sgemm adds the product.
+    // y = alpha * x W + beta * c, row by row in the same order as multiply_sparse.
     void multiply(const DenseStep& s, std::size_t rows) {
         y_.resize(rows * s.out);
-        const bool bias = !s.constant.empty();
-        if (bias)
-            for (std::size_t i = 0; i < rows; ++i)
-                std::copy(s.constant.begin(), s.constant.end(), y_.begin() + i * s.out);
-        if (rows && s.out && s.in)
-            cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(rows), static_cast<int>(s.out),
-                        static_cast<int>(s.in), s.alpha, x_.data(), static_cast<int>(s.in), s.weights.data(),
-                        static_cast<int>(s.out), bias ? s.beta : 0.0f, y_.data(), static_cast<int>(s.out));
-        else
-            for (float& v : y_) v = bias ? s.beta * v : 0.0f;
+        product(x_.data(), rows, s.in, s.weights.data(), s.out, y_.data());
+        finish(s, rows);
         std::swap(x_, y_);
     }
+    void finish(const DenseStep& s, std::size_t rows) {
+        for (std::size_t r = 0; r < rows; ++r) {
+            float* y = y_.data() + r * s.out;
+            for (std::size_t j = 0; j < s.out; ++j)
+                y[j] = s.constant.empty() ? s.alpha * y[j] : s.alpha * y[j] + s.beta * s.constant[j];
+        }
+    }
 
-    // One-hot inputs: at most one value in 16 is not zero.
+    // One-hot inputs: at most one value in 16 is not zero. Either path gives
+    // the same sums (a skipped term is 0 * w, adding nothing), so the choice,
+    // made for the whole chunk, never changes a row's outputs.
     bool mostly_zero(std::size_t values) const {
         std::size_t nonzero = 0;
         for (std::size_t i = 0; i < values; ++i) nonzero += x_[i] != 0.0f;
@@ -120,32 +182,29 @@ private:
     // The same product over the nonzero inputs only. With one nonzero per row
     // (one-hot) the sum is that one product, exactly as the dense sum gives it.
     void multiply_sparse(const DenseStep& s, std::size_t rows) {
-        y_.resize(rows * s.out);
-        sum_.resize(s.out);
+        y_.assign(rows * s.out, 0.0f);
         for (std::size_t r = 0; r < rows; ++r) {
-            std::fill(sum_.begin(), sum_.end(), 0.0f);
+            float* y = y_.data() + r * s.out;
             for (std::size_t i = 0; i < s.in; ++i) {
                 const float v = x_[r * s.in + i];
                 if (v == 0.0f) continue;
                 const float* w = s.weights.data() + i * s.out;
-                for (std::size_t j = 0; j < s.out; ++j) sum_[j] += v * w[j];
+                for (std::size_t j = 0; j < s.out; ++j) y[j] += v * w[j];
             }
-            float* y = y_.data() + r * s.out;
-            for (std::size_t j = 0; j < s.out; ++j)
-                y[j] = s.constant.empty() ? s.alpha * sum_[j] : s.alpha * sum_[j] + s.beta * s.constant[j];
         }
+        finish(s, rows);
         std::swap(x_, y_);
     }
 
     std::shared_ptr<const DenseNetwork> net_;
     std::vector<bool> sparse_ok_;     // per step
-    std::vector<float> x_, y_, sum_;  // the rows before and after a matrix product; one row's sums
+    std::vector<float> x_, y_;  // the rows before and after a matrix product
 };
 
 }  // namespace
 
 std::unique_ptr<InferenceBackend> open_native_backend(std::shared_ptr<const DenseNetwork> net, unsigned runs_at_once) {
-    if (runs_at_once > 1) openblas_set_num_threads(1);
+    (void)runs_at_once;  // each copy runs on its caller's thread
     return std::make_unique<NativeBackend>(std::move(net));
 }
 

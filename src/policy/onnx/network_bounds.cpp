@@ -15,8 +15,11 @@ constexpr double kUnit = 0x1p-24;  // float32's unit roundoff
 // float32 subnormal step (absolute) each.
 constexpr double kTanhUlps = 8, kSigmoidUlps = 16, kTiny = 0x1p-149;
 
-double down(double x) { return std::nextafter(x, -kInf); }
-double up(double x) { return std::nextafter(x, kInf); }
+// At least one double step down or up (nextafter, without its cost): |x| * 2^-52
+// is at least x's spacing (exact: a power of two), 2^-1074 covers 0 and the
+// subnormals; an infinity stays put.
+double down(double x) { return x == kInf ? x : x - (std::abs(x) * 0x1p-52 + 0x1p-1074); }
+double up(double x) { return x == -kInf ? x : x + (std::abs(x) * 0x1p-52 + 0x1p-1074); }
 
 // The worst relative error of a float32 sum of n terms: gamma(n) = n u / (1 - n u).
 double gamma(std::size_t n) {
@@ -35,26 +38,46 @@ Interval product(Interval x, double w) {  // x * w, rounded outward
     return {down(std::min(a, b)), up(std::max(a, b))};
 }
 
+// The worst relative error of a double sum of n rounded products: gamma_d(n + 1).
+double gamma_double(std::size_t n) {
+    const double nu = static_cast<double>(n + 1) * 0x1p-53;
+    return nu < 0.5 ? up(nu / (1 - nu)) : kInf;
+}
+
 // y = alpha * (x W) + beta * c over the box, and the float32 rounding of it.
+// The sums run in double at round-to-nearest, vectorized over the outputs;
+// their own rounding (within gamma_d of the terms' magnitude) is added to the
+// float32 rounding bound, so every output still lies inside.
 std::vector<Interval> gemm(const DenseStep& s, const std::vector<Interval>& x) {
-    std::vector<Interval> y(s.out);
-    for (std::size_t j = 0; j < s.out; ++j) {
-        Interval sum{0, 0};
-        double magnitude = 0;  // of the terms, for the rounding bound
-        for (std::size_t i = 0; i < s.in; ++i) {
-            const double w = s.weights[i * s.out + j];
-            const Interval t = product(x[i], w);
-            sum = {down(sum.lo + t.lo), up(sum.hi + t.hi)};
-            magnitude = up(magnitude + std::max(std::abs(t.lo), std::abs(t.hi)));
+    const std::size_t n = s.in, m = s.out;
+    for (const Interval& v : x)
+        if (!std::isfinite(v.lo) || !std::isfinite(v.hi)) return std::vector<Interval>(m, {-kInf, kInf});
+    std::vector<double> lo(m, 0.0), hi(m, 0.0), magnitude(m, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double a = x[i].lo, b = x[i].hi, big = std::max(std::abs(a), std::abs(b));
+        const float* w = s.weights.data() + i * m;
+        for (std::size_t j = 0; j < m; ++j) {
+            const double wj = w[j], p = wj * a, q = wj * b;
+            lo[j] += p < q ? p : q;
+            hi[j] += p < q ? q : p;
+            magnitude[j] += std::abs(wj) * big;  // NaN or infinite with any weight that is: then proves nothing
         }
+    }
+    const double g = gamma_double(n);
+    std::vector<Interval> y(m);
+    for (std::size_t j = 0; j < m; ++j) {
+        const double mag = up(up(magnitude[j] * up(1 + 2 * g)));  // at least the exact sum of the terms' sizes
+        const double doubled = up(g * mag);
+        Interval sum{down(lo[j] - doubled), up(hi[j] + doubled)};
         const double alpha = s.alpha, beta = s.beta, c = s.constant.empty() ? 0 : s.constant[j];
         Interval v = product(sum, alpha);
         const double bias = beta * c;
         v = {down(v.lo + down(bias)), up(v.hi + up(bias))};
         // float32: the sum's n roundings, alpha's, beta * c's and the final add's
-        const double scale = up(up(magnitude * std::abs(alpha)) + std::abs(bias));
-        const double error = up(gamma(s.in + 3) * scale);
+        const double scale = up(up(mag * std::abs(alpha)) + std::abs(bias));
+        const double error = up(gamma(n + 3) * scale);
         y[j] = {down(v.lo - error), up(v.hi + error)};
+        if (std::isnan(mag)) y[j] = {-kInf, kInf};
     }
     return y;
 }

@@ -13,6 +13,7 @@
 #include "core/threads.hpp"
 #include "policy/onnx/dense_network.hpp"
 #include "policy/onnx/native_backend.hpp"
+#include "policy/onnx/network_bounds.hpp"
 #include "policy/onnx/onnx_model.hpp"
 #include "rrcf/error.hpp"
 #include "rrcf/inference.hpp"
@@ -31,8 +32,9 @@ struct Resolved {
     std::optional<std::size_t> agent;     // Markov games: the slice [N, agent, :] of a rank-3 output
     std::size_t agents = 1;               // the output's agent axis (1 without one)
     std::vector<PolicySetting> settings;  // the effective observation, key by key with its source
+    std::shared_ptr<const DenseNetwork> graph;  // the graph read as a dense network (null: it is not one)
     std::shared_ptr<const DenseNetwork> dense;  // the native evaluator's network; null: OpenCV DNN runs it
-    std::string backend_note;                   // why auto fell back to OpenCV DNN
+    std::string backend_note;                   // why the graph is not dense (auto fell back to OpenCV DNN)
 };
 
 // The observation's layers, lowest first, each with the name it is reported under.
@@ -134,17 +136,16 @@ void check_output_width(const Resolved& r, const Spec& spec, const std::string& 
 // The native evaluator where the graph is dense and the options allow it; the
 // choice is a setting, so that reports say which runtime gave the answers.
 void choose_backend(Resolved& r, const PolicyOptions& options, const std::string& path) {
-    if (options.backend != Backend::opencv) {
-        auto dense = read_dense_network(r.info, r.input.name, r.output.name, r.width);
-        if (auto* net = std::get_if<DenseNetwork>(&dense)) {
-            r.dense = std::make_shared<const DenseNetwork>(std::move(*net));
-        } else {
-            const DenseRefusal& why = std::get<DenseRefusal>(dense);
-            if (options.backend == Backend::native)
-                throw Error(path, "the native evaluator cannot run this network: " + why.text(),
-                            "use --backend opencv, or auto (which falls back to it)");
-            r.backend_note = why.text();
-        }
+    auto dense = read_dense_network(r.info, r.input.name, r.output.name, r.width);
+    if (auto* net = std::get_if<DenseNetwork>(&dense)) {
+        r.graph = std::make_shared<const DenseNetwork>(std::move(*net));
+        if (options.backend != Backend::opencv) r.dense = r.graph;
+    } else {
+        const DenseRefusal& why = std::get<DenseRefusal>(dense);
+        if (options.backend == Backend::native)
+            throw Error(path, "the native evaluator cannot run this network: " + why.text(),
+                        "use --backend opencv, or auto (which falls back to it)");
+        r.backend_note = why.text();
     }
     r.settings.push_back({"backend", r.dense ? "native" : "opencv",
                           options.backend == Backend::automatic ? SettingSource::defaulted : SettingSource::flag});
@@ -284,7 +285,48 @@ public:
         return true;
     }
 
+    // Sound for the float32 network on either runtime (network_bounds.hpp):
+    // the box's inputs as intervals, the outputs' bounds, their proven argmax.
+    std::optional<ActionId> box_action(const Box& box, double margin) override {
+        if (box_refusal()) return std::nullopt;
+        const std::vector<Interval> out = output_bounds(*r_.graph, input_bounds(box));
+        const std::size_t m = out.size() / r_.agents, offset = r_.agents > 1 ? *r_.agent * m : 0;
+        if (m != actions_) return std::nullopt;  // act() names the mismatch on the first state asked
+        const auto best = certified_argmax({out.begin() + offset, out.begin() + offset + m}, margin);
+        if (!best) return std::nullopt;
+        return static_cast<ActionId>(*best);
+    }
+
+    std::optional<std::string> box_refusal() const override {
+        if (!r_.graph) return "a graph that is not a dense network (" + r_.backend_note + ")";
+        if (r_.obs.encoding == Encoding::one_hot_index)
+            return std::string("the one_hot_index encoding (every state an input of its own: a box bounds nothing)");
+        if (r_.obs.action_from != ActionFrom::argmax) return std::string("action_from: value (no scores to bound)");
+        return std::nullopt;
+    }
+
 private:
+    // Each input's range over the box. factors and template: every input is
+    // one factor's value, monotone in its position (or a constant), so the
+    // box's two corners bound it; one_hot_factors: a block's entry is 1 only
+    // where the range holds its position, 0 elsewhere.
+    std::vector<Interval> input_bounds(const Box& box) const {
+        std::vector<Interval> in(r_.width);
+        if (r_.obs.encoding == Encoding::one_hot_factors) {
+            std::size_t at = 0;
+            for (std::size_t j = 0; j < box.lo.size(); ++j)
+                for (std::uint64_t k = 0; k < space_.factors[j].size; ++k, ++at)
+                    in[at] = {box.lo[j] == k && box.hi[j] == k ? 1.0 : 0.0, box.lo[j] <= k && k <= box.hi[j] ? 1.0 : 0.0};
+            return in;
+        }
+        std::vector<float> lo(r_.width), hi(r_.width);
+        encode(r_.obs, space_, state_index(space_, box.lo), lo.data());
+        encode(r_.obs, space_, state_index(space_, box.hi), hi.data());
+        for (std::size_t i = 0; i < r_.width; ++i)
+            in[i] = {std::min<double>(lo[i], hi[i]), std::max<double>(lo[i], hi[i])};
+        return in;
+    }
+
     // Runs the network on `states`, a batch at a time: f(output, first, n).
     template <class F>
     void run(std::span<const StateIndex> states, F&& f) {
