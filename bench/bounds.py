@@ -9,7 +9,10 @@ space's states it must open (the region and its boundary): enumeration cannot
 be run to the end here (days on one core), so that column is a projection
 from a measured rate, said so. The bounds answer is checked against the
 analytic one (region = space - corner, boundary, rho). Writes bench/bounds.md
-and bench/bounds.json.
+and bench/bounds.json. (3) Where boxes do not pay: a random (untrained)
+7->64->64->4 ReLU MLP over 10^7 states, whose decisions change everywhere:
+both engines run to the end, the same answer, the queue faster; auto gives
+the bounds engine up for the queue after its trial.
 Usage: /usr/bin/python3 bench/bounds.py BUILD_DIR   (python3-torch, python3-onnx)
 """
 import datetime
@@ -73,13 +76,50 @@ def measure(label, factors, width, act, seed, rho, bounds_target, speedup_target
     return row
 
 
+def random_network(work):
+    """(spec, model): torch's default initialization, 7 factors of 10 values."""
+    import torch
+    torch.manual_seed(1)
+    k = 7
+    net = torch.nn.Sequential(torch.nn.Linear(k, 64), torch.nn.ReLU(), torch.nn.Linear(64, 64), torch.nn.ReLU(),
+                              torch.nn.Linear(64, 4))
+    model, spec = os.path.join(work, "random.onnx"), os.path.join(work, "random.yaml")
+    torch.onnx.export(net, torch.zeros(1, k), model, input_names=["obs"], output_names=["q"],
+                      dynamic_axes={"obs": {0: "n"}, "q": {0: "n"}})
+    factors = "".join(f"  - {{name: x{i}, kind: numeric, range: [0, 9]}}\n" for i in range(k))
+    with open(spec, "w") as f:
+        f.write(f"name: random\nfactors:\n{factors}actions: [a, b, c, d]\nobservation:\n  encoding: factors\n"
+                f"  scale: [{', '.join(['0.2'] * k)}]\n  offset: [{', '.join(['-1'] * k)}]\n  input: obs\n  output: q\n")
+    return spec, model
+
+
+def generic(work):
+    spec, model = random_network(work)
+    seed = ",".join(["5"] * 7)
+    times, reports = {}, {}
+    for engine in ("bounds", "queue", "auto"):
+        reports[engine], times[engine] = explain(spec, model, seed, engine)
+    same = all(reports["bounds"][k] == reports["queue"][k] == reports["auto"][k]
+               for k in ("seed", "region", "counterfactuals", "complete"))
+    assert same, "the engines disagree on the random network"
+    row = {"case": "random 7x64x64x4 ReLU, 7 factors (10^7 states)", "states": 10 ** 7,
+           "region": reports["queue"]["region"]["size"],
+           "boundary": reports["queue"]["counterfactuals"]["boundary_size"],
+           "bounds_s": round(times["bounds"], 2), "queue_s": round(times["queue"], 2), "auto_s": round(times["auto"], 2),
+           "bounds_policy_queries": reports["bounds"]["stats"]["policy_queries"],
+           "queue_policy_queries": reports["queue"]["stats"]["policy_queries"]}
+    print(f"{row['case']}: bounds {row['bounds_s']} s, queue {row['queue_s']} s, auto {row['auto_s']} s", file=sys.stderr)
+    return row
+
+
 def main():
     with tempfile.TemporaryDirectory() as work:
         rows = [measure(*case, work) for case in CASES]
+        random_row = generic(work)
     meta = {"date": datetime.date.today().isoformat(), "machine": platform.processor() or platform.machine(),
             "cores": "one (taskset -c 0)", "rrcf": RRCF}
     with open(os.path.join(ROOT, "bench", "bounds.json"), "w") as f:
-        json.dump({"meta": meta, "rows": rows}, f, indent=2)
+        json.dump({"meta": meta, "rows": rows, "generic": random_row}, f, indent=2)
         f.write("\n")
     lines = ["# Certified boxes (--engine bounds) against enumeration", "",
              f"{meta['date']}, one core. Enumeration ran {TIME_LIMIT} s (`--time-limit`) for its rate; the time to "
@@ -90,6 +130,11 @@ def main():
         target = f"≤ {r['target_bounds_s']} s" if r["target_bounds_s"] else f"≥ {r['target_speedup']}×"
         lines.append(f"| {r['case']} | {r['region']:,} | {r['boxes']} | {r['rho']} | {r['bounds_s']} s | "
                      f"{r['queue_states_per_s']:,}/s | {r['queue_projected_s']:,} s | {r['speedup']:,}× | {target} |")
+    g = random_row
+    lines += ["", "Where boxes do not pay, both engines run to the end (one run each, same answer):", "",
+              "| case | region | boundary | bounds | queue | auto |", "|---|---|---|---|---|---|",
+              f"| {g['case']} | {g['region']:,} | {g['boundary']:,} | {g['bounds_s']} s | {g['queue_s']} s | "
+              f"{g['auto_s']} s |"]
     with open(os.path.join(ROOT, "bench", "bounds.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 

@@ -53,10 +53,10 @@ FACTOR_KINDS = ("numeric", "categorical", "cyclic")
 
 def random_case(rng, torch, i):
     """A spec and a network over it; returns (spec path, onnx path, a seed text)."""
-    k = rng.randint(1, 4)
+    k = rng.randint(2, 4)  # 16 to 20,736 states: most past the 64 a box is asked below
     factors, sizes = [], []
     for j in range(k):
-        kind, size = rng.choice(FACTOR_KINDS), rng.randint(2, 9 if k <= 2 else 6)
+        kind, size = rng.choice(FACTOR_KINDS), rng.randint(4, 12)
         sizes.append(size)
         weight = rng.choice([1, 1, 2, 3])
         if kind == "numeric":
@@ -100,7 +100,7 @@ def random_networks_get_the_queues_report():
     torch = torch_module()
     rng = random.Random(33)
     proved = 0
-    for i in range(40):
+    for i in range(100):
         spec, model, seed = random_case(rng, torch, i)
         extra = ["--region-output", "list"]
         if i % 5 == 4:
@@ -110,7 +110,32 @@ def random_networks_get_the_queues_report():
         for key in SECTIONS:
             check(queue[key] == bounds[key], f"case {i} ({spec}, seed {seed}): {key} differs:\n{queue[key]}\n{bounds[key]}")
         proved += bounds["stats"]["policy_queries"] < queue["stats"]["policy_queries"]
-    check(proved >= 5, f"only {proved} of 40 cases asked fewer states with bounds: the boxes prove too little")
+    check(proved >= 12, f"only {proved} of 100 cases asked fewer states with bounds: the boxes prove too little")
+
+
+@test
+def a_one_hot_box_over_several_values_proves_nothing_about_one_of_them():
+    """One-hot entry f0=0 drives the action: a box over f0 in 0..3 has that entry in [0, 1], not 1."""
+    torch = torch_module()
+    spec = os.path.join(TMP, "onehot.yaml")
+    with open(spec, "w") as f:
+        f.write("name: onehot\nfactors:\n  - {name: f0, kind: categorical, values: [a, b, c, d, e, f, g, h]}\n"
+                "  - {name: f1, kind: numeric, range: [0, 15]}\nactions: [other, first]\nobservation:\n"
+                "  encoding: one_hot_factors\n  input: obs\n  output: q\n")
+    net = torch.nn.Linear(24, 2)
+    with torch.no_grad():
+        net.weight.zero_()
+        net.bias.copy_(torch.tensor([1.0, 0.0]))
+        net.weight[1, 0] = 2.0  # q1 = 2 where f0 = a, else 0; q0 = 1
+    model = os.path.join(TMP, "onehot.onnx")
+    torch.onnx.export(net, torch.zeros(1, 24), model, input_names=["obs"], output_names=["q"],
+                      dynamic_axes={"obs": {0: "n"}, "q": {0: "n"}})
+    for seed in ("b,7", "a,3"):
+        queue, _ = explain(spec, model, seed, "queue", "--region-output", "list")
+        bounds, _ = explain(spec, model, seed, "bounds", "--region-output", "list")
+        for key in SECTIONS:
+            check(queue[key] == bounds[key], f"seed {seed}: {key} differs")
+    check(queue["region"]["size"] == 16, f"region {queue['region']['size']}")
 
 
 def corner(factors, width, act):
@@ -143,6 +168,14 @@ def a_region_of_10_to_the_12_states_comes_as_boxes_with_the_analytic_answer():
     r = rrcf("verify", "--spec", spec, "--policy", model, path + ".bad.json")
     check(r.returncode == 1 and "region.boxes: the box" in r.stdout + r.stderr and "takes corner" in r.stdout + r.stderr,
           f"a damaged box verified: {r.returncode} {r.stdout} {r.stderr}")
+    # a report that lost a box is refused by its reader, in one line
+    damaged = json.load(open(path))
+    damaged["region"]["boxes"].pop()
+    with open(path + ".short.json", "w") as f:
+        json.dump(damaged, f)
+    r = rrcf("verify", "--spec", spec, "--policy", model, path + ".short.json")
+    lines = r.stderr.strip().splitlines()
+    check(r.returncode == 2 and len(lines) == 1 and "states in the boxes, region.size says" in lines[0], r.stderr)
 
 
 @test

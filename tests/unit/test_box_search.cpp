@@ -216,7 +216,18 @@ TEST_CASE("the bounds engine refuses what it cannot answer, and auto passes it b
         set(o);
         REQUIRE(bounds_refusal(boxed, o) == why);
     }
-    opt.engine = Engine::automatic;  // 10 states: the queue, not the bounds
-    const Explanation ex = explain(sp, boxed, 0, opt);
-    REQUIRE(ex.stats.boxes_bounded == 0);
+    struct AllValid final : StateFilter {
+        bool valid(StateIndex) const override { return true; }
+    } all_valid;
+    SearchOptions constrained = opt;
+    constrained.validity = &all_valid;
+    REQUIRE(bounds_refusal(boxed, constrained) ==
+            "constraints (a box's bounds cannot tell which of its states exist)");
+    const Space mid = make_space({numeric("x", 0, 999), numeric("y", 0, 99)}, Metric::hybrid);  // 10^5 states
+    std::vector<ActionId> zeros(mid.size, 0);
+    BoxedTable small(mid, zeros, 0, 0);
+    opt.engine = Engine::automatic;  // at most 10^6 states: the queue, not the bounds
+    const Explanation ex = explain(mid, small, 0, opt);
+    REQUIRE(small.bounded == 0);
+    REQUIRE(ex.region_size() == mid.size);
 }
