@@ -406,6 +406,9 @@ MUTANTS = [
     ("src/report/report_reader.cpp", "        list.fail(std::to_string(total) + \" states in the boxes, region.size says",
      "        if (false) list.fail(std::to_string(total) + \" states in the boxes, region.size says",
      "a report's boxes believed whatever their total"),
+    ("src/verify/verify.cpp", "        if (adjacent && r_.region_boxes && !next_to_boxes(c.state)) fail(",
+     "        if (false && adjacent && r_.region_boxes && !next_to_boxes(c.state)) fail(",
+     "verify takes a boundary state's adjacency to the boxes on trust"),
     ("src/verify/verify.cpp", "            if (policy_.box_action(b, 0) == r_.seed_action) continue;",
      "            continue;", "verify trusts a report's boxes"),
     # tables 64 states at a time

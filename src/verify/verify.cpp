@@ -199,7 +199,8 @@ private:
         if (!has_seed) fail("region: the seed is not in it");
         holds("region: " + std::to_string(r_.region_size) + " states in " + std::to_string(r_.region_boxes->size()) +
               " boxes, each proved to take " + label(r_.seed_action));
-        result_.unchecked.push_back("that the region's boxes are connected and closed (region.boxes)");
+        result_.unchecked.push_back(
+            "that the region's boxes are connected and closed, and its boundary complete (region.boxes)");
     }
 
     void check_region() {
@@ -256,6 +257,22 @@ private:
         if (a != c.action) fail(where + ": takes " + label(a) + ", not " + label(c.action));
         if (a == r_.seed_action) fail(where + ": takes the seed action " + label(a));
         if (adjacent && r_.region && !neighbours_.count(c.state)) fail(where + ": is not adjacent to the region");
+        if (adjacent && r_.region_boxes && !next_to_boxes(c.state)) fail(where + ": is not adjacent to the region");
+    }
+
+    // Whether a state outside a region given as boxes has a neighbour in one.
+    bool next_to_boxes(StateIndex t) const {
+        const auto in_boxes = [&](StateIndex s) {
+            const Positions p = positions_of(space_, s);
+            return std::any_of(r_.region_boxes->begin(), r_.region_boxes->end(),
+                               [&](const Box& b) { return contains(b, p); });
+        };
+        if (in_boxes(t)) return false;
+        bool next = false;
+        for_each_neighbour(space_, t, [&](StateIndex s, std::size_t, std::uint64_t, std::uint64_t) {
+            next = next || in_boxes(s);
+        });
+        return next;
     }
 
     void check_boundary() {

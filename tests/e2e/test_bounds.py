@@ -168,6 +168,17 @@ def a_region_of_10_to_the_12_states_comes_as_boxes_with_the_analytic_answer():
     r = rrcf("verify", "--spec", spec, "--policy", model, path + ".bad.json")
     check(r.returncode == 1 and "region.boxes: the box" in r.stdout + r.stderr and "takes corner" in r.stdout + r.stderr,
           f"a damaged box verified: {r.returncode} {r.stdout} {r.stderr}")
+    # a boundary state that touches no box: the corner's far end (its own neighbours all in the corner)
+    damaged = json.load(open(path))
+    far = damaged["counterfactuals"]["boundary"][-1]
+    seed = damaged["seed"]["state"]
+    far.update(state=[0] * 12, index=0, distance=sum(seed),
+               changes=[{"factor": f"x{i}", "from": v, "to": 0} for i, v in enumerate(seed) if v])
+    with open(path + ".far.json", "w") as f:
+        json.dump(damaged, f)
+    r = rrcf("verify", "--spec", spec, "--policy", model, path + ".far.json")
+    check(r.returncode == 1 and "is not adjacent to the region" in r.stdout + r.stderr,
+          f"a boundary state off the boxes verified: {r.returncode} {r.stdout} {r.stderr}")
     # a report that lost a box is refused by its reader, in one line
     damaged = json.load(open(path))
     damaged["region"]["boxes"].pop()
