@@ -33,7 +33,6 @@ public:
     // same as with one. Call it before any concurrent act().
     void fill_all(std::size_t batch, const StateFilter* validity = nullptr,
                   const std::function<void(std::uint64_t done, std::uint64_t total)>& progress = {}, unsigned jobs = 1);
-    double fill_seconds() const { return fill_seconds_; }  // time fill_all took
     std::uint64_t inner_queries() const;
     PolicyCounters counters() const override { return {inner_queries(), fill_seconds_}; }
     bool answers_from_memory() const override { return full_.load() || inner_->answers_from_memory(); }

@@ -61,6 +61,11 @@ Picture read(const Spec& spec, const std::string& report_json, const std::string
     if (r.rho && r.status == CounterfactualStatus::found && r.metric_minimal == false)
         p.rho += " (boundary; not metric-minimal)";
     p.region_size = r.region_size;
+    if (!r.region && need_region && r.region_boxes)
+        throw Error(source,
+                    "the report gives its region of " + std::to_string(r.region_size) + " states as " +
+                        std::to_string(r.region_boxes->size()) + " boxes, far more cells than a picture draws",
+                    "render a report of a smaller space");
     if (!r.region && need_region)
         throw Error(source, "the report does not list its region", "explain again with --region-output list");
     if (r.region) p.region.insert(r.region->begin(), r.region->end());

@@ -159,6 +159,10 @@ def a_region_of_10_to_the_12_states_comes_as_boxes_with_the_analytic_answer():
     check(all(report["complete"].values()), f"complete {report['complete']}")
     r = rrcf("verify", "--spec", spec, "--policy", model, path)
     check(r.returncode == 0 and "boxes, each proved" in r.stdout, f"verify: {r.returncode} {r.stdout} {r.stderr}")
+    # a picture of it is refused in one line, naming the boxes
+    r = rrcf("render", path, "--spec", spec, "-o", os.path.join(TMP, "corner.svg"))
+    lines = r.stderr.strip().splitlines()
+    check(r.returncode == 2 and len(lines) == 1 and "boxes, far more cells than a picture draws" in lines[0], r.stderr)
     # a box moved onto the corner (same size, still disjoint, still in order) is caught by the re-proof
     damaged = json.load(open(path))
     box = next(b for b in damaged["region"]["boxes"] if b["lo"][:11] == [0] * 11 and b["hi"][:11] == [1] * 11)
