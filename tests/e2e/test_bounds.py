@@ -114,6 +114,36 @@ def random_networks_get_the_queues_report():
 
 
 @test
+def larger_spaces_get_the_queues_report_with_fewer_states_asked():
+    """10^5 to 10^6 states, smooth networks (small weights): boxes prove most of the space."""
+    torch = torch_module()
+    rng = random.Random(34)
+    for i, sizes in enumerate([(60, 50, 40), (100, 100, 30), (20, 20, 20, 20)]):
+        k = len(sizes)
+        spec = os.path.join(TMP, f"large{i}.yaml")
+        with open(spec, "w") as f:
+            f.write(f"name: large{i}\nfactors:\n" +
+                    "".join(f"  - {{name: f{j}, kind: numeric, range: [0, {s - 1}]}}\n" for j, s in enumerate(sizes)) +
+                    "actions: [a, b, c]\nobservation:\n  encoding: factors\n"
+                    f"  scale: [{', '.join(str(2 / s) for s in sizes)}]\n  offset: [{', '.join(['-1'] * k)}]\n"
+                    "  input: obs\n  output: q\n")
+        torch.manual_seed(100 + i)
+        net = torch.nn.Sequential(torch.nn.Linear(k, 32), torch.nn.Tanh(), torch.nn.Linear(32, 3))
+        with torch.no_grad():  # action a over most of the space, its edge a smooth surface
+            net[2].bias[0] += 0.5
+        model = os.path.join(TMP, f"large{i}.onnx")
+        torch.onnx.export(net, torch.zeros(1, k), model, input_names=["obs"], output_names=["q"],
+                          dynamic_axes={"obs": {0: "n"}, "q": {0: "n"}})
+        seed = ",".join(str(rng.randrange(s)) for s in sizes)
+        queue, _ = explain(spec, model, seed, "queue")
+        bounds, _ = explain(spec, model, seed, "bounds")
+        for key in SECTIONS:
+            check(queue[key] == bounds[key], f"{spec}, seed {seed}: {key} differs")
+        asked, opened = bounds["stats"]["policy_queries"], queue["stats"]["policy_queries"]
+        check(asked * 2 < opened, f"{spec}: the boxes asked {asked} states, the queue {opened}")
+
+
+@test
 def a_one_hot_box_over_several_values_proves_nothing_about_one_of_them():
     """One-hot entry f0=0 drives the action: a box over f0 in 0..3 has that entry in [0, 1], not 1."""
     torch = torch_module()
