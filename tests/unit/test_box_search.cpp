@@ -192,7 +192,8 @@ TEST_CASE("auto tries the bounds engine on a large space and hands a policy it c
     REQUIRE(tried.bounded >= 2048);            // the trial ran
     REQUIRE(automatic.stats.boxes_bounded == 0);  // then the queue answered
     require_same_answer(automatic, queue);
-    BoxedTable proves(sp, std::vector<ActionId>(sp.size, 0), 0, 0);  // one action everywhere: one box
+    const std::vector<ActionId> zeros(sp.size, 0);  // one action everywhere: one box
+    BoxedTable proves(sp, zeros, 0, 0);  // (it keeps a reference: the table must outlive it)
     const Explanation boxed = explain(sp, proves, 5000, opt);
     REQUIRE(boxed.stats.boxes_certified >= 1);
     REQUIRE(boxed.status == CounterfactualStatus::proven_absent);
