@@ -372,7 +372,7 @@ private:
             if ((++splits & 1023) == 0 && limit_reached()) throw Halted{};
         };
         try {
-            ex_.boundary_size = union_size(boxes, whole_space(space_), check);
+            ex_.boundary_size = union_size(std::move(boxes), whole_space(space_), check);
         } catch (const Halted&) {
             return false;
         }

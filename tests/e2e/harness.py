@@ -62,6 +62,19 @@ def fetch_table(path):
     return path
 
 
+def require_modules(*names):
+    """The named Python modules (Debian's python3-numpy, -torch, -onnx), imported;
+    a skip where one is missing, a failure in CI, which must run the test."""
+    import importlib
+    try:
+        return [importlib.import_module(n) for n in names]
+    except ImportError:
+        wanted = ", ".join(f"python3-{n}" for n in names)
+        if in_ci():
+            raise AssertionError(f"{wanted} are needed, and CI must run this")
+        skip(f"one of {wanted} is not installed (scripts/install-deps.sh --with-tests)")
+
+
 def in_ci():
     return os.environ.get("CI") == "true"
 

@@ -15,7 +15,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import SKIPPED, check, conditional, in_ci, main, shared_dir, skip, test  # noqa: E402
+from harness import SKIPPED, check, conditional, in_ci, main, require_modules, shared_dir, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-backends-")
@@ -25,15 +25,8 @@ AGREE = 1e-4     # the largest difference allowed between the runtimes' margins,
 
 
 def modules():
-    try:
-        import numpy
-        import onnx  # noqa: F401
-        import torch
-        return numpy, torch
-    except ImportError:
-        if in_ci():
-            raise AssertionError("python3-numpy, python3-torch and python3-onnx are needed, and CI must run this")
-        skip("python3-numpy, python3-torch or python3-onnx is not installed (scripts/install-deps.sh --with-tests)")
+    numpy, _, torch = require_modules("numpy", "onnx", "torch")
+    return numpy, torch
 
 
 def rrcf(*args):

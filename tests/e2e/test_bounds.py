@@ -17,7 +17,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import check, in_ci, main, skip, test  # noqa: E402
+from harness import check, main, require_modules, test  # noqa: E402
 
 RRCF, SRC = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="rrcf-bounds-")
@@ -26,14 +26,8 @@ SECTIONS = ("seed", "region", "counterfactuals", "complete", "stopped")
 
 
 def torch_module():
-    try:
-        import onnx  # noqa: F401
-        import torch
-        return torch
-    except ImportError:
-        if in_ci():
-            raise AssertionError("python3-torch and python3-onnx are needed, and CI must run this")
-        skip("python3-torch or python3-onnx is not installed (scripts/install-deps.sh --with-tests)")
+    _, torch = require_modules("onnx", "torch")
+    return torch
 
 
 def rrcf(*args):

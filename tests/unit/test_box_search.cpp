@@ -53,25 +53,7 @@ private:
 // Up to 20,000 states in 1 to 5 factors of up to 30 values: boxes past the
 // size the engine asks state by state, on every kind and metric.
 Case wide_case(std::mt19937_64& rng) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-    std::vector<Factor> fs;
-    const int k = pick(1, 5);
-    std::uint64_t size = 1;
-    for (int j = 0; j < k; ++j) {
-        Factor f;
-        f.name = "f" + std::to_string(j);
-        f.kind = static_cast<FactorKind>(pick(0, 2));
-        f.size = std::max<std::uint64_t>(1, std::min<std::uint64_t>(20000 / size, static_cast<std::uint64_t>(pick(1, 30))));
-        size *= f.size;
-        f.weight = static_cast<std::uint64_t>(pick(0, 2) ? 1 : pick(1, 3));
-        f.frozen = pick(0, 9) == 0;
-        fs.push_back(f);
-    }
-    Case c;
-    c.space = make_space(fs, static_cast<Metric>(pick(0, 5) < 4 ? 0 : pick(1, 2)));
-    c.actions = blobby_actions(c.space, rng, pick(1, 4), pick(1, 6), 2, 1);
-    c.seed = std::uniform_int_distribution<StateIndex>(0, c.space.size - 1)(rng);
-    return c;
+    return sized_case(rng, {.min_factors = 1, .max_factors = 5, .max_states = 20000, .max_values = 30});
 }
 
 // Everything a report claims, equal; the counts of work are the engine's own.

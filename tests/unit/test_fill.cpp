@@ -53,28 +53,8 @@ private:
 // Up to 2^16 states in 2 to 5 factors of up to 60 values: strides of many words,
 // and with two threads several chunks (of 2^12 states at least).
 Case large_case(std::mt19937_64& rng) {
-    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-    std::vector<Factor> fs;
-    const int k = pick(2, 5);
-    std::uint64_t size = 1;
-    for (int j = 0; j < k; ++j) {
-        Factor f;
-        f.name = "f" + std::to_string(j);
-        f.kind = static_cast<FactorKind>(pick(0, 2));
-        const std::uint64_t room = (std::uint64_t{1} << 16) / size;
-        f.size = std::max<std::uint64_t>(1, std::min<std::uint64_t>(room, static_cast<std::uint64_t>(pick(1, 60))));
-        size *= f.size;
-        f.weight = static_cast<std::uint64_t>(pick(0, 2) ? 1 : pick(1, 3));
-        f.frozen = pick(0, 9) == 0;
-        fs.push_back(f);
-    }
-    Case c;
-    c.space = make_space(fs, static_cast<Metric>(pick(0, 5) < 4 ? 0 : pick(1, 2)));
-    const Space& sp = c.space;
-    const int n_actions = pick(2, 4), n_centres = pick(2, 6);
-    c.actions = blobby_actions(sp, rng, n_actions, n_centres, 2, 1);
-    c.seed = std::uniform_int_distribution<StateIndex>(0, sp.size - 1)(rng);
-    return c;
+    return sized_case(rng, {.min_factors = 2, .max_factors = 5, .max_states = 1 << 16, .max_values = 60,
+                            .min_actions = 2, .min_centres = 2});
 }
 
 // asked_again: the states the fill may ask twice (the ties it drops and finds again).
